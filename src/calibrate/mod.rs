@@ -1,0 +1,1 @@
+//! Calibration of DEM micro-properties against lab peaks (argmin loop, run log, resume).

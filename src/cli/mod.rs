@@ -1,0 +1,28 @@
+//! Command-line interface (clap). Each subcommand lives in its own file.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// triax: triaxial-test import, analysis, DEM simulation and calibration.
+#[derive(Debug, Parser)]
+#[command(name = "triax", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {}
+
+/// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result: anyhow::Result<()> = match cli.command {};
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The DEM engine: particles, contacts, contact laws, bonds, walls, integration, timestep.

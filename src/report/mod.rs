@@ -1,0 +1,1 @@
+//! Reports: SVG figures (plotters) and tables. The only module that uses plotters.

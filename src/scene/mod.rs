@@ -1,0 +1,1 @@
+//! Scene descriptions (serde/TOML) and their builders: free scenes, the triaxial scene.

@@ -1,0 +1,6 @@
+//! triax's integration tests, one binary (so the heavy dependencies link once).
+//! Each module opens with the invariant or behaviour it checks.
+
+mod analysis;
+mod dem;
+mod labdata;
