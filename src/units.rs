@@ -81,7 +81,12 @@ const TABLE: &[(&[&str], &str, Dimension, f64)] = &[
     (&["kpa"], "kPa", Dimension::Pressure, 1e3),
     (&["mpa", "n/mm2"], "MPa", Dimension::Pressure, 1e6),
     (&["gpa", "kn/mm2"], "GPa", Dimension::Pressure, 1e9),
-    (&["psi", "lbf/in2", "lb/in2", "psig"], "psi", Dimension::Pressure, PSI),
+    (
+        &["psi", "lbf/in2", "lb/in2", "psig"],
+        "psi",
+        Dimension::Pressure,
+        PSI,
+    ),
     (&["ksi"], "ksi", Dimension::Pressure, 1e3 * PSI),
     (&["mpsi"], "Mpsi", Dimension::Pressure, 1e6 * PSI),
     (&["bar"], "bar", Dimension::Pressure, 1e5),
@@ -93,14 +98,29 @@ const TABLE: &[(&[&str], &str, Dimension, f64)] = &[
     (&["cm"], "cm", Dimension::Length, 1e-2),
     (&["mm"], "mm", Dimension::Length, 1e-3),
     (&["um", "micron", "microns"], "um", Dimension::Length, 1e-6),
-    (&["in", "inch", "inches", "\""], "in", Dimension::Length, INCH),
+    (
+        &["in", "inch", "inches", "\""],
+        "in",
+        Dimension::Length,
+        INCH,
+    ),
     (&["m3"], "m3", Dimension::Volume, 1.0),
     (&["cm3", "cc", "ml"], "cm3", Dimension::Volume, 1e-6),
     (&["mm3"], "mm3", Dimension::Volume, 1e-9),
     (&["in3"], "in3", Dimension::Volume, INCH * INCH * INCH),
-    (&["s", "sec", "secs", "second", "seconds"], "s", Dimension::Time, 1.0),
+    (
+        &["s", "sec", "secs", "second", "seconds"],
+        "s",
+        Dimension::Time,
+        1.0,
+    ),
     (&["ms"], "ms", Dimension::Time, 1e-3),
-    (&["min", "mins", "minute", "minutes"], "min", Dimension::Time, 60.0),
+    (
+        &["min", "mins", "minute", "minutes"],
+        "min",
+        Dimension::Time,
+        60.0,
+    ),
     (&["h", "hr", "hour", "hours"], "h", Dimension::Time, 3600.0),
     (&["%", "percent", "pct"], "%", Dimension::Strain, 1e-2),
     (
@@ -145,7 +165,11 @@ impl Unit {
                 factor,
             })
             .ok_or_else(|| Error::Unit {
-                message: format!("unknown unit `{}`; known units: {}", text.trim(), known_units()),
+                message: format!(
+                    "unknown unit `{}`; known units: {}",
+                    text.trim(),
+                    known_units()
+                ),
             })
     }
 
@@ -352,10 +376,22 @@ mod tests {
 
     #[test]
     fn quantities_parse_with_and_without_space() {
-        assert!((parse_quantity("--diameter", "1in", Dimension::Length).unwrap() - 0.0254).abs() < 1e-18);
-        assert!((parse_quantity("--diameter", "25.4 mm", Dimension::Length).unwrap() - 0.0254).abs() < 1e-15);
-        assert!((parse_quantity("--confining", "300psi", Dimension::Pressure).unwrap() - 300.0 * PSI).abs() < 1e-9);
-        assert!((parse_quantity("x", "1.5e-3 m", Dimension::Length).unwrap() - 1.5e-3).abs() < 1e-18);
+        assert!(
+            (parse_quantity("--diameter", "1in", Dimension::Length).unwrap() - 0.0254).abs()
+                < 1e-18
+        );
+        assert!(
+            (parse_quantity("--diameter", "25.4 mm", Dimension::Length).unwrap() - 0.0254).abs()
+                < 1e-15
+        );
+        assert!(
+            (parse_quantity("--confining", "300psi", Dimension::Pressure).unwrap() - 300.0 * PSI)
+                .abs()
+                < 1e-9
+        );
+        assert!(
+            (parse_quantity("x", "1.5e-3 m", Dimension::Length).unwrap() - 1.5e-3).abs() < 1e-18
+        );
         assert!((parse_quantity("x", "2e3Pa", Dimension::Pressure).unwrap() - 2e3).abs() < 1e-12);
     }
 

@@ -4,3 +4,4 @@
 mod analysis;
 mod dem;
 mod labdata;
+mod report;

@@ -2,4 +2,5 @@
 //! residual, moduli, Poisson's ratio, brittleness) and failure envelopes over several tests.
 //! Pure functions over [`crate::record::Record`]: lab and simulated curves share this code.
 
+pub mod regression;
 pub mod result;

@@ -213,3 +213,14 @@ pub struct TestResult {
     /// Warnings about this test.
     pub warnings: Vec<String>,
 }
+
+/// The whole analysis of a set of tests: the JSON document of `triax analyze --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Analysis {
+    /// Per-test results, in input order.
+    pub tests: Vec<TestResult>,
+    /// Envelopes over all tests.
+    pub envelope: Envelope,
+    /// Unit system of every number: always SI (`"SI"`), keys name the unit (`_pa`).
+    pub units: String,
+}
