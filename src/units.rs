@@ -296,6 +296,37 @@ pub fn parse_quantity(name: &str, text: &str, expected: Dimension) -> Result<f64
     Ok(quantity.si)
 }
 
+/// A quantity as written in a TOML file: a bare number (taken as SI) or a string with its unit
+/// (`"300 psi"`, `"1 in"`). Resolve it with [`QuantityValue::si`], which names the field on error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum QuantityValue {
+    /// A number in SI units.
+    Si(f64),
+    /// A number with a unit, e.g. `"25.4 mm"`.
+    Text(String),
+}
+
+impl QuantityValue {
+    /// The SI value, checking the dimension; `name` is the field path used in errors.
+    pub fn si(&self, name: &str, expected: Dimension) -> Result<f64> {
+        match self {
+            QuantityValue::Si(v) if v.is_finite() => Ok(*v),
+            QuantityValue::Si(v) => Err(Error::parameter(
+                name,
+                format!("{v} is not a finite number"),
+            )),
+            QuantityValue::Text(text) => parse_quantity(name, text, expected),
+        }
+    }
+}
+
+impl From<f64> for QuantityValue {
+    fn from(v: f64) -> Self {
+        QuantityValue::Si(v)
+    }
+}
+
 /// The stress units a user can choose for printed tables (`--units psi|mpa`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -393,6 +424,23 @@ mod tests {
             (parse_quantity("x", "1.5e-3 m", Dimension::Length).unwrap() - 1.5e-3).abs() < 1e-18
         );
         assert!((parse_quantity("x", "2e3Pa", Dimension::Pressure).unwrap() - 2e3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn toml_quantities_accept_numbers_and_unit_strings() {
+        #[derive(Deserialize)]
+        struct Doc {
+            a: QuantityValue,
+            b: QuantityValue,
+        }
+        let doc: Doc = toml::from_str("a = 2.5e6\nb = \"300 psi\"").unwrap();
+        assert_eq!(doc.a.si("a", Dimension::Pressure).unwrap(), 2.5e6);
+        assert!((doc.b.si("b", Dimension::Pressure).unwrap() - 300.0 * PSI).abs() < 1e-9);
+        let err = doc
+            .b
+            .si("loading.confining", Dimension::Length)
+            .unwrap_err();
+        assert!(err.to_string().contains("loading.confining"), "{err}");
     }
 
     #[test]
