@@ -129,7 +129,7 @@ pub struct AlternatingFile {
 }
 
 /// `[interface]`: contacts between particles of different materials.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InterfaceFile {
     /// Friction coefficient of interface contacts; default the smaller of the two materials'.
@@ -141,17 +141,6 @@ pub struct InterfaceFile {
     pub roughness_amplitude: Option<QuantityValue>,
     /// Wavelength of the sinusoidal interface surface.
     pub roughness_wavelength: Option<QuantityValue>,
-}
-
-impl Default for InterfaceFile {
-    fn default() -> Self {
-        InterfaceFile {
-            friction: None,
-            bonded: false,
-            roughness_amplitude: None,
-            roughness_wavelength: None,
-        }
-    }
 }
 
 /// `[walls]` (Table 4.2: W_stiff 1e6 N/m, wall friction 0).
