@@ -1,0 +1,152 @@
+//! Envelope figure: the (sigma3, sigma1) failure points, the least-squares Mohr-Coulomb line
+//! `sigma1 = n sigma3 + UCS` and its 95 % confidence band of the mean response.
+
+use super::chart::{Band, Chart, LegendCorner, Mark, Series, series_chart};
+use super::palette::{FIT_COLOR, NEUTRAL_COLOR, test_color};
+use super::significant;
+use crate::analysis::regression::LinearFit;
+use crate::analysis::result::{Analysis, FailurePoint};
+use crate::error::{Error, Result};
+use crate::units::StressUnits;
+
+/// Figure title, also used in error contexts.
+const TITLE: &str = "Failure envelope σ1-σ3";
+
+/// Number of x positions the fit line and band are sampled at.
+const BAND_SAMPLES: usize = 101;
+
+/// One sample of the fit and its 95 % confidence band, Pa.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandSample {
+    /// Confining stress σ3, Pa.
+    pub sigma3_pa: f64,
+    /// Fitted sigma1, Pa.
+    pub fit_pa: f64,
+    /// Lower limit of the 95 % band of the mean sigma1, Pa.
+    pub low_pa: f64,
+    /// Upper limit of the 95 % band of the mean sigma1, Pa.
+    pub high_pa: f64,
+}
+
+/// The least-squares line sigma1 on sigma3 through the envelope points (Pa); `None` with
+/// fewer than two points or a single confining stress.
+pub fn envelope_fit(points: &[FailurePoint]) -> Option<LinearFit> {
+    let sigma3: Vec<f64> = points.iter().map(|p| p.sigma3_pa).collect();
+    let sigma1: Vec<f64> = points.iter().map(|p| p.sigma1_pa).collect();
+    LinearFit::fit(&sigma3, &sigma1)
+}
+
+/// The fit and its 95 % band at `samples` evenly spaced sigma3 in `[from_pa, to_pa]`; empty
+/// when the band is undefined (fewer than three points) or `samples < 2`.
+pub fn confidence_band(
+    fit: &LinearFit,
+    from_pa: f64,
+    to_pa: f64,
+    samples: usize,
+) -> Vec<BandSample> {
+    if samples < 2 {
+        return Vec::new();
+    }
+    (0..samples)
+        .filter_map(|i| {
+            let sigma3_pa = from_pa + (to_pa - from_pa) * i as f64 / (samples - 1) as f64;
+            let [low_pa, high_pa] = fit.band95(sigma3_pa)?;
+            Some(BandSample {
+                sigma3_pa,
+                fit_pa: fit.predict(sigma3_pa),
+                low_pa,
+                high_pa,
+            })
+        })
+        .collect()
+}
+
+/// Renders the sigma1-sigma3 envelope figure as SVG, stresses in `units`.
+pub fn envelope_svg(analysis: &Analysis, units: StressUnits) -> Result<String> {
+    series_chart(&envelope_chart(analysis, units)?)
+}
+
+/// The chart behind [`envelope_svg`]: one marker series per failure point, coloured like its
+/// test, the fit line (labelled with n, UCS, friction angle and R^2) and the band.
+pub fn envelope_chart(analysis: &Analysis, units: StressUnits) -> Result<Chart> {
+    let points = &analysis.envelope.points;
+    if points.is_empty() {
+        return Err(Error::analysis(
+            format!("figure `{TITLE}`"),
+            "no failure points to plot",
+        ));
+    }
+    let unit = units.unit();
+    let mut series: Vec<Series> = points
+        .iter()
+        .map(|p| {
+            let color = analysis
+                .tests
+                .iter()
+                .position(|t| t.source == p.source)
+                .map_or(NEUTRAL_COLOR, test_color);
+            let at = (unit.from_si(p.sigma3_pa), unit.from_si(p.sigma1_pa));
+            Series::new(p.source.as_str(), color, Mark::Markers, vec![at])
+        })
+        .collect();
+    let mut band = None;
+    if let Some(fit) = envelope_fit(points) {
+        let low = points.iter().map(|p| p.sigma3_pa).fold(0.0f64, f64::min);
+        let high = points
+            .iter()
+            .map(|p| p.sigma3_pa)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let line = [low, high].map(|s3| (unit.from_si(s3), unit.from_si(fit.predict(s3))));
+        series.insert(
+            0,
+            Series::new(fit_label(&fit, units), FIT_COLOR, Mark::Line, line.to_vec()),
+        );
+        let samples = confidence_band(&fit, low, high, BAND_SAMPLES);
+        if !samples.is_empty() {
+            band = Some(Band {
+                name: "95 % confidence band of the fit".to_string(),
+                color: NEUTRAL_COLOR,
+                points: samples
+                    .iter()
+                    .map(|s| {
+                        (
+                            unit.from_si(s.sigma3_pa),
+                            unit.from_si(s.low_pa),
+                            unit.from_si(s.high_pa),
+                        )
+                    })
+                    .collect(),
+            });
+        }
+    }
+    Ok(Chart {
+        title: TITLE.to_string(),
+        x_label: format!("Confining stress σ3 ({})", unit.symbol),
+        y_label: format!("Axial stress at failure σ1 ({})", unit.symbol),
+        series,
+        band,
+        x_range: Some((0.0, 0.0)),
+        y_range: Some((0.0, 0.0)),
+        legend: Some(LegendCorner::LowerRight),
+        ..Chart::default()
+    })
+}
+
+/// "Mohr-Coulomb fit: sigma1 = n sigma3 + UCS (n = .., UCS = .. unit, phi = ..°, R² = ..)".
+/// The friction angle follows from n: sin(phi) = (n - 1)/(n + 1).
+pub fn fit_label(fit: &LinearFit, units: StressUnits) -> String {
+    let unit = units.unit();
+    let n = fit.slope;
+    let phi = if n > 0.0 {
+        format!("{:.1}°", ((n - 1.0) / (n + 1.0)).asin().to_degrees())
+    } else {
+        "undefined".to_string()
+    };
+    format!(
+        "Mohr-Coulomb fit σ1 = n σ3 + UCS: n = {}, UCS = {} {}, φ = {phi}, R² = {:.3}",
+        significant(n),
+        significant(unit.from_si(fit.intercept)),
+        unit.symbol,
+        fit.r2
+    )
+}

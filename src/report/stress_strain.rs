@@ -1,0 +1,107 @@
+//! Stress-strain figure: deviator stress against axial strain (right, solid), radial strain
+//! (left, negative, dashed) and volumetric strain (dotted) where present, one colour per test.
+
+use super::chart::{Chart, LegendCorner, Mark, Series, series_chart};
+use super::palette::{FIT_COLOR, test_color};
+use crate::analysis::result::Curve;
+use crate::error::{Error, Result};
+use crate::units::StressUnits;
+
+/// Figure title, also used in error contexts.
+const TITLE: &str = "Stress-strain curves";
+
+/// Renders the stress-strain curves of all tests as SVG, stresses in `units`.
+pub fn stress_strain_svg(curves: &[Curve], units: StressUnits) -> Result<String> {
+    series_chart(&stress_strain_chart(curves, units)?)
+}
+
+/// The chart behind [`stress_strain_svg`]: one axial series per test (named after the test,
+/// in the legend), its radial and volumetric series unlisted, plus line-style keys.
+pub fn stress_strain_chart(curves: &[Curve], units: StressUnits) -> Result<Chart> {
+    if curves.is_empty() {
+        return Err(Error::analysis(
+            format!("figure `{TITLE}`"),
+            "no curves to plot",
+        ));
+    }
+    let unit = units.unit();
+    let mut series = Vec::new();
+    let (mut any_radial, mut any_volumetric) = (false, false);
+    for (index, curve) in curves.iter().enumerate() {
+        let color = test_color(index);
+        let q: Vec<f64> = curve
+            .deviator_stress_pa
+            .iter()
+            .map(|&v| unit.from_si(v))
+            .collect();
+        let against = |strain: &[f64], what: &str| -> Result<Vec<(f64, f64)>> {
+            if strain.len() != q.len() {
+                return Err(Error::analysis(
+                    format!("figure `{TITLE}`, test `{}`", curve.source),
+                    format!(
+                        "{} {what} samples but {} deviator-stress samples",
+                        strain.len(),
+                        q.len()
+                    ),
+                ));
+            }
+            Ok(strain
+                .iter()
+                .map(|&e| 100.0 * e)
+                .zip(q.iter().copied())
+                .collect())
+        };
+        let axial = against(&curve.axial_strain, "axial-strain")?;
+        series.push(Series::new(curve.source.as_str(), color, Mark::Line, axial));
+        if let Some(radial) = &curve.radial_strain {
+            let points = against(radial, "radial-strain")?;
+            let name = format!("{} radial strain", curve.source);
+            series.push(Series::new(name, color, Mark::Dashed, points).unlisted());
+            any_radial = true;
+        }
+        if let Some(volumetric) = &curve.volumetric_strain {
+            let points = against(volumetric, "volumetric-strain")?;
+            let name = format!("{} volumetric strain", curve.source);
+            series.push(Series::new(name, color, Mark::Dotted, points).unlisted());
+            any_volumetric = true;
+        }
+    }
+    if any_radial || any_volumetric {
+        series.push(Series::new(
+            "axial strain (solid)",
+            FIT_COLOR,
+            Mark::Line,
+            vec![],
+        ));
+    }
+    if any_radial {
+        series.push(Series::new(
+            "radial strain (dashed)",
+            FIT_COLOR,
+            Mark::Dashed,
+            vec![],
+        ));
+    }
+    if any_volumetric {
+        series.push(Series::new(
+            "volumetric strain (dotted)",
+            FIT_COLOR,
+            Mark::Dotted,
+            vec![],
+        ));
+    }
+    let x_label = match (any_radial, any_volumetric) {
+        (false, false) => "Axial strain (%)",
+        (true, false) => "Strain (%): axial > 0, radial < 0",
+        _ => "Strain (%): axial > 0, radial < 0, volumetric (compaction > 0)",
+    };
+    Ok(Chart {
+        title: TITLE.to_string(),
+        x_label: x_label.to_string(),
+        y_label: format!("Deviator stress q ({})", unit.symbol),
+        series,
+        y_range: Some((0.0, 0.0)),
+        legend: Some(LegendCorner::LowerRight),
+        ..Chart::default()
+    })
+}
