@@ -22,6 +22,9 @@ const TITLE_HEIGHT: u32 = 40;
 const PANEL_COLUMNS: usize = 2;
 const LEGEND_COLUMNS: usize = 3;
 
+/// Height of the "n/a" note as a fraction of the panel's largest value.
+const NOTE_LIFT: f64 = 0.08;
+
 /// The text written where an index is missing.
 pub const MISSING: &str = "n/a";
 
@@ -52,20 +55,30 @@ pub fn brittleness_panels(analysis: &Analysis) -> Result<Vec<Chart>> {
     Ok(names
         .iter()
         .map(|&name| {
+            let values: Vec<Option<f64>> = analysis
+                .tests
+                .iter()
+                .map(|test| {
+                    let found = test.brittleness.iter().find(|b| b.name == name);
+                    found.and_then(|b| b.value)
+                })
+                .collect();
+            // "n/a" sits a little above the baseline, clear of the axis.
+            let note_height = NOTE_LIFT
+                * values
+                    .iter()
+                    .flatten()
+                    .fold(0.0f64, |m, v| m.max(v.abs()))
+                    .max(f64::MIN_POSITIVE);
             let mut series = Vec::new();
             let mut notes = Vec::new();
-            for (k, test) in analysis.tests.iter().enumerate() {
-                let value = test
-                    .brittleness
-                    .iter()
-                    .find(|b| b.name == name)
-                    .and_then(|b| b.value);
+            for (k, (test, &value)) in analysis.tests.iter().zip(&values).enumerate() {
                 let x = k as f64;
                 let points = value.map(|v| vec![(x, v)]).unwrap_or_default();
                 if value.is_none() {
                     notes.push(Note {
                         text: MISSING.to_string(),
-                        at: (x - 0.12, 0.0),
+                        at: (x - 0.12, note_height),
                         color: test_color(k),
                     });
                 }

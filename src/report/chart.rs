@@ -440,3 +440,71 @@ fn legend_position(corner: LegendCorner) -> SeriesLabelPosition {
         LegendCorner::LowerRight => SeriesLabelPosition::LowerRight,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn circle_chart() -> Chart {
+        Chart {
+            title: "probe".to_string(),
+            series: vec![Series::new(
+                "s",
+                BLACK,
+                Mark::Line,
+                vec![(0.0, 0.0), (100.0, 10.0)],
+            )],
+            equal_aspect: true,
+            ..Chart::default()
+        }
+    }
+
+    #[test]
+    fn ranges_cover_the_data_with_padding_and_widen_a_flat_range() {
+        // Tolerance: a few ulps of the bounds (one multiply and one add each).
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+        assert!(close(padded((0.0, 10.0), None), (-0.5, 10.5)));
+        // The requested range (0, 0) pulls the low end down to zero first.
+        assert!(close(padded((2.0, 3.0), Some((0.0, 0.0))), (-0.15, 3.15)));
+        // A single value is widened by 5 % of its magnitude, or of 1 near zero.
+        assert!(close(padded((20.0, 20.0), None), (19.0, 21.0)));
+        assert!(close(padded((0.0, 0.0), None), (-0.05, 0.05)));
+    }
+
+    #[test]
+    fn equal_aspect_gives_the_same_units_per_pixel_on_both_axes() {
+        let chart = circle_chart();
+        let (x, y) = data_ranges(&chart).unwrap();
+        let (x2, y2) = equalise_scales(FIGURE_SIZE, &chart, x, y).unwrap();
+        // x spans more data per pixel here, so only the top of y is raised.
+        assert_eq!((x2, y2.0), (x, y.0));
+        let mut scratch = String::new();
+        let root = SVGBackend::with_string(&mut scratch, FIGURE_SIZE).into_drawing_area();
+        let ctx = builder(&root, &chart.title)
+            .build_cartesian_2d(x2.0..x2.1, y2.0..y2.1)
+            .unwrap();
+        let (w, h) = ctx.plotting_area().dim_in_pixel();
+        let ratio = ((x2.1 - x2.0) / f64::from(w)) / ((y2.1 - y2.0) / f64::from(h));
+        assert!((ratio - 1.0).abs() < 1e-12, "{ratio}");
+    }
+
+    #[test]
+    fn categories_label_only_integer_positions() {
+        let names = vec!["#1".to_string(), "#2".to_string()];
+        assert_eq!(category_name(&names, 1.0), "#2");
+        assert_eq!(category_name(&names, 0.5), "");
+        assert_eq!(category_name(&names, 2.0), "");
+        assert_eq!(category_name(&names, -1.0), "");
+    }
+
+    #[test]
+    fn a_legend_only_series_does_not_count_as_data() {
+        let chart = Chart {
+            series: vec![Series::new("key", BLACK, Mark::Dashed, vec![])],
+            ..Chart::default()
+        };
+        let err = series_chart(&chart).unwrap_err();
+        assert!(err.to_string().contains("nothing to plot"), "{err}");
+    }
+}

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::units::StressUnits;
 
 /// Figure title, also used in error contexts.
-const TITLE: &str = "Failure envelope σ1-σ3";
+const TITLE: &str = "Failure envelope σ1 = n σ3 + UCS";
 
 /// Number of x positions the fit line and band are sampled at.
 const BAND_SAMPLES: usize = 101;
@@ -127,7 +127,7 @@ pub fn envelope_chart(analysis: &Analysis, units: StressUnits) -> Result<Chart> 
         band,
         x_range: Some((0.0, 0.0)),
         y_range: Some((0.0, 0.0)),
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::UpperLeft),
         ..Chart::default()
     })
 }
@@ -143,7 +143,7 @@ pub fn fit_label(fit: &LinearFit, units: StressUnits) -> String {
         "undefined".to_string()
     };
     format!(
-        "Mohr-Coulomb fit σ1 = n σ3 + UCS: n = {}, UCS = {} {}, φ = {phi}, R² = {:.3}",
+        "Mohr-Coulomb fit: n = {}, UCS = {} {}, φ = {phi}, R² = {:.3}",
         significant(n),
         significant(unit.from_si(fit.intercept)),
         unit.symbol,

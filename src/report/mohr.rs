@@ -9,14 +9,14 @@ use crate::error::{Error, Result};
 use crate::units::StressUnits;
 
 /// Figure title, also used in error contexts.
-const TITLE: &str = "Mohr circles at peak";
+const TITLE: &str = "Mohr circles at peak, envelope τ = c + σ tan φ";
 
 /// Points per half circle.
 const CIRCLE_SAMPLES: usize = 121;
 
 /// Headroom above the largest circle: the envelope is drawn up to this multiple of the
 /// largest radius (or of the cohesion, if larger).
-const HEADROOM: f64 = 1.25;
+const HEADROOM: f64 = 1.1;
 
 /// The upper half of the Mohr circle through sigma3 and sigma1, as (sigma, tau) points from
 /// sigma1 to sigma3 (any consistent unit).
@@ -96,14 +96,13 @@ pub fn mohr_chart(analysis: &Analysis, units: StressUnits) -> Result<Chart> {
     })
 }
 
-/// "Mohr-Coulomb envelope τ = c + σ tan φ: c = .. unit, φ = ..° (method)".
+/// "Mohr-Coulomb envelope: c = .. unit, φ = ..°", the parameters of τ = c + σ tan φ.
 pub fn envelope_label(mc: &MohrCoulomb, units: StressUnits) -> String {
     let unit = units.unit();
     format!(
-        "Mohr-Coulomb envelope τ = c + σ tan φ: c = {} {}, φ = {:.1}° ({})",
+        "Mohr-Coulomb envelope: c = {} {}, φ = {:.1}°",
         significant(unit.from_si(mc.cohesion_pa)),
         unit.symbol,
-        mc.friction_angle_deg,
-        mc.method
+        mc.friction_angle_deg
     )
 }
