@@ -1,0 +1,529 @@
+//! Per-test properties of a reduced [`Curve`]: peak, residual, Young's modulus and Poisson's
+//! ratio by the ASTM D7012 methods, unloading moduli of unload-reload loops, crack damage and
+//! the per-test brittleness indices. Algorithms: `docs/analysis.md`.
+
+use crate::analysis::brittleness::{self, BrittlenessInputs};
+use crate::analysis::regression::LinearFit;
+use crate::analysis::result::{
+    Curve, Modulus, ModulusMethod, Peak, Poisson, Residual, TestResult, Window, WindowBasis,
+};
+use crate::{Error, Result};
+
+/// Options of [`test_properties`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PropertyOptions {
+    /// User modulus window `(lower, upper)` as fractions of the peak deviator (0..1); adds
+    /// the `window` method when given.
+    pub modulus_window: Option<(f64, f64)>,
+    /// Tensile strength sigma_t, Pa (positive), for the Hucka-Das B1/B2 indices.
+    pub tensile_strength_pa: Option<f64>,
+}
+
+/// Window of the tangent modulus: fractions of peak around 50 %.
+const TANGENT_WINDOW: (f64, f64) = (0.45, 0.55);
+/// Width of the candidate windows of `linear_auto`, fraction of peak.
+const AUTO_WIDTH: f64 = 0.2;
+/// Step of the candidate windows and of their extension, fraction of peak.
+const AUTO_STEP: f64 = 0.05;
+/// r^2 a window must reach to count as linear.
+const AUTO_R2: f64 = 0.995;
+/// Relative slope change allowed when extending the linear window.
+const AUTO_SLOPE_TOL: f64 = 0.02;
+/// A drop below the running maximum of this fraction of peak starts an unloading branch.
+const LOOP_DROP: f64 = 0.1;
+/// A reload must regain this fraction of the turning-point stress to close a loop.
+const LOOP_REGAIN: f64 = 0.98;
+/// The residual window: this last fraction of the post-peak strain range.
+const RESIDUAL_TAIL: f64 = 0.1;
+/// Largest deviator change across the residual window, fraction of peak, for a residual.
+const RESIDUAL_FLAT: f64 = 0.02;
+
+/// Computes everything derived from one curve.
+pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResult> {
+    let ctx = format!("properties {}", curve.source);
+    validate(curve, opts, &ctx)?;
+    let q = &curve.deviator_stress_pa;
+    let ea = &curve.axial_strain;
+    let mut warnings = Vec::new();
+
+    let peak_idx = (0..q.len())
+        .max_by(|&a, &b| q[a].total_cmp(&q[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
+    let qp = q[peak_idx];
+    let q_min = q.iter().copied().fold(f64::INFINITY, f64::min);
+    if !(qp > 0.0) || qp - q_min <= 1e-9 * qp.abs() {
+        return Err(Error::analysis(
+            &ctx,
+            "the deviator stress never rises (constant or non-positive): no peak",
+        ));
+    }
+    let peak = Peak {
+        deviator_stress_pa: qp,
+        sigma1_pa: qp + curve.confining_pressure_pa,
+        axial_strain: ea[peak_idx],
+        index: peak_idx,
+    };
+    let loops = find_loops(q, peak_idx, qp);
+    let loading = loading_branch(peak_idx, &loops);
+    let branch = Branch {
+        curve,
+        rows: &loading,
+        qp,
+    };
+
+    let mut youngs = Vec::new();
+    let mut poisson = Vec::new();
+    let mut push =
+        |method, window: Window, fit: Option<(f64, Option<f64>)>, warn: &mut Vec<String>| match fit
+        {
+            Some((e, nu)) => {
+                youngs.push(Modulus {
+                    method,
+                    window,
+                    value_pa: e,
+                });
+                if let Some(nu) = nu {
+                    poisson.push(Poisson {
+                        method,
+                        window,
+                        value: nu,
+                    });
+                }
+            }
+            None => warn.push(format!(
+                "{method:?} modulus: too few samples or no slope in {:.0}-{:.0} % of peak",
+                window.lower * 100.0,
+                window.upper * 100.0
+            )),
+        };
+    let frac = |lower, upper| Window {
+        basis: WindowBasis::FractionOfPeak,
+        lower,
+        upper,
+    };
+    push(
+        ModulusMethod::Tangent50,
+        frac(TANGENT_WINDOW.0, TANGENT_WINDOW.1),
+        branch.tangent50(),
+        &mut warnings,
+    );
+    push(
+        ModulusMethod::Secant50,
+        frac(0.0, 0.5),
+        branch.secant50(),
+        &mut warnings,
+    );
+    match branch.linear_auto() {
+        Some((lo, hi, fit)) => push(
+            ModulusMethod::LinearAuto,
+            frac(lo, hi),
+            Some(fit),
+            &mut warnings,
+        ),
+        None => warnings
+            .push("linear_auto modulus: no window of 20 % of peak with enough samples".into()),
+    }
+    if let Some((lo, hi)) = opts.modulus_window {
+        push(
+            ModulusMethod::Window,
+            frac(lo, hi),
+            branch.window_fit(lo, hi),
+            &mut warnings,
+        );
+    }
+    if curve.radial_strain.is_none() {
+        warnings.push("no radial strain: no Poisson's ratio".into());
+    }
+
+    let unloading_moduli: Vec<Modulus> = loops
+        .iter()
+        .filter_map(|lp| {
+            let x = &ea[lp.top..=lp.bottom];
+            let y = &q[lp.top..=lp.bottom];
+            let fit = LinearFit::fit(x, y)?;
+            (fit.slope.is_finite() && fit.slope > 0.0).then(|| Modulus {
+                method: ModulusMethod::Unloading,
+                window: Window {
+                    basis: WindowBasis::SampleIndex,
+                    lower: lp.top as f64,
+                    upper: lp.bottom as f64,
+                },
+                value_pa: fit.slope,
+            })
+        })
+        .collect();
+
+    let residual = residual(curve, peak_idx, qp);
+    let crack_damage_pa = crack_damage(curve, &loading, peak_idx, &mut warnings);
+
+    let elastic = youngs
+        .iter()
+        .find(|m| m.method == ModulusMethod::LinearAuto)
+        .or(youngs.first());
+    let nu = elastic.and_then(|e| poisson.iter().find(|p| p.method == e.method));
+    let onset = residual
+        .deviator_stress_pa
+        .map(|qr| residual_onset(curve, peak_idx, qr));
+    let inputs = BrittlenessInputs {
+        peak_deviator_pa: qp,
+        strain_at_peak: ea[peak_idx],
+        confining_pressure_pa: curve.confining_pressure_pa,
+        modulus: elastic.map(|m| (m.value_pa, m.method)),
+        unloading_modulus_pa: unloading_moduli.first().map(|m| m.value_pa),
+        poisson: nu.map(|p| p.value),
+        residual: residual
+            .deviator_stress_pa
+            .zip(onset)
+            .map(|(qr, i)| (qr, ea[i])),
+        energy_to_peak_j_per_m3: energy(curve, &loading),
+        tensile_strength_pa: opts.tensile_strength_pa,
+    };
+    Ok(TestResult {
+        source: curve.source.clone(),
+        confining_pressure_pa: curve.confining_pressure_pa,
+        peak,
+        residual,
+        youngs_modulus: youngs,
+        poisson_ratio: poisson,
+        unloading_moduli,
+        crack_damage_pa,
+        brittleness: brittleness::per_test(&inputs),
+        corrections: curve.corrections.clone(),
+        warnings,
+    })
+}
+
+/// Checks lengths, finiteness and the options.
+fn validate(curve: &Curve, opts: &PropertyOptions, ctx: &str) -> Result<()> {
+    let n = curve.axial_strain.len();
+    if n < 3 {
+        return Err(Error::analysis(
+            ctx,
+            format!("{n} samples: at least 3 are needed"),
+        ));
+    }
+    let same = |v: &Option<Vec<f64>>| v.as_ref().is_none_or(|v| v.len() == n);
+    if curve.deviator_stress_pa.len() != n
+        || !same(&curve.radial_strain)
+        || !same(&curve.volumetric_strain)
+    {
+        return Err(Error::analysis(
+            ctx,
+            "curve channels have different lengths",
+        ));
+    }
+    let all = curve
+        .axial_strain
+        .iter()
+        .chain(&curve.deviator_stress_pa)
+        .chain(curve.radial_strain.iter().flatten())
+        .chain(curve.volumetric_strain.iter().flatten());
+    if all.clone().any(|v| !v.is_finite()) || !curve.confining_pressure_pa.is_finite() {
+        return Err(Error::analysis(ctx, "non-finite value in the curve"));
+    }
+    if let Some((lo, hi)) = opts.modulus_window
+        && !(0.0 <= lo && lo < hi && hi <= 1.0)
+    {
+        return Err(Error::parameter(
+            "modulus_window",
+            format!("need 0 <= lower < upper <= 1 (fractions of peak), got ({lo}, {hi})"),
+        ));
+    }
+    if let Some(t) = opts.tensile_strength_pa
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(Error::parameter(
+            "tensile_strength",
+            format!("must be > 0 Pa, got {t}"),
+        ));
+    }
+    Ok(())
+}
+
+/// One unload-reload loop: turning point, bottom, and where the reload regains the top.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Loop {
+    top: usize,
+    bottom: usize,
+    regained: usize,
+}
+
+/// Finds the unload-reload loops before the peak in one pass.
+fn find_loops(q: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
+    let drop = LOOP_DROP * qp;
+    let mut loops = Vec::new();
+    let mut top = 0;
+    let mut i = 0;
+    while i < peak_idx {
+        i += 1;
+        if q[i] >= q[top] {
+            top = i;
+            continue;
+        }
+        if q[top] - q[i] < drop {
+            continue;
+        }
+        // Unloading: the bottom is the minimum before the reload regains the turning point.
+        let mut bottom = i;
+        let mut j = i;
+        while j < peak_idx && q[j] < LOOP_REGAIN * q[top] {
+            if q[j] < q[bottom] {
+                bottom = j;
+            }
+            j += 1;
+        }
+        loops.push(Loop {
+            top,
+            bottom,
+            regained: j,
+        });
+        top = j;
+        i = j;
+    }
+    loops
+}
+
+/// Indices of the monotonic loading branch up to the peak, loops cut out.
+fn loading_branch(peak_idx: usize, loops: &[Loop]) -> Vec<usize> {
+    let mut rows = Vec::with_capacity(peak_idx + 1);
+    let mut next = 0;
+    for lp in loops {
+        rows.extend(next..=lp.top);
+        next = lp.regained;
+    }
+    rows.extend(next..=peak_idx);
+    rows
+}
+
+/// The loading branch with the peak it is scaled by.
+struct Branch<'a> {
+    curve: &'a Curve,
+    rows: &'a [usize],
+    qp: f64,
+}
+
+impl Branch<'_> {
+    /// Least-squares E and nu over the samples with q in [lo, hi] * peak.
+    fn window_fit(&self, lo: f64, hi: f64) -> Option<(f64, Option<f64>)> {
+        let (e, nu, _) = self.fit(lo, hi)?;
+        Some((e, nu))
+    }
+
+    /// E, nu and r^2 of the window fit; `None` with fewer than 3 samples or a non-positive E.
+    fn fit(&self, lo: f64, hi: f64) -> Option<(f64, Option<f64>, f64)> {
+        let (lo, hi) = (lo * self.qp, hi * self.qp);
+        let q = &self.curve.deviator_stress_pa;
+        let sel: Vec<usize> = self
+            .rows
+            .iter()
+            .copied()
+            .filter(|&i| q[i] >= lo && q[i] <= hi)
+            .collect();
+        if sel.len() < 3 {
+            return None;
+        }
+        let x: Vec<f64> = sel.iter().map(|&i| self.curve.axial_strain[i]).collect();
+        let y: Vec<f64> = sel.iter().map(|&i| q[i]).collect();
+        let fit = LinearFit::fit(&x, &y)?;
+        if !(fit.slope > 0.0) {
+            return None;
+        }
+        let nu = self.curve.radial_strain.as_ref().and_then(|er| {
+            let r: Vec<f64> = sel.iter().map(|&i| er[i]).collect();
+            LinearFit::fit(&x, &r).map(|f| -f.slope)
+        });
+        Some((fit.slope, nu, fit.r2))
+    }
+
+    /// Tangent at 50 % of peak: slope over 45-55 %, else the two samples around 50 %.
+    fn tangent50(&self) -> Option<(f64, Option<f64>)> {
+        self.window_fit(TANGENT_WINDOW.0, TANGENT_WINDOW.1)
+            .or_else(|| {
+                let (a, b) = self.crossing(0.5)?;
+                let c = self.curve;
+                let de = c.axial_strain[b] - c.axial_strain[a];
+                let e = (c.deviator_stress_pa[b] - c.deviator_stress_pa[a]) / de;
+                let nu = c.radial_strain.as_ref().map(|r| -(r[b] - r[a]) / de);
+                (de > 0.0 && e > 0.0).then_some((e, nu))
+            })
+    }
+
+    /// Secant from the origin of the zeroed curve to the point at 50 % of peak.
+    fn secant50(&self) -> Option<(f64, Option<f64>)> {
+        let (a, b) = self.crossing(0.5)?;
+        let c = self.curve;
+        let (qa, qb) = (c.deviator_stress_pa[a], c.deviator_stress_pa[b]);
+        let t = (0.5 * self.qp - qa) / (qb - qa);
+        let lerp = |v: &[f64]| v[a] + t * (v[b] - v[a]);
+        let e50 = lerp(&c.axial_strain);
+        let nu = c.radial_strain.as_deref().map(|r| -lerp(r) / e50);
+        (e50 > 0.0).then(|| (0.5 * self.qp / e50, nu))
+    }
+
+    /// The consecutive loading samples (a, b) where q first reaches `fraction` of peak.
+    fn crossing(&self, fraction: f64) -> Option<(usize, usize)> {
+        let q = &self.curve.deviator_stress_pa;
+        let level = fraction * self.qp;
+        self.rows
+            .windows(2)
+            .find(|w| q[w[0]] < level && q[w[1]] >= level)
+            .map(|w| (w[0], w[1]))
+    }
+
+    /// `linear_auto`: among the windows of 20 % of peak (lower bound 0, 5, ... 80 %), the one of
+    /// maximal slope with r^2 >= 0.995 (the most linear one if none is), then extended by 5 %
+    /// steps on either side while the slope stays within 2 % and r^2 >= 0.995.
+    fn linear_auto(&self) -> Option<(f64, f64, (f64, Option<f64>))> {
+        let steps = ((1.0 - AUTO_WIDTH) / AUTO_STEP).round() as usize;
+        let candidates: Vec<(f64, f64, (f64, Option<f64>, f64))> = (0..=steps)
+            .filter_map(|k| {
+                let lo = k as f64 * AUTO_STEP;
+                let hi = lo + AUTO_WIDTH;
+                self.fit(lo, hi).map(|f| (lo, hi, f))
+            })
+            .collect();
+        let linear = candidates.iter().filter(|c| c.2.2 >= AUTO_R2);
+        let best = linear
+            .max_by(|a, b| a.2.0.total_cmp(&b.2.0))
+            .or_else(|| candidates.iter().max_by(|a, b| a.2.2.total_cmp(&b.2.2)))?;
+        let (mut lo, mut hi, mut fit) = *best;
+        let slope0 = fit.0;
+        let accept = |f: &(f64, Option<f64>, f64)| {
+            f.2 >= AUTO_R2 && (f.0 - slope0).abs() <= AUTO_SLOPE_TOL * slope0
+        };
+        loop {
+            let down = (lo >= AUTO_STEP - 1e-12)
+                .then(|| self.fit(lo - AUTO_STEP, hi))
+                .flatten()
+                .filter(accept);
+            let up = (hi <= 1.0 - AUTO_STEP + 1e-12)
+                .then(|| self.fit(lo, hi + AUTO_STEP))
+                .flatten()
+                .filter(accept);
+            match (down, up) {
+                (Some(f), _) => {
+                    lo -= AUTO_STEP;
+                    fit = f;
+                }
+                (None, Some(f)) => {
+                    hi += AUTO_STEP;
+                    fit = f;
+                }
+                (None, None) => break,
+            }
+        }
+        let round = |v: f64| (v * 100.0).round() / 100.0;
+        Some((round(lo), round(hi), (fit.0, fit.1)))
+    }
+}
+
+/// Residual: the mean deviator over the last 10 % of the post-peak strain range, when the
+/// deviator changes by less than 2 % of peak across it and the curve has dropped from the peak.
+fn residual(curve: &Curve, peak_idx: usize, qp: f64) -> Residual {
+    let not_reached = |reason: String| Residual {
+        deviator_stress_pa: None,
+        window: None,
+        reason: Some(reason),
+    };
+    let q = &curve.deviator_stress_pa;
+    let ea = &curve.axial_strain;
+    let n = q.len();
+    if n - peak_idx < 4 {
+        return not_reached("no post-peak part: the record ends at the peak".into());
+    }
+    let (e_peak, e_end) = (ea[peak_idx], ea[n - 1]);
+    let from = e_end - RESIDUAL_TAIL * (e_end - e_peak);
+    let start = (peak_idx + 1..n)
+        .find(|&i| ea[i] >= from)
+        .unwrap_or(n - 3)
+        .min(n - 3);
+    let tail_q = &q[start..];
+    let tail_e = &ea[start..];
+    let mean = tail_q.iter().sum::<f64>() / tail_q.len() as f64;
+    if mean > (1.0 - RESIDUAL_FLAT) * qp {
+        return not_reached(format!(
+            "no softening: the record ends within {} % of the peak",
+            RESIDUAL_FLAT * 100.0
+        ));
+    }
+    let change = LinearFit::fit(tail_e, tail_q)
+        .map_or(0.0, |f| f.slope * (tail_e[tail_e.len() - 1] - tail_e[0]));
+    if change.abs() > RESIDUAL_FLAT * qp {
+        return not_reached(format!(
+            "the record ends while the deviator is still changing ({:.1} % of peak over the last {} % of the post-peak strain)",
+            100.0 * change / qp,
+            RESIDUAL_TAIL * 100.0
+        ));
+    }
+    Residual {
+        deviator_stress_pa: Some(mean),
+        window: Some(Window {
+            basis: WindowBasis::AxialStrain,
+            lower: tail_e[0],
+            upper: e_end,
+        }),
+        reason: None,
+    }
+}
+
+/// The first post-peak sample at or below the residual stress.
+fn residual_onset(curve: &Curve, peak_idx: usize, qr: f64) -> usize {
+    let q = &curve.deviator_stress_pa;
+    (peak_idx + 1..q.len())
+        .find(|&i| q[i] <= qr)
+        .unwrap_or(q.len() - 1)
+}
+
+/// Crack-damage threshold: q at the volumetric-strain maximum (reversal) before the peak.
+fn crack_damage(
+    curve: &Curve,
+    loading: &[usize],
+    peak_idx: usize,
+    warnings: &mut Vec<String>,
+) -> Option<f64> {
+    let Some(ev) = &curve.volumetric_strain else {
+        warnings.push("no volumetric strain: no crack-damage threshold".into());
+        return None;
+    };
+    let top = loading
+        .iter()
+        .copied()
+        .max_by(|&a, &b| ev[a].total_cmp(&ev[b]).then(b.cmp(&a)))?;
+    if top >= peak_idx || ev[top] <= ev[peak_idx] {
+        warnings.push(
+            "no volumetric-strain reversal before the peak: no crack-damage threshold".into(),
+        );
+        return None;
+    }
+    Some(curve.deviator_stress_pa[top])
+}
+
+/// Strain energy density to the peak along the loading branch (trapezoids), J/m^3.
+fn energy(curve: &Curve, loading: &[usize]) -> f64 {
+    let (q, e) = (&curve.deviator_stress_pa, &curve.axial_strain);
+    loading
+        .windows(2)
+        .map(|w| 0.5 * (q[w[0]] + q[w[1]]) * (e[w[1]] - e[w[0]]))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loops_are_found_and_cut_from_the_loading_branch() {
+        // 0..10 up, 10..6 down, 6..10 up, then on to the peak 20.
+        let q = [0.0, 5.0, 10.0, 8.0, 6.0, 8.0, 10.0, 15.0, 20.0];
+        let loops = find_loops(&q, 8, 20.0);
+        assert_eq!(
+            loops,
+            vec![Loop {
+                top: 2,
+                bottom: 4,
+                regained: 6
+            }]
+        );
+        assert_eq!(loading_branch(8, &loops), vec![0, 1, 2, 6, 7, 8]);
+    }
+}

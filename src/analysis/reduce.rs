@@ -1,0 +1,481 @@
+//! Reduction of a canonical [`Record`] to a stress-strain [`Curve`]: stage selection, zero
+//! offset at the start of deviatoric loading, strain measure, area and membrane corrections.
+//! Every step applied is written into [`Curve::corrections`]. Formulas: `docs/analysis.md`.
+
+use crate::analysis::result::Curve;
+use crate::record::{Channel, Record};
+use crate::{Error, Result};
+
+/// How axial and radial strains are measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StrainMeasure {
+    /// Engineering strain dL/L0 (ASTM D7012 rock default).
+    #[default]
+    Engineering,
+    /// True (Hencky) strain -ln(1 - e_eng).
+    True,
+}
+
+/// Cross-sectional area correction applied to the deviator stress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AreaCorrection {
+    /// Initial area A0 (ASTM D7012 rock default).
+    #[default]
+    None,
+    /// Right cylinder at constant volume: A = A0 / (1 - ea) (ASTM D4767).
+    RightCylinder,
+    /// Drained: A = A0 (1 - ev) / (1 - ea) (ASTM D7181, BS 1377-8); needs volumetric strain.
+    Drained,
+}
+
+/// Membrane correction subtracted from the deviator stress.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MembraneCorrection {
+    /// BS 1377-8 / ASTM D4767: dq = 4 Em tm ea / D.
+    Astm {
+        /// Membrane Young's modulus Em, Pa (about 1.4e6 Pa for latex).
+        modulus_pa: f64,
+        /// Membrane thickness tm, m; `None` takes the specimen's.
+        thickness_m: Option<f64>,
+    },
+    /// The seed report's eq. 15: dq = (0.038/D - 0.0017 ea^2 + 0.1295 |ea| + 0.0517) kPa with
+    /// D in m and ea in percent (BS 1377-8 chart units; see `docs/analysis.md`).
+    SeedEq15,
+}
+
+/// Where the zero of strain and deviator is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ZeroOffset {
+    /// Auto-detected start of deviatoric loading (first rise of q above 2 % of its range).
+    #[default]
+    Auto,
+    /// The sample with this index (0-based, within the selected stage).
+    Index(usize),
+    /// No zeroing: the values as recorded.
+    None,
+}
+
+/// Options of [`reduce`]. The default is the rock default (D7012): engineering strain,
+/// initial area, no membrane correction, auto zero, auto stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReduceOptions {
+    /// Strain measure.
+    pub strain: StrainMeasure,
+    /// Area correction.
+    pub area: AreaCorrection,
+    /// Membrane correction, if any.
+    pub membrane: Option<MembraneCorrection>,
+    /// Zero offset.
+    pub zero: ZeroOffset,
+    /// Stage to analyse (value of the `stage` channel); `None` picks the stage with the largest
+    /// deviator rise.
+    pub stage: Option<i64>,
+}
+
+/// Fraction of the deviator range that marks the start of deviatoric loading.
+const LOADING_START_FRACTION: f64 = 0.02;
+
+/// Reduces one record to its shear-stage stress-strain curve.
+pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
+    let ctx = format!("reduce {}", record.source);
+    let mut notes = Vec::new();
+    let rows = select_stage(record, opts.stage, &mut notes, &ctx)?;
+    if rows.len() < 2 {
+        return Err(Error::analysis(
+            &ctx,
+            "fewer than 2 samples in the shear stage",
+        ));
+    }
+    let take = |c: Channel| {
+        record
+            .channel(c)
+            .map(|v| rows.iter().map(|&i| v[i]).collect())
+    };
+    let d0 = record.specimen.diameter_m;
+    let l0 = record.specimen.height_m;
+
+    let mut q: Vec<f64> = deviator(&take, d0, &mut notes, &ctx)?;
+    let mut ea: Vec<f64> = match (take(Channel::AxialStrain), take(Channel::AxialDisplacement)) {
+        (Some(e), _) => e,
+        (None, Some(d)) => {
+            let l0 = positive(l0, "height_m", &ctx)?;
+            notes.push(format!(
+                "axial strain = axial displacement / L0 (L0 = {l0} m)"
+            ));
+            d.iter().map(|x| x / l0).collect()
+        }
+        _ => {
+            return Err(Error::analysis(
+                &ctx,
+                "no axial_strain or axial_displacement channel",
+            ));
+        }
+    };
+    let mut er: Option<Vec<f64>> = match (
+        take(Channel::RadialStrain),
+        take(Channel::RadialDisplacement),
+    ) {
+        (Some(e), _) => Some(e),
+        (None, Some(d)) => {
+            let r0 = positive(d0, "diameter_m", &ctx)? / 2.0;
+            notes.push(format!(
+                "radial strain = radial displacement / (D0/2) (D0/2 = {r0} m)"
+            ));
+            Some(d.iter().map(|x| x / r0).collect())
+        }
+        _ => None,
+    };
+    let mut ev: Option<Vec<f64>> = match (take(Channel::VolumeChange), &er) {
+        (Some(dv), _) => {
+            let v0 = std::f64::consts::PI / 4.0
+                * positive(d0, "diameter_m", &ctx)?.powi(2)
+                * positive(l0, "height_m", &ctx)?;
+            notes.push(format!(
+                "volumetric strain = volume change / V0 (V0 = {v0:e} m^3)"
+            ));
+            Some(dv.iter().map(|x| x / v0).collect())
+        }
+        (None, Some(er)) => Some(ea.iter().zip(er).map(|(a, r)| a + 2.0 * r).collect()),
+        (None, None) => None,
+    };
+    let sigma3 = confining(record, &take, &q, &mut notes);
+    if let Some(bad) = q
+        .iter()
+        .chain(&ea)
+        .chain(er.iter().flatten())
+        .chain(ev.iter().flatten())
+        .position(|v| !v.is_finite())
+    {
+        return Err(Error::analysis(
+            &ctx,
+            format!("non-finite value in the input channels (value #{bad})"),
+        ));
+    }
+
+    let start = zero_index(&q, opts.zero, &ctx)?;
+    if let Some(start) = start {
+        notes.push(match opts.zero {
+            ZeroOffset::Index(_) => format!("zero offset at sample {start} (user choice)"),
+            _ => format!(
+                "zero offset at sample {start}: start of deviatoric loading (first rise above {} % of the deviator range)",
+                LOADING_START_FRACTION * 100.0
+            ),
+        });
+        for v in [Some(&mut q), Some(&mut ea), er.as_mut(), ev.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            let v0 = v[start];
+            v.drain(..start);
+            v.iter_mut().for_each(|x| *x -= v0);
+        }
+    }
+
+    if opts.strain == StrainMeasure::True {
+        notes.push("true (Hencky) strain: e = -ln(1 - e_eng)".into());
+    }
+    // Area and membrane corrections use the engineering strains; the measure is applied last.
+    apply_area(&mut q, &ea, ev.as_deref(), opts.area, &mut notes, &ctx)?;
+    if let Some(m) = opts.membrane {
+        apply_membrane(&mut q, &ea, record, m, &mut notes, &ctx)?;
+    }
+    if opts.strain == StrainMeasure::True {
+        for v in [Some(&mut ea), er.as_mut()].into_iter().flatten() {
+            to_true_strain(v, &ctx)?;
+        }
+        if let (Some(ev), Some(er)) = (ev.as_mut(), &er) {
+            *ev = ea.iter().zip(er).map(|(a, r)| a + 2.0 * r).collect();
+        }
+    }
+    Ok(Curve {
+        source: record.source.clone(),
+        confining_pressure_pa: sigma3,
+        axial_strain: ea,
+        deviator_stress_pa: q,
+        radial_strain: er,
+        volumetric_strain: ev,
+        corrections: notes,
+    })
+}
+
+/// A positive finite specimen dimension, or an error naming it.
+fn positive(value: Option<f64>, name: &str, ctx: &str) -> Result<f64> {
+    match value {
+        Some(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Some(v) => Err(Error::parameter(
+            name,
+            format!("{ctx}: must be > 0, got {v}"),
+        )),
+        None => Err(Error::parameter(
+            name,
+            format!("{ctx}: specimen {name} is needed"),
+        )),
+    }
+}
+
+/// The rows of the stage to analyse.
+fn select_stage(
+    record: &Record,
+    wanted: Option<i64>,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<Vec<usize>> {
+    let Some(stage) = record.channel(Channel::Stage) else {
+        if let Some(s) = wanted {
+            return Err(Error::parameter(
+                "stage",
+                format!("{ctx}: stage {s} requested but the record has no stage channel"),
+            ));
+        }
+        return Ok((0..record.len()).collect());
+    };
+    let q = record
+        .channel(Channel::DeviatorStress)
+        .or(record.channel(Channel::AxialForce));
+    // Stages in order of appearance with their first row and deviator rise.
+    let mut stages: Vec<(i64, Vec<usize>)> = Vec::new();
+    for (i, &s) in stage.iter().enumerate() {
+        let s = s.round() as i64;
+        match stages.iter_mut().find(|(id, _)| *id == s) {
+            Some((_, rows)) => rows.push(i),
+            None => stages.push((s, vec![i])),
+        }
+    }
+    let rise = |rows: &[usize]| {
+        q.map_or(0.0, |q| {
+            let first = q[rows[0]];
+            rows.iter().map(|&i| q[i] - first).fold(0.0, f64::max)
+        })
+    };
+    let (id, rows) = match wanted {
+        Some(s) => stages.into_iter().find(|(id, _)| *id == s).ok_or_else(|| {
+            Error::parameter("stage", format!("{ctx}: no stage {s} in the record"))
+        })?,
+        None => {
+            let best = (0..stages.len())
+                .max_by(|&a, &b| rise(&stages[a].1).total_cmp(&rise(&stages[b].1)))
+                .unwrap_or(0);
+            stages.swap_remove(best)
+        }
+    };
+    notes.push(format!(
+        "stage {id} analysed ({}; {} rows)",
+        if wanted.is_some() {
+            "user choice"
+        } else {
+            "largest deviator rise"
+        },
+        rows.len()
+    ));
+    Ok(rows)
+}
+
+/// The deviator stress q: the deviator channel, sigma1 - sigma3, or F / A0.
+fn deviator(
+    take: &dyn Fn(Channel) -> Option<Vec<f64>>,
+    d0: Option<f64>,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<Vec<f64>> {
+    if let Some(q) = take(Channel::DeviatorStress) {
+        return Ok(q);
+    }
+    if let (Some(s1), Some(s3)) = (take(Channel::AxialStress), take(Channel::ConfiningPressure)) {
+        notes.push("deviator = axial stress - confining pressure".into());
+        return Ok(s1.iter().zip(&s3).map(|(a, b)| a - b).collect());
+    }
+    if let Some(f) = take(Channel::AxialForce) {
+        let d0 = positive(d0, "diameter_m", ctx)?;
+        let a0 = std::f64::consts::PI / 4.0 * d0 * d0;
+        notes.push(format!("deviator = axial force / A0 (A0 = {a0:e} m^2)"));
+        return Ok(f.iter().map(|x| x / a0).collect());
+    }
+    Err(Error::analysis(
+        ctx,
+        "no deviator_stress, axial_stress + confining_pressure or axial_force channel",
+    ))
+}
+
+/// Confining pressure during shearing (effective when pore pressure is recorded), Pa.
+fn confining(
+    record: &Record,
+    take: &dyn Fn(Channel) -> Option<Vec<f64>>,
+    q: &[f64],
+    notes: &mut Vec<String>,
+) -> f64 {
+    let peak = (0..q.len()).max_by(|&a, &b| q[a].total_cmp(&q[b]).then(b.cmp(&a)));
+    let mut sigma3 = match (
+        take(Channel::ConfiningPressure),
+        record.confining_pressure_pa,
+    ) {
+        (Some(s3), _) => {
+            let mean = s3.iter().sum::<f64>() / s3.len().max(1) as f64;
+            notes.push(format!(
+                "confining pressure = mean of the channel over the stage ({mean:e} Pa)"
+            ));
+            mean
+        }
+        (None, Some(p)) => p,
+        (None, None) => {
+            notes.push("confining pressure unknown: 0 Pa assumed".into());
+            0.0
+        }
+    };
+    if let (Some(u), Some(p)) = (take(Channel::PorePressure), peak) {
+        sigma3 -= u[p];
+        notes.push(format!(
+            "effective confining pressure sigma3' = sigma3 - u at the peak (u = {:e} Pa)",
+            u[p]
+        ));
+    }
+    sigma3
+}
+
+/// The index where deviatoric loading starts, or `None` for no zeroing.
+fn zero_index(q: &[f64], zero: ZeroOffset, ctx: &str) -> Result<Option<usize>> {
+    match zero {
+        ZeroOffset::None => Ok(None),
+        ZeroOffset::Index(i) if i + 1 < q.len() => Ok(Some(i)),
+        ZeroOffset::Index(i) => Err(Error::parameter(
+            "zero",
+            format!(
+                "{ctx}: zero index {i} leaves fewer than 2 of the {} samples",
+                q.len()
+            ),
+        )),
+        ZeroOffset::Auto => {
+            let (lo, hi) = q
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                    (l.min(v), h.max(v))
+                });
+            let threshold = q[0] + LOADING_START_FRACTION * (hi - lo);
+            let Some(rise) = q.iter().position(|&v| v > threshold) else {
+                return Ok(Some(0));
+            };
+            // The last minimum before the rise is where loading starts.
+            let start = (0..=rise)
+                .rev()
+                .min_by(|&a, &b| q[a].total_cmp(&q[b]))
+                .unwrap_or(0);
+            Ok(Some(start.min(q.len() - 2)))
+        }
+    }
+}
+
+/// Divides q by the area ratio A/A0.
+fn apply_area(
+    q: &mut [f64],
+    ea: &[f64],
+    ev: Option<&[f64]>,
+    area: AreaCorrection,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<()> {
+    let ratio = |i: usize| -> f64 {
+        match area {
+            AreaCorrection::None => 1.0,
+            AreaCorrection::RightCylinder => 1.0 - ea[i],
+            AreaCorrection::Drained => (1.0 - ea[i]) / (1.0 - ev.map_or(0.0, |v| v[i])),
+        }
+    };
+    match area {
+        AreaCorrection::None => {
+            notes.push("stress on the initial area A0".into());
+            return Ok(());
+        }
+        AreaCorrection::RightCylinder => notes.push("area correction A = A0/(1 - ea)".into()),
+        AreaCorrection::Drained => {
+            if ev.is_none() {
+                return Err(Error::parameter(
+                    "area",
+                    format!("{ctx}: the drained area correction needs volumetric strain"),
+                ));
+            }
+            notes.push("area correction A = A0 (1 - ev)/(1 - ea)".into())
+        }
+    }
+    for (i, qi) in q.iter_mut().enumerate() {
+        let r = ratio(i);
+        if !(r.is_finite() && r > 0.0) {
+            return Err(Error::analysis(
+                ctx,
+                format!("area correction undefined at sample {i} (strain reaches 100 %)"),
+            ));
+        }
+        *qi *= r;
+    }
+    Ok(())
+}
+
+/// The membrane correction dq at axial strain `ea` (fraction), Pa.
+pub fn membrane_correction_pa(
+    m: MembraneCorrection,
+    diameter_m: f64,
+    thickness_m: f64,
+    ea: f64,
+) -> f64 {
+    match m {
+        MembraneCorrection::Astm { modulus_pa, .. } => {
+            4.0 * modulus_pa * thickness_m * ea / diameter_m
+        }
+        MembraneCorrection::SeedEq15 => {
+            let e_pct = 100.0 * ea;
+            1e3 * (0.038 / diameter_m - 0.0017 * e_pct * e_pct + 0.1295 * e_pct.abs() + 0.0517)
+        }
+    }
+}
+
+/// Subtracts the membrane correction from q.
+fn apply_membrane(
+    q: &mut [f64],
+    ea: &[f64],
+    record: &Record,
+    m: MembraneCorrection,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<()> {
+    let d = positive(record.specimen.diameter_m, "diameter_m", ctx)?;
+    let t = match m {
+        MembraneCorrection::Astm {
+            modulus_pa,
+            thickness_m,
+        } => {
+            if !(modulus_pa.is_finite() && modulus_pa > 0.0) {
+                return Err(Error::parameter(
+                    "membrane_modulus",
+                    format!("{ctx}: must be > 0, got {modulus_pa}"),
+                ));
+            }
+            let t = positive(
+                thickness_m.or(record.specimen.membrane_thickness_m),
+                "membrane_thickness_m",
+                ctx,
+            )?;
+            notes.push(format!("membrane correction dq = 4 Em tm ea / D (Em = {modulus_pa:e} Pa, tm = {t:e} m, D = {d:e} m)"));
+            t
+        }
+        MembraneCorrection::SeedEq15 => {
+            notes.push(format!("membrane correction (seed eq. 15) dq = (0.038/D - 0.0017 ea% ^2 + 0.1295 |ea%| + 0.0517) kPa (D = {d:e} m)"));
+            0.0
+        }
+    };
+    for (qi, &e) in q.iter_mut().zip(ea) {
+        *qi -= membrane_correction_pa(m, d, t, e);
+    }
+    Ok(())
+}
+
+/// Converts engineering strains to true strains in place.
+fn to_true_strain(v: &mut [f64], ctx: &str) -> Result<()> {
+    for (i, x) in v.iter_mut().enumerate() {
+        if *x >= 1.0 {
+            return Err(Error::analysis(
+                ctx,
+                format!("strain reaches 100 % at sample {i}: no true strain"),
+            ));
+        }
+        *x = -(1.0 - *x).ln();
+    }
+    Ok(())
+}
