@@ -31,8 +31,6 @@ const AUTO_R2: f64 = 0.995;
 const AUTO_SLOPE_TOL: f64 = 0.02;
 /// A drop below the running maximum of this fraction of peak starts an unloading branch.
 const LOOP_DROP: f64 = 0.1;
-/// A reload must regain this fraction of the turning-point stress to close a loop.
-const LOOP_REGAIN: f64 = 0.98;
 /// The residual window: this last fraction of the post-peak strain range.
 const RESIDUAL_TAIL: f64 = 0.1;
 /// Largest deviator change across the residual window, fraction of peak, for a residual.
@@ -248,7 +246,9 @@ struct Loop {
     regained: usize,
 }
 
-/// Finds the unload-reload loops before the peak in one pass.
+/// Finds the unload-reload loops before the peak in one pass: a drop of 10 % of peak below
+/// the running maximum, closed where the reload exceeds that maximum (it must, the peak
+/// being the global maximum).
 fn find_loops(q: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
     let drop = LOOP_DROP * qp;
     let mut loops = Vec::new();
@@ -263,10 +263,10 @@ fn find_loops(q: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
         if q[top] - q[i] < drop {
             continue;
         }
-        // Unloading: the bottom is the minimum before the reload regains the turning point.
+        // Unloading: the bottom is the minimum before the reload exceeds the turning point.
         let mut bottom = i;
         let mut j = i;
-        while j < peak_idx && q[j] < LOOP_REGAIN * q[top] {
+        while j < peak_idx && q[j] <= q[top] {
             if q[j] < q[bottom] {
                 bottom = j;
             }
@@ -521,9 +521,10 @@ mod tests {
             vec![Loop {
                 top: 2,
                 bottom: 4,
-                regained: 6
+                regained: 7
             }]
         );
-        assert_eq!(loading_branch(8, &loops), vec![0, 1, 2, 6, 7, 8]);
+        // The reload is left out until it exceeds the turning point.
+        assert_eq!(loading_branch(8, &loops), vec![0, 1, 2, 7, 8]);
     }
 }

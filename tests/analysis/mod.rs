@@ -21,15 +21,15 @@ pub fn curve(points: &[(f64, f64)], sigma3: f64) -> Curve {
     }
 }
 
-/// Samples a piecewise-linear function of strain through `knots` at `n` equal steps.
-pub fn sample(knots: &[(f64, f64)], n: usize) -> Vec<(f64, f64)> {
-    let (e0, e1) = (knots[0].0, knots[knots.len() - 1].0);
-    (0..=n)
-        .map(|k| {
-            let e = e0 + (e1 - e0) * k as f64 / n as f64;
-            let seg = knots.windows(2).find(|w| e <= w[1].0).unwrap_or(&knots[knots.len() - 2..]);
-            let t = (e - seg[0].0) / (seg[1].0 - seg[0].0);
-            (e, seg[0].1 + t * (seg[1].1 - seg[0].1))
-        })
-        .collect()
+/// Walks the polyline through `knots` (strain, value), `per_segment` equal steps per segment;
+/// strain need not be monotonic (unload-reload loops).
+pub fn path(knots: &[(f64, f64)], per_segment: usize) -> Vec<(f64, f64)> {
+    let mut out = vec![knots[0]];
+    for w in knots.windows(2) {
+        for k in 1..=per_segment {
+            let t = k as f64 / per_segment as f64;
+            out.push((w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1)));
+        }
+    }
+    out
 }
