@@ -20,12 +20,19 @@ fn points(s3: &[f64], s1: &[f64], unit: f64) -> Vec<FailurePoint> {
 }
 
 fn close(value: f64, expected: f64, half_digit: f64) {
-    assert!((value - expected).abs() <= half_digit, "{value} vs {expected} +- {half_digit}");
+    assert!(
+        (value - expected).abs() <= half_digit,
+        "{value} vs {expected} +- {half_digit}"
+    );
 }
 
 #[test]
 fn rsdata_tutorial_3_reproduced() {
-    let env = fit_envelope(&points(&[0.0, 3.0, 5.0, 16.0, 27.5], &[15.0, 28.0, 49.0, 84.0, 102.0], MPA));
+    let env = fit_envelope(&points(
+        &[0.0, 3.0, 5.0, 16.0, 27.5],
+        &[15.0, 28.0, 49.0, 84.0, 102.0],
+        MPA,
+    ));
     let mc = env.mohr_coulomb.as_ref().unwrap();
     assert_eq!(mc.method, "least_squares_sigma1_sigma3");
     close(mc.ucs_pa / MPA, 23.4, 0.05);
@@ -48,7 +55,11 @@ fn rsdata_tutorial_3_reproduced() {
 
 #[test]
 fn four_point_sandstone_is_linear_and_hoek_brown_degenerate() {
-    let env = fit_envelope(&points(&[1.0, 5.0, 9.5, 15.0], &[9.2, 28.0, 48.7, 74.0], MPA));
+    let env = fit_envelope(&points(
+        &[1.0, 5.0, 9.5, 15.0],
+        &[9.2, 28.0, 48.7, 74.0],
+        MPA,
+    ));
     let mc = env.mohr_coulomb.as_ref().unwrap();
     close(mc.ucs_pa / MPA, 4.71, 0.005);
     close(mc.n, 4.62, 0.005);
@@ -56,17 +67,34 @@ fn four_point_sandstone_is_linear_and_hoek_brown_degenerate() {
     close(mc.cohesion_pa / MPA, 1.10, 0.005);
     let hb = env.hoek_brown.as_ref().unwrap();
     assert!(hb.sigma_ci_pa.is_none() && hb.mi.is_none());
-    assert!(hb.warnings.iter().any(|w| w.contains("negative sigma_ci^2")), "{:?}", hb.warnings);
+    assert!(
+        hb.warnings
+            .iter()
+            .any(|w| w.contains("negative sigma_ci^2")),
+        "{:?}",
+        hb.warnings
+    );
     let nls = &env.hoek_brown_alternatives[0];
-    assert!(nls.sigma_ci_pa.is_none() && !nls.warnings.is_empty(), "{nls:?}");
+    assert!(
+        nls.sigma_ci_pa.is_none() && !nls.warnings.is_empty(),
+        "{nls:?}"
+    );
 }
 
 #[test]
 fn frio_sand_through_the_origin() {
     let pc = [3.4, 6.9, 10.3];
-    let s1: Vec<f64> = pc.iter().zip([7.1, 20.6, 29.7]).map(|(p, q)| p + q).collect();
+    let s1: Vec<f64> = pc
+        .iter()
+        .zip([7.1, 20.6, 29.7])
+        .map(|(p, q)| p + q)
+        .collect();
     let env = fit_envelope(&points(&pc, &s1, MPA));
-    let mc = env.mohr_coulomb_alternatives.iter().find(|m| m.method == "through_origin").unwrap();
+    let mc = env
+        .mohr_coulomb_alternatives
+        .iter()
+        .find(|m| m.method == "through_origin")
+        .unwrap();
     close(mc.n, 3.86, 0.005);
     close(mc.friction_angle_deg, 36.0, 0.05);
     assert_eq!(mc.ucs_pa, 0.0);
@@ -86,7 +114,11 @@ fn seed_hydrostone_line_gives_back_f_and_ucs() {
     close(mc.friction_angle_deg, 0.56f64.atan().to_degrees(), 1e-9);
     close(mc.cohesion_pa, mc.ucs_pa / (2.0 * n.sqrt()), 1e-6);
     // Exact line: the tangent-to-circles fit agrees with the sigma1-sigma3 fit.
-    let tc = env.mohr_coulomb_alternatives.iter().find(|m| m.method == "tangent_to_circles").unwrap();
+    let tc = env
+        .mohr_coulomb_alternatives
+        .iter()
+        .find(|m| m.method == "tangent_to_circles")
+        .unwrap();
     close(tc.n, n, 1e-9);
     close(tc.ucs_pa / PSI, 5846.0, 1e-6);
     assert!(friction_angle_deg(n) > 29.0);
@@ -96,7 +128,11 @@ fn seed_hydrostone_line_gives_back_f_and_ucs() {
 fn single_test_and_repeated_confining_give_warnings() {
     let one = fit_envelope(&points(&[5.0], &[50.0], MPA));
     assert!(one.mohr_coulomb.is_none() && one.hoek_brown.is_none());
-    assert!(one.warnings.iter().any(|w| w.contains("1 test")), "{:?}", one.warnings);
+    assert!(
+        one.warnings.iter().any(|w| w.contains("1 test")),
+        "{:?}",
+        one.warnings
+    );
     let same = fit_envelope(&points(&[5.0, 5.0], &[50.0, 52.0], MPA));
     assert!(same.mohr_coulomb.is_none());
     assert!(same.warnings.iter().any(|w| w.contains("same sigma3")));

@@ -1,0 +1,279 @@
+//! Bad and extreme input: every case gives a result without NaN or a clear error (never a
+//! panic): empty and constant curves, no post-peak part, a single test, 5 % noise, 1 M rows.
+
+use super::{curve, path};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::time::Instant;
+use triax::analysis::properties::{PropertyOptions, test_properties};
+use triax::analysis::reduce::ReduceOptions;
+use triax::analysis::result::{Analysis, Curve, ModulusMethod, TestResult};
+use triax::analysis::{analyze, analyze_curves};
+use triax::record::{Channel, Record, Specimen};
+
+const MPA: f64 = 1e6;
+
+/// Every number of a test result is finite.
+fn assert_finite(t: &TestResult) {
+    let mut all = vec![
+        t.peak.deviator_stress_pa,
+        t.peak.sigma1_pa,
+        t.peak.axial_strain,
+        t.confining_pressure_pa,
+    ];
+    all.extend(
+        t.youngs_modulus
+            .iter()
+            .chain(&t.unloading_moduli)
+            .map(|m| m.value_pa),
+    );
+    all.extend(t.poisson_ratio.iter().map(|p| p.value));
+    all.extend(t.brittleness.iter().filter_map(|b| b.value));
+    all.extend(t.residual.deviator_stress_pa);
+    all.extend(t.crack_damage_pa);
+    assert!(all.iter().all(|v| v.is_finite()), "{t:?}");
+}
+
+fn assert_analysis_finite(a: &Analysis) {
+    a.tests.iter().for_each(assert_finite);
+    let e = &a.envelope;
+    for mc in e.mohr_coulomb.iter().chain(&e.mohr_coulomb_alternatives) {
+        let v = [
+            mc.ucs_pa,
+            mc.n,
+            mc.friction_angle_deg,
+            mc.cohesion_pa,
+            mc.r2,
+            mc.friction_coefficient,
+        ];
+        assert!(v.iter().all(|x| x.is_finite()), "{mc:?}");
+    }
+    for hb in e.hoek_brown.iter().chain(&e.hoek_brown_alternatives) {
+        assert!(
+            hb.sigma_ci_pa.into_iter().chain(hb.mi).all(f64::is_finite),
+            "{hb:?}"
+        );
+    }
+}
+
+fn triangle(sigma3: f64) -> Curve {
+    curve(
+        &path(
+            &[
+                (0.0, 0.0),
+                (0.004, 100.0 * MPA),
+                (0.006, 50.0 * MPA),
+                (0.01, 50.0 * MPA),
+            ],
+            100,
+        ),
+        sigma3,
+    )
+}
+
+#[test]
+fn empty_constant_and_short_curves_give_clear_errors() {
+    let opts = PropertyOptions::default();
+    let err = test_properties(&curve(&[], 0.0), &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("synthetic") && err.contains("samples"),
+        "{err}"
+    );
+    let flat = curve(&path(&[(0.0, 5.0 * MPA), (0.01, 5.0 * MPA)], 50), 0.0);
+    let err = test_properties(&flat, &opts).unwrap_err().to_string();
+    assert!(err.contains("never rises"), "{err}");
+    let bad = PropertyOptions {
+        modulus_window: Some((0.6, 0.2)),
+        ..Default::default()
+    };
+    let err = test_properties(&triangle(0.0), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("modulus_window"), "{err}");
+    let mut nan = triangle(0.0);
+    nan.deviator_stress_pa[3] = f64::NAN;
+    assert!(test_properties(&nan, &opts).is_err());
+}
+
+#[test]
+fn a_record_without_post_peak_has_no_residual_and_says_why() {
+    let rising = curve(&path(&[(0.0, 0.0), (0.004, 100.0 * MPA)], 100), 0.0);
+    let t = test_properties(&rising, &PropertyOptions::default()).unwrap();
+    assert!(t.residual.deviator_stress_pa.is_none());
+    assert!(
+        t.residual
+            .reason
+            .as_ref()
+            .unwrap()
+            .contains("ends at the peak")
+    );
+    for name in [
+        "stress_drop_bishop",
+        "tarasov_potvin_k",
+        "tarasov_potvin_a",
+        "meng_bd",
+    ] {
+        let b = t.brittleness.iter().find(|b| b.name == name).unwrap();
+        assert!(b.value.is_none() && b.reason.is_some(), "{b:?}");
+    }
+    assert_finite(&t);
+}
+
+#[test]
+fn a_single_test_gives_no_envelope_and_a_warning() {
+    let a = analyze_curves(&[triangle(5.0 * MPA)], &PropertyOptions::default()).unwrap();
+    assert!(a.envelope.mohr_coulomb.is_none());
+    assert!(
+        a.envelope
+            .warnings
+            .iter()
+            .any(|w| w.contains("at least 2 tests"))
+    );
+    let sin_phi = a.tests[0]
+        .brittleness
+        .iter()
+        .find(|b| b.name == "sin_phi")
+        .unwrap();
+    assert!(sin_phi.value.is_none() && sin_phi.reason.is_some());
+    assert_analysis_finite(&a);
+}
+
+#[test]
+fn envelope_indices_are_added_over_several_tests() {
+    // Peaks 100 MPa deviator at sigma3 = 0, 10, 20 MPa plus 3 sigma3 each: sigma1 = 100 + 4 sigma3.
+    let curves: Vec<Curve> = [0.0, 10.0, 20.0]
+        .iter()
+        .map(|&s3| {
+            let q = 100.0 + 3.0 * s3;
+            curve(
+                &path(
+                    &[
+                        (0.0, 0.0),
+                        (0.004, q * MPA),
+                        (0.006, 0.5 * q * MPA),
+                        (0.01, 0.5 * q * MPA),
+                    ],
+                    100,
+                ),
+                s3 * MPA,
+            )
+        })
+        .collect();
+    let props = PropertyOptions {
+        tensile_strength_pa: Some(10.0 * MPA),
+        ..Default::default()
+    };
+    let a = analyze_curves(&curves, &props).unwrap();
+    let mc = a.envelope.mohr_coulomb.as_ref().unwrap();
+    assert!((mc.n - 4.0).abs() < 1e-9 && (mc.ucs_pa - 100.0 * MPA).abs() < 1e-3);
+    for t in &a.tests {
+        let sin_phi = t
+            .brittleness
+            .iter()
+            .find(|b| b.name == "sin_phi")
+            .unwrap()
+            .value
+            .unwrap();
+        assert!((sin_phi - 3.0 / 5.0).abs() < 1e-12); // (n - 1)/(n + 1)
+        let b1 = t
+            .brittleness
+            .iter()
+            .find(|b| b.name == "hucka_das_b1")
+            .unwrap()
+            .value
+            .unwrap();
+        assert!((b1 - 10.0).abs() < 1e-9);
+    }
+    assert_analysis_finite(&a);
+}
+
+#[test]
+fn five_percent_noise_still_gives_finite_properties() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+    let noise = Normal::new(0.0, 0.05 * 100.0 * MPA).unwrap();
+    let mut c = curve(
+        &path(
+            &[
+                (0.0, 0.0),
+                (0.004, 100.0 * MPA),
+                (0.006, 50.0 * MPA),
+                (0.01, 50.0 * MPA),
+            ],
+            2000,
+        ),
+        0.0,
+    );
+    c.deviator_stress_pa
+        .iter_mut()
+        .for_each(|q| *q += noise.sample(&mut rng));
+    let t = test_properties(&c, &PropertyOptions::default()).unwrap();
+    assert_finite(&t);
+    // The noise is 5 % of peak: E within 25 % of the 25 GPa slope and the peak within 25 % of
+    // 100 MPa (the maximum of ~6000 noisy samples sits about 3.5 sigma above the curve).
+    let e = t
+        .youngs_modulus
+        .iter()
+        .find(|m| m.method == ModulusMethod::LinearAuto)
+        .unwrap()
+        .value_pa;
+    assert!((e / 25e9 - 1.0).abs() < 0.25, "E = {e}");
+    assert!((t.peak.deviator_stress_pa / (100.0 * MPA) - 1.0).abs() < 0.25);
+}
+
+#[test]
+fn a_million_rows_are_analysed_quickly() {
+    let n = 1_000_000;
+    let d = 0.05;
+    let a0 = std::f64::consts::PI / 4.0 * d * d;
+    let pts = path(
+        &[
+            (0.0, 0.0),
+            (0.004, 100.0 * MPA),
+            (0.006, 50.0 * MPA),
+            (0.01, 50.0 * MPA),
+        ],
+        n / 3,
+    );
+    let rec = Record {
+        source: "big.csv".into(),
+        specimen: Specimen {
+            diameter_m: Some(d),
+            height_m: Some(0.1),
+            membrane_thickness_m: None,
+        },
+        confining_pressure_pa: Some(0.0),
+        channels: [
+            (
+                Channel::AxialDisplacement,
+                pts.iter().map(|p| p.0 * 0.1).collect(),
+            ),
+            (Channel::AxialForce, pts.iter().map(|p| p.1 * a0).collect()),
+            (
+                Channel::RadialStrain,
+                pts.iter().map(|p| -0.25 * p.0).collect(),
+            ),
+        ]
+        .into_iter()
+        .collect(),
+        ..Record::default()
+    };
+    let start = Instant::now();
+    let (curves, a) = analyze(
+        &[rec],
+        &ReduceOptions::default(),
+        &PropertyOptions::default(),
+    )
+    .unwrap();
+    let elapsed = start.elapsed();
+    eprintln!(
+        "analyze of {} rows: {elapsed:?}",
+        curves[0].axial_strain.len()
+    );
+    assert_analysis_finite(&a);
+    assert!((a.tests[0].peak.deviator_stress_pa / (100.0 * MPA) - 1.0).abs() < 1e-9);
+    // Budget 1 s on a quiet core; 3 s leaves room for the shared build machine.
+    assert!(elapsed.as_secs_f64() < 3.0, "{elapsed:?}");
+}

@@ -28,7 +28,10 @@ pub fn path(knots: &[(f64, f64)], per_segment: usize) -> Vec<(f64, f64)> {
     for w in knots.windows(2) {
         for k in 1..=per_segment {
             let t = k as f64 / per_segment as f64;
-            out.push((w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1)));
+            out.push((
+                w[0].0 + t * (w[1].0 - w[0].0),
+                w[0].1 + t * (w[1].1 - w[0].1),
+            ));
         }
     }
     out

@@ -18,7 +18,14 @@ fn close(a: f64, b: f64, rel: f64) {
 /// flat residual to 0.8 %. Radial strain: -0.1 ea on the toe, slope -0.3 to 80 MPa, -0.8 above.
 fn rock() -> triax::analysis::result::Curve {
     let e80 = 0.001 + 70.0 / 30_000.0;
-    let knots = [(0.0, 0.0), (0.001, 10.0 * MPA), (e80, 80.0 * MPA), (0.004, 100.0 * MPA), (0.005, 60.0 * MPA), (0.008, 60.0 * MPA)];
+    let knots = [
+        (0.0, 0.0),
+        (0.001, 10.0 * MPA),
+        (e80, 80.0 * MPA),
+        (0.004, 100.0 * MPA),
+        (0.005, 60.0 * MPA),
+        (0.008, 60.0 * MPA),
+    ];
     let pts = path(&knots, 500);
     let mut c = curve(&pts, 5.0 * MPA);
     let er: Vec<f64> = c
@@ -35,13 +42,23 @@ fn rock() -> triax::analysis::result::Curve {
             }
         })
         .collect();
-    c.volumetric_strain = Some(c.axial_strain.iter().zip(&er).map(|(a, r)| a + 2.0 * r).collect());
+    c.volumetric_strain = Some(
+        c.axial_strain
+            .iter()
+            .zip(&er)
+            .map(|(a, r)| a + 2.0 * r)
+            .collect(),
+    );
     c.radial_strain = Some(er);
     c
 }
 
 fn modulus(t: &TestResult, m: ModulusMethod) -> f64 {
-    t.youngs_modulus.iter().find(|x| x.method == m).unwrap().value_pa
+    t.youngs_modulus
+        .iter()
+        .find(|x| x.method == m)
+        .unwrap()
+        .value_pa
 }
 
 fn index(t: &TestResult, name: &str) -> Option<f64> {
@@ -50,7 +67,10 @@ fn index(t: &TestResult, name: &str) -> Option<f64> {
 
 #[test]
 fn moduli_and_poisson_on_a_piecewise_linear_curve() {
-    let opts = PropertyOptions { modulus_window: Some((0.2, 0.6)), ..Default::default() };
+    let opts = PropertyOptions {
+        modulus_window: Some((0.2, 0.6)),
+        ..Default::default()
+    };
     let t = test_properties(&rock(), &opts).unwrap();
     close(t.peak.deviator_stress_pa, 100.0 * MPA, 1e-12);
     close(t.peak.sigma1_pa, 105.0 * MPA, 1e-12);
@@ -61,12 +81,30 @@ fn moduli_and_poisson_on_a_piecewise_linear_curve() {
     // Secant to 50 MPa, reached at ea = 0.001 + 40/30000.
     let e50 = 0.001 + 40.0 / 30_000.0;
     close(modulus(&t, ModulusMethod::Secant50), 50.0 * MPA / e50, 1e-9);
-    let auto = t.youngs_modulus.iter().find(|m| m.method == ModulusMethod::LinearAuto).unwrap();
-    assert!(auto.window.lower >= 0.1 - 1e-9 && auto.window.upper >= 0.6, "{:?}", auto.window);
-    let nu = |m| t.poisson_ratio.iter().find(|p| p.method == m).unwrap().value;
+    let auto = t
+        .youngs_modulus
+        .iter()
+        .find(|m| m.method == ModulusMethod::LinearAuto)
+        .unwrap();
+    assert!(
+        auto.window.lower >= 0.1 - 1e-9 && auto.window.upper >= 0.6,
+        "{:?}",
+        auto.window
+    );
+    let nu = |m| {
+        t.poisson_ratio
+            .iter()
+            .find(|p| p.method == m)
+            .unwrap()
+            .value
+    };
     close(nu(ModulusMethod::Tangent50), 0.3, 1e-9);
     close(nu(ModulusMethod::Window), 0.3, 1e-9);
-    close(nu(ModulusMethod::Secant50), (0.0001 + 0.3 * 40.0 / 30_000.0) / e50, 1e-9);
+    close(
+        nu(ModulusMethod::Secant50),
+        (0.0001 + 0.3 * 40.0 / 30_000.0) / e50,
+        1e-9,
+    );
     // Volumetric strain turns at 80 MPa (slope 1 - 0.6 > 0 below, 1 - 1.6 < 0 above); the knot
     // is a sample, so the threshold is exact.
     close(t.crack_damage_pa.unwrap(), 80.0 * MPA, 1e-9);
@@ -76,20 +114,43 @@ fn moduli_and_poisson_on_a_piecewise_linear_curve() {
 
 #[test]
 fn brittleness_indices_match_hand_calculations() {
-    let opts = PropertyOptions { tensile_strength_pa: Some(10.0 * MPA), ..Default::default() };
+    let opts = PropertyOptions {
+        tensile_strength_pa: Some(10.0 * MPA),
+        ..Default::default()
+    };
     let t = test_properties(&rock(), &opts).unwrap();
     close(index(&t, "stress_drop_bishop").unwrap(), 0.4, 1e-9);
     // Post-peak modulus M = (60 - 100) MPa / 0.1 % = -40 GPa; E = 30 GPa.
-    close(index(&t, "tarasov_potvin_k").unwrap(), (-40.0 - 30.0) / -40.0, 1e-9);
+    close(
+        index(&t, "tarasov_potvin_k").unwrap(),
+        (-40.0 - 30.0) / -40.0,
+        1e-9,
+    );
     close(index(&t, "tarasov_potvin_a").unwrap(), 30.0 / -40.0, 1e-9);
-    close(index(&t, "meng_bd").unwrap(), 0.4 * 40_000f64.log10() / 10.0, 1e-9);
+    close(
+        index(&t, "meng_bd").unwrap(),
+        0.4 * 40_000f64.log10() / 10.0,
+        1e-9,
+    );
     // Elastic strain 100 MPa / 30 GPa over 0.4 %; energies: 5 kJ/m^3 toe + 165 kJ/m^3, elastic
     // 100^2/(2 * 30000) MJ/m^3.
-    close(index(&t, "hucka_das_strain_ratio").unwrap(), (100.0 / 30_000.0) / 0.004, 1e-9);
-    close(index(&t, "hucka_das_energy_ratio").unwrap(), (1e16 / 6e10) / 170_000.0, 1e-9);
+    close(
+        index(&t, "hucka_das_strain_ratio").unwrap(),
+        (100.0 / 30_000.0) / 0.004,
+        1e-9,
+    );
+    close(
+        index(&t, "hucka_das_energy_ratio").unwrap(),
+        (1e16 / 6e10) / 170_000.0,
+        1e-9,
+    );
     close(index(&t, "strain_at_peak").unwrap(), 0.004, 1e-12);
     // Confined test: B1/B2 wait for the envelope UCS.
-    let b1 = t.brittleness.iter().find(|b| b.name == "hucka_das_b1").unwrap();
+    let b1 = t
+        .brittleness
+        .iter()
+        .find(|b| b.name == "hucka_das_b1")
+        .unwrap();
     assert!(b1.value.is_none() && b1.reason.as_ref().unwrap().contains("confined"));
     assert!(index(&t, "rickman").is_some());
     let mut unconfined = rock();
@@ -114,13 +175,29 @@ fn unloading_modulus_of_a_loop_and_loading_moduli_without_it() {
     let t = test_properties(&curve(&path(&knots, 200), 0.0), &PropertyOptions::default()).unwrap();
     assert_eq!(t.unloading_moduli.len(), 1);
     close(t.unloading_moduli[0].value_pa, 200.0 * GPA, 1e-9);
-    for m in [ModulusMethod::Tangent50, ModulusMethod::Secant50, ModulusMethod::LinearAuto] {
+    for m in [
+        ModulusMethod::Tangent50,
+        ModulusMethod::Secant50,
+        ModulusMethod::LinearAuto,
+    ] {
         close(modulus(&t, m), 30.0 * GPA, 1e-9);
     }
     // Hucka-Das uses the unloading modulus when a loop exists.
-    close(index(&t, "hucka_das_strain_ratio").unwrap(), (90.0 / 200_000.0) / 0.003, 1e-9);
+    close(
+        index(&t, "hucka_das_strain_ratio").unwrap(),
+        (90.0 / 200_000.0) / 0.003,
+        1e-9,
+    );
     // The record ends while the stress still drops: no residual, with the reason.
     assert!(t.residual.deviator_stress_pa.is_none());
-    assert!(t.residual.reason.as_ref().unwrap().contains("still changing"), "{:?}", t.residual);
+    assert!(
+        t.residual
+            .reason
+            .as_ref()
+            .unwrap()
+            .contains("still changing"),
+        "{:?}",
+        t.residual
+    );
     assert!(index(&t, "stress_drop_bishop").is_none());
 }

@@ -4,7 +4,8 @@
 
 use std::f64::consts::PI;
 use triax::analysis::reduce::{
-    AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure, ZeroOffset, membrane_correction_pa, reduce,
+    AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure, ZeroOffset,
+    membrane_correction_pa, reduce,
 };
 use triax::record::{Channel, Record, Specimen};
 
@@ -35,7 +36,10 @@ fn force_and_displacement_become_stress_and_strain_from_the_loading_start() {
     let a0 = PI / 4.0 * D * D;
     let force = vec![100.0, 100.0, 100.0, 1100.0, 2100.0, 3100.0];
     let disp = vec![0.0, 0.05e-3, 0.1e-3, 0.2e-3, 0.3e-3, 0.4e-3];
-    let rec = record(&[(Channel::AxialForce, force), (Channel::AxialDisplacement, disp)]);
+    let rec = record(&[
+        (Channel::AxialForce, force),
+        (Channel::AxialDisplacement, disp),
+    ]);
     let c = reduce(&rec, &ReduceOptions::default()).unwrap();
     // The last sample before the rise (index 2) is the zero: 4 samples remain.
     assert_eq!(c.axial_strain.len(), 4);
@@ -43,11 +47,31 @@ fn force_and_displacement_become_stress_and_strain_from_the_loading_start() {
     close(c.deviator_stress_pa[3], 3000.0 / a0, 1e-12);
     assert_eq!(c.deviator_stress_pa[0], 0.0);
     assert_eq!(c.confining_pressure_pa, 2e6);
-    assert!(c.corrections.iter().any(|s| s.contains("zero offset at sample 2")), "{:?}", c.corrections);
+    assert!(
+        c.corrections
+            .iter()
+            .any(|s| s.contains("zero offset at sample 2")),
+        "{:?}",
+        c.corrections
+    );
     // Manual override and no zeroing.
-    let at1 = reduce(&rec, &ReduceOptions { zero: ZeroOffset::Index(1), ..Default::default() }).unwrap();
+    let at1 = reduce(
+        &rec,
+        &ReduceOptions {
+            zero: ZeroOffset::Index(1),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(at1.axial_strain.len(), 5);
-    let raw = reduce(&rec, &ReduceOptions { zero: ZeroOffset::None, ..Default::default() }).unwrap();
+    let raw = reduce(
+        &rec,
+        &ReduceOptions {
+            zero: ZeroOffset::None,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     close(raw.deviator_stress_pa[0], 100.0 / a0, 1e-12);
 }
 
@@ -59,13 +83,34 @@ fn area_corrections_and_true_strain_match_hand_values() {
         (Channel::DeviatorStress, vec![0.0, 1e6]),
         (Channel::RadialStrain, vec![0.0, -0.03]),
     ]);
-    let opts = |area, strain| ReduceOptions { area, strain, zero: ZeroOffset::None, ..Default::default() };
-    let none = reduce(&rec, &opts(AreaCorrection::None, StrainMeasure::Engineering)).unwrap();
+    let opts = |area, strain| ReduceOptions {
+        area,
+        strain,
+        zero: ZeroOffset::None,
+        ..Default::default()
+    };
+    let none = reduce(
+        &rec,
+        &opts(AreaCorrection::None, StrainMeasure::Engineering),
+    )
+    .unwrap();
     close(none.deviator_stress_pa[1], 1e6, 1e-12);
-    close(none.volumetric_strain.as_ref().unwrap()[1], 0.1 - 0.06, 1e-12);
-    let cyl = reduce(&rec, &opts(AreaCorrection::RightCylinder, StrainMeasure::Engineering)).unwrap();
+    close(
+        none.volumetric_strain.as_ref().unwrap()[1],
+        0.1 - 0.06,
+        1e-12,
+    );
+    let cyl = reduce(
+        &rec,
+        &opts(AreaCorrection::RightCylinder, StrainMeasure::Engineering),
+    )
+    .unwrap();
     close(cyl.deviator_stress_pa[1], 1e6 * 0.9, 1e-12);
-    let drained = reduce(&rec, &opts(AreaCorrection::Drained, StrainMeasure::Engineering)).unwrap();
+    let drained = reduce(
+        &rec,
+        &opts(AreaCorrection::Drained, StrainMeasure::Engineering),
+    )
+    .unwrap();
     close(drained.deviator_stress_pa[1], 1e6 * 0.9 / 0.96, 1e-12);
     let t = reduce(&rec, &opts(AreaCorrection::None, StrainMeasure::True)).unwrap();
     close(t.axial_strain[1], -(0.9f64).ln(), 1e-12); // 0.10536
@@ -75,12 +120,26 @@ fn area_corrections_and_true_strain_match_hand_values() {
 #[test]
 fn membrane_corrections_match_hand_values() {
     // ASTM D4767: 4 * 1.4 MPa * 0.3 mm * 2 % / 50 mm = 672 Pa.
-    let astm = MembraneCorrection::Astm { modulus_pa: 1.4e6, thickness_m: None };
+    let astm = MembraneCorrection::Astm {
+        modulus_pa: 1.4e6,
+        thickness_m: None,
+    };
     close(membrane_correction_pa(astm, D, 0.3e-3, 0.02), 672.0, 1e-12);
     // Seed eq. 15 at D = 38 mm, ea = 10 %: 1 - 0.17 + 1.295 + 0.0517 = 2.1767 kPa.
-    close(membrane_correction_pa(MembraneCorrection::SeedEq15, 0.038, 0.0, 0.1), 2176.7, 1e-9);
-    let rec = record(&[(Channel::AxialStrain, vec![0.0, 0.02]), (Channel::DeviatorStress, vec![0.0, 1e6])]);
-    let opts = ReduceOptions { membrane: Some(astm), zero: ZeroOffset::None, ..Default::default() };
+    close(
+        membrane_correction_pa(MembraneCorrection::SeedEq15, 0.038, 0.0, 0.1),
+        2176.7,
+        1e-9,
+    );
+    let rec = record(&[
+        (Channel::AxialStrain, vec![0.0, 0.02]),
+        (Channel::DeviatorStress, vec![0.0, 1e6]),
+    ]);
+    let opts = ReduceOptions {
+        membrane: Some(astm),
+        zero: ZeroOffset::None,
+        ..Default::default()
+    };
     let c = reduce(&rec, &opts).unwrap();
     close(c.deviator_stress_pa[1], 1e6 - 672.0, 1e-12);
 }
@@ -91,14 +150,32 @@ fn the_stage_with_the_largest_deviator_rise_is_analysed() {
     let stage = vec![1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 3.0, 3.0];
     let q = vec![0.0, 0.05e6, 0.1e6, 0.1e6, 2.0e6, 5.1e6, 3.0e6, 0.0];
     let ea = vec![0.0, 0.001, 0.002, 0.002, 0.004, 0.006, 0.005, 0.004];
-    let rec = record(&[(Channel::Stage, stage), (Channel::DeviatorStress, q), (Channel::AxialStrain, ea)]);
+    let rec = record(&[
+        (Channel::Stage, stage),
+        (Channel::DeviatorStress, q),
+        (Channel::AxialStrain, ea),
+    ]);
     let c = reduce(&rec, &ReduceOptions::default()).unwrap();
     assert_eq!(c.deviator_stress_pa.len(), 3);
     close(c.deviator_stress_pa[2], 5.0e6, 1e-12);
     close(c.axial_strain[2], 0.004, 1e-12);
-    let one = reduce(&rec, &ReduceOptions { stage: Some(1), ..Default::default() }).unwrap();
+    let one = reduce(
+        &rec,
+        &ReduceOptions {
+            stage: Some(1),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(one.deviator_stress_pa.len(), 3);
-    let err = reduce(&rec, &ReduceOptions { stage: Some(7), ..Default::default() }).unwrap_err();
+    let err = reduce(
+        &rec,
+        &ReduceOptions {
+            stage: Some(7),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("stage"), "{err}");
 }
 
@@ -115,10 +192,21 @@ fn pore_pressure_gives_effective_confining_stress() {
 
 #[test]
 fn missing_geometry_is_named() {
-    let mut rec = record(&[(Channel::AxialForce, vec![0.0, 1.0]), (Channel::AxialStrain, vec![0.0, 0.1])]);
+    let mut rec = record(&[
+        (Channel::AxialForce, vec![0.0, 1.0]),
+        (Channel::AxialStrain, vec![0.0, 0.1]),
+    ]);
     rec.specimen.diameter_m = None;
-    let err = reduce(&rec, &ReduceOptions::default()).unwrap_err().to_string();
-    assert!(err.contains("diameter_m") && err.contains("hand.csv"), "{err}");
-    let empty = Record { source: "empty.csv".into(), ..Record::default() };
+    let err = reduce(&rec, &ReduceOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("diameter_m") && err.contains("hand.csv"),
+        "{err}"
+    );
+    let empty = Record {
+        source: "empty.csv".into(),
+        ..Record::default()
+    };
     assert!(reduce(&empty, &ReduceOptions::default()).is_err());
 }
