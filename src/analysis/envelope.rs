@@ -245,7 +245,7 @@ impl CostFunction for HbCost<'_> {
 
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
         let (sci, mi) = (p[0], p[1]);
-        if !(sci > 0.0) {
+        if sci.is_nan() || sci <= 0.0 {
             return Ok(f64::MAX);
         }
         Ok(self

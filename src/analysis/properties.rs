@@ -49,7 +49,7 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         .unwrap_or(0);
     let qp = q[peak_idx];
     let q_min = q.iter().copied().fold(f64::INFINITY, f64::min);
-    if !(qp > 0.0) || qp - q_min <= 1e-9 * qp.abs() {
+    if qp <= 0.0 || qp - q_min <= 1e-9 * qp.abs() {
         return Err(Error::analysis(
             &ctx,
             "the deviator stress never rises (constant or non-positive): no peak",
@@ -133,13 +133,11 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         warnings.push("no radial strain: no Poisson's ratio".into());
     }
 
-    let unloading_moduli: Vec<Modulus> = loops
-        .iter()
-        .filter_map(|lp| {
-            let x = &ea[lp.top..=lp.bottom];
-            let y = &q[lp.top..=lp.bottom];
-            let fit = LinearFit::fit(x, y)?;
-            (fit.slope.is_finite() && fit.slope > 0.0).then(|| Modulus {
+    let mut unloading_moduli = Vec::new();
+    for lp in &loops {
+        let (x, y) = (&ea[lp.top..=lp.bottom], &q[lp.top..=lp.bottom]);
+        match LinearFit::fit(x, y).filter(|f| f.slope > 0.0) {
+            Some(fit) => unloading_moduli.push(Modulus {
                 method: ModulusMethod::Unloading,
                 window: Window {
                     basis: WindowBasis::SampleIndex,
@@ -147,9 +145,13 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
                     upper: lp.bottom as f64,
                 },
                 value_pa: fit.slope,
-            })
-        })
-        .collect();
+            }),
+            None => warnings.push(format!(
+                "unload-reload loop at samples {}-{}: no positive unloading slope",
+                lp.top, lp.bottom
+            )),
+        }
+    }
 
     let residual = residual(curve, peak_idx, qp);
     let crack_damage_pa = crack_damage(curve, &loading, peak_idx, &mut warnings);
@@ -295,6 +297,17 @@ fn loading_branch(peak_idx: usize, loops: &[Loop]) -> Vec<usize> {
     rows
 }
 
+/// A least-squares fit over a window of the loading branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WindowFit {
+    /// Slope dq/dea, Pa.
+    e: f64,
+    /// -d er/d ea, when radial strain exists.
+    nu: Option<f64>,
+    /// r^2 of the q-ea fit.
+    r2: f64,
+}
+
 /// The loading branch with the peak it is scaled by.
 struct Branch<'a> {
     curve: &'a Curve,
@@ -305,12 +318,11 @@ struct Branch<'a> {
 impl Branch<'_> {
     /// Least-squares E and nu over the samples with q in [lo, hi] * peak.
     fn window_fit(&self, lo: f64, hi: f64) -> Option<(f64, Option<f64>)> {
-        let (e, nu, _) = self.fit(lo, hi)?;
-        Some((e, nu))
+        self.fit(lo, hi).map(|f| (f.e, f.nu))
     }
 
     /// E, nu and r^2 of the window fit; `None` with fewer than 3 samples or a non-positive E.
-    fn fit(&self, lo: f64, hi: f64) -> Option<(f64, Option<f64>, f64)> {
+    fn fit(&self, lo: f64, hi: f64) -> Option<WindowFit> {
         let (lo, hi) = (lo * self.qp, hi * self.qp);
         let q = &self.curve.deviator_stress_pa;
         let sel: Vec<usize> = self
@@ -325,14 +337,18 @@ impl Branch<'_> {
         let x: Vec<f64> = sel.iter().map(|&i| self.curve.axial_strain[i]).collect();
         let y: Vec<f64> = sel.iter().map(|&i| q[i]).collect();
         let fit = LinearFit::fit(&x, &y)?;
-        if !(fit.slope > 0.0) {
+        if fit.slope <= 0.0 {
             return None;
         }
         let nu = self.curve.radial_strain.as_ref().and_then(|er| {
             let r: Vec<f64> = sel.iter().map(|&i| er[i]).collect();
             LinearFit::fit(&x, &r).map(|f| -f.slope)
         });
-        Some((fit.slope, nu, fit.r2))
+        Some(WindowFit {
+            e: fit.slope,
+            nu,
+            r2: fit.r2,
+        })
     }
 
     /// Tangent at 50 % of peak: slope over 45-55 %, else the two samples around 50 %.
@@ -375,22 +391,21 @@ impl Branch<'_> {
     /// steps on either side while the slope stays within 2 % and r^2 >= 0.995.
     fn linear_auto(&self) -> Option<(f64, f64, (f64, Option<f64>))> {
         let steps = ((1.0 - AUTO_WIDTH) / AUTO_STEP).round() as usize;
-        let candidates: Vec<(f64, f64, (f64, Option<f64>, f64))> = (0..=steps)
+        let candidates: Vec<(f64, f64, WindowFit)> = (0..=steps)
             .filter_map(|k| {
                 let lo = k as f64 * AUTO_STEP;
                 let hi = lo + AUTO_WIDTH;
                 self.fit(lo, hi).map(|f| (lo, hi, f))
             })
             .collect();
-        let linear = candidates.iter().filter(|c| c.2.2 >= AUTO_R2);
+        let linear = candidates.iter().filter(|c| c.2.r2 >= AUTO_R2);
         let best = linear
-            .max_by(|a, b| a.2.0.total_cmp(&b.2.0))
-            .or_else(|| candidates.iter().max_by(|a, b| a.2.2.total_cmp(&b.2.2)))?;
+            .max_by(|a, b| a.2.e.total_cmp(&b.2.e))
+            .or_else(|| candidates.iter().max_by(|a, b| a.2.r2.total_cmp(&b.2.r2)))?;
         let (mut lo, mut hi, mut fit) = *best;
-        let slope0 = fit.0;
-        let accept = |f: &(f64, Option<f64>, f64)| {
-            f.2 >= AUTO_R2 && (f.0 - slope0).abs() <= AUTO_SLOPE_TOL * slope0
-        };
+        let slope0 = fit.e;
+        let accept =
+            |f: &WindowFit| f.r2 >= AUTO_R2 && (f.e - slope0).abs() <= AUTO_SLOPE_TOL * slope0;
         loop {
             let down = (lo >= AUTO_STEP - 1e-12)
                 .then(|| self.fit(lo - AUTO_STEP, hi))
@@ -413,7 +428,7 @@ impl Branch<'_> {
             }
         }
         let round = |v: f64| (v * 100.0).round() / 100.0;
-        Some((round(lo), round(hi), (fit.0, fit.1)))
+        Some((round(lo), round(hi), (fit.e, fit.nu)))
     }
 }
 
