@@ -123,6 +123,15 @@ pub struct MohrCoulomb {
     pub ucs_ci95_pa: Option<[f64; 2]>,
     /// 95 % confidence interval of n; `None` with fewer than 3 points.
     pub n_ci95: Option<[f64; 2]>,
+    /// Standard error of UCS, Pa; `None` with fewer than 3 points or when not estimated.
+    #[serde(default)]
+    pub ucs_se_pa: Option<f64>,
+    /// Standard error of n; `None` with fewer than 3 points or when not estimated.
+    #[serde(default)]
+    pub n_se: Option<f64>,
+    /// 95 % interval of the friction angle, degrees, mapped from `n_ci95` (phi grows with n).
+    #[serde(default)]
+    pub friction_angle_ci95_deg: Option<[f64; 2]>,
     /// Coefficient of determination of the fit.
     pub r2: f64,
 }
