@@ -125,6 +125,9 @@ fn mohr_coulomb(
         cohesion_pa: ucs / (2.0 * n.sqrt()),
         ucs_ci95_pa: None,
         n_ci95: None,
+        ucs_se_pa: None,
+        n_se: None,
+        friction_angle_ci95_deg: None,
         r2,
     })
 }
@@ -140,7 +143,9 @@ fn mc_least_squares(s3: &[f64], s1: &[f64], w: &mut Vec<String>) -> Option<MohrC
         w,
     )?;
     mc.ucs_ci95_pa = fit.intercept_ci95();
-    mc.n_ci95 = fit.slope_ci95();
+    mc.ucs_se_pa = fit.intercept_se();
+    mc.n_se = fit.slope_se();
+    set_n_interval(&mut mc, fit.slope_ci95());
     Some(mc)
 }
 
@@ -180,11 +185,21 @@ fn mc_through_origin(s3: &[f64], s1: &[f64], w: &mut Vec<String>) -> Option<Mohr
     };
     let mut mc = mohr_coulomb("through_origin", 0.0, n, r2, w)?;
     let dof = s3.len() - 1;
-    mc.n_ci95 = student_t_975(dof).filter(|_| dof >= 2).map(|t| {
-        let half = t * (sse / dof as f64 / sxx).sqrt();
-        [n - half, n + half]
-    });
+    if dof >= 2 {
+        let se = (sse / dof as f64 / sxx).sqrt();
+        mc.n_se = Some(se);
+        let interval = student_t_975(dof).map(|t| [n - t * se, n + t * se]);
+        set_n_interval(&mut mc, interval);
+    }
     Some(mc)
+}
+
+/// Sets the n interval and maps it to the friction angle (monotonic in n; a lower bound
+/// below 0 is clamped to n = 0, phi = -90 deg).
+fn set_n_interval(mc: &mut MohrCoulomb, interval: Option<[f64; 2]>) {
+    mc.n_ci95 = interval;
+    mc.friction_angle_ci95_deg =
+        interval.map(|[lo, hi]| [friction_angle_deg(lo.max(0.0)), friction_angle_deg(hi)]);
 }
 
 /// Hoek's linear regression: y = (sigma1 - sigma3)^2 on x = sigma3, y = sigma_ci^2 + mi sigma_ci x.

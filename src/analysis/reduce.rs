@@ -231,6 +231,7 @@ fn select_stage(
     };
     let q = record
         .channel(Channel::DeviatorStress)
+        .or(record.channel(Channel::AxialStress))
         .or(record.channel(Channel::AxialForce));
     // Stages in order of appearance with their first row and deviator rise.
     let mut stages: Vec<(i64, Vec<usize>)> = Vec::new();
@@ -307,16 +308,17 @@ fn confining(
     let mut sigma3 = match (
         take(Channel::ConfiningPressure),
         record.confining_pressure_pa,
+        peak,
     ) {
-        (Some(s3), _) => {
-            let mean = s3.iter().sum::<f64>() / s3.len().max(1) as f64;
+        (Some(s3), _, Some(p)) => {
             notes.push(format!(
-                "confining pressure = mean of the channel over the stage ({mean:e} Pa)"
+                "confining pressure = the channel at the peak deviator ({:e} Pa)",
+                s3[p]
             ));
-            mean
+            s3[p]
         }
-        (None, Some(p)) => p,
-        (None, None) => {
+        (_, Some(p), _) => p,
+        _ => {
             notes.push("confining pressure unknown: 0 Pa assumed".into());
             0.0
         }

@@ -41,8 +41,20 @@ fn rsdata_tutorial_3_reproduced() {
     // tolerance is half a digit plus that last rounding step.
     close(mc.friction_angle_deg, 31.1, 0.051);
     close(mc.cohesion_pa / MPA, 6.6, 0.05);
+    // The interval is t(3 dof) = 3.182 standard errors either side.
     let ci = mc.ucs_ci95_pa.unwrap();
-    assert!(ci[0] < mc.ucs_pa && mc.ucs_pa < ci[1]);
+    let se = mc.ucs_se_pa.unwrap();
+    close((ci[1] - ci[0]) / 2.0, 3.182 * se, 1e-6 * se);
+    let phi = mc.friction_angle_ci95_deg.unwrap();
+    assert!(phi[0] < mc.friction_angle_deg && mc.friction_angle_deg < phi[1]);
+    eprintln!(
+        "RSData 3 MC: UCS {:.2} +- {:.2} MPa (se), n {:.3} +- {:.3}, r2 {:.4}, phi 95% {phi:?}",
+        mc.ucs_pa / MPA,
+        se / MPA,
+        mc.n,
+        mc.n_se.unwrap(),
+        mc.r2
+    );
     let hb = env.hoek_brown.as_ref().unwrap();
     assert_eq!(hb.method, "hoek_linear_regression");
     close(hb.sigma_ci_pa.unwrap() / MPA, 22.4, 0.05);
@@ -79,6 +91,8 @@ fn four_point_sandstone_is_linear_and_hoek_brown_degenerate() {
         nls.sigma_ci_pa.is_none() && !nls.warnings.is_empty(),
         "{nls:?}"
     );
+    assert!(nls.warnings.iter().any(|w| w.contains("ill-conditioned")));
+    eprintln!("sandstone HB: {:?} / {:?}", hb.warnings, nls.warnings);
 }
 
 #[test]
