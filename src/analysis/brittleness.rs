@@ -76,11 +76,13 @@ pub fn per_test(x: &BrittlenessInputs) -> Vec<Brittleness> {
     };
     let method = x.modulus.map(|m| format!("{:?}", m.1));
     let drop = x.residual.map(|(qr, _)| (qp - qr) / qp);
-    // Post-peak modulus M: chord from the peak to the residual onset (signed, < 0 softening).
+    // Post-peak modulus M: chord from the peak to the residual onset (signed: < 0 for Class I
+    // softening, > 0 for Class II snap-back).
     let post_peak = x.residual.map(|(qr, er)| (qr, er, (qr - qp) / (er - ep)));
     let m_ok = |p: Option<(f64, f64, f64)>| match p {
         None => Err(NO_RESIDUAL.to_string()),
-        Some((_, er, m)) if er > ep && m.is_finite() && m != 0.0 => Ok(m),
+        // er < ep is a Class II snap-back (M > 0): allowed.
+        Some((_, er, m)) if er != ep && m.is_finite() && m != 0.0 => Ok(m),
         Some(_) => Err("post-peak drop at constant strain: post-peak modulus undefined".into()),
     };
     let res_inputs = json!({

@@ -79,6 +79,13 @@ const LOADING_START_FRACTION: f64 = 0.02;
 pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
     let ctx = format!("reduce {}", record.source);
     let mut notes = Vec::new();
+    let n = record.len();
+    if let Some((c, v)) = record.channels.iter().find(|(_, v)| v.len() != n) {
+        return Err(Error::analysis(
+            &ctx,
+            format!("channel {c} has {} samples, others {n}", v.len()),
+        ));
+    }
     let rows = select_stage(record, opts.stage, &mut notes, &ctx)?;
     if rows.len() < 2 {
         return Err(Error::analysis(

@@ -277,3 +277,65 @@ fn a_million_rows_are_analysed_quickly() {
     // Budget 1 s on a quiet core; 3 s leaves room for the shared build machine.
     assert!(elapsed.as_secs_f64() < 3.0, "{elapsed:?}");
 }
+
+#[test]
+fn constant_strain_gives_reasons_not_nan() {
+    // The strain gauge is stuck at 0: no modulus, no strain-based index, yet a peak.
+    let mut c = triangle(0.0);
+    c.axial_strain.iter_mut().for_each(|e| *e = 0.0);
+    let t = test_properties(&c, &PropertyOptions::default()).unwrap();
+    assert_finite(&t);
+    assert!(t.youngs_modulus.is_empty() && !t.warnings.is_empty());
+    let ratio = t
+        .brittleness
+        .iter()
+        .find(|b| b.name == "hucka_das_strain_ratio")
+        .unwrap();
+    assert!(ratio.value.is_none() && ratio.reason.is_some());
+}
+
+#[test]
+fn record_errors_name_the_source() {
+    let rec = Record {
+        source: "short.csv".into(),
+        channels: [
+            (Channel::AxialStrain, vec![0.0, 0.1, 0.2]),
+            (Channel::DeviatorStress, vec![0.0, 1.0]),
+        ]
+        .into_iter()
+        .collect(),
+        ..Record::default()
+    };
+    let err = analyze(
+        &[rec],
+        &ReduceOptions::default(),
+        &PropertyOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("short.csv") && err.contains("samples"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_class_two_snap_back_has_a_positive_post_peak_modulus() {
+    // Peak 100 MPa at 0.4 %, snap-back to 50 MPa at 0.35 % (M = +100 GPa), then flat to 0.6 %.
+    let knots = [
+        (0.0, 0.0),
+        (0.004, 100.0 * MPA),
+        (0.0035, 50.0 * MPA),
+        (0.006, 50.0 * MPA),
+    ];
+    let t = test_properties(&curve(&path(&knots, 200), 0.0), &PropertyOptions::default()).unwrap();
+    let k = t
+        .brittleness
+        .iter()
+        .find(|b| b.name == "tarasov_potvin_k")
+        .unwrap()
+        .value
+        .unwrap();
+    // E = 25 GPa: K = (100 - 25)/100 between 0 and 1, Class II.
+    assert!((k - 0.75).abs() < 1e-9, "{k}");
+}
