@@ -488,3 +488,27 @@ fn to_true_strain(v: &mut [f64], ctx: &str) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_zero_is_the_last_minimum_before_the_rise() {
+        // Seating wobble (range 100): the rise above q[0] + 2 is at index 5, the last minimum
+        // before it at index 3.
+        let q = [1.0, 1.5, 0.8, 0.5, 0.9, 10.0, 50.0, 100.0];
+        assert_eq!(zero_index(&q, ZeroOffset::Auto, "t").unwrap(), Some(3));
+        assert_eq!(zero_index(&q, ZeroOffset::None, "t").unwrap(), None);
+        assert!(zero_index(&q, ZeroOffset::Index(7), "t").is_err());
+    }
+
+    #[test]
+    fn true_strain_refuses_full_compression() {
+        let mut v = [0.0, 0.5, 1.0];
+        assert!(to_true_strain(&mut v, "t").is_err());
+        let mut ok = [0.5];
+        to_true_strain(&mut ok, "t").unwrap();
+        assert!((ok[0] - 2f64.ln()).abs() < 1e-15);
+    }
+}
