@@ -61,7 +61,7 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         axial_strain: ea[peak_idx],
         index: peak_idx,
     };
-    let loops = find_loops(q, peak_idx, qp);
+    let loops = find_loops(q, ea, peak_idx, qp);
     let loading = loading_branch(peak_idx, &loops);
     let branch = Branch {
         curve,
@@ -251,7 +251,7 @@ struct Loop {
 /// Finds the unload-reload loops before the peak in one pass: a drop of 10 % of peak below
 /// the running maximum, closed where the reload exceeds that maximum (it must, the peak
 /// being the global maximum).
-fn find_loops(q: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
+fn find_loops(q: &[f64], ea: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
     let drop = LOOP_DROP * qp;
     let mut loops = Vec::new();
     let mut top = 0;
@@ -262,7 +262,8 @@ fn find_loops(q: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
             top = i;
             continue;
         }
-        if q[top] - q[i] < drop {
+        // A drop without strain recovery is noise or softening, not an unloading.
+        if q[top] - q[i] < drop || ea[i] >= ea[top] {
             continue;
         }
         // Unloading: the bottom is the minimum before the reload exceeds the turning point.
@@ -322,15 +323,12 @@ impl Branch<'_> {
     }
 
     /// E, nu and r^2 of the window fit; `None` with fewer than 3 samples or a non-positive E.
+    /// The window is the run of loading samples between the positions where q reaches `lo`
+    /// and `hi` of peak (see [`Branch::position`]): samples are chosen by their place on the
+    /// curve, not by their own (noisy) q, which would bias the slope towards zero.
     fn fit(&self, lo: f64, hi: f64) -> Option<WindowFit> {
-        let (lo, hi) = (lo * self.qp, hi * self.qp);
         let q = &self.curve.deviator_stress_pa;
-        let sel: Vec<usize> = self
-            .rows
-            .iter()
-            .copied()
-            .filter(|&i| q[i] >= lo && q[i] <= hi)
-            .collect();
+        let sel = &self.rows[self.position(lo)..=self.position(hi)];
         if sel.len() < 3 {
             return None;
         }
@@ -349,6 +347,32 @@ impl Branch<'_> {
             nu,
             r2: fit.r2,
         })
+    }
+
+    /// The place in the loading branch where q reaches `fraction` of peak: midway between the
+    /// first sample at or above that level and the one after the last sample below it (the
+    /// same sample on a monotonic curve; the middle of the noisy crossing otherwise).
+    fn position(&self, fraction: f64) -> usize {
+        let last = self.rows.len() - 1;
+        if fraction <= 0.0 {
+            return 0;
+        }
+        if fraction >= 1.0 {
+            return last;
+        }
+        let q = &self.curve.deviator_stress_pa;
+        let level = fraction * self.qp;
+        let first = self
+            .rows
+            .iter()
+            .position(|&i| q[i] >= level)
+            .unwrap_or(last);
+        let after_below = self
+            .rows
+            .iter()
+            .rposition(|&i| q[i] < level)
+            .map_or(first, |p| (p + 1).min(last));
+        (first + after_below) / 2
     }
 
     /// Tangent at 50 % of peak: slope over 45-55 %, else the two samples around 50 %.
@@ -530,7 +554,11 @@ mod tests {
     fn loops_are_found_and_cut_from_the_loading_branch() {
         // 0..10 up, 10..6 down, 6..10 up, then on to the peak 20.
         let q = [0.0, 5.0, 10.0, 8.0, 6.0, 8.0, 10.0, 15.0, 20.0];
-        let loops = find_loops(&q, 8, 20.0);
+        let ea = [0.0, 1.0, 2.0, 1.9, 1.8, 1.9, 2.0, 3.0, 4.0];
+        let loops = find_loops(&q, &ea, 8, 20.0);
+        // The same stress drop at rising strain (noise, softening) is no loop.
+        let rising: Vec<f64> = (0..9).map(f64::from).collect();
+        assert!(find_loops(&q, &rising, 8, 20.0).is_empty());
         assert_eq!(
             loops,
             vec![Loop {

@@ -211,8 +211,9 @@ fn five_percent_noise_still_gives_finite_properties() {
         .for_each(|q| *q += noise.sample(&mut rng));
     let t = test_properties(&c, &PropertyOptions::default()).unwrap();
     assert_finite(&t);
-    // The noise is 5 % of peak: E within 25 % of the 25 GPa slope and the peak within 25 % of
-    // 100 MPa (the maximum of ~6000 noisy samples sits about 3.5 sigma above the curve).
+    // The noise is 5 % of peak: over a 20 %-of-peak window (~160 samples, 0.08 % strain) the
+    // slope's standard error is about 7 %, so 25 % is 3.5 of them; the peak, the maximum of
+    // ~6000 noisy samples, sits about 3.5 sigma (17 %) above the curve.
     let e = t
         .youngs_modulus
         .iter()
@@ -220,6 +221,16 @@ fn five_percent_noise_still_gives_finite_properties() {
         .unwrap()
         .value_pa;
     assert!((e / 25e9 - 1.0).abs() < 0.25, "E = {e}");
+    eprintln!(
+        "5 % noise: linear_auto E = {e:e} Pa, window {:?}, loops {}",
+        t.youngs_modulus
+            .iter()
+            .map(|m| (m.method, m.window.lower, m.window.upper, m.value_pa))
+            .collect::<Vec<_>>(),
+        t.unloading_moduli.len()
+    );
+    // Noise on q alone is no unload-reload loop: a loop needs the strain to go back.
+    assert!(t.unloading_moduli.is_empty());
     assert!((t.peak.deviator_stress_pa / (100.0 * MPA) - 1.0).abs() < 0.25);
 }
 
