@@ -23,6 +23,22 @@ pub fn friction_angle_deg(n: f64) -> f64 {
     ((n - 1.0) / (n + 1.0)).asin().to_degrees()
 }
 
+/// A failure point from a table row, in effective stress when the pore pressure u is given:
+/// sigma3' = sigma3 - u, sigma1' = sigma1 - u (Pa).
+pub fn failure_point(
+    source: &str,
+    sigma3_pa: f64,
+    sigma1_pa: f64,
+    pore_pressure_pa: Option<f64>,
+) -> FailurePoint {
+    let u = pore_pressure_pa.unwrap_or(0.0);
+    FailurePoint {
+        source: source.into(),
+        sigma3_pa: sigma3_pa - u,
+        sigma1_pa: sigma1_pa - u,
+    }
+}
+
 /// Fits every envelope to the points (sigma3, sigma1 in Pa).
 pub fn fit_envelope(points: &[FailurePoint]) -> Envelope {
     let mut env = Envelope {
@@ -336,6 +352,13 @@ fn hb_nonlinear(s3: &[f64], s1: &[f64], start: Option<(f64, f64)>) -> HoekBrown 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pore_pressure_shifts_both_stresses() {
+        let p = failure_point("row 1", 10e6, 50e6, Some(2e6));
+        assert_eq!((p.sigma3_pa, p.sigma1_pa), (8e6, 48e6));
+        assert_eq!(failure_point("row 2", 10e6, 50e6, None).sigma3_pa, 10e6);
+    }
 
     #[test]
     fn friction_relations_invert_each_other() {
