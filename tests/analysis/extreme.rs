@@ -350,3 +350,16 @@ fn a_class_two_snap_back_has_a_positive_post_peak_modulus() {
     // E = 25 GPa: K = (100 - 25)/100 between 0 and 1, Class II.
     assert!((k - 0.75).abs() < 1e-9, "{k}");
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let curves: Vec<Curve> = (0..6).map(|k| triangle(k as f64 * 2.0 * MPA)).collect();
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| analyze_curves(&curves, &PropertyOptions::default()).unwrap())
+    };
+    assert_eq!(run(1), run(4));
+}
