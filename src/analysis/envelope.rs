@@ -76,13 +76,19 @@ pub fn fit_envelope(points: &[FailurePoint]) -> Envelope {
     sorted.sort_by(f64::total_cmp);
     let scale = sorted.iter().chain(&s1).fold(0.0f64, |m, v| m.max(v.abs()));
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * scale;
-    for pair in sorted.windows(2).filter(|p| same(p[0], p[1])) {
+    let total = sorted.len();
+    sorted.dedup_by(|a, b| same(*a, *b));
+    if sorted.len() < total {
+        let repeated: Vec<String> = sorted
+            .iter()
+            .filter(|v| s3.iter().filter(|x| same(**x, **v)).count() > 1)
+            .map(|v| format!("{v:e}"))
+            .collect();
         w.push(format!(
-            "several tests at the same sigma3 = {:e} Pa",
-            pair[0]
+            "several tests at the same sigma3 = {} Pa",
+            repeated.join(", ")
         ));
     }
-    sorted.dedup_by(|a, b| same(*a, *b));
     if sorted.len() < 2 {
         w.push("all tests at the same confining pressure: no envelope".into());
         return env;

@@ -69,66 +69,7 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         qp,
     };
 
-    let mut youngs = Vec::new();
-    let mut poisson = Vec::new();
-    let mut push =
-        |method, window: Window, fit: Option<(f64, Option<f64>)>, warn: &mut Vec<String>| match fit
-        {
-            Some((e, nu)) => {
-                youngs.push(Modulus {
-                    method,
-                    window,
-                    value_pa: e,
-                });
-                if let Some(nu) = nu {
-                    poisson.push(Poisson {
-                        method,
-                        window,
-                        value: nu,
-                    });
-                }
-            }
-            None => warn.push(format!(
-                "{method:?} modulus: too few samples or no slope in {:.0}-{:.0} % of peak",
-                window.lower * 100.0,
-                window.upper * 100.0
-            )),
-        };
-    let frac = |lower, upper| Window {
-        basis: WindowBasis::FractionOfPeak,
-        lower,
-        upper,
-    };
-    push(
-        ModulusMethod::Tangent50,
-        frac(TANGENT_WINDOW.0, TANGENT_WINDOW.1),
-        branch.tangent50(),
-        &mut warnings,
-    );
-    push(
-        ModulusMethod::Secant50,
-        frac(0.0, 0.5),
-        branch.secant50(),
-        &mut warnings,
-    );
-    match branch.linear_auto() {
-        Some((lo, hi, fit)) => push(
-            ModulusMethod::LinearAuto,
-            frac(lo, hi),
-            Some(fit),
-            &mut warnings,
-        ),
-        None => warnings
-            .push("linear_auto modulus: no window of 20 % of peak with enough samples".into()),
-    }
-    if let Some((lo, hi)) = opts.modulus_window {
-        push(
-            ModulusMethod::Window,
-            frac(lo, hi),
-            branch.window_fit(lo, hi),
-            &mut warnings,
-        );
-    }
+    let (youngs, poisson) = moduli(&branch, opts, &mut warnings);
     if curve.radial_strain.is_none() {
         warnings.push("no radial strain: no Poisson's ratio".into());
     }
@@ -191,6 +132,64 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         corrections: curve.corrections.clone(),
         warnings,
     })
+}
+
+/// Young's modulus and Poisson's ratio by each method, with a warning for each that fails.
+fn moduli(
+    branch: &Branch,
+    opts: &PropertyOptions,
+    warnings: &mut Vec<String>,
+) -> (Vec<Modulus>, Vec<Poisson>) {
+    let frac = |lower, upper| Window {
+        basis: WindowBasis::FractionOfPeak,
+        lower,
+        upper,
+    };
+    let (t_lo, t_hi) = TANGENT_WINDOW;
+    let mut tried = vec![
+        (
+            ModulusMethod::Tangent50,
+            frac(t_lo, t_hi),
+            branch.tangent50(),
+        ),
+        (ModulusMethod::Secant50, frac(0.0, 0.5), branch.secant50()),
+    ];
+    match branch.linear_auto() {
+        Some((lo, hi, fit)) => tried.push((ModulusMethod::LinearAuto, frac(lo, hi), Some(fit))),
+        None => warnings.push("linear_auto modulus: no window with enough samples".into()),
+    }
+    if let Some((lo, hi)) = opts.modulus_window {
+        tried.push((
+            ModulusMethod::Window,
+            frac(lo, hi),
+            branch.window_fit(lo, hi),
+        ));
+    }
+    let mut youngs = Vec::new();
+    let mut poisson = Vec::new();
+    for (method, window, fit) in tried {
+        let Some((e, nu)) = fit else {
+            warnings.push(format!(
+                "{method:?} modulus: too few samples or no positive slope in {:.0}-{:.0} % of peak",
+                window.lower * 100.0,
+                window.upper * 100.0
+            ));
+            continue;
+        };
+        youngs.push(Modulus {
+            method,
+            window,
+            value_pa: e,
+        });
+        if let Some(value) = nu {
+            poisson.push(Poisson {
+                method,
+                window,
+                value,
+            });
+        }
+    }
+    (youngs, poisson)
 }
 
 /// Checks lengths, finiteness and the options.
