@@ -80,11 +80,19 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
     let ctx = format!("reduce {}", record.source);
     let mut notes = Vec::new();
     let n = record.len();
-    if let Some((c, v)) = record.channels.iter().find(|(_, v)| v.len() != n) {
-        return Err(Error::analysis(
-            &ctx,
-            format!("channel {c} has {} samples, others {n}", v.len()),
-        ));
+    for (c, v) in &record.channels {
+        if v.len() != n {
+            return Err(Error::analysis(
+                &ctx,
+                format!("channel {c} has {} samples, others {n}", v.len()),
+            ));
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(Error::analysis(
+                &ctx,
+                format!("channel {c}, sample {i}: non-finite value {}", v[i]),
+            ));
+        }
     }
     let rows = select_stage(record, opts.stage, &mut notes, &ctx)?;
     if rows.len() < 2 {
@@ -146,19 +154,6 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
         (None, None) => None,
     };
     let sigma3 = confining(record, &take, &q, &mut notes);
-    if let Some(bad) = q
-        .iter()
-        .chain(&ea)
-        .chain(er.iter().flatten())
-        .chain(ev.iter().flatten())
-        .position(|v| !v.is_finite())
-    {
-        return Err(Error::analysis(
-            &ctx,
-            format!("non-finite value in the input channels (value #{bad})"),
-        ));
-    }
-
     let start = zero_index(&q, opts.zero, &ctx)?;
     if let Some(start) = start {
         notes.push(match opts.zero {

@@ -209,4 +209,15 @@ fn missing_geometry_is_named() {
         ..Record::default()
     };
     assert!(reduce(&empty, &ReduceOptions::default()).is_err());
+    let nan = record(&[
+        (Channel::AxialStrain, vec![0.0, 0.1]),
+        (Channel::DeviatorStress, vec![0.0, f64::NAN]),
+    ]);
+    let err = reduce(&nan, &ReduceOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("deviator_stress") && err.contains("sample 1"),
+        "{err}"
+    );
 }
