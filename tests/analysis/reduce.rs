@@ -221,3 +221,39 @@ fn missing_geometry_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn radial_displacement_and_volume_change_use_the_specimen_geometry() {
+    // er = dr / (D0/2) = -0.05 mm / 25 mm = -0.2 %; ev = dV / V0 with V0 = pi/4 D^2 L.
+    let v0 = PI / 4.0 * D * D * L;
+    let rec = record(&[
+        (Channel::AxialStrain, vec![0.0, 0.01]),
+        (Channel::DeviatorStress, vec![0.0, 1e6]),
+        (Channel::RadialDisplacement, vec![0.0, -0.05e-3]),
+        (Channel::VolumeChange, vec![0.0, 0.006 * v0]),
+    ]);
+    let c = reduce(
+        &rec,
+        &ReduceOptions {
+            zero: ZeroOffset::None,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    close(c.radial_strain.as_ref().unwrap()[1], -0.002, 1e-12);
+    close(c.volumetric_strain.as_ref().unwrap()[1], 0.006, 1e-12);
+    // The confining channel is read at the peak deviator (sample 1).
+    let mut with_cell = rec.clone();
+    with_cell
+        .channels
+        .insert(Channel::ConfiningPressure, vec![1.9e6, 2.1e6]);
+    let c = reduce(
+        &with_cell,
+        &ReduceOptions {
+            zero: ZeroOffset::None,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    close(c.confining_pressure_pa, 2.1e6, 1e-12);
+}
