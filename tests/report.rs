@@ -2,9 +2,10 @@
 //! labels and one legend entry per test, renders byte-identically, keeps each test's colour,
 //! rejects empty and non-finite input with an error, and `write_report` writes what it returns.
 
+use triax::analysis::envelope::fit_envelope;
 use triax::analysis::regression::{LinearFit, student_t_975};
 use triax::analysis::result::{
-    Analysis, Brittleness, Curve, Envelope, FailurePoint, MohrCoulomb, Peak, Residual, TestResult,
+    Analysis, Brittleness, Curve, FailurePoint, Peak, Residual, TestResult,
 };
 use triax::report::envelope::{confidence_band, envelope_chart, envelope_fit, fit_label};
 use triax::report::mohr::{mohr_chart, mohr_half_circle};
@@ -104,30 +105,9 @@ fn analysis() -> Analysis {
             sigma1_pa: FAILURE_MPA[k].1 * MPA,
         })
         .collect();
-    let fit = envelope_fit(&points).unwrap();
-    let n = fit.slope;
-    let f = (n - 1.0) / (2.0 * n.sqrt());
-    let mohr_coulomb = MohrCoulomb {
-        method: "least_squares_sigma1_sigma3".to_string(),
-        ucs_pa: fit.intercept,
-        n,
-        friction_coefficient: f,
-        friction_angle_deg: f.atan().to_degrees(),
-        cohesion_pa: fit.intercept / (2.0 * n.sqrt()),
-        ucs_ci95_pa: fit.intercept_ci95(),
-        n_ci95: fit.slope_ci95(),
-        r2: fit.r2,
-    };
     Analysis {
         tests: (0..3).map(test_result).collect(),
-        envelope: Envelope {
-            points,
-            mohr_coulomb: Some(mohr_coulomb),
-            mohr_coulomb_alternatives: vec![],
-            hoek_brown: None,
-            hoek_brown_alternatives: vec![],
-            warnings: vec![],
-        },
+        envelope: fit_envelope(&points),
         units: "SI".to_string(),
     }
 }
