@@ -1,1 +1,275 @@
 //! Import of load-frame exports (CSV/TSV/whitespace text) into canonical [`crate::record::Record`]s.
+//!
+//! The text is decoded ([`decode`]: BOM, Latin-1 fallback), sniffed (separator, decimal
+//! comma), laid out (metadata block, header, units row, data) and the data block handed to
+//! polars. Columns are matched to channels by alias or `--map`, converted to SI, checked
+//! (missing cells, garbage, constant columns, duplicates), sign-normalised and completed with
+//! derived deviator stress and axial strain. See `docs/import.md`.
+
+mod assign;
+mod columns;
+mod decode;
+mod derive;
+mod header;
+mod metadata;
+mod options;
+mod peaks;
+mod sidecar;
+mod signs;
+mod sniff;
+pub mod synth;
+mod table;
+
+pub use options::{ColumnRef, ImportOptions};
+pub use peaks::read_failure_table;
+
+use crate::error::{Error, Result};
+use crate::record::{Channel, ChannelSource, Record};
+use assign::Assigned;
+use sniff::{Cell, classify, split_fields};
+use std::path::Path;
+
+/// File extensions imported from a directory.
+const DATA_EXTENSIONS: [&str; 4] = ["csv", "tsv", "txt", "dat"];
+
+/// Imports a file, or every `.csv/.tsv/.txt/.dat` file of a directory sorted by name
+/// (READMEs skipped), one record per file.
+pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Vec<Record>> {
+    if !path.is_dir() {
+        return import_file(path, opts).map(|r| vec![r]);
+    }
+    let mut files: Vec<_> = std::fs::read_dir(path)
+        .map_err(|e| Error::io(path, e))?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && is_data_file(p))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::parse(
+            path,
+            Some(1),
+            None,
+            "directory holds no .csv/.tsv/.txt/.dat files",
+        ));
+    }
+    files.iter().map(|f| import_file(f, opts)).collect()
+}
+
+fn is_data_file(path: &Path) -> bool {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let ext_ok = path
+        .extension()
+        .is_some_and(|e| DATA_EXTENSIONS.contains(&e.to_string_lossy().to_lowercase().as_str()));
+    ext_ok && !name.starts_with("readme")
+}
+
+/// Imports one file, reading its sidecar `<file>.toml` if present (`opts` win over it).
+pub fn import_file(path: &Path, opts: &ImportOptions) -> Result<Record> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let merged = match sidecar::read_sidecar(path)? {
+        Some(side) => ImportOptions {
+            map: opts.map.iter().cloned().chain(side.map).collect(),
+            units: opts.units.iter().cloned().chain(side.units).collect(),
+            diameter_m: opts.diameter_m.or(side.diameter_m),
+            height_m: opts.height_m.or(side.height_m),
+            confining_pa: opts.confining_pa.or(side.confining_pa),
+        },
+        None => opts.clone(),
+    };
+    import_bytes(path, &bytes, &merged)
+}
+
+/// Imports a file's bytes; `path` names the file in messages and in `Record.source`.
+pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<Record> {
+    let decoded = decode::decode(bytes);
+    let lines = decode::lines(&decoded.text);
+    let layout = header::layout(path, &lines)?;
+    let meta = metadata::interpret(path, &layout.metadata, layout.sniffed.decimal_comma)?;
+    let mut record = Record {
+        source: path.display().to_string(),
+        ..Record::default()
+    };
+    record.warnings.extend(decoded.note);
+    record.conventions.push(format!(
+        "table read as {}-separated with a decimal {}",
+        layout.sniffed.separator.describe(),
+        if layout.sniffed.decimal_comma {
+            "comma"
+        } else {
+            "point"
+        }
+    ));
+    record.specimen.diameter_m = opts.diameter_m.or(meta.diameter_m);
+    record.specimen.height_m = opts.height_m.or(meta.height_m);
+    record.specimen.membrane_thickness_m = meta.membrane_m;
+    record.confining_pressure_pa = opts.confining_pa.or(meta.confining_pa);
+    record.metadata = layout
+        .metadata
+        .iter()
+        .map(|m| (m.key.clone(), m.value.clone()))
+        .collect();
+    let assigned = assign::assign(path, &layout, opts, &mut record.warnings)?;
+    let table = table::read_table(path, &lines, &layout)?;
+    let mut columns = table.columns;
+    let keep = complete_rows(
+        path,
+        &lines,
+        &layout,
+        &assigned,
+        &table.lines,
+        &mut columns,
+        &mut record.warnings,
+    )?;
+    for a in &assigned {
+        let factor = a.unit.map_or(1.0, |u| u.factor);
+        let values = columns[a.index]
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(v, _)| v * factor)
+            .collect();
+        record.channels.insert(a.channel, values);
+        record.provenance.push(ChannelSource {
+            channel: a.channel,
+            column: a.label.clone(),
+            unit: a.unit.map_or(String::new(), |u| u.symbol.to_string()),
+            reason: a.reason.clone(),
+        });
+    }
+    if let Some(stages) = table.marker_stages
+        && !record.channels.contains_key(&Channel::Stage)
+    {
+        let stages = stages
+            .into_iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(s, _)| s)
+            .collect();
+        record.channels.insert(Channel::Stage, stages);
+        record.provenance.push(ChannelSource {
+            channel: Channel::Stage,
+            column: "stage markers".into(),
+            unit: String::new(),
+            reason: "marker lines (a repeated header or a text line) separate the blocks; numbered from 1".into(),
+        });
+    }
+    if record.is_empty() {
+        return Err(Error::parse(
+            path,
+            Some(layout.data_start + 1),
+            None,
+            "no complete data rows",
+        ));
+    }
+    let kept_lines: Vec<usize> = table
+        .lines
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(l, _)| *l)
+        .collect();
+    quality_warnings(&mut record, &assigned, &kept_lines);
+    signs::normalise(&mut record);
+    let header_line = layout
+        .header
+        .as_ref()
+        .map_or(layout.data_start + 1, |h| h.0);
+    let labels = assign::labels(&layout).join(", ");
+    derive::derive(&mut record, path, header_line, &labels)?;
+    Ok(record)
+}
+
+/// Marks rows whose mapped cells are all numbers. A blank or NaN cell drops the row (with a
+/// warning listing the lines); any other text is an error naming line and column.
+fn complete_rows(
+    path: &Path,
+    lines: &[&str],
+    layout: &header::Layout,
+    assigned: &[Assigned],
+    row_lines: &[usize],
+    columns: &mut [Vec<f64>],
+    warnings: &mut Vec<String>,
+) -> Result<Vec<bool>> {
+    let mut keep = vec![true; row_lines.len()];
+    let s = layout.sniffed;
+    for a in assigned {
+        for (row, &line) in row_lines.iter().enumerate() {
+            if !columns[a.index][row].is_nan() {
+                continue;
+            }
+            let fields = split_fields(lines[line - 1], s.separator);
+            let cell = fields.get(a.index).map_or("", String::as_str);
+            match classify(cell, s.decimal_comma) {
+                Cell::Missing => keep[row] = false,
+                Cell::Number(v) => columns[a.index][row] = v,
+                Cell::Text => {
+                    return Err(Error::parse(
+                        path,
+                        Some(line),
+                        Some(a.index + 1),
+                        format!("column `{}`: `{cell}` is not a number", a.label),
+                    ));
+                }
+            }
+        }
+    }
+    let dropped: Vec<String> = row_lines
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| !**k)
+        .map(|(l, _)| l.to_string())
+        .collect();
+    if !dropped.is_empty() {
+        let shown = dropped
+            .iter()
+            .take(20)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        let more = if dropped.len() > 20 {
+            format!(" and {} more", dropped.len() - 20)
+        } else {
+            String::new()
+        };
+        warnings.push(format!(
+            "dropped {} rows with a blank or NaN cell in an imported column, at lines {shown}{more}",
+            dropped.len()
+        ));
+    }
+    Ok(keep)
+}
+
+/// Warns about constant columns and consecutive duplicated rows (kept).
+fn quality_warnings(record: &mut Record, assigned: &[Assigned], lines: &[usize]) {
+    const MAY_BE_CONSTANT: [Channel; 3] = [
+        Channel::Stage,
+        Channel::ConfiningPressure,
+        Channel::PorePressure,
+    ];
+    for a in assigned {
+        let v = &record.channels[&a.channel];
+        if v.len() > 1 && !MAY_BE_CONSTANT.contains(&a.channel) && v.iter().all(|x| *x == v[0]) {
+            record.warnings.push(format!(
+                "column `{}` ({}) is constant ({} {})",
+                a.label,
+                a.channel,
+                v[0],
+                a.channel.dimension().map_or("", |d| d.si_symbol())
+            ));
+        }
+    }
+    let channels: Vec<&Vec<f64>> = record.channels.values().collect();
+    let duplicates: Vec<usize> = (1..record.len())
+        .filter(|&r| channels.iter().all(|c| c[r] == c[r - 1]))
+        .collect();
+    if let Some(&first) = duplicates.first() {
+        record.warnings.push(format!(
+            "{} duplicated rows (identical to the row before), kept; the first at line {}",
+            duplicates.len(),
+            lines[first]
+        ));
+    }
+}

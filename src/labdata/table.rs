@@ -1,0 +1,160 @@
+//! The numeric table: the data block is normalised on the text (blank lines, stage marker
+//! lines, runs of blanks) and then parsed by polars. This is the only polars code in triax.
+
+use super::header::Layout;
+use super::sniff::{Separator, split_fields};
+use crate::error::{Error, Result};
+use polars::prelude::{
+    CsvParseOptions, CsvReadOptions, DataType, Field, PlSmallStr, Schema, SerReader,
+};
+use std::io::Cursor;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The parsed data block.
+#[derive(Debug, Clone)]
+pub(crate) struct Table {
+    /// One vector per source column; NaN where a cell was blank, a missing marker or unparsable.
+    pub columns: Vec<Vec<f64>>,
+    /// The 1-based file line of each row.
+    pub lines: Vec<usize>,
+    /// Stage numbers from marker lines (a repeated header or a one-field text line such as
+    /// `--- Stage 2 ---` between blocks), when the data block has any.
+    pub marker_stages: Option<Vec<f64>>,
+}
+
+/// Parses the data block of `lines` described by `layout`.
+pub(crate) fn read_table(path: &Path, lines: &[&str], layout: &Layout) -> Result<Table> {
+    let s = layout.sniffed;
+    let header_text = layout.header.as_ref().map(|(l, _)| lines[l - 1].trim());
+    let units_text = layout.units_row.as_ref().map(|(l, _)| lines[l - 1].trim());
+    let rewrite_comma = s.separator == Separator::Char(b',') && s.decimal_comma;
+    let polars_separator = match s.separator {
+        Separator::Whitespace => b'\t',
+        Separator::Char(_) if rewrite_comma => b';',
+        Separator::Char(c) => c,
+    };
+    let mut block =
+        String::with_capacity(lines[layout.data_start..].iter().map(|l| l.len() + 1).sum());
+    let mut rows = Vec::new();
+    let mut stages = Vec::new();
+    let (mut stage, mut markers) = (1.0, 0usize);
+    for (i, line) in lines.iter().enumerate().skip(layout.data_start) {
+        let t = line.trim();
+        if t.is_empty() || Some(t) == units_text {
+            continue;
+        }
+        if Some(t) == header_text || is_marker(t, s.separator, s.columns) {
+            stage += 1.0;
+            markers += 1;
+            continue;
+        }
+        match s.separator {
+            Separator::Whitespace => {
+                for (k, token) in t.split_whitespace().enumerate() {
+                    if k > 0 {
+                        block.push('\t');
+                    }
+                    block.push_str(token);
+                }
+            }
+            _ if rewrite_comma => block.push_str(&split_fields(t, s.separator).join(";")),
+            _ => block.push_str(line),
+        }
+        block.push('\n');
+        rows.push(i + 1);
+        stages.push(stage);
+    }
+    let columns = parse_block(
+        block.into_bytes(),
+        polars_separator,
+        s.decimal_comma && !rewrite_comma,
+        s.columns,
+    )
+    .map_err(|message| locate_error(path, lines, &rows, layout, message))?;
+    Ok(Table {
+        columns,
+        lines: rows,
+        marker_stages: (markers > 0).then_some(stages),
+    })
+}
+
+/// A stage marker: a line that starts with text (not a number or a blank cell) and does not
+/// have the table's number of fields, e.g. `--- Stage 2 ---` or `[Shear]`.
+fn is_marker(line: &str, sep: Separator, columns: usize) -> bool {
+    let body = line.trim_start_matches('"');
+    let mut chars = body.chars();
+    let starts_with_text = match (chars.next(), chars.next()) {
+        (Some(c), _) if c.is_alphabetic() => true,
+        (Some('-' | '+' | '.'), Some(d)) => !(d.is_ascii_digit() || d == '.'),
+        (Some(c), _) => "=[*#<".contains(c),
+        (None, _) => false,
+    };
+    columns > 1 && starts_with_text && split_fields(line, sep).len() != columns
+}
+
+/// Runs polars over the normalised block: every column Float64, unparsable cells null.
+fn parse_block(
+    block: Vec<u8>,
+    separator: u8,
+    decimal_comma: bool,
+    n: usize,
+) -> std::result::Result<Vec<Vec<f64>>, String> {
+    if block.is_empty() {
+        return Ok(vec![Vec::new(); n]);
+    }
+    let schema: Schema = (0..n)
+        .map(|i| Field::new(PlSmallStr::from(format!("c{i}")), DataType::Float64))
+        .collect();
+    let parse = CsvParseOptions::default()
+        .with_separator(separator)
+        .with_quote_char(Some(b'"'))
+        .with_decimal_comma(decimal_comma)
+        .with_missing_is_null(true);
+    let read = CsvReadOptions::default()
+        .with_has_header(false)
+        .with_schema(Some(Arc::new(schema)))
+        .with_ignore_errors(true)
+        .with_parse_options(parse)
+        .into_reader_with_file_handle(Cursor::new(block));
+    let frame = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read.finish()))
+        .map_err(|_| "the table parser failed on this file".to_string())?
+        .map_err(|e| e.to_string())?;
+    frame
+        .columns()
+        .iter()
+        .map(|c| {
+            let values = c.f64().map_err(|e| e.to_string())?;
+            Ok(values.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+        })
+        .collect()
+}
+
+/// Turns a parser failure into an error at a line: the first row with too many fields, or
+/// the first data row.
+fn locate_error(
+    path: &Path,
+    lines: &[&str],
+    rows: &[usize],
+    layout: &Layout,
+    message: String,
+) -> Error {
+    let s = layout.sniffed;
+    for &line in rows {
+        let count = split_fields(lines[line - 1], s.separator).len();
+        if count > s.columns {
+            return Error::parse(
+                path,
+                Some(line),
+                Some(s.columns + 1),
+                format!("row has {count} fields but the table has {}", s.columns),
+            );
+        }
+    }
+    Error::parse(
+        path,
+        Some(rows.first().copied().unwrap_or(layout.data_start + 1)),
+        None,
+        message,
+    )
+}
