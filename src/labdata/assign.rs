@@ -169,13 +169,15 @@ fn unit_for(
     match from_row.or(from_header) {
         Some((line, text, place)) => check(path, line, index, label, &text, dimension)
             .map(|u| (Some(u), format!("unit `{}` from the {place}", u.symbol))),
-        None if dimension == Dimension::Strain => {
+        None if matches!(dimension, Dimension::Strain | Dimension::Time) => {
+            let unit = Unit::si(dimension);
             warnings.push(format!(
-                "column `{label}` has no unit; read as a strain fraction"
+                "column `{label}` has no unit; read in {}",
+                unit.symbol
             ));
             Ok((
-                Some(Unit::si(Dimension::Strain)),
-                "no unit given: read as a fraction".into(),
+                Some(unit),
+                format!("no unit given: read in {}", unit.symbol),
             ))
         }
         None => Err(Error::parse(

@@ -73,7 +73,16 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
                 .any(|c| matches!(classify(c, sniffed.decimal_comma), Cell::Text)))
         .then_some((i + 1, cells))
     };
-    let above = start_pos.checked_sub(1).and_then(cells_of);
+    // Stage marker lines (one text field) may sit between the header and the first block.
+    let mut header_pos = start_pos.checked_sub(1);
+    while let Some(p) = header_pos
+        && sniffed.columns > 1
+        && p > 0
+        && split_fields(lines[non_blank[p]], sniffed.separator).len() == 1
+    {
+        header_pos = Some(p - 1);
+    }
+    let above = header_pos.and_then(cells_of);
     let (header, units_row, table_top) = match above {
         Some(units)
             if is_units_row(&units.1) && start_pos >= 2 && cells_of(start_pos - 2).is_some() =>
