@@ -1,7 +1,7 @@
 //! The layout of a load-frame file: metadata block, header row, optional units row, data.
 
 use super::columns::split_name_unit;
-use super::sniff::{Cell, Separator, Sniffed, classify, sniff, split_fields};
+use super::sniff::{Cell, Separator, Sniffed, classify, is_numeric_row, sniff, split_fields};
 use crate::error::{Error, Result};
 use crate::units::Unit;
 use std::path::Path;
@@ -105,16 +105,10 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
     })
 }
 
-/// A row of the data shape: the right number of fields, numbers or blanks, at least one number.
+/// A row of the data shape: the right number of fields, mostly numbers.
 pub(crate) fn is_data_row(line: &str, s: Sniffed) -> bool {
     let cells = split_fields(line, s.separator);
-    cells.len() == s.columns
-        && !cells
-            .iter()
-            .any(|c| classify(c, s.decimal_comma) == Cell::Text)
-        && cells
-            .iter()
-            .any(|c| matches!(classify(c, s.decimal_comma), Cell::Number(_)))
+    cells.len() == s.columns && is_numeric_row(&cells, s.decimal_comma)
 }
 
 /// Header cells; for blank-separated files, names with single spaces are kept whole by

@@ -101,6 +101,20 @@ pub(crate) fn is_missing_marker(text: &str) -> bool {
         .contains(&t.to_ascii_lowercase().as_str())
 }
 
+/// A row of numbers: at least one number, and more number or blank/NaN cells than text cells
+/// (a text column such as a note or a date may sit beside the numbers).
+pub(crate) fn is_numeric_row(cells: &[String], decimal_comma: bool) -> bool {
+    let (mut numbers, mut missing, mut texts) = (0, 0, 0);
+    for c in cells {
+        match classify(c, decimal_comma) {
+            Cell::Number(_) => numbers += 1,
+            Cell::Missing => missing += 1,
+            Cell::Text => texts += 1,
+        }
+    }
+    numbers > 0 && numbers + missing > texts
+}
+
 /// The table shape found by sniffing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Sniffed {
@@ -124,26 +138,27 @@ pub(crate) fn sniff(sample: &[&str]) -> Option<Sniffed> {
         Separator::Char(b','),
         Separator::Whitespace,
     ];
-    let mut best: Option<(usize, Sniffed)> = None;
+    let mut best: Option<((usize, std::cmp::Reverse<usize>), Sniffed)> = None;
     for separator in candidates {
         let rows: Vec<Vec<String>> = sample.iter().map(|l| split_fields(l, separator)).collect();
         let decimal_comma = rows
             .iter()
             .flatten()
             .any(|c| c.contains(',') && matches!(classify(c, true), Cell::Number(_)));
-        let numeric: Vec<usize> = rows
+        let numeric: Vec<&Vec<String>> = rows
             .iter()
-            .filter(|r| {
-                r.len() >= 2
-                    && !r.iter().any(|c| classify(c, decimal_comma) == Cell::Text)
-                    && r.iter()
-                        .any(|c| matches!(classify(c, decimal_comma), Cell::Number(_)))
-            })
-            .map(Vec::len)
+            .filter(|r| r.len() >= 2 && is_numeric_row(r, decimal_comma))
             .collect();
-        let columns = mode(numeric.iter().copied());
-        let score = numeric.iter().filter(|&&n| n == columns).count();
-        if score > 0 && best.is_none_or(|(s, _)| score > s) {
+        let columns = mode(numeric.iter().map(|r| r.len()));
+        let shaped = numeric.iter().filter(|r| r.len() == columns);
+        let texts = shaped
+            .clone()
+            .flat_map(|r| r.iter())
+            .filter(|c| classify(c, decimal_comma) == Cell::Text)
+            .count();
+        // More rows of numbers win; on a tie, fewer text cells.
+        let score = (shaped.count(), std::cmp::Reverse(texts));
+        if score.0 > 0 && best.is_none_or(|(s, _)| score > s) {
             let sniffed = Sniffed {
                 separator,
                 decimal_comma,
