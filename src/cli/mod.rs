@@ -1,5 +1,7 @@
 //! Command-line interface (clap). Each subcommand lives in its own file.
 
+mod synth;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -12,12 +14,17 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Write synthetic load-frame files (a preset, or one explicit test).
+    Synth(synth::SynthArgs),
+}
 
 /// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
-    let result: anyhow::Result<()> = match cli.command {};
+    let result: anyhow::Result<()> = match cli.command {
+        Command::Synth(args) => synth::run(args),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
