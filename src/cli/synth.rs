@@ -51,7 +51,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<()> {
     let base = SynthSpec::default();
     let pressure = |name: &str, text: &Option<String>, default: f64| -> anyhow::Result<f64> {
         text.as_deref()
-            .map_or(Ok(default), |t| parse_quantity(name, t, Dimension::Pressure))
+            .map_or(Ok(default), |t| {
+                parse_quantity(name, t, Dimension::Pressure)
+            })
             .map_err(Into::into)
     };
     let spec = SynthSpec {
@@ -66,7 +68,8 @@ pub fn run(args: SynthArgs) -> anyhow::Result<()> {
         ..base
     };
     spec.validate()?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
     let path = args.out.join(format!(
         "synthetic_{}psi_seed{}.txt",
         (spec.confining_pa / PSI).round(),

@@ -182,3 +182,42 @@ fn lab_data_folders_match_the_generator() {
         assert!(readme.contains("GENERATED") && readme.contains(&format!("--preset {name}")));
     }
 }
+
+#[test]
+fn imported_hydrostone_folder_recovers_ucs_and_friction() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
+    let records = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
+    assert_eq!(records.len(), 4);
+    let points: Vec<(f64, f64)> = records
+        .iter()
+        .map(|r| {
+            let s3 = r.confining_pressure_pa.unwrap();
+            let q = r
+                .channel(Channel::DeviatorStress)
+                .unwrap()
+                .iter()
+                .copied()
+                .fold(f64::MIN, f64::max);
+            (s3, s3 + q)
+        })
+        .collect();
+    // Least squares sigma1 = n sigma3 + UCS over the four peaks.
+    let m = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+    let (mx, my) = (sx / m, sy / m);
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    let n = sxy / sxx;
+    let ucs = my - n * mx;
+    let f = (n - 1.0) / (2.0 * n.sqrt());
+    // The acceptance: UCS within 1 %, f within 0.01 (raw peaks include the load noise,
+    // 0.05 % of peak: far inside both).
+    assert!(
+        (ucs / (5846.0 * PSI) - 1.0).abs() < 0.01,
+        "UCS {} psi",
+        ucs / PSI
+    );
+    assert!((f - 0.56).abs() < 0.01, "f {f}");
+}
