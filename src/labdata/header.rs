@@ -64,9 +64,19 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
         })
         .ok_or_else(|| Error::parse(path, Some(first + 1), None, "no rows of numbers found"))?;
     let data_start = non_blank[start_pos];
+    let trailing_empty = split_fields(lines[data_start], sniffed.separator)
+        .last()
+        .is_some_and(String::is_empty);
     let cells_of = |pos: usize| -> Option<(usize, Vec<String>)> {
         let i = *non_blank.get(pos)?;
-        let cells = header_cells(lines[i], sniffed);
+        let mut cells = header_cells(lines[i], sniffed);
+        // Exports often end data rows (or the header) with a stray separator.
+        while cells.len() > sniffed.columns && cells.last().is_some_and(String::is_empty) {
+            cells.pop();
+        }
+        if cells.len() + 1 == sniffed.columns && trailing_empty {
+            cells.push(String::new());
+        }
         (cells.len() == sniffed.columns
             && cells
                 .iter()
@@ -233,6 +243,14 @@ mod tests {
             ]
         );
         assert_eq!(l.header.unwrap().0, 4);
+    }
+
+    #[test]
+    fn a_stray_trailing_separator_keeps_the_header() {
+        let l = lay("a,b,c\n1,2,3,\n4,5,6,\n");
+        assert_eq!(l.header.unwrap().1, vec!["a", "b", "c", ""]);
+        let l = lay("a,b,c,\n1,2,3\n4,5,6\n");
+        assert_eq!(l.header.unwrap().1, vec!["a", "b", "c"]);
     }
 
     #[test]

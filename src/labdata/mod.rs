@@ -197,7 +197,7 @@ fn complete_rows(
     let s = layout.sniffed;
     for a in assigned {
         for (row, &line) in row_lines.iter().enumerate() {
-            if !columns[a.index][row].is_nan() {
+            if columns[a.index][row].is_finite() {
                 continue;
             }
             let fields = split_fields(lines[line - 1], s.separator);

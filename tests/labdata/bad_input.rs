@@ -46,7 +46,7 @@ fn unknown_unit_names_column_and_unit() {
 
 #[test]
 fn nan_text_and_blank_cells_drop_rows_with_a_warning_naming_lines() {
-    let r = import("q (kPa),Ex (E),Note\n0,0,a\nNaN,0.1,b\n2,,c\n3,0.3,\n");
+    let r = import("q (kPa),Ex (E),Note\n0,0,a\nNaN,0.1,b\n2,,c\n3,0.3,\ninf,0.4,d\n");
     assert_eq!(r.channel(Channel::DeviatorStress).unwrap(), &[0.0, 3000.0]);
     let w = r
         .warnings
@@ -54,7 +54,7 @@ fn nan_text_and_blank_cells_drop_rows_with_a_warning_naming_lines() {
         .find(|w| w.contains("dropped"))
         .expect("a drop warning");
     assert!(
-        w.contains("dropped 2 rows") && w.contains("lines 3, 4"),
+        w.contains("dropped 3 rows") && w.contains("lines 3, 4, 6"),
         "{w}"
     );
 }
