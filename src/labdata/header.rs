@@ -121,19 +121,35 @@ pub(crate) fn is_data_row(line: &str, s: Sniffed) -> bool {
     cells.len() == s.columns && is_numeric_row(&cells, s.decimal_comma)
 }
 
-/// Header cells; for blank-separated files, names with single spaces are kept whole by
-/// splitting on tabs or runs of two or more blanks when a plain split gives too many fields.
+/// Header cells. For blank-separated files whose plain split gives too many fields, names
+/// are kept whole by splitting on tabs or runs of two or more blanks, or else by gluing a
+/// `(unit)`/`[unit]` token to the name before it (`Time (s) Load (lbf)`).
 fn header_cells(line: &str, s: Sniffed) -> Vec<String> {
     let cells = split_fields(line, s.separator);
     if s.separator != Separator::Whitespace || cells.len() == s.columns {
         return cells;
     }
-    line.replace('\t', "  ")
+    let wide: Vec<String> = line
+        .replace('\t', "  ")
         .split("  ")
         .map(str::trim)
         .filter(|c| !c.is_empty())
         .map(|c| c.trim_matches('"').to_string())
-        .collect()
+        .collect();
+    if wide.len() == s.columns {
+        return wide;
+    }
+    let mut glued: Vec<String> = Vec::new();
+    for token in cells {
+        match glued.last_mut() {
+            Some(last) if token.starts_with(['(', '[']) => {
+                last.push(' ');
+                last.push_str(&token);
+            }
+            _ => glued.push(token),
+        }
+    }
+    glued
 }
 
 /// A units row: every non-empty cell is a unit, bare or in parentheses/brackets.
@@ -251,6 +267,15 @@ mod tests {
         assert_eq!(l.header.unwrap().1, vec!["a", "b", "c", ""]);
         let l = lay("a,b,c,\n1,2,3\n4,5,6\n");
         assert_eq!(l.header.unwrap().1, vec!["a", "b", "c"]);
+    }
+
+    #[test]
+    fn blank_separated_header_with_units_in_parentheses() {
+        let l = lay("Time (s) Load (lbf) Disp (in)\n0 0 0\n1 2 3\n");
+        assert_eq!(
+            l.header.unwrap().1,
+            vec!["Time (s)", "Load (lbf)", "Disp (in)"]
+        );
     }
 
     #[test]

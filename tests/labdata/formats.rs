@@ -288,3 +288,20 @@ fn peak_tables_give_failure_points() {
     assert!((pb[0].sigma1_pa - 6200.5 * PSI).abs() < 1e-6);
     assert!(pb[0].source.contains("effective"));
 }
+
+#[test]
+fn deviator_is_derived_from_total_axial_stress() {
+    let r = import(
+        "Axial Stress (kPa),Radial Pressure (kPa),Axial Strain (%)\n100,100,0\n350,100,0.5\n",
+    );
+    assert_channel(&r, Channel::DeviatorStress, &[0.0, 250e3]);
+    let q = r
+        .provenance
+        .iter()
+        .find(|p| p.channel == Channel::DeviatorStress)
+        .unwrap();
+    assert_eq!(q.column, "derived");
+    // Without a confining column, the nominal confining pressure from the metadata is used.
+    let r = import("Confining pressure: 1 MPa\nsigma1 (MPa),Ex (E)\n1,0\n3,0.001\n");
+    assert_channel(&r, Channel::DeviatorStress, &[0.0, 2e6]);
+}
