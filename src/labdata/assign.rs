@@ -112,20 +112,18 @@ pub(crate) fn assign(
         .as_ref()
         .map_or(layout.data_start + 1, |h| h.0);
     chosen.sort_by_key(|(i, ..)| *i);
+    let source = Source {
+        path,
+        layout,
+        opts,
+        labels: &labels,
+        header_line,
+    };
     chosen
         .into_iter()
         .map(|(index, channel, reason)| {
             let label = labels[index].clone();
-            let (unit, why) = unit_for(
-                path,
-                layout,
-                opts,
-                &labels,
-                index,
-                channel,
-                header_line,
-                warnings,
-            )?;
+            let (unit, why) = source.unit_for(index, channel, warnings)?;
             Ok(Assigned {
                 index,
                 label,
@@ -137,87 +135,96 @@ pub(crate) fn assign(
         .collect()
 }
 
-/// The unit of column `index` for `channel`: `--unit`, then the units row, then the header.
-#[allow(clippy::too_many_arguments)]
-fn unit_for(
-    path: &Path,
-    layout: &Layout,
-    opts: &ImportOptions,
-    labels: &[String],
-    index: usize,
-    channel: Channel,
+/// What the unit lookup needs to know about the file and the options.
+struct Source<'a> {
+    path: &'a Path,
+    layout: &'a Layout,
+    opts: &'a ImportOptions,
+    labels: &'a [String],
     header_line: usize,
-    warnings: &mut Vec<String>,
-) -> Result<(Option<Unit>, String)> {
-    let Some(dimension) = channel.dimension() else {
-        return Ok((None, "no unit (a stage label)".into()));
-    };
-    let label = &labels[index];
-    for (column, unit) in &opts.units {
-        if find(column, labels, "--unit")? == index {
-            return check(path, header_line, index, label, unit.symbol, dimension)
-                .map(|u| (Some(u), format!("unit `{}` from --unit/sidecar", u.symbol)));
-        }
-    }
-    let from_row = layout.units_row.as_ref().and_then(|(line, cells)| {
-        cells
-            .get(index)
-            .and_then(|c| unit_text(c))
-            .map(|u| (*line, u, "units row"))
-    });
-    let from_header = split_name_unit(label).1.map(|u| (header_line, u, "header"));
-    match from_row.or(from_header) {
-        Some((line, text, place)) => check(path, line, index, label, &text, dimension)
-            .map(|u| (Some(u), format!("unit `{}` from the {place}", u.symbol))),
-        None if matches!(dimension, Dimension::Strain | Dimension::Time) => {
-            let unit = Unit::si(dimension);
-            warnings.push(format!(
-                "column `{label}` has no unit; read in {}",
-                unit.symbol
-            ));
-            Ok((
-                Some(unit),
-                format!("no unit given: read in {}", unit.symbol),
-            ))
-        }
-        None => Err(Error::parse(
-            path,
-            Some(header_line),
-            Some(index + 1),
-            format!(
-                "column `{label}` ({channel}) has no unit; give one with --unit '{index}=UNIT'"
-            ),
-        )),
-    }
 }
 
-/// Parses a unit and checks its dimension, naming the column on failure.
-fn check(
-    path: &Path,
-    line: usize,
-    index: usize,
-    label: &str,
-    text: &str,
-    dim: Dimension,
-) -> Result<Unit> {
-    let unit = Unit::parse(text).map_err(|e| {
-        Error::parse(
+impl Source<'_> {
+    /// The unit of column `index` for `channel`: `--unit`, then the units row, then the header.
+    fn unit_for(
+        &self,
+        index: usize,
+        channel: Channel,
+        warnings: &mut Vec<String>,
+    ) -> Result<(Option<Unit>, String)> {
+        let Source {
             path,
-            Some(line),
-            Some(index + 1),
-            format!("column `{label}`: {e}"),
-        )
-    })?;
-    if unit.dimension != dim {
-        return Err(Error::parse(
-            path,
-            Some(line),
-            Some(index + 1),
-            format!(
-                "column `{label}`: unit `{}` is a {}, but this channel needs a {dim}",
-                unit.symbol, unit.dimension
-            ),
-        ));
+            layout,
+            opts,
+            labels,
+            header_line,
+        } = *self;
+        let Some(dimension) = channel.dimension() else {
+            return Ok((None, "no unit (a stage label)".into()));
+        };
+        let label = &labels[index];
+        for (column, unit) in &opts.units {
+            if find(column, labels, "--unit")? == index {
+                return self
+                    .check(header_line, index, unit.symbol, dimension)
+                    .map(|u| (Some(u), format!("unit `{}` from --unit/sidecar", u.symbol)));
+            }
+        }
+        let from_row = layout.units_row.as_ref().and_then(|(line, cells)| {
+            cells
+                .get(index)
+                .and_then(|c| unit_text(c))
+                .map(|u| (*line, u, "units row"))
+        });
+        let from_header = split_name_unit(label).1.map(|u| (header_line, u, "header"));
+        match from_row.or(from_header) {
+            Some((line, text, place)) => self
+                .check(line, index, &text, dimension)
+                .map(|u| (Some(u), format!("unit `{}` from the {place}", u.symbol))),
+            None if matches!(dimension, Dimension::Strain | Dimension::Time) => {
+                let unit = Unit::si(dimension);
+                warnings.push(format!(
+                    "column `{label}` has no unit; read in {}",
+                    unit.symbol
+                ));
+                Ok((
+                    Some(unit),
+                    format!("no unit given: read in {}", unit.symbol),
+                ))
+            }
+            None => Err(Error::parse(
+                path,
+                Some(header_line),
+                Some(index + 1),
+                format!(
+                    "column `{label}` ({channel}) has no unit; give one with --unit '{index}=UNIT'"
+                ),
+            )),
+        }
     }
-    Ok(unit)
+
+    /// Parses a unit and checks its dimension, naming the column on failure.
+    fn check(&self, line: usize, index: usize, text: &str, dim: Dimension) -> Result<Unit> {
+        let (path, label) = (self.path, &self.labels[index]);
+        let unit = Unit::parse(text).map_err(|e| {
+            Error::parse(
+                path,
+                Some(line),
+                Some(index + 1),
+                format!("column `{label}`: {e}"),
+            )
+        })?;
+        if unit.dimension != dim {
+            return Err(Error::parse(
+                path,
+                Some(line),
+                Some(index + 1),
+                format!(
+                    "column `{label}`: unit `{}` is a {}, but this channel needs a {dim}",
+                    unit.symbol, unit.dimension
+                ),
+            ));
+        }
+        Ok(unit)
+    }
 }
