@@ -427,14 +427,21 @@ impl Branch<'_> {
             .or_else(|| candidates.iter().max_by(|a, b| a.2.r2.total_cmp(&b.2.r2)))?;
         let (mut lo, mut hi, mut fit) = *best;
         let slope0 = fit.e;
+        // A step is taken only while the added segment is itself as steep as the seed window
+        // (so the crack-closure toe and pre-peak yielding stay out) and the widened window
+        // stays linear.
+        let segment_agrees = |a: f64, b: f64| {
+            self.fit(a, b)
+                .is_some_and(|seg| (seg.e - slope0).abs() <= AUTO_SLOPE_TOL * slope0)
+        };
         let accept =
             |f: &WindowFit| f.r2 >= AUTO_R2 && (f.e - slope0).abs() <= AUTO_SLOPE_TOL * slope0;
         loop {
-            let down = (lo >= AUTO_STEP - 1e-12)
+            let down = (lo >= AUTO_STEP - 1e-12 && segment_agrees(lo - AUTO_STEP, lo))
                 .then(|| self.fit(lo - AUTO_STEP, hi))
                 .flatten()
                 .filter(accept);
-            let up = (hi <= 1.0 - AUTO_STEP + 1e-12)
+            let up = (hi <= 1.0 - AUTO_STEP + 1e-12 && segment_agrees(hi, hi + AUTO_STEP))
                 .then(|| self.fit(lo, hi + AUTO_STEP))
                 .flatten()
                 .filter(accept);

@@ -1,5 +1,7 @@
 //! Command-line interface (clap). Each subcommand lives in its own file.
 
+mod analyze;
+mod fit;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -15,6 +17,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Import load-frame records and derive properties and failure envelopes.
+    Analyze(analyze::AnalyzeArgs),
+    /// Fit failure envelopes to a table of peak stresses.
+    Fit(fit::FitArgs),
     /// Write synthetic load-frame files (a preset, or one explicit test).
     Synth(synth::SynthArgs),
 }
@@ -23,6 +29,8 @@ enum Command {
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
+        Command::Analyze(args) => analyze::run(args),
+        Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
     };
     match result {

@@ -201,3 +201,31 @@ fn unloading_modulus_of_a_loop_and_loading_moduli_without_it() {
     );
     assert!(index(&t, "stress_drop_bishop").is_none());
 }
+
+#[test]
+fn linear_auto_keeps_smooth_toe_and_yield_out_of_its_window() {
+    // A noiseless synthetic curve with a gradual crack-closure toe (concave up) and gradual
+    // pre-peak yielding around an exactly linear portion of slope E and Poisson's ratio nu.
+    // The linear-portion average must be E and nu to sampling precision (0.3 %), which only
+    // holds if neither curved end leaks into the window.
+    use triax::analysis::reduce::{ReduceOptions, reduce};
+    use triax::labdata::synth::{SynthSpec, synth_record};
+    let spec = SynthSpec {
+        noise_fraction: 0.0,
+        ..SynthSpec::default()
+    };
+    let curve = reduce(&synth_record(&spec), &ReduceOptions::default()).unwrap();
+    let t = test_properties(&curve, &PropertyOptions::default()).unwrap();
+    close(
+        modulus(&t, ModulusMethod::LinearAuto),
+        spec.youngs_modulus_pa,
+        3e-3,
+    );
+    let nu = t
+        .poisson_ratio
+        .iter()
+        .find(|p| p.method == ModulusMethod::LinearAuto)
+        .unwrap()
+        .value;
+    close(nu, spec.poisson_ratio, 3e-3);
+}

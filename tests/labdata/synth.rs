@@ -3,6 +3,10 @@
 //! sync with the generator.
 
 use std::path::Path;
+use triax::analysis::analyze;
+use triax::analysis::properties::PropertyOptions;
+use triax::analysis::reduce::ReduceOptions;
+use triax::analysis::result::ModulusMethod;
 use triax::labdata::synth::{
     PRESETS, SynthSpec, preset, preset_readme, synth_record, write_load_frame_file,
 };
@@ -184,40 +188,42 @@ fn lab_data_folders_match_the_generator() {
 }
 
 #[test]
-fn imported_hydrostone_folder_recovers_ucs_and_friction() {
+fn analyze_hydrostone_folder_recovers_the_seed_properties() {
+    // Issue 2's acceptance for `triax analyze lab_data/hydrostone`: UCS within 1 % of 5846 psi,
+    // f within 0.01 of 0.56, E within 3 % of 900,000 psi (seed section 3.2). The records carry
+    // load noise of 0.05 % of peak, far inside these bounds, so a failure means the pipeline
+    // (import, reduction, linear-portion search, fit) is off, not the data.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
     let records = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
     assert_eq!(records.len(), 4);
-    let points: Vec<(f64, f64)> = records
-        .iter()
-        .map(|r| {
-            let s3 = r.confining_pressure_pa.unwrap();
-            let q = r
-                .channel(Channel::DeviatorStress)
-                .unwrap()
-                .iter()
-                .copied()
-                .fold(f64::MIN, f64::max);
-            (s3, s3 + q)
-        })
-        .collect();
-    // Least squares sigma1 = n sigma3 + UCS over the four peaks.
-    let m = points.len() as f64;
-    let (sx, sy) = points
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    let (mx, my) = (sx / m, sy / m);
-    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
-    let n = sxy / sxx;
-    let ucs = my - n * mx;
-    let f = (n - 1.0) / (2.0 * n.sqrt());
-    // The issue's acceptance: UCS within 1 %, f within 0.01 (raw peaks include the load noise,
-    // 0.05 % of peak: far inside both).
+    let (_, analysis) = analyze(
+        &records,
+        &ReduceOptions::default(),
+        &PropertyOptions::default(),
+    )
+    .unwrap();
+    let mc = analysis.envelope.mohr_coulomb.as_ref().unwrap();
     assert!(
-        (ucs / (5846.0 * PSI) - 1.0).abs() < 0.01,
+        (mc.ucs_pa / (5846.0 * PSI) - 1.0).abs() < 0.01,
         "UCS {} psi",
-        ucs / PSI
+        mc.ucs_pa / PSI
     );
-    assert!((f - 0.56).abs() < 0.01, "f {f}");
+    assert!(
+        (mc.friction_coefficient - 0.56).abs() < 0.01,
+        "f {}",
+        mc.friction_coefficient
+    );
+    for test in &analysis.tests {
+        let e = test
+            .youngs_modulus
+            .iter()
+            .find(|m| m.method == ModulusMethod::LinearAuto)
+            .unwrap();
+        assert!(
+            (e.value_pa / (900_000.0 * PSI) - 1.0).abs() < 0.03,
+            "{}: E {} psi",
+            test.source,
+            e.value_pa / PSI
+        );
+    }
 }

@@ -1,0 +1,314 @@
+//! `triax analyze`: import load-frame records, derive properties and envelopes, print or report.
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use triax::analysis::analyze;
+use triax::analysis::properties::PropertyOptions;
+use triax::analysis::reduce::{AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure};
+use triax::analysis::result::{Analysis, ModulusMethod};
+use triax::labdata::{ImportOptions, import_path};
+use triax::units::{Dimension, StressUnits, parse_quantity};
+
+/// Import load-frame records (files or folders) and derive peak, moduli, Poisson's ratio,
+/// brittleness and failure envelopes.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// Record files (CSV, TSV, whitespace text) or folders of them.
+    #[arg(required = true, value_name = "FILE_OR_DIR")]
+    inputs: Vec<PathBuf>,
+    /// Column-to-channel overrides, `SOURCE=channel,...` (SOURCE: header name or 0-based index),
+    /// e.g. `--map 'Load=axial_force,2=axial_displacement'`.
+    #[arg(long, value_name = "MAP")]
+    map: Option<String>,
+    /// Column unit overrides, `SOURCE=unit,...`, e.g. `--unit 'Load=kN,Disp=mm'`.
+    #[arg(long, value_name = "UNITS")]
+    unit: Option<String>,
+    /// Specimen diameter where the file lacks it, with its unit (e.g. `1in`, `25.4 mm`).
+    #[arg(long, value_name = "LENGTH")]
+    diameter: Option<String>,
+    /// Specimen height where the file lacks it, with its unit (e.g. `2in`).
+    #[arg(long, value_name = "LENGTH")]
+    height: Option<String>,
+    /// Confining pressure where the file lacks it, with its unit (e.g. `300psi`).
+    #[arg(long, value_name = "PRESSURE")]
+    confining: Option<String>,
+    /// Strain measure.
+    #[arg(long, value_enum, default_value_t = StrainArg::Engineering)]
+    strain: StrainArg,
+    /// Cross-section area correction.
+    #[arg(long, value_enum, default_value_t = AreaArg::None)]
+    area: AreaArg,
+    /// Membrane correction: `none`, `seed-eq15`, or the ASTM D4767 form with the membrane's
+    /// modulus as `astm:<modulus>` (e.g. `astm:1.4MPa`; thickness from the file's metadata).
+    #[arg(long, default_value = "none", value_name = "CORRECTION")]
+    membrane: String,
+    /// Stage to analyse (value of the stage channel); default: the stage with the largest
+    /// deviator rise.
+    #[arg(long)]
+    stage: Option<i64>,
+    /// User window for the `window` modulus method, as fractions of peak `LOW:HIGH` (e.g. `0.3:0.6`).
+    #[arg(long, value_name = "LOW:HIGH")]
+    window: Option<String>,
+    /// Tensile strength, for the Hucka-Das B1/B2 brittleness indices (e.g. `600psi`).
+    #[arg(long, value_name = "PRESSURE")]
+    tensile_strength: Option<String>,
+    /// Stress unit of the printed table (JSON is always SI).
+    #[arg(long, value_enum, default_value_t = StressUnits::Mpa)]
+    units: StressUnits,
+    /// Print one JSON document (SI units) instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write SVG figures and summary.json into this folder.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum StrainArg {
+    Engineering,
+    True,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum AreaArg {
+    None,
+    RightCylinder,
+    Drained,
+}
+
+impl AnalyzeArgs {
+    fn import_options(&self) -> Result<ImportOptions> {
+        let length = |name: &str, v: &Option<String>| {
+            v.as_deref()
+                .map(|t| parse_quantity(name, t, Dimension::Length))
+                .transpose()
+        };
+        Ok(ImportOptions {
+            map: self
+                .map
+                .as_deref()
+                .map(ImportOptions::parse_map)
+                .transpose()?
+                .unwrap_or_default(),
+            units: self
+                .unit
+                .as_deref()
+                .map(ImportOptions::parse_units)
+                .transpose()?
+                .unwrap_or_default(),
+            diameter_m: length("--diameter", &self.diameter)?,
+            height_m: length("--height", &self.height)?,
+            confining_pa: self
+                .confining
+                .as_deref()
+                .map(|t| parse_quantity("--confining", t, Dimension::Pressure))
+                .transpose()?,
+        })
+    }
+
+    fn reduce_options(&self) -> Result<ReduceOptions> {
+        let membrane = match self.membrane.trim() {
+            "none" => None,
+            "seed-eq15" => Some(MembraneCorrection::SeedEq15),
+            other => match other.strip_prefix("astm:") {
+                Some(modulus) => Some(MembraneCorrection::Astm {
+                    modulus_pa: parse_quantity("--membrane", modulus, Dimension::Pressure)?,
+                    thickness_m: None,
+                }),
+                None => anyhow::bail!(
+                    "parameter `--membrane`: `{other}` is not one of none, seed-eq15, astm:<modulus>"
+                ),
+            },
+        };
+        Ok(ReduceOptions {
+            strain: match self.strain {
+                StrainArg::Engineering => StrainMeasure::Engineering,
+                StrainArg::True => StrainMeasure::True,
+            },
+            area: match self.area {
+                AreaArg::None => AreaCorrection::None,
+                AreaArg::RightCylinder => AreaCorrection::RightCylinder,
+                AreaArg::Drained => AreaCorrection::Drained,
+            },
+            membrane,
+            stage: self.stage,
+            ..ReduceOptions::default()
+        })
+    }
+
+    fn property_options(&self) -> Result<PropertyOptions> {
+        let modulus_window = match &self.window {
+            None => None,
+            Some(text) => Some(parse_window(text)?),
+        };
+        Ok(PropertyOptions {
+            modulus_window,
+            tensile_strength_pa: self
+                .tensile_strength
+                .as_deref()
+                .map(|t| parse_quantity("--tensile-strength", t, Dimension::Pressure))
+                .transpose()?,
+        })
+    }
+}
+
+/// Parses `LOW:HIGH` fractions of peak for `--window`.
+fn parse_window(text: &str) -> Result<(f64, f64)> {
+    let bad = || {
+        anyhow::anyhow!("parameter `--window`: `{text}` is not LOW:HIGH with 0 <= LOW < HIGH <= 1")
+    };
+    let (low, high) = text.split_once(':').ok_or_else(bad)?;
+    let (low, high): (f64, f64) = (
+        low.trim().parse().map_err(|_| bad())?,
+        high.trim().parse().map_err(|_| bad())?,
+    );
+    if !((0.0..1.0).contains(&low) && low < high && high <= 1.0) {
+        return Err(bad());
+    }
+    Ok((low, high))
+}
+
+/// Runs `triax analyze`.
+pub fn run(args: AnalyzeArgs) -> Result<()> {
+    let import = args.import_options()?;
+    let mut records = Vec::new();
+    for input in &args.inputs {
+        records.extend(import_path(input, &import)?);
+    }
+    let (curves, analysis) = analyze(&records, &args.reduce_options()?, &args.property_options()?)?;
+    if let Some(dir) = &args.report {
+        let written = triax::report::write_report(dir, &curves, &analysis, args.units)
+            .with_context(|| format!("writing the report into {}", dir.display()))?;
+        for path in written {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&analysis)?);
+    } else {
+        for record in &records {
+            for note in record.provenance.iter() {
+                eprintln!(
+                    "{}: column `{}` -> {} [{}] ({})",
+                    record.source, note.column, note.channel, note.unit, note.reason
+                );
+            }
+        }
+        print!("{}", table(&analysis, args.units));
+    }
+    Ok(())
+}
+
+/// The human-readable table of `triax analyze`.
+pub fn table(analysis: &Analysis, units: StressUnits) -> String {
+    let u = units.unit();
+    let s = |pa: f64| format!("{:.1}", u.from_si(pa));
+    let e_unit = match units {
+        StressUnits::Psi => triax::units::Unit::parse("ksi").expect("ksi is a known unit"),
+        StressUnits::Mpa => triax::units::Unit::parse("GPa").expect("GPa is a known unit"),
+    };
+    let mut out = format!(
+        "{:<40} {:>10} {:>10} {:>10} {:>9} {:>10} {:>7} {:>10}\n",
+        "test",
+        format!("s3 ({u})"),
+        format!("q ({u})"),
+        format!("s1 ({u})"),
+        "e_peak %",
+        format!("E ({e_unit})"),
+        "nu",
+        format!("resid ({u})"),
+    );
+    for t in &analysis.tests {
+        let e = t
+            .youngs_modulus
+            .iter()
+            .find(|m| m.method == ModulusMethod::LinearAuto)
+            .map_or("-".into(), |m| format!("{:.0}", e_unit.from_si(m.value_pa)));
+        let nu = t
+            .poisson_ratio
+            .iter()
+            .find(|p| p.method == ModulusMethod::LinearAuto)
+            .map_or("-".into(), |p| format!("{:.3}", p.value));
+        let residual = t.residual.deviator_stress_pa.map_or("-".into(), s);
+        out += &format!(
+            "{:<40} {:>10} {:>10} {:>10} {:>9.3} {:>10} {:>7} {:>10}\n",
+            t.source,
+            s(t.confining_pressure_pa),
+            s(t.peak.deviator_stress_pa),
+            s(t.peak.sigma1_pa),
+            100.0 * t.peak.axial_strain,
+            e,
+            nu,
+            residual
+        );
+        for w in &t.warnings {
+            out += &format!("  warning: {w}\n");
+        }
+    }
+    let env = &analysis.envelope;
+    if let Some(mc) = &env.mohr_coulomb {
+        out += &format!(
+            "\nMohr-Coulomb ({}): UCS {} {u}, n {:.3}, f {:.3}, phi {:.1} deg, c {} {u}, r2 {:.4}\n",
+            mc.method,
+            s(mc.ucs_pa),
+            mc.n,
+            mc.friction_coefficient,
+            mc.friction_angle_deg,
+            s(mc.cohesion_pa),
+            mc.r2
+        );
+        if let (Some(ucs), Some(n)) = (mc.ucs_ci95_pa, mc.n_ci95) {
+            out += &format!(
+                "  95 % intervals: UCS [{}, {}] {u}, n [{:.3}, {:.3}]\n",
+                s(ucs[0]),
+                s(ucs[1]),
+                n[0],
+                n[1]
+            );
+        }
+    }
+    for mc in &env.mohr_coulomb_alternatives {
+        out += &format!(
+            "Mohr-Coulomb ({}): UCS {} {u}, f {:.3}, phi {:.1} deg\n",
+            mc.method,
+            s(mc.ucs_pa),
+            mc.friction_coefficient,
+            mc.friction_angle_deg
+        );
+    }
+    for hb in env.hoek_brown.iter().chain(&env.hoek_brown_alternatives) {
+        match (hb.sigma_ci_pa, hb.mi) {
+            (Some(sci), Some(mi)) => {
+                out += &format!(
+                    "Hoek-Brown ({}): sigma_ci {} {u}, mi {:.2}\n",
+                    hb.method,
+                    s(sci),
+                    mi
+                )
+            }
+            _ => out += &format!("Hoek-Brown ({}): no values\n", hb.method),
+        }
+        for w in &hb.warnings {
+            out += &format!("  warning: {w}\n");
+        }
+    }
+    for w in &env.warnings {
+        out += &format!("warning: {w}\n");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_window;
+
+    #[test]
+    fn windows_parse_and_reject_nonsense() {
+        assert_eq!(parse_window("0.3:0.6").unwrap(), (0.3, 0.6));
+        for bad in ["0.6:0.3", "0.3", "a:b", "-0.1:0.5", "0.2:1.5"] {
+            let err = parse_window(bad).unwrap_err().to_string();
+            assert!(err.contains("--window"), "{err}");
+        }
+    }
+}
