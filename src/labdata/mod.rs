@@ -32,18 +32,20 @@ use std::path::Path;
 /// File extensions imported from a directory.
 const DATA_EXTENSIONS: [&str; 4] = ["csv", "tsv", "txt", "dat"];
 
-/// Imports a file, or every `.csv/.tsv/.txt/.dat` file of a directory sorted by name
-/// (READMEs skipped), one record per file.
+/// Imports a file, or every `.csv/.tsv/.txt/.dat` file of a directory in natural name order
+/// (`300psi` before `1000psi`; READMEs skipped), one record per file.
 pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Vec<Record>> {
     if !path.is_dir() {
         return import_file(path, opts).map(|r| vec![r]);
     }
     let mut files: Vec<_> = std::fs::read_dir(path)
         .map_err(|e| Error::io(path, e))?
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .map(|entry| entry.map(|e| e.path()).map_err(|e| Error::io(path, e)))
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
         .filter(|p| p.is_file() && is_data_file(p))
         .collect();
-    files.sort();
+    files.sort_by_cached_key(|p| natural_key(&p.to_string_lossy()));
     if files.is_empty() {
         return Err(Error::parse(
             path,
@@ -53,6 +55,23 @@ pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Vec<Record>> {
         ));
     }
     files.iter().map(|f| import_file(f, opts)).collect()
+}
+
+/// A sort key that orders runs of digits by their value: `a2` < `a10`.
+fn natural_key(name: &str) -> Vec<(String, u128)> {
+    let mut key = Vec::new();
+    let mut chars = name.chars().peekable();
+    while chars.peek().is_some() {
+        let text: String = std::iter::from_fn(|| chars.next_if(|c| !c.is_ascii_digit())).collect();
+        let digits: String = std::iter::from_fn(|| chars.next_if(char::is_ascii_digit)).collect();
+        let value = if digits.is_empty() {
+            0
+        } else {
+            digits.parse().unwrap_or(u128::MAX)
+        };
+        key.push((text, value));
+    }
+    key
 }
 
 fn is_data_file(path: &Path) -> bool {
@@ -271,5 +290,32 @@ fn quality_warnings(record: &mut Record, assigned: &[Assigned], lines: &[usize])
             duplicates.len(),
             lines[first]
         ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::natural_key;
+
+    #[test]
+    fn natural_order_sorts_numbers_by_value() {
+        let mut names = [
+            "h_1000psi.txt",
+            "h_300psi.txt",
+            "h_700psi.txt",
+            "h_500psi.txt",
+            "h.txt",
+        ];
+        names.sort_by_key(|n| natural_key(n));
+        assert_eq!(
+            names,
+            [
+                "h.txt",
+                "h_300psi.txt",
+                "h_500psi.txt",
+                "h_700psi.txt",
+                "h_1000psi.txt"
+            ]
+        );
     }
 }

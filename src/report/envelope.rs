@@ -127,7 +127,7 @@ pub fn envelope_chart(analysis: &Analysis, units: StressUnits) -> Result<Chart> 
         band,
         x_range: Some((0.0, 0.0)),
         y_range: Some((0.0, 0.0)),
-        legend: Some(LegendCorner::UpperLeft),
+        legend: Some(LegendCorner::LowerRight),
         ..Chart::default()
     })
 }
