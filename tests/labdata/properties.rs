@@ -73,9 +73,10 @@ proptest! {
     }
 }
 
-/// 1 M rows x 5 columns must import well under 1 s in release (the budget).
+/// 1 M rows x 5 columns import completely (the speed is measured by `cargo bench --bench
+/// pipeline`, not asserted here).
 #[test]
-fn a_million_rows_import_quickly() {
+fn a_million_rows_import_completely() {
     let mut text = String::from("Time (s),Load (lbf),Disp (in),Pc (psi),Radial Strain (%)\n");
     for i in 0..1_000_000u32 {
         let t = f64::from(i) * 0.01;
@@ -86,10 +87,8 @@ fn a_million_rows_import_quickly() {
         height_m: Some(0.0508),
         ..ImportOptions::default()
     };
-    let start = std::time::Instant::now();
     let record = import_bytes(Path::new("big.csv"), text.as_bytes(), &opts).unwrap();
-    let elapsed = start.elapsed();
     assert_eq!(record.len(), 1_000_000);
-    eprintln!("1 M rows x 5 columns imported in {elapsed:?}");
-    assert!(elapsed.as_secs_f64() < 1.0, "{elapsed:?}");
+    let last = record.channel(Channel::AxialForce).unwrap()[999_999];
+    assert!((last / (9999.99 * 3.5 * triax::units::LBF) - 1.0).abs() < 1e-12);
 }
