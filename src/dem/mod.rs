@@ -1,1 +1,51 @@
-//! The DEM engine: particles, contacts, contact laws, bonds, walls, integration, timestep.
+//! The DEM engine: PFC3D 4.0's bonded-particle model on spheres.
+//!
+//! # The cycle
+//! [`World::step`] runs one PFC 4.0 cycle: contacts (cell grid + Verlet skin, persistent
+//! history) -> force-displacement law at every contact and bond from positions at time t ->
+//! per-ball sums gathered in a fixed order, local damping, central-difference (leapfrog)
+//! update of velocities (half steps) and positions -> kinematic walls move.
+//!
+//! # Conventions
+//! - SI units throughout.
+//! - Normal forces are **positive in compression** (PFC); the unit normal points from A to B,
+//!   the contact force stored for a contact acts on B, A receives the opposite.
+//! - Ball stiffnesses `kn`, `ks` (N/m) combine in series; parallel-bond stiffnesses are per
+//!   unit area (N/m^3) and strengths are stresses (Pa); contact-bond strengths are forces (N).
+//! - The contact law is a type parameter ([`Linear`] or [`HertzMindlin`]).
+//!
+//! # Building and stepping a world
+//! ```
+//! use triax::dem::{Linear, Material, Params, Vec3, World};
+//! let mat = Material::linear("glass", 2500.0, 1e6, 1e6, 0.5);
+//! let mut world: World<Linear> = World::new(vec![mat], Params::default()).unwrap();
+//! let a = world.add_particle(Vec3::new(0.0, 0.0, 0.0), 0.01, 0).unwrap();
+//! let b = world.add_particle(Vec3::new(0.019, 0.0, 0.0), 0.01, 0).unwrap();
+//! world.run(10).unwrap();
+//! assert!(world.particles.pos[b].x > world.particles.pos[a].x);
+//! ```
+
+pub mod bond;
+pub mod contacts;
+pub mod damping;
+pub mod energy;
+pub mod law;
+pub mod material;
+pub mod math;
+pub mod neighbors;
+pub mod particles;
+pub mod timestep;
+pub mod walls;
+pub mod world;
+
+pub use bond::contact_bond::ContactBond;
+pub use bond::parallel_bond::{ParallelBond, ParallelBondParams};
+pub use bond::{BondType, Crack, CrackKind};
+pub use energy::Energy;
+pub use law::{ContactLaw, HertzMindlin, Linear};
+pub use material::{Material, Surface};
+pub use math::Vec3;
+pub use particles::{ParticleSet, fix};
+pub use timestep::TimestepMode;
+pub use walls::{Wall, WallShape};
+pub use world::{Params, World};

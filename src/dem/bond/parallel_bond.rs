@@ -1,0 +1,182 @@
+//! The parallel bond of Potyondy & Cundall (2004), PFC 4.0 semantics: a disk of cement of
+//! radius R = lambda min(R_A, R_B) in the contact plane, with normal and shear stiffness per
+//! unit area (N/m^3) acting in parallel with the contact. Force and moment are built
+//! incrementally from zero at installation; the maximum tensile and shear stresses at the
+//! periphery (beam theory) are checked against the strengths every step.
+
+use super::CrackKind;
+use crate::dem::math::{Vec3, rotate_between, rotate_in_plane};
+use std::f64::consts::PI;
+
+/// Material of a parallel bond (PFC 4.0 `pb_*` properties).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParallelBondParams {
+    /// Normal stiffness per unit area `pb_kn` in N/m^3.
+    pub kn: f64,
+    /// Shear stiffness per unit area `pb_ks` in N/m^3.
+    pub ks: f64,
+    /// Radius multiplier `pb_radius` (dimensionless).
+    pub radius_multiplier: f64,
+    /// Mean normal (tensile) strength `pb_nstren` in Pa.
+    pub tensile_strength: f64,
+    /// Mean shear strength `pb_sstren` in Pa.
+    pub shear_strength: f64,
+    /// Standard deviation of the tensile strength in Pa (0: no scatter).
+    pub tensile_std: f64,
+    /// Standard deviation of the shear strength in Pa (0: no scatter).
+    pub shear_std: f64,
+}
+
+/// One parallel bond and its state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParallelBond {
+    /// First particle (A).
+    pub i: u32,
+    /// Second particle (B).
+    pub j: u32,
+    /// Unit normal A to B at the last update (zero before the first).
+    pub normal: Vec3,
+    /// Normal force on B in N, compression positive.
+    pub normal_force: f64,
+    /// Shear force on B in N (in the bond plane).
+    pub shear_force: Vec3,
+    /// Twisting moment on B about the normal in N m.
+    pub twist_moment: f64,
+    /// Bending moment on B in N m (in the bond plane).
+    pub bending_moment: Vec3,
+    /// Bond radius in m.
+    pub radius: f64,
+    /// Normal stiffness per unit area in N/m^3.
+    pub kn: f64,
+    /// Shear stiffness per unit area in N/m^3.
+    pub ks: f64,
+    /// Tensile strength of this bond in Pa.
+    pub tensile_strength: f64,
+    /// Shear strength of this bond in Pa.
+    pub shear_strength: f64,
+    /// False once broken (then it carries nothing).
+    pub intact: bool,
+}
+
+/// The result of one bond update.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BondOutcome {
+    /// Force on B in N (A receives the opposite).
+    pub force: Vec3,
+    /// Moment on B in N m (A receives the opposite), lever arms not included.
+    pub moment: Vec3,
+    /// Strain energy held by the bond after the update in J.
+    pub strain: f64,
+    /// Strain energy released by a break in this step in J.
+    pub released: f64,
+    /// Failure in this step: kind, max tensile stress (Pa), max shear stress (Pa).
+    pub crack: Option<(CrackKind, f64, f64)>,
+}
+
+impl ParallelBond {
+    /// A new bond with zero force and moment between `i` and `j` (radii `ri`, `rj` in m).
+    pub fn new(i: u32, j: u32, ri: f64, rj: f64, p: &ParallelBondParams, tensile: f64, shear: f64) -> Self {
+        ParallelBond {
+            i,
+            j,
+            normal: Vec3::zeros(),
+            normal_force: 0.0,
+            shear_force: Vec3::zeros(),
+            twist_moment: 0.0,
+            bending_moment: Vec3::zeros(),
+            radius: p.radius_multiplier * ri.min(rj),
+            kn: p.kn,
+            ks: p.ks,
+            tensile_strength: tensile,
+            shear_strength: shear,
+            intact: true,
+        }
+    }
+
+    /// Area A = pi R^2 in m^2.
+    pub fn area(&self) -> f64 {
+        PI * self.radius * self.radius
+    }
+
+    /// Bending moment of inertia I = pi R^4 / 4 in m^4.
+    pub fn bending_inertia(&self) -> f64 {
+        0.25 * PI * self.radius.powi(4)
+    }
+
+    /// Polar moment of inertia J = pi R^4 / 2 in m^4.
+    pub fn polar_inertia(&self) -> f64 {
+        0.5 * PI * self.radius.powi(4)
+    }
+
+    /// Maximum tensile and shear stresses at the periphery in Pa:
+    /// sigma = -F^n/A + |M^s| R / I, tau = |F^s|/A + |M^n| R / J.
+    pub fn peripheral_stresses(&self) -> (f64, f64) {
+        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
+        let sigma = -self.normal_force / a + self.bending_moment.norm() * self.radius / i;
+        let tau = self.shear_force.norm() / a + self.twist_moment.abs() * self.radius / j;
+        (sigma, tau)
+    }
+
+    /// Strain energy in J.
+    pub fn strain_energy(&self) -> f64 {
+        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
+        0.5 * (self.normal_force.powi(2) / (self.kn * a)
+            + self.shear_force.norm_squared() / (self.ks * a)
+            + self.twist_moment.powi(2) / (self.ks * j)
+            + self.bending_moment.norm_squared() / (self.kn * i))
+    }
+
+    /// Translational and rotational stiffness the bond adds to each of its balls (N/m, N m/rad).
+    pub fn stiffness(&self) -> (f64, f64) {
+        let a = self.area();
+        ((self.kn * a).max(self.ks * a), (self.kn * self.bending_inertia()).max(self.ks * self.polar_inertia()))
+    }
+
+    /// Advances the bond by `dt` (s) given the unit normal `n`, the velocity of B relative to
+    /// A at the contact point (m/s), the relative spin omega_B - omega_A (rad/s) and the mean
+    /// spin about the normal (rad/s).
+    #[inline]
+    pub fn update(&mut self, n: Vec3, rel_vel: Vec3, rel_spin: Vec3, twist_rate: f64, dt: f64) -> BondOutcome {
+        if !self.intact {
+            return BondOutcome::default();
+        }
+        let turn = twist_rate * dt;
+        self.shear_force = rotate_in_plane(rotate_between(self.shear_force, self.normal, n), n, turn);
+        self.bending_moment = rotate_in_plane(rotate_between(self.bending_moment, self.normal, n), n, turn);
+        self.normal = n;
+        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
+        let du_n = rel_vel.dot(&n) * dt;
+        let du_s = (rel_vel - n * rel_vel.dot(&n)) * dt;
+        let dth = rel_spin * dt;
+        let dth_n = dth.dot(&n);
+        let dth_s = dth - n * dth_n;
+        self.normal_force -= self.kn * a * du_n;
+        self.shear_force -= du_s * (self.ks * a);
+        self.twist_moment -= self.ks * j * dth_n;
+        self.bending_moment -= dth_s * (self.kn * i);
+        let (sigma, tau) = self.peripheral_stresses();
+        let kind = if sigma >= self.tensile_strength {
+            Some(CrackKind::Tensile)
+        } else if tau >= self.shear_strength {
+            Some(CrackKind::Shear)
+        } else {
+            None
+        };
+        if let Some(kind) = kind {
+            let released = self.strain_energy();
+            self.intact = false;
+            self.normal_force = 0.0;
+            self.shear_force = Vec3::zeros();
+            self.twist_moment = 0.0;
+            self.bending_moment = Vec3::zeros();
+            return BondOutcome { released, crack: Some((kind, sigma, tau)), ..BondOutcome::default() };
+        }
+        BondOutcome {
+            force: n * self.normal_force + self.shear_force,
+            moment: n * self.twist_moment + self.bending_moment,
+            strain: self.strain_energy(),
+            released: 0.0,
+            crack: None,
+        }
+    }
+}

@@ -1,0 +1,175 @@
+//! Contact laws. A law supplies the stiffness model (normal force and shear stiffness from
+//! the overlap); [`update_contact`] adds what all laws share, as in PFC 4.0: the incremental
+//! shear force rotated with the contact plane, Coulomb slip, the optional normal dashpot and
+//! the contact bond (tension allowed and slip disabled while bonded).
+//!
+//! The law is a type parameter of [`World`](super::World), so it is chosen once per scene and
+//! monomorphised: no string or trait-object dispatch in the contact loop.
+
+mod hertz;
+mod linear;
+
+pub use hertz::{HertzMindlin, HertzPair};
+pub use linear::{Linear, LinearPair};
+
+use super::bond::CrackKind;
+use super::bond::contact_bond::ContactBond;
+use super::material::Surface;
+use super::math::{Vec3, rotate_between, rotate_in_plane};
+
+/// A contact stiffness model (one per file). All methods are pure functions of the pair.
+pub trait ContactLaw: Send + Sync + 'static {
+    /// Pair properties, combined once per material pair from two surfaces.
+    type Pair: Copy + Send + Sync + std::fmt::Debug;
+    /// The law's name as written in scenes (`linear`, `hertz`).
+    const NAME: &'static str;
+    /// True if the normal spring can carry tension (needed by contact bonds).
+    const TENSION: bool;
+    /// Combines the two sides of a contact.
+    fn pair(a: &Surface, b: &Surface) -> Self::Pair;
+    /// Friction coefficient of the pair.
+    fn friction(p: &Self::Pair) -> f64;
+    /// Critical-damping ratio of the pair's normal dashpot.
+    fn damping_ratio(p: &Self::Pair) -> f64;
+    /// Elastic normal force in N (compression positive) and tangent normal stiffness in N/m at
+    /// overlap `u` (m) for effective radius `r_eff` (m).
+    fn normal(p: &Self::Pair, u: f64, r_eff: f64) -> (f64, f64);
+    /// Tangent shear stiffness in N/m at overlap `u` (m).
+    fn shear_stiffness(p: &Self::Pair, u: f64, r_eff: f64) -> f64;
+    /// Normal strain energy in J stored at elastic normal force `f` (N).
+    fn normal_energy(p: &Self::Pair, f: f64, r_eff: f64) -> f64;
+}
+
+/// Stored state of one contact (ball-ball, or ball-wall with `j` the wall index).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// First particle (A).
+    pub i: u32,
+    /// Second particle (B), or the wall index for ball-wall contacts.
+    pub j: u32,
+    /// Unit normal from A to B at the last update.
+    pub normal: Vec3,
+    /// Shear force on B in N (lies in the contact plane).
+    pub shear: Vec3,
+    /// Elastic normal force on B along `normal` in N, compression positive.
+    pub normal_force: f64,
+    /// Overlap in m at the last update (negative: a gap).
+    pub overlap: f64,
+    /// The contact bond, if any.
+    pub bond: Option<ContactBond>,
+}
+
+impl ContactState {
+    /// A fresh candidate contact with no history.
+    pub fn new(i: u32, j: u32) -> Self {
+        ContactState {
+            i,
+            j,
+            normal: Vec3::zeros(),
+            shear: Vec3::zeros(),
+            normal_force: 0.0,
+            overlap: f64::NEG_INFINITY,
+            bond: None,
+        }
+    }
+
+    /// True if the two touch or are bonded (the contact carries force).
+    pub fn is_active(&self) -> bool {
+        self.overlap > 0.0 || self.bond.is_some()
+    }
+}
+
+/// Geometry and relative motion of one contact at the current step.
+#[derive(Debug, Clone, Copy)]
+pub struct Kinematics {
+    /// Unit normal from A to B.
+    pub normal: Vec3,
+    /// Overlap in m (negative: gap).
+    pub overlap: f64,
+    /// Velocity of B relative to A at the contact point in m/s.
+    pub rel_vel: Vec3,
+    /// Mean spin of the pair about the normal in rad/s (rotates the shear force with the pair).
+    pub twist_rate: f64,
+    /// Effective radius R* in m.
+    pub r_eff: f64,
+    /// Effective (inertial) mass m* in kg.
+    pub m_eff: f64,
+}
+
+/// What one contact update produced.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Outcome {
+    /// Total contact force on B in N (A receives the opposite).
+    pub force: Vec3,
+    /// Strain energy stored in the contact after the update in J.
+    pub strain: f64,
+    /// Energy dissipated by slip in this step in J (a bond break's release included).
+    pub slip: f64,
+    /// Energy dissipated by the normal dashpot in this step in J.
+    pub viscous: f64,
+    /// Set if a contact bond broke in this step.
+    pub crack: Option<CrackKind>,
+}
+
+/// Advances one contact by one step `dt` (s): PFC 4.0 force-displacement law with slip,
+/// dashpot and contact bond. Updates `st` and returns the force on B and the energy terms.
+#[inline]
+pub fn update_contact<L: ContactLaw>(p: &L::Pair, k: &Kinematics, st: &mut ContactState, dt: f64) -> Outcome {
+    let n = k.normal;
+    if k.overlap <= 0.0 && st.bond.is_none() {
+        *st = ContactState { normal: n, overlap: k.overlap, ..ContactState::new(st.i, st.j) };
+        return Outcome::default();
+    }
+    let fs_old = rotate_in_plane(rotate_between(st.shear, st.normal, n), n, k.twist_rate * dt);
+    let ks = L::shear_stiffness(p, k.overlap.max(0.0), k.r_eff);
+    let energy_old = if st.overlap > 0.0 || st.bond.is_some() {
+        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(fs_old, ks)
+    } else {
+        0.0
+    };
+    let force_old = n * st.normal_force + fs_old;
+
+    let vn = k.rel_vel.dot(&n);
+    let vs = k.rel_vel - n * vn;
+    let (mut fn_el, kn_t) = L::normal(p, k.overlap, k.r_eff);
+    let mut fs = fs_old - vs * (ks * dt);
+    let zeta = L::damping_ratio(p);
+    let mut f_visc = if zeta > 0.0 && kn_t > 0.0 { -2.0 * zeta * (k.m_eff * kn_t).sqrt() * vn } else { 0.0 };
+
+    let mut crack = None;
+    if let Some(b) = st.bond {
+        crack = b.check(fn_el + f_visc, fs.norm());
+        if crack.is_some() {
+            st.bond = None;
+        }
+    }
+    if st.bond.is_none() {
+        if k.overlap <= 0.0 {
+            fn_el = 0.0;
+            f_visc = 0.0;
+            fs = Vec3::zeros();
+        } else {
+            let f_max = L::friction(p) * (fn_el + f_visc).max(0.0);
+            let mag = fs.norm();
+            if mag > f_max {
+                fs *= if mag > 0.0 { f_max / mag } else { 0.0 };
+            }
+        }
+    }
+    let force_new = n * fn_el + fs;
+    let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
+    // Work of the elastic forces on the relative displacement (trapezoid over the step);
+    // whatever does not go into strain energy was dissipated (slip, or a bond break).
+    let work = 0.5 * (force_old + force_new).dot(&k.rel_vel) * dt;
+    let viscous = -f_visc * vn * dt;
+    st.normal = n;
+    st.shear = fs;
+    st.normal_force = fn_el;
+    st.overlap = k.overlap;
+    Outcome { force: force_new + n * f_visc, strain, slip: -work - (strain - energy_old), viscous, crack }
+}
+
+#[inline]
+fn shear_energy(fs: Vec3, ks: f64) -> f64 {
+    if ks > 0.0 { 0.5 * fs.norm_squared() / ks } else { 0.0 }
+}

@@ -1,0 +1,948 @@
+//! The world: particles, contacts, bonds and walls, and one calculation cycle per
+//! [`World::step`]: (1) rebuild the neighbour list if needed, (2) contact, bond and
+//! ball-wall forces in parallel into flat per-interaction records, (3) each particle gathers
+//! its forces in a fixed order, adds damping and moves (leapfrog), (4) walls move,
+//! (5) energies are booked. Results are bitwise identical for any thread count.
+
+use super::bond::contact_bond::ContactBond;
+use super::bond::parallel_bond::{ParallelBond, ParallelBondParams};
+use super::bond::{BondType, Crack, to_array};
+use super::contacts::{ContactSet, Csr, PairForce, gather};
+use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
+use super::energy::{Energy, Work};
+use super::law::{ContactLaw, ContactState, Kinematics, update_contact};
+use super::material::Material;
+use super::math::Vec3;
+use super::neighbors::candidate_pairs;
+use super::particles::ParticleSet;
+use super::timestep::{DEFAULT_SAFETY, TimestepMode, critical_step, scaled_inertia};
+use super::walls::Wall;
+use crate::error::{Error, Result};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+use std::marker::PhantomData;
+
+/// Interactions (or particles) per parallel work item; fixed so that partial sums, and
+/// therefore results, do not depend on the number of threads.
+const CHUNK: usize = 1024;
+
+/// Global parameters of a world (PFC 4.0 defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Gravitational acceleration in m/s^2.
+    pub gravity: Vec3,
+    /// Local damping coefficient alpha (PFC default 0.7; 0 = off).
+    pub local_damping: f64,
+    /// Timestep choice.
+    pub timestep: TimestepMode,
+    /// Verlet skin in m; `None`: 0.2 times the smallest radius.
+    pub skin: Option<f64>,
+    /// Integrate rotations (false: spins stay as given and moments are ignored).
+    pub rotation: bool,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            gravity: Vec3::zeros(),
+            local_damping: DEFAULT_LOCAL_DAMPING,
+            timestep: TimestepMode::Auto { safety: DEFAULT_SAFETY },
+            skin: None,
+            rotation: true,
+        }
+    }
+}
+
+/// A DEM world with contact law `L` (chosen once, monomorphised into the loops).
+#[derive(Debug, Clone)]
+pub struct World<L: ContactLaw> {
+    /// The particles.
+    pub particles: ParticleSet,
+    /// Materials, indexed by `particles.material`.
+    pub materials: Vec<Material>,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    /// Ball-ball contacts (candidates within the skin) with their history.
+    pub contacts: ContactSet,
+    /// Ball-wall contacts: `i` the particle, `j` the wall.
+    pub wall_contacts: ContactSet,
+    /// Parallel bonds (broken ones stay, marked).
+    pub bonds: Vec<ParallelBond>,
+    /// Global parameters.
+    pub params: Params,
+    /// Crack log, in order of occurrence.
+    pub cracks: Vec<Crack>,
+    /// Simulated time in s.
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: u64,
+    dt: f64,
+    bond_forces: Vec<PairForce>,
+    bond_csr: Csr,
+    pairs: Vec<L::Pair>,
+    wall_pairs: Vec<L::Pair>,
+    friction_overrides: Vec<(u32, u32, f64)>,
+    stale_pairs: bool,
+    rebuild_due: bool,
+    ref_pos: Vec<Vec3>,
+    wall_travel: f64,
+    energy: Energy,
+    damping_work: Work,
+    external_work: Work,
+    wall_work: Work,
+    _law: PhantomData<L>,
+}
+
+/// Per-chunk partial sums of a force pass.
+#[derive(Debug, Default)]
+struct PassSums {
+    strain: f64,
+    slip: f64,
+    viscous: f64,
+    released: f64,
+    cracks: Vec<Crack>,
+}
+
+impl PassSums {
+    fn merge(parts: Vec<PassSums>) -> PassSums {
+        let mut total = PassSums::default();
+        for p in parts {
+            total.strain += p.strain;
+            total.slip += p.slip;
+            total.viscous += p.viscous;
+            total.released += p.released;
+            total.cracks.extend(p.cracks);
+        }
+        total
+    }
+}
+
+/// Per-chunk partial sums of the particle pass.
+#[derive(Debug, Default, Clone, Copy)]
+struct MotionSums {
+    kinetic: f64,
+    damping_mid: f64,
+    damping_pending: f64,
+    external_mid: f64,
+    external_pending: f64,
+    max_disp2: f64,
+    bad: Option<usize>,
+}
+
+/// Geometry of a ball-ball pair at the current positions.
+struct PairGeometry {
+    kin: Kinematics,
+    /// Contact point minus centre of A, and minus centre of B (m).
+    arm_a: Vec3,
+    arm_b: Vec3,
+    rel_spin: Vec3,
+}
+
+#[inline]
+fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
+    let d = p.pos[j] - p.pos[i];
+    let dist = d.norm();
+    let n = if dist > 0.0 { d / dist } else { Vec3::z() };
+    let (ra, rb) = (p.radius[i], p.radius[j]);
+    let overlap = ra + rb - dist;
+    let arm_a = n * (ra - 0.5 * overlap);
+    let arm_b = arm_a - d;
+    let rel_vel = (p.vel[j] + p.spin[j].cross(&arm_b)) - (p.vel[i] + p.spin[i].cross(&arm_a));
+    let (ma, mb) = (p.inertial_mass[i], p.inertial_mass[j]);
+    PairGeometry {
+        kin: Kinematics {
+            normal: n,
+            overlap,
+            rel_vel,
+            twist_rate: 0.5 * (p.spin[i] + p.spin[j]).dot(&n),
+            r_eff: ra * rb / (ra + rb),
+            m_eff: ma * mb / (ma + mb),
+        },
+        arm_a,
+        arm_b,
+        rel_spin: p.spin[j] - p.spin[i],
+    }
+}
+
+impl<L: ContactLaw> World<L> {
+    /// An empty world with the given materials (validated) and parameters.
+    pub fn new(materials: Vec<Material>, params: Params) -> Result<Self> {
+        for m in &materials {
+            m.validate()?;
+            if L::NAME == "hertz" && (m.shear_modulus.is_none() || m.poisson.is_none()) {
+                return Err(Error::parameter(
+                    format!("materials.{}", m.name),
+                    "the hertz law needs shear_modulus and poisson",
+                ));
+            }
+        }
+        match params.timestep {
+            TimestepMode::Auto { safety } | TimestepMode::Scaled { safety, .. } if !(safety > 0.0 && safety <= 1.0) => {
+                return Err(Error::parameter("safety", format!("{safety} is outside (0, 1]")));
+            }
+            _ => {}
+        }
+        if let TimestepMode::Fixed { dt } | TimestepMode::Scaled { dt, .. } = params.timestep
+            && !(dt > 0.0 && dt.is_finite())
+        {
+            return Err(Error::parameter("timestep", format!("must be positive, got {dt}")));
+        }
+        if !(0.0..1.0).contains(&params.local_damping) {
+            return Err(Error::parameter("local_damping", "must be in [0, 1)"));
+        }
+        Ok(World {
+            particles: ParticleSet::default(),
+            materials,
+            walls: Vec::new(),
+            contacts: ContactSet::default(),
+            wall_contacts: ContactSet::default(),
+            bonds: Vec::new(),
+            params,
+            cracks: Vec::new(),
+            time: 0.0,
+            step_count: 0,
+            dt: 0.0,
+            bond_forces: Vec::new(),
+            bond_csr: Csr::default(),
+            pairs: Vec::new(),
+            wall_pairs: Vec::new(),
+            friction_overrides: Vec::new(),
+            stale_pairs: true,
+            rebuild_due: true,
+            ref_pos: Vec::new(),
+            wall_travel: 0.0,
+            energy: Energy::default(),
+            damping_work: Work::default(),
+            external_work: Work::default(),
+            wall_work: Work::default(),
+            _law: PhantomData,
+        })
+    }
+
+    /// Adds a ball at rest; returns its index. Fails on a non-positive radius or unknown material.
+    pub fn add_particle(&mut self, pos: Vec3, radius: f64, material: usize) -> Result<usize> {
+        let n = self.particles.len();
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(Error::parameter(format!("particles[{n}].radius"), format!("must be positive, got {radius}")));
+        }
+        if !(pos.iter().all(|c| c.is_finite())) {
+            return Err(Error::parameter(format!("particles[{n}].position"), "must be finite"));
+        }
+        let Some(m) = self.materials.get(material) else {
+            return Err(Error::parameter(format!("particles[{n}].material"), format!("no material {material}")));
+        };
+        self.rebuild_due = true;
+        Ok(self.particles.add(pos, radius, m.density, material as u32))
+    }
+
+    /// Adds a wall; returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> usize {
+        self.walls.push(wall);
+        self.stale_pairs = true;
+        self.rebuild_due = true;
+        self.walls.len() - 1
+    }
+
+    /// Overrides the friction coefficient of contacts between materials `a` and `b` (an
+    /// interface class).
+    pub fn set_pair_friction(&mut self, a: usize, b: usize, friction: f64) {
+        self.friction_overrides.push((a as u32, b as u32, friction));
+        self.stale_pairs = true;
+    }
+
+    /// Forces a neighbour-list rebuild before the next step (call after changing radii or
+    /// teleporting particles).
+    pub fn invalidate_neighbors(&mut self) {
+        self.rebuild_due = true;
+    }
+
+    /// Current timestep in s (0 before the first step or [`World::prepare`]).
+    pub fn timestep(&self) -> f64 {
+        self.dt
+    }
+
+    /// Energies at the last step.
+    pub fn energy(&self) -> Energy {
+        self.energy
+    }
+
+    /// Number of ball-ball contacts carrying force.
+    pub fn contact_count(&self) -> usize {
+        self.contacts.active_count()
+    }
+
+    /// Number of intact parallel bonds plus intact contact bonds.
+    pub fn intact_bond_count(&self) -> usize {
+        self.bonds.iter().filter(|b| b.intact).count() + self.contacts.states.iter().filter(|c| c.bond.is_some()).count()
+    }
+
+    /// Approximate heap memory in bytes held by particles, contacts and bonds.
+    pub fn memory_bytes(&self) -> usize {
+        self.particles.memory_bytes()
+            + self.contacts.memory_bytes()
+            + self.wall_contacts.memory_bytes()
+            + self.bonds.len() * (std::mem::size_of::<ParallelBond>() + std::mem::size_of::<PairForce>())
+            + self.bond_csr.memory_bytes()
+            + self.ref_pos.len() * std::mem::size_of::<Vec3>()
+    }
+
+    fn refresh_pairs(&mut self) {
+        let nm = self.materials.len();
+        self.pairs.clear();
+        for a in 0..nm {
+            for b in 0..nm {
+                let mut sa = self.materials[a].surface();
+                let mut sb = self.materials[b].surface();
+                for &(x, y, mu) in &self.friction_overrides {
+                    if (x as usize, y as usize) == (a, b) || (x as usize, y as usize) == (b, a) {
+                        sa.friction = mu;
+                        sb.friction = mu;
+                    }
+                }
+                self.pairs.push(L::pair(&sa, &sb));
+            }
+        }
+        self.wall_pairs.clear();
+        for w in &self.walls {
+            for m in &self.materials {
+                self.wall_pairs.push(L::pair(&m.surface(), &w.surface));
+            }
+        }
+        self.stale_pairs = false;
+    }
+
+    /// Builds pair tables and neighbour lists and sets the timestep (done by the first step;
+    /// call it explicitly to inspect contacts or install bonds before stepping).
+    pub fn prepare(&mut self) -> Result<()> {
+        if self.stale_pairs {
+            self.refresh_pairs();
+        }
+        if self.rebuild_due {
+            self.rebuild()?;
+        }
+        Ok(())
+    }
+
+    fn skin(&self) -> f64 {
+        self.params.skin.unwrap_or_else(|| 0.2 * self.particles.min_radius())
+    }
+
+    fn rebuild(&mut self) -> Result<()> {
+        let skin = self.skin();
+        let p = &self.particles;
+        let keys = candidate_pairs(&p.pos, &p.radius, skin);
+        self.contacts.rebuild(&keys, p.len(), true);
+        let mut wall_keys = Vec::new();
+        for (i, (&x, &r)) in p.pos.iter().zip(&p.radius).enumerate() {
+            for (w, wall) in self.walls.iter().enumerate() {
+                if wall.geometry(x).1 - r < skin {
+                    wall_keys.push((i as u32, w as u32));
+                }
+            }
+        }
+        self.wall_contacts.rebuild(&wall_keys, p.len(), false);
+        self.ref_pos.clone_from(&self.particles.pos);
+        self.wall_travel = 0.0;
+        self.rebuild_due = false;
+        self.update_timestep()
+    }
+
+    /// Per-ball translational and rotational stiffness sums of the current contacts and bonds
+    /// (a ball without any gets its own material's stiffness, as if touching its twin).
+    pub fn stiffness_sums(&self) -> Vec<(f64, f64)> {
+        let p = &self.particles;
+        let nm = self.materials.len();
+        let mut k = vec![(0.0, 0.0); p.len()];
+        for c in &self.contacts.states {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let g = pair_geometry(p, i, j);
+            if g.kin.overlap <= 0.0 && c.bond.is_none() {
+                continue;
+            }
+            let pair = &self.pairs[p.material[i] as usize * nm + p.material[j] as usize];
+            let kn = L::normal(pair, g.kin.overlap, g.kin.r_eff).1;
+            let ks = L::shear_stiffness(pair, g.kin.overlap, g.kin.r_eff);
+            let kt = kn.max(ks);
+            k[i].0 += kt;
+            k[j].0 += kt;
+            k[i].1 += ks * g.arm_a.norm_squared();
+            k[j].1 += ks * g.arm_b.norm_squared();
+        }
+        for c in &self.wall_contacts.states {
+            let (i, w) = (c.i as usize, c.j as usize);
+            let wall = &self.walls[w];
+            let (_, dist) = wall.geometry(p.pos[i]);
+            let u = p.radius[i] - dist;
+            if u <= 0.0 {
+                continue;
+            }
+            let r_eff = wall.effective_radius(p.radius[i]);
+            let pair = &self.wall_pairs[w * nm + p.material[i] as usize];
+            let kn = L::normal(pair, u, r_eff).1;
+            let ks = L::shear_stiffness(pair, u, r_eff);
+            k[i].0 += kn.max(ks);
+            k[i].1 += ks * (p.radius[i] - 0.5 * u).powi(2);
+        }
+        for b in self.bonds.iter().filter(|b| b.intact) {
+            let (t, r) = b.stiffness();
+            for q in [b.i as usize, b.j as usize] {
+                k[q].0 += t;
+                k[q].1 += r;
+            }
+        }
+        for (q, kq) in k.iter_mut().enumerate() {
+            if kq.0 == 0.0 {
+                let m = p.material[q] as usize;
+                let pair = &self.pairs[m * nm + m];
+                let r = p.radius[q];
+                let u = 0.01 * r;
+                *kq = (2.0 * L::normal(pair, u, 0.5 * r).1, 2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r);
+            }
+        }
+        k
+    }
+
+    /// The critical timestep in s (smallest per-ball estimate, safety factor not applied),
+    /// with the index of the ball that sets it.
+    pub fn critical_timestep(&self) -> (f64, usize) {
+        let p = &self.particles;
+        let mut best = (f64::INFINITY, 0);
+        for (q, &(kt, kr)) in self.stiffness_sums().iter().enumerate() {
+            let ii = if self.params.rotation { p.inertial_inertia[q] } else { f64::INFINITY };
+            let t = critical_step(p.inertial_mass[q], ii, kt, kr);
+            if t < best.0 {
+                best = (t, q);
+            }
+        }
+        best
+    }
+
+    fn update_timestep(&mut self) -> Result<()> {
+        if self.particles.is_empty() {
+            self.dt = match self.params.timestep {
+                TimestepMode::Fixed { dt } | TimestepMode::Scaled { dt, .. } => dt,
+                TimestepMode::Auto { .. } => 0.0,
+            };
+            return Ok(());
+        }
+        match self.params.timestep {
+            TimestepMode::Auto { safety } => {
+                let (t, _) = self.critical_timestep();
+                if !t.is_finite() {
+                    return Err(Error::Numerical {
+                        message: "no stiffness anywhere: cannot choose an automatic timestep".into(),
+                    });
+                }
+                self.dt = safety * t;
+            }
+            TimestepMode::Fixed { dt } => {
+                let (t, q) = self.critical_timestep();
+                if dt > t {
+                    return Err(Error::parameter(
+                        "timestep",
+                        format!("{dt:e} s exceeds the critical timestep {t:e} s (set by particle {q}) at step {}", self.step_count),
+                    ));
+                }
+                self.dt = dt;
+            }
+            TimestepMode::Scaled { dt, safety } => {
+                let sums = self.stiffness_sums();
+                let p = &mut self.particles;
+                for (q, &(kt, kr)) in sums.iter().enumerate() {
+                    let (m, i) = scaled_inertia(p.mass[q], p.inertia[q], kt, kr, dt, safety);
+                    p.inertial_mass[q] = m;
+                    p.inertial_inertia[q] = i;
+                }
+                self.dt = dt;
+            }
+        }
+        Ok(())
+    }
+
+    /// Installs contact bonds at every contact (gap <= `gap` m) between a ball of material
+    /// `a` and one of material `b`. Returns how many were installed.
+    pub fn install_contact_bonds(&mut self, a: usize, b: usize, bond: ContactBond, gap: f64) -> Result<usize> {
+        if !L::TENSION {
+            return Err(Error::parameter("bonds", format!("contact bonds need a law with tension; `{}` has none", L::NAME)));
+        }
+        self.prepare()?;
+        let mut count = 0;
+        for idx in 0..self.contacts.states.len() {
+            let c = self.contacts.states[idx];
+            if self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap {
+                self.contacts.states[idx].bond = Some(bond);
+                count += 1;
+            }
+        }
+        Ok(count)
+    }
+
+    /// Installs a contact bond between particles `i` and `j` (which need not touch).
+    pub fn add_contact_bond(&mut self, i: usize, j: usize, bond: ContactBond) -> Result<()> {
+        if !L::TENSION {
+            return Err(Error::parameter("bonds", format!("contact bonds need a law with tension; `{}` has none", L::NAME)));
+        }
+        self.check_pair(i, j)?;
+        self.prepare()?;
+        let key = (i.min(j) as u32, i.max(j) as u32);
+        match self.contacts.states.binary_search_by(|c| (c.i, c.j).cmp(&key)) {
+            Ok(idx) => self.contacts.states[idx].bond = Some(bond),
+            Err(idx) => {
+                let mut c = ContactState::new(key.0, key.1);
+                c.bond = Some(bond);
+                self.contacts.states.insert(idx, c);
+                let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
+                self.contacts.rebuild(&keys, self.particles.len(), true);
+            }
+        }
+        Ok(())
+    }
+
+    /// Installs parallel bonds at every contact (gap <= `gap` m) between materials `a` and
+    /// `b`, strengths drawn from normal distributions (truncated to positive values) with
+    /// `seed`. Returns how many were installed.
+    pub fn install_parallel_bonds(&mut self, a: usize, b: usize, params: &ParallelBondParams, gap: f64, seed: u64) -> Result<usize> {
+        validate_bond_params(params)?;
+        self.prepare()?;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let pairs: Vec<(u32, u32)> = self
+            .contacts
+            .states
+            .iter()
+            .filter(|c| self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap)
+            .map(|c| (c.i, c.j))
+            .collect();
+        for &(i, j) in &pairs {
+            let tensile = draw(&mut rng, params.tensile_strength, params.tensile_std);
+            let shear = draw(&mut rng, params.shear_strength, params.shear_std);
+            let p = &self.particles;
+            self.bonds.push(ParallelBond::new(i, j, p.radius[i as usize], p.radius[j as usize], params, tensile, shear));
+        }
+        self.refresh_bond_csr();
+        Ok(pairs.len())
+    }
+
+    /// Installs one parallel bond between `i` and `j` with the mean strengths.
+    pub fn add_parallel_bond(&mut self, i: usize, j: usize, params: &ParallelBondParams) -> Result<usize> {
+        validate_bond_params(params)?;
+        self.check_pair(i, j)?;
+        let p = &self.particles;
+        let (a, b) = (i.min(j), i.max(j));
+        self.bonds.push(ParallelBond::new(
+            a as u32,
+            b as u32,
+            p.radius[a],
+            p.radius[b],
+            params,
+            params.tensile_strength,
+            params.shear_strength,
+        ));
+        self.refresh_bond_csr();
+        self.rebuild_due = true;
+        Ok(self.bonds.len() - 1)
+    }
+
+    fn refresh_bond_csr(&mut self) {
+        self.bond_forces.resize(self.bonds.len(), PairForce::default());
+        self.bond_csr.build(self.particles.len(), self.bonds.iter().map(|b| (b.i, b.j)), true);
+        self.rebuild_due = true;
+    }
+
+    fn check_pair(&self, i: usize, j: usize) -> Result<()> {
+        let n = self.particles.len();
+        if i >= n || j >= n || i == j {
+            return Err(Error::parameter("bonds", format!("bad particle pair ({i}, {j}) for {n} particles")));
+        }
+        Ok(())
+    }
+
+    fn pair_matches(&self, i: u32, j: u32, a: usize, b: usize) -> bool {
+        let (mi, mj) = (self.particles.material[i as usize] as usize, self.particles.material[j as usize] as usize);
+        (mi, mj) == (a, b) || (mi, mj) == (b, a)
+    }
+
+    fn gap(&self, i: u32, j: u32) -> f64 {
+        let p = &self.particles;
+        (p.pos[j as usize] - p.pos[i as usize]).norm() - p.radius[i as usize] - p.radius[j as usize]
+    }
+
+    /// Pairs of particles that overlap by more than `tolerance` (m), for scene validation.
+    pub fn overlapping_pairs(&mut self, tolerance: f64) -> Result<Vec<(usize, usize, f64)>> {
+        self.prepare()?;
+        Ok(self
+            .contacts
+            .states
+            .iter()
+            .filter_map(|c| {
+                let g = -self.gap(c.i, c.j);
+                (g > tolerance).then_some((c.i as usize, c.j as usize, g))
+            })
+            .collect())
+    }
+
+    /// Runs `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state.
+    pub fn step(&mut self) -> Result<()> {
+        self.prepare()?;
+        let dt = self.dt;
+        let contact = self.contact_pass(dt);
+        let bond = if self.bonds.is_empty() { PassSums::default() } else { self.bond_pass(dt) };
+        let wall = if self.walls.is_empty() { PassSums::default() } else { self.wall_pass(dt) };
+        let motion = self.motion_pass(dt);
+        if let Some(q) = motion.bad {
+            return Err(Error::Numerical {
+                message: format!(
+                    "non-finite position or velocity of particle {q} at step {} (t = {:e} s); timestep {:e} s",
+                    self.step_count, self.time, dt
+                ),
+            });
+        }
+        let mut travel = 0.0_f64;
+        let (mut mid, mut pending) = (0.0, 0.0);
+        for w in &mut self.walls {
+            let (m, p) = w.work_terms(dt);
+            mid += m;
+            pending += p;
+            travel = travel.max(w.advance(dt));
+        }
+        self.wall_work.add(mid, pending);
+        self.damping_work.add(motion.damping_mid, motion.damping_pending);
+        self.external_work.add(motion.external_mid, motion.external_pending);
+        let e = &mut self.energy;
+        e.kinetic = motion.kinetic;
+        e.contact_strain = contact.strain + wall.strain;
+        e.bond_strain = bond.strain;
+        e.slip += contact.slip + wall.slip;
+        e.viscous += contact.viscous + wall.viscous;
+        e.bond_break += bond.released;
+        e.damping = -self.damping_work.value();
+        e.external_work = self.external_work.value();
+        e.boundary_work = self.wall_work.value();
+        let mut cracks = contact.cracks;
+        cracks.extend(bond.cracks);
+        cracks.extend(wall.cracks);
+        self.cracks.extend(cracks);
+        self.time += dt;
+        self.step_count += 1;
+        self.wall_travel += travel;
+        let skin = self.skin();
+        let d = motion.max_disp2.sqrt();
+        if 2.0 * d >= skin || d + self.wall_travel >= skin {
+            self.rebuild_due = true;
+        }
+        Ok(())
+    }
+
+    fn contact_pass(&mut self, dt: f64) -> PassSums {
+        let p = &self.particles;
+        let pairs = &self.pairs;
+        let nm = self.materials.len();
+        let (time, step) = (self.time, self.step_count);
+        let parts: Vec<PassSums> = self
+            .contacts
+            .states
+            .par_chunks_mut(CHUNK)
+            .zip(self.contacts.forces.par_chunks_mut(CHUNK))
+            .map(|(states, forces)| {
+                let mut sums = PassSums::default();
+                for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
+                    let (i, j) = (st.i as usize, st.j as usize);
+                    if st.bond.is_none() {
+                        let reach = p.radius[i] + p.radius[j];
+                        if (p.pos[j] - p.pos[i]).norm_squared() >= reach * reach {
+                            if st.overlap > 0.0 {
+                                *st = ContactState::new(st.i, st.j);
+                            }
+                            *out = PairForce::default();
+                            continue;
+                        }
+                    }
+                    let g = pair_geometry(p, i, j);
+                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                    let o = update_contact::<L>(pair, &g.kin, st, dt);
+                    *out = PairForce { force: o.force, torque_i: g.arm_a.cross(&(-o.force)), torque_j: g.arm_b.cross(&o.force) };
+                    sums.strain += o.strain;
+                    sums.slip += o.slip;
+                    sums.viscous += o.viscous;
+                    if let Some(kind) = o.crack {
+                        sums.cracks.push(Crack {
+                            kind,
+                            bond: BondType::Contact,
+                            position: to_array(p.pos[i] + g.arm_a),
+                            time,
+                            step,
+                            particles: [st.i, st.j],
+                            tensile: -(st.normal_force),
+                            shear: st.shear.norm(),
+                        });
+                    }
+                }
+                sums
+            })
+            .collect();
+        PassSums::merge(parts)
+    }
+
+    fn bond_pass(&mut self, dt: f64) -> PassSums {
+        let p = &self.particles;
+        let (time, step) = (self.time, self.step_count);
+        let parts: Vec<PassSums> = self
+            .bonds
+            .par_chunks_mut(CHUNK)
+            .zip(self.bond_forces.par_chunks_mut(CHUNK))
+            .map(|(bonds, forces)| {
+                let mut sums = PassSums::default();
+                for (b, out) in bonds.iter_mut().zip(forces.iter_mut()) {
+                    if !b.intact {
+                        *out = PairForce::default();
+                        continue;
+                    }
+                    let (i, j) = (b.i as usize, b.j as usize);
+                    let g = pair_geometry(p, i, j);
+                    let o = b.update(g.kin.normal, g.kin.rel_vel, g.rel_spin, g.kin.twist_rate, dt);
+                    *out = PairForce {
+                        force: o.force,
+                        torque_i: g.arm_a.cross(&(-o.force)) - o.moment,
+                        torque_j: g.arm_b.cross(&o.force) + o.moment,
+                    };
+                    sums.strain += o.strain;
+                    sums.released += o.released;
+                    if let Some((kind, sigma, tau)) = o.crack {
+                        sums.cracks.push(Crack {
+                            kind,
+                            bond: BondType::Parallel,
+                            position: to_array(p.pos[i] + g.arm_a),
+                            time,
+                            step,
+                            particles: [b.i, b.j],
+                            tensile: sigma,
+                            shear: tau,
+                        });
+                    }
+                }
+                sums
+            })
+            .collect();
+        PassSums::merge(parts)
+    }
+
+    fn wall_pass(&mut self, dt: f64) -> PassSums {
+        let p = &self.particles;
+        let walls = &self.walls;
+        let wall_pairs = &self.wall_pairs;
+        let nm = self.materials.len();
+        let (time, step) = (self.time, self.step_count);
+        let parts: Vec<PassSums> = self
+            .wall_contacts
+            .states
+            .par_chunks_mut(CHUNK)
+            .zip(self.wall_contacts.forces.par_chunks_mut(CHUNK))
+            .map(|(states, forces)| {
+                let mut sums = PassSums::default();
+                for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
+                    let (i, w) = (st.i as usize, st.j as usize);
+                    let wall = &walls[w];
+                    let (n, dist) = wall.geometry(p.pos[i]);
+                    let r = p.radius[i];
+                    let overlap = r - dist;
+                    if overlap <= 0.0 && st.bond.is_none() {
+                        if st.overlap > 0.0 {
+                            *st = ContactState::new(st.i, st.j);
+                        }
+                        *out = PairForce::default();
+                        continue;
+                    }
+                    let arm = n * (r - 0.5 * overlap);
+                    let kin = Kinematics {
+                        normal: n,
+                        overlap,
+                        rel_vel: wall.surface_velocity(n) - (p.vel[i] + p.spin[i].cross(&arm)),
+                        twist_rate: 0.5 * p.spin[i].dot(&n),
+                        r_eff: wall.effective_radius(r),
+                        m_eff: p.inertial_mass[i],
+                    };
+                    let pair = &wall_pairs[w * nm + p.material[i] as usize];
+                    let o = update_contact::<L>(pair, &kin, st, dt);
+                    *out = PairForce { force: o.force, torque_i: arm.cross(&(-o.force)), torque_j: Vec3::zeros() };
+                    sums.strain += o.strain;
+                    sums.slip += o.slip;
+                    sums.viscous += o.viscous;
+                    if let Some(kind) = o.crack {
+                        sums.cracks.push(Crack {
+                            kind,
+                            bond: BondType::Contact,
+                            position: to_array(p.pos[i] + arm),
+                            time,
+                            step,
+                            particles: [st.i, u32::MAX],
+                            tensile: -st.normal_force,
+                            shear: st.shear.norm(),
+                        });
+                    }
+                }
+                sums
+            })
+            .collect();
+        // Per-wall measurements, summed serially in contact order (deterministic).
+        for w in &mut self.walls {
+            w.force = Vec3::zeros();
+            w.radial_force = 0.0;
+            w.contact_count = 0;
+            w.stiffness_sum = 0.0;
+        }
+        for (st, f) in self.wall_contacts.states.iter().zip(&self.wall_contacts.forces) {
+            if !st.is_active() {
+                continue;
+            }
+            let w = &mut self.walls[st.j as usize];
+            w.force += f.force;
+            if matches!(w.shape, super::walls::WallShape::Cylinder { .. }) {
+                w.radial_force += f.force.dot(&st.normal);
+            }
+            if st.overlap > 0.0 {
+                w.contact_count += 1;
+                let i = st.i as usize;
+                let r_eff = w.effective_radius(p.radius[i]);
+                w.stiffness_sum += L::normal(&self.wall_pairs[st.j as usize * nm + p.material[i] as usize], st.overlap, r_eff).1;
+            }
+        }
+        PassSums::merge(parts)
+    }
+
+    fn motion_pass(&mut self, dt: f64) -> MotionSums {
+        let params = self.params;
+        let contacts = &self.contacts;
+        let walls = &self.wall_contacts;
+        let has_bonds = !self.bonds.is_empty();
+        let (bond_csr, bond_forces) = (&self.bond_csr, &self.bond_forces);
+        let ref_pos = &self.ref_pos;
+        let p = &mut self.particles;
+        let (mass, im, ii, fixity, ext_f, ext_t) =
+            (&p.mass, &p.inertial_mass, &p.inertial_inertia, &p.fixity, &p.ext_force, &p.ext_torque);
+        let parts: Vec<MotionSums> = (
+            p.pos.par_chunks_mut(CHUNK),
+            p.vel.par_chunks_mut(CHUNK),
+            p.spin.par_chunks_mut(CHUNK),
+            p.force.par_chunks_mut(CHUNK),
+            p.torque.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, (pos, vel, spin, force, torque))| {
+                let mut s = MotionSums::default();
+                for k in 0..pos.len() {
+                    let q = c * CHUNK + k;
+                    let f_ext = ext_f[q] + params.gravity * mass[q];
+                    let mut f = f_ext;
+                    let mut t = ext_t[q];
+                    gather(&contacts.csr, &contacts.forces, q, &mut f, &mut t);
+                    gather(&walls.csr, &walls.forces, q, &mut f, &mut t);
+                    if has_bonds {
+                        gather(bond_csr, bond_forces, q, &mut f, &mut t);
+                    }
+                    force[k] = f;
+                    torque[k] = t;
+                    let fx = fixity[q];
+                    let lin = advance(&mut vel[k], f, f_ext, im[q], fx, params.local_damping, dt);
+                    let mut sum = lin;
+                    if params.rotation {
+                        let rot = advance(&mut spin[k], t, ext_t[q], ii[q], fx >> 3, params.local_damping, dt);
+                        sum.0 += rot.0;
+                        sum.1 += rot.1;
+                        sum.2 += rot.2;
+                        sum.3 += rot.3;
+                        sum.4 += rot.4;
+                    }
+                    s.kinetic += sum.0;
+                    s.damping_mid += sum.1;
+                    s.damping_pending += sum.2;
+                    s.external_mid += sum.3;
+                    s.external_pending += sum.4;
+                    pos[k] += vel[k] * dt;
+                    if s.bad.is_none() && !(pos[k].iter().chain(vel[k].iter()).chain(spin[k].iter()).all(|x| x.is_finite())) {
+                        s.bad = Some(q);
+                    }
+                    let d2 = ref_pos.get(q).map_or(f64::INFINITY, |r| (pos[k] - r).norm_squared());
+                    s.max_disp2 = s.max_disp2.max(d2);
+                }
+                s
+            })
+            .collect();
+        let mut total = MotionSums::default();
+        for s in parts {
+            total.kinetic += s.kinetic;
+            total.damping_mid += s.damping_mid;
+            total.damping_pending += s.damping_pending;
+            total.external_mid += s.external_mid;
+            total.external_pending += s.external_pending;
+            total.max_disp2 = total.max_disp2.max(s.max_disp2);
+            total.bad = total.bad.or(s.bad);
+        }
+        total
+    }
+}
+
+/// Leapfrog update of one velocity-like vector `v` under unbalanced load `f` (of which
+/// `f_ext` is external), inertia `m`, fixity bits `fx` (low three), local damping `alpha`.
+/// Returns (kinetic energy 1/2 m v-.v+, damping work midpoint and pending, external plus
+/// constraint work midpoint and pending).
+#[inline]
+fn advance(v: &mut Vec3, f: Vec3, f_ext: Vec3, m: f64, fx: u8, alpha: f64, dt: f64) -> (f64, f64, f64, f64, f64) {
+    let v_old = *v;
+    let mut f_d = if alpha > 0.0 { local_damping(f, v_old, alpha) } else { Vec3::zeros() };
+    let mut v_new = v_old + (f + f_d) * (dt / m);
+    let mut f_c = Vec3::zeros();
+    if fx & 7 != 0 {
+        for k in 0..3 {
+            if fx & (1 << k) != 0 {
+                f_d[k] = 0.0;
+                v_new[k] = v_old[k];
+                f_c[k] = -f[k];
+            }
+        }
+    }
+    *v = v_new;
+    let mean = (v_old + v_new) * (0.5 * dt);
+    let half_new = v_new * (0.5 * dt);
+    let supplied = f_ext + f_c;
+    (
+        0.5 * m * v_old.dot(&v_new),
+        f_d.dot(&mean),
+        f_d.dot(&half_new),
+        supplied.dot(&mean),
+        supplied.dot(&half_new),
+    )
+}
+
+fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
+    if std <= 0.0 {
+        return mean;
+    }
+    let normal = Normal::new(mean, std).expect("std checked positive");
+    loop {
+        let x = normal.sample(rng);
+        if x > 0.0 {
+            return x;
+        }
+    }
+}
+
+fn validate_bond_params(p: &ParallelBondParams) -> Result<()> {
+    use super::material::{non_negative, positive};
+    positive("pb_kn", p.kn)?;
+    positive("pb_ks", p.ks)?;
+    positive("pb_radius", p.radius_multiplier)?;
+    positive("pb_nstren", p.tensile_strength)?;
+    positive("pb_sstren", p.shear_strength)?;
+    non_negative("pb_nstren_std", p.tensile_std)?;
+    non_negative("pb_sstren_std", p.shear_std)?;
+    Ok(())
+}
