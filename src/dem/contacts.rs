@@ -29,7 +29,12 @@ pub struct Csr {
 
 impl Csr {
     /// Builds the adjacency of `n` particles from slot keys; `two_sided` false lists only A.
-    pub fn build(&mut self, n: usize, keys: impl Iterator<Item = (u32, u32)> + Clone, two_sided: bool) {
+    pub fn build(
+        &mut self,
+        n: usize,
+        keys: impl Iterator<Item = (u32, u32)> + Clone,
+        two_sided: bool,
+    ) {
         self.offsets.clear();
         self.offsets.resize(n + 1, 0);
         for (i, j) in keys.clone() {
@@ -145,7 +150,11 @@ impl ContactSet {
         self.states = merged;
         self.forces.clear();
         self.forces.resize(self.states.len(), PairForce::default());
-        self.csr.build(n_particles, self.states.iter().map(|c| (c.i, c.j)), two_sided);
+        self.csr.build(
+            n_particles,
+            self.states.iter().map(|c| (c.i, c.j)),
+            two_sided,
+        );
     }
 
     /// Bytes held.

@@ -31,7 +31,12 @@ pub struct Energy {
 impl Energy {
     /// The conserved combination (J): stored + dissipated - supplied.
     pub fn total(&self) -> f64 {
-        self.kinetic + self.contact_strain + self.bond_strain + self.slip + self.viscous + self.damping
+        self.kinetic
+            + self.contact_strain
+            + self.bond_strain
+            + self.slip
+            + self.viscous
+            + self.damping
             + self.bond_break
             - self.boundary_work
             - self.external_work

@@ -39,7 +39,13 @@ impl Material {
     }
 
     /// A Hertz-Mindlin material from density (kg/m^3), shear modulus (Pa), Poisson's ratio and friction.
-    pub fn hertz(name: &str, density: f64, shear_modulus: f64, poisson: f64, friction: f64) -> Self {
+    pub fn hertz(
+        name: &str,
+        density: f64,
+        shear_modulus: f64,
+        poisson: f64,
+        friction: f64,
+    ) -> Self {
         Material {
             name: name.to_string(),
             density,
@@ -61,7 +67,10 @@ impl Material {
         non_negative(&field("friction"), self.friction)?;
         non_negative(&field("normal_damping"), self.normal_damping)?;
         if self.normal_damping >= 1.0 {
-            return Err(Error::parameter(field("normal_damping"), "must be below 1 (critical damping)"));
+            return Err(Error::parameter(
+                field("normal_damping"),
+                "must be below 1 (critical damping)",
+            ));
         }
         if let Some(g) = self.shear_modulus {
             positive(&field("shear_modulus"), g)?;
@@ -69,7 +78,10 @@ impl Material {
         if let Some(nu) = self.poisson
             && !(-1.0..0.5).contains(&nu)
         {
-            return Err(Error::parameter(field("poisson"), format!("{nu} is outside [-1, 0.5)")));
+            return Err(Error::parameter(
+                field("poisson"),
+                format!("{nu} is outside [-1, 0.5)"),
+            ));
         }
         Ok(())
     }
@@ -109,7 +121,10 @@ pub fn positive(name: &str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(Error::parameter(name, format!("must be a positive number, got {value}")))
+        Err(Error::parameter(
+            name,
+            format!("must be a positive number, got {value}"),
+        ))
     }
 }
 
@@ -118,7 +133,10 @@ pub fn non_negative(name: &str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(Error::parameter(name, format!("must be a non-negative number, got {value}")))
+        Err(Error::parameter(
+            name,
+            format!("must be a non-negative number, got {value}"),
+        ))
     }
 }
 

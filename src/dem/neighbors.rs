@@ -26,7 +26,9 @@ pub fn candidate_pairs(pos: &[Vec3], radius: &[f64], skin: f64) -> Vec<(u32, u32
                 for dz in -1i64..=1 {
                     for dy in -1i64..=1 {
                         for dx in -1i64..=1 {
-                            let Some(cell) = grid.neighbour(ci, dx, dy, dz) else { continue };
+                            let Some(cell) = grid.neighbour(ci, dx, dy, dz) else {
+                                continue;
+                            };
                             for &j in grid.members(cell) {
                                 let j = j as usize;
                                 if j <= i {
@@ -83,7 +85,13 @@ impl Grid {
             h *= 1.5;
         }
         let dims = [0, 1, 2].map(|k| (extent[k] / h) as i64 + 1);
-        let mut grid = Grid { origin: lo, inv_h: 1.0 / h, dims, start: Vec::new(), order: Vec::new() };
+        let mut grid = Grid {
+            origin: lo,
+            inv_h: 1.0 / h,
+            dims,
+            start: Vec::new(),
+            order: Vec::new(),
+        };
         let ncell = (dims[0] * dims[1] * dims[2]) as usize;
         let cells: Vec<usize> = pos.iter().map(|&p| grid.index(grid.cell_of(p))).collect();
         let mut start = vec![0u32; ncell + 1];
@@ -115,7 +123,11 @@ impl Grid {
 
     fn neighbour(&self, c: [i64; 3], dx: i64, dy: i64, dz: i64) -> Option<usize> {
         let n = [c[0] + dx, c[1] + dy, c[2] + dz];
-        if (0..3).all(|k| (0..self.dims[k]).contains(&n[k])) { Some(self.index(n)) } else { None }
+        if (0..3).all(|k| (0..self.dims[k]).contains(&n[k])) {
+            Some(self.index(n))
+        } else {
+            None
+        }
     }
 
     fn members(&self, cell: usize) -> &[u32] {
@@ -133,7 +145,13 @@ mod tests {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
         let n = 600;
         let pos: Vec<Vec3> = (0..n)
-            .map(|_| Vec3::new(rng.random::<f64>(), rng.random::<f64>(), 0.3 * rng.random::<f64>()))
+            .map(|_| {
+                Vec3::new(
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                    0.3 * rng.random::<f64>(),
+                )
+            })
             .collect();
         let radius: Vec<f64> = (0..n).map(|_| 0.02 + 0.02 * rng.random::<f64>()).collect();
         let skin = 0.01;

@@ -19,6 +19,12 @@ pub enum TimestepMode {
         /// Step in s.
         dt: f64,
     },
+    /// A fixed step in s that is not checked against the critical step (for stability
+    /// studies only: an unstable step blows up and is reported as a numerical error).
+    Unchecked {
+        /// Step in s.
+        dt: f64,
+    },
     /// A fixed step in s with inertial masses raised where needed so that each ball's
     /// critical step is at least dt / safety (quasi-static runs only).
     Scaled {
@@ -31,7 +37,9 @@ pub enum TimestepMode {
 
 impl Default for TimestepMode {
     fn default() -> Self {
-        TimestepMode::Auto { safety: DEFAULT_SAFETY }
+        TimestepMode::Auto {
+            safety: DEFAULT_SAFETY,
+        }
     }
 }
 
@@ -39,8 +47,16 @@ impl Default for TimestepMode {
 /// stiffness sums `k_tran` (N/m), `k_rot` (N m/rad); infinite without stiffness.
 #[inline]
 pub fn critical_step(m: f64, i: f64, k_tran: f64, k_rot: f64) -> f64 {
-    let t = if k_tran > 0.0 { (m / k_tran).sqrt() } else { f64::INFINITY };
-    let r = if k_rot > 0.0 { (i / k_rot).sqrt() } else { f64::INFINITY };
+    let t = if k_tran > 0.0 {
+        (m / k_tran).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    let r = if k_rot > 0.0 {
+        (i / k_rot).sqrt()
+    } else {
+        f64::INFINITY
+    };
     t.min(r)
 }
 

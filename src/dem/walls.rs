@@ -76,11 +76,19 @@ impl Wall {
     pub fn geometry(&self, x: Vec3) -> (Vec3, f64) {
         match self.shape {
             WallShape::Plane { point, normal } => (-normal, (x - point).dot(&normal)),
-            WallShape::Cylinder { point, axis, radius } => {
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => {
                 let d = x - point;
                 let radial = d - axis * d.dot(&axis);
                 let rho = radial.norm();
-                let e_r = if rho > 0.0 { radial / rho } else { axis.cross(&Vec3::x()).normalize() };
+                let e_r = if rho > 0.0 {
+                    radial / rho
+                } else {
+                    axis.cross(&Vec3::x()).normalize()
+                };
                 (e_r, radius - rho)
             }
         }
@@ -125,7 +133,8 @@ impl Wall {
     pub(crate) fn work_terms(&self, dt: f64) -> (f64, f64) {
         let on_balls = -self.force;
         let next = on_balls.dot(&self.velocity) - self.radial_force * self.radial_velocity;
-        let last = on_balls.dot(&self.last_velocity) - self.radial_force * self.last_radial_velocity;
+        let last =
+            on_balls.dot(&self.last_velocity) - self.radial_force * self.last_radial_velocity;
         (0.5 * (next + last) * dt, 0.5 * next * dt)
     }
 }

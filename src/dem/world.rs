@@ -47,7 +47,9 @@ impl Default for Params {
         Params {
             gravity: Vec3::zeros(),
             local_damping: DEFAULT_LOCAL_DAMPING,
-            timestep: TimestepMode::Auto { safety: DEFAULT_SAFETY },
+            timestep: TimestepMode::Auto {
+                safety: DEFAULT_SAFETY,
+            },
             skin: None,
             rotation: true,
         }
@@ -139,6 +141,18 @@ struct PairGeometry {
     rel_spin: Vec3,
 }
 
+/// Relative velocity of B to A at the contact point of the previous step (normal `n_old`,
+/// overlap `u_old`), with the current velocities.
+#[inline]
+fn old_rel_vel(p: &ParticleSet, i: usize, j: usize, n_old: Vec3, u_old: f64) -> Vec3 {
+    if !u_old.is_finite() {
+        return Vec3::zeros();
+    }
+    let arm_a = n_old * (p.radius[i] - 0.5 * u_old);
+    let arm_b = -n_old * (p.radius[j] - 0.5 * u_old);
+    (p.vel[j] + p.spin[j].cross(&arm_b)) - (p.vel[i] + p.spin[i].cross(&arm_a))
+}
+
 #[inline]
 fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
     let d = p.pos[j] - p.pos[i];
@@ -155,6 +169,7 @@ fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
             normal: n,
             overlap,
             rel_vel,
+            rel_vel_old: Vec3::zeros(),
             twist_rate: 0.5 * (p.spin[i] + p.spin[j]).dot(&n),
             r_eff: ra * rb / (ra + rb),
             m_eff: ma * mb / (ma + mb),
@@ -178,15 +193,25 @@ impl<L: ContactLaw> World<L> {
             }
         }
         match params.timestep {
-            TimestepMode::Auto { safety } | TimestepMode::Scaled { safety, .. } if !(safety > 0.0 && safety <= 1.0) => {
-                return Err(Error::parameter("safety", format!("{safety} is outside (0, 1]")));
+            TimestepMode::Auto { safety } | TimestepMode::Scaled { safety, .. }
+                if !(safety > 0.0 && safety <= 1.0) =>
+            {
+                return Err(Error::parameter(
+                    "safety",
+                    format!("{safety} is outside (0, 1]"),
+                ));
             }
             _ => {}
         }
-        if let TimestepMode::Fixed { dt } | TimestepMode::Scaled { dt, .. } = params.timestep
+        if let TimestepMode::Fixed { dt }
+        | TimestepMode::Unchecked { dt }
+        | TimestepMode::Scaled { dt, .. } = params.timestep
             && !(dt > 0.0 && dt.is_finite())
         {
-            return Err(Error::parameter("timestep", format!("must be positive, got {dt}")));
+            return Err(Error::parameter(
+                "timestep",
+                format!("must be positive, got {dt}"),
+            ));
         }
         if !(0.0..1.0).contains(&params.local_damping) {
             return Err(Error::parameter("local_damping", "must be in [0, 1)"));
@@ -224,13 +249,22 @@ impl<L: ContactLaw> World<L> {
     pub fn add_particle(&mut self, pos: Vec3, radius: f64, material: usize) -> Result<usize> {
         let n = self.particles.len();
         if !(radius > 0.0 && radius.is_finite()) {
-            return Err(Error::parameter(format!("particles[{n}].radius"), format!("must be positive, got {radius}")));
+            return Err(Error::parameter(
+                format!("particles[{n}].radius"),
+                format!("must be positive, got {radius}"),
+            ));
         }
         if !(pos.iter().all(|c| c.is_finite())) {
-            return Err(Error::parameter(format!("particles[{n}].position"), "must be finite"));
+            return Err(Error::parameter(
+                format!("particles[{n}].position"),
+                "must be finite",
+            ));
         }
         let Some(m) = self.materials.get(material) else {
-            return Err(Error::parameter(format!("particles[{n}].material"), format!("no material {material}")));
+            return Err(Error::parameter(
+                format!("particles[{n}].material"),
+                format!("no material {material}"),
+            ));
         };
         self.rebuild_due = true;
         Ok(self.particles.add(pos, radius, m.density, material as u32))
@@ -274,7 +308,13 @@ impl<L: ContactLaw> World<L> {
 
     /// Number of intact parallel bonds plus intact contact bonds.
     pub fn intact_bond_count(&self) -> usize {
-        self.bonds.iter().filter(|b| b.intact).count() + self.contacts.states.iter().filter(|c| c.bond.is_some()).count()
+        self.bonds.iter().filter(|b| b.intact).count()
+            + self
+                .contacts
+                .states
+                .iter()
+                .filter(|c| c.bond.is_some())
+                .count()
     }
 
     /// Approximate heap memory in bytes held by particles, contacts and bonds.
@@ -282,7 +322,8 @@ impl<L: ContactLaw> World<L> {
         self.particles.memory_bytes()
             + self.contacts.memory_bytes()
             + self.wall_contacts.memory_bytes()
-            + self.bonds.len() * (std::mem::size_of::<ParallelBond>() + std::mem::size_of::<PairForce>())
+            + self.bonds.len()
+                * (std::mem::size_of::<ParallelBond>() + std::mem::size_of::<PairForce>())
             + self.bond_csr.memory_bytes()
             + self.ref_pos.len() * std::mem::size_of::<Vec3>()
     }
@@ -325,7 +366,9 @@ impl<L: ContactLaw> World<L> {
     }
 
     fn skin(&self) -> f64 {
-        self.params.skin.unwrap_or_else(|| 0.2 * self.particles.min_radius())
+        self.params
+            .skin
+            .unwrap_or_else(|| 0.2 * self.particles.min_radius())
     }
 
     fn rebuild(&mut self) -> Result<()> {
@@ -397,7 +440,10 @@ impl<L: ContactLaw> World<L> {
                 let pair = &self.pairs[m * nm + m];
                 let r = p.radius[q];
                 let u = 0.01 * r;
-                *kq = (2.0 * L::normal(pair, u, 0.5 * r).1, 2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r);
+                *kq = (
+                    2.0 * L::normal(pair, u, 0.5 * r).1,
+                    2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r,
+                );
             }
         }
         k
@@ -409,7 +455,11 @@ impl<L: ContactLaw> World<L> {
         let p = &self.particles;
         let mut best = (f64::INFINITY, 0);
         for (q, &(kt, kr)) in self.stiffness_sums().iter().enumerate() {
-            let ii = if self.params.rotation { p.inertial_inertia[q] } else { f64::INFINITY };
+            let ii = if self.params.rotation {
+                p.inertial_inertia[q]
+            } else {
+                f64::INFINITY
+            };
             let t = critical_step(p.inertial_mass[q], ii, kt, kr);
             if t < best.0 {
                 best = (t, q);
@@ -421,7 +471,9 @@ impl<L: ContactLaw> World<L> {
     fn update_timestep(&mut self) -> Result<()> {
         if self.particles.is_empty() {
             self.dt = match self.params.timestep {
-                TimestepMode::Fixed { dt } | TimestepMode::Scaled { dt, .. } => dt,
+                TimestepMode::Fixed { dt }
+                | TimestepMode::Unchecked { dt }
+                | TimestepMode::Scaled { dt, .. } => dt,
                 TimestepMode::Auto { .. } => 0.0,
             };
             return Ok(());
@@ -431,7 +483,8 @@ impl<L: ContactLaw> World<L> {
                 let (t, _) = self.critical_timestep();
                 if !t.is_finite() {
                     return Err(Error::Numerical {
-                        message: "no stiffness anywhere: cannot choose an automatic timestep".into(),
+                        message: "no stiffness anywhere: cannot choose an automatic timestep"
+                            .into(),
                     });
                 }
                 self.dt = safety * t;
@@ -441,11 +494,15 @@ impl<L: ContactLaw> World<L> {
                 if dt > t {
                     return Err(Error::parameter(
                         "timestep",
-                        format!("{dt:e} s exceeds the critical timestep {t:e} s (set by particle {q}) at step {}", self.step_count),
+                        format!(
+                            "{dt:e} s exceeds the critical timestep {t:e} s (set by particle {q}) at step {}",
+                            self.step_count
+                        ),
                     ));
                 }
                 self.dt = dt;
             }
+            TimestepMode::Unchecked { dt } => self.dt = dt,
             TimestepMode::Scaled { dt, safety } => {
                 let sums = self.stiffness_sums();
                 let p = &mut self.particles;
@@ -462,9 +519,21 @@ impl<L: ContactLaw> World<L> {
 
     /// Installs contact bonds at every contact (gap <= `gap` m) between a ball of material
     /// `a` and one of material `b`. Returns how many were installed.
-    pub fn install_contact_bonds(&mut self, a: usize, b: usize, bond: ContactBond, gap: f64) -> Result<usize> {
+    pub fn install_contact_bonds(
+        &mut self,
+        a: usize,
+        b: usize,
+        bond: ContactBond,
+        gap: f64,
+    ) -> Result<usize> {
         if !L::TENSION {
-            return Err(Error::parameter("bonds", format!("contact bonds need a law with tension; `{}` has none", L::NAME)));
+            return Err(Error::parameter(
+                "bonds",
+                format!(
+                    "contact bonds need a law with tension; `{}` has none",
+                    L::NAME
+                ),
+            ));
         }
         self.prepare()?;
         let mut count = 0;
@@ -481,12 +550,22 @@ impl<L: ContactLaw> World<L> {
     /// Installs a contact bond between particles `i` and `j` (which need not touch).
     pub fn add_contact_bond(&mut self, i: usize, j: usize, bond: ContactBond) -> Result<()> {
         if !L::TENSION {
-            return Err(Error::parameter("bonds", format!("contact bonds need a law with tension; `{}` has none", L::NAME)));
+            return Err(Error::parameter(
+                "bonds",
+                format!(
+                    "contact bonds need a law with tension; `{}` has none",
+                    L::NAME
+                ),
+            ));
         }
         self.check_pair(i, j)?;
         self.prepare()?;
         let key = (i.min(j) as u32, i.max(j) as u32);
-        match self.contacts.states.binary_search_by(|c| (c.i, c.j).cmp(&key)) {
+        match self
+            .contacts
+            .states
+            .binary_search_by(|c| (c.i, c.j).cmp(&key))
+        {
             Ok(idx) => self.contacts.states[idx].bond = Some(bond),
             Err(idx) => {
                 let mut c = ContactState::new(key.0, key.1);
@@ -502,7 +581,14 @@ impl<L: ContactLaw> World<L> {
     /// Installs parallel bonds at every contact (gap <= `gap` m) between materials `a` and
     /// `b`, strengths drawn from normal distributions (truncated to positive values) with
     /// `seed`. Returns how many were installed.
-    pub fn install_parallel_bonds(&mut self, a: usize, b: usize, params: &ParallelBondParams, gap: f64, seed: u64) -> Result<usize> {
+    pub fn install_parallel_bonds(
+        &mut self,
+        a: usize,
+        b: usize,
+        params: &ParallelBondParams,
+        gap: f64,
+        seed: u64,
+    ) -> Result<usize> {
         validate_bond_params(params)?;
         self.prepare()?;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -517,14 +603,27 @@ impl<L: ContactLaw> World<L> {
             let tensile = draw(&mut rng, params.tensile_strength, params.tensile_std);
             let shear = draw(&mut rng, params.shear_strength, params.shear_std);
             let p = &self.particles;
-            self.bonds.push(ParallelBond::new(i, j, p.radius[i as usize], p.radius[j as usize], params, tensile, shear));
+            self.bonds.push(ParallelBond::new(
+                i,
+                j,
+                p.radius[i as usize],
+                p.radius[j as usize],
+                params,
+                tensile,
+                shear,
+            ));
         }
         self.refresh_bond_csr();
         Ok(pairs.len())
     }
 
     /// Installs one parallel bond between `i` and `j` with the mean strengths.
-    pub fn add_parallel_bond(&mut self, i: usize, j: usize, params: &ParallelBondParams) -> Result<usize> {
+    pub fn add_parallel_bond(
+        &mut self,
+        i: usize,
+        j: usize,
+        params: &ParallelBondParams,
+    ) -> Result<usize> {
         validate_bond_params(params)?;
         self.check_pair(i, j)?;
         let p = &self.particles;
@@ -544,21 +643,32 @@ impl<L: ContactLaw> World<L> {
     }
 
     fn refresh_bond_csr(&mut self) {
-        self.bond_forces.resize(self.bonds.len(), PairForce::default());
-        self.bond_csr.build(self.particles.len(), self.bonds.iter().map(|b| (b.i, b.j)), true);
+        self.bond_forces
+            .resize(self.bonds.len(), PairForce::default());
+        self.bond_csr.build(
+            self.particles.len(),
+            self.bonds.iter().map(|b| (b.i, b.j)),
+            true,
+        );
         self.rebuild_due = true;
     }
 
     fn check_pair(&self, i: usize, j: usize) -> Result<()> {
         let n = self.particles.len();
         if i >= n || j >= n || i == j {
-            return Err(Error::parameter("bonds", format!("bad particle pair ({i}, {j}) for {n} particles")));
+            return Err(Error::parameter(
+                "bonds",
+                format!("bad particle pair ({i}, {j}) for {n} particles"),
+            ));
         }
         Ok(())
     }
 
     fn pair_matches(&self, i: u32, j: u32, a: usize, b: usize) -> bool {
-        let (mi, mj) = (self.particles.material[i as usize] as usize, self.particles.material[j as usize] as usize);
+        let (mi, mj) = (
+            self.particles.material[i as usize] as usize,
+            self.particles.material[j as usize] as usize,
+        );
         (mi, mj) == (a, b) || (mi, mj) == (b, a)
     }
 
@@ -594,8 +704,16 @@ impl<L: ContactLaw> World<L> {
         self.prepare()?;
         let dt = self.dt;
         let contact = self.contact_pass(dt);
-        let bond = if self.bonds.is_empty() { PassSums::default() } else { self.bond_pass(dt) };
-        let wall = if self.walls.is_empty() { PassSums::default() } else { self.wall_pass(dt) };
+        let bond = if self.bonds.is_empty() {
+            PassSums::default()
+        } else {
+            self.bond_pass(dt)
+        };
+        let wall = if self.walls.is_empty() {
+            PassSums::default()
+        } else {
+            self.wall_pass(dt)
+        };
         let motion = self.motion_pass(dt);
         if let Some(q) = motion.bad {
             return Err(Error::Numerical {
@@ -614,8 +732,10 @@ impl<L: ContactLaw> World<L> {
             travel = travel.max(w.advance(dt));
         }
         self.wall_work.add(mid, pending);
-        self.damping_work.add(motion.damping_mid, motion.damping_pending);
-        self.external_work.add(motion.external_mid, motion.external_pending);
+        self.damping_work
+            .add(motion.damping_mid, motion.damping_pending);
+        self.external_work
+            .add(motion.external_mid, motion.external_pending);
         let e = &mut self.energy;
         e.kinetic = motion.kinetic;
         e.contact_strain = contact.strain + wall.strain;
@@ -665,14 +785,19 @@ impl<L: ContactLaw> World<L> {
                             continue;
                         }
                     }
-                    let g = pair_geometry(p, i, j);
+                    let mut g = pair_geometry(p, i, j);
+                    g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
                     let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                     let o = update_contact::<L>(pair, &g.kin, st, dt);
-                    *out = PairForce { force: o.force, torque_i: g.arm_a.cross(&(-o.force)), torque_j: g.arm_b.cross(&o.force) };
+                    *out = PairForce {
+                        force: o.force,
+                        torque_i: g.arm_a.cross(&(-o.force)),
+                        torque_j: g.arm_b.cross(&o.force),
+                    };
                     sums.strain += o.strain;
                     sums.slip += o.slip;
                     sums.viscous += o.viscous;
-                    if let Some(kind) = o.crack {
+                    if let Some((kind, tensile, shear)) = o.crack {
                         sums.cracks.push(Crack {
                             kind,
                             bond: BondType::Contact,
@@ -680,8 +805,8 @@ impl<L: ContactLaw> World<L> {
                             time,
                             step,
                             particles: [st.i, st.j],
-                            tensile: -(st.normal_force),
-                            shear: st.shear.norm(),
+                            tensile,
+                            shear,
                         });
                     }
                 }
@@ -707,7 +832,13 @@ impl<L: ContactLaw> World<L> {
                     }
                     let (i, j) = (b.i as usize, b.j as usize);
                     let g = pair_geometry(p, i, j);
-                    let o = b.update(g.kin.normal, g.kin.rel_vel, g.rel_spin, g.kin.twist_rate, dt);
+                    let o = b.update(
+                        g.kin.normal,
+                        g.kin.rel_vel,
+                        g.rel_spin,
+                        g.kin.twist_rate,
+                        dt,
+                    );
                     *out = PairForce {
                         force: o.force,
                         torque_i: g.arm_a.cross(&(-o.force)) - o.moment,
@@ -761,21 +892,32 @@ impl<L: ContactLaw> World<L> {
                         continue;
                     }
                     let arm = n * (r - 0.5 * overlap);
+                    let arm_old = st.normal * (r - 0.5 * st.overlap);
                     let kin = Kinematics {
                         normal: n,
                         overlap,
                         rel_vel: wall.surface_velocity(n) - (p.vel[i] + p.spin[i].cross(&arm)),
+                        rel_vel_old: if st.overlap.is_finite() {
+                            wall.surface_velocity(st.normal)
+                                - (p.vel[i] + p.spin[i].cross(&arm_old))
+                        } else {
+                            Vec3::zeros()
+                        },
                         twist_rate: 0.5 * p.spin[i].dot(&n),
                         r_eff: wall.effective_radius(r),
                         m_eff: p.inertial_mass[i],
                     };
                     let pair = &wall_pairs[w * nm + p.material[i] as usize];
                     let o = update_contact::<L>(pair, &kin, st, dt);
-                    *out = PairForce { force: o.force, torque_i: arm.cross(&(-o.force)), torque_j: Vec3::zeros() };
+                    *out = PairForce {
+                        force: o.force,
+                        torque_i: arm.cross(&(-o.force)),
+                        torque_j: Vec3::zeros(),
+                    };
                     sums.strain += o.strain;
                     sums.slip += o.slip;
                     sums.viscous += o.viscous;
-                    if let Some(kind) = o.crack {
+                    if let Some((kind, tensile, shear)) = o.crack {
                         sums.cracks.push(Crack {
                             kind,
                             bond: BondType::Contact,
@@ -783,8 +925,8 @@ impl<L: ContactLaw> World<L> {
                             time,
                             step,
                             particles: [st.i, u32::MAX],
-                            tensile: -st.normal_force,
-                            shear: st.shear.norm(),
+                            tensile,
+                            shear,
                         });
                     }
                 }
@@ -798,7 +940,12 @@ impl<L: ContactLaw> World<L> {
             w.contact_count = 0;
             w.stiffness_sum = 0.0;
         }
-        for (st, f) in self.wall_contacts.states.iter().zip(&self.wall_contacts.forces) {
+        for (st, f) in self
+            .wall_contacts
+            .states
+            .iter()
+            .zip(&self.wall_contacts.forces)
+        {
             if !st.is_active() {
                 continue;
             }
@@ -811,7 +958,12 @@ impl<L: ContactLaw> World<L> {
                 w.contact_count += 1;
                 let i = st.i as usize;
                 let r_eff = w.effective_radius(p.radius[i]);
-                w.stiffness_sum += L::normal(&self.wall_pairs[st.j as usize * nm + p.material[i] as usize], st.overlap, r_eff).1;
+                w.stiffness_sum += L::normal(
+                    &self.wall_pairs[st.j as usize * nm + p.material[i] as usize],
+                    st.overlap,
+                    r_eff,
+                )
+                .1;
             }
         }
         PassSums::merge(parts)
@@ -825,8 +977,14 @@ impl<L: ContactLaw> World<L> {
         let (bond_csr, bond_forces) = (&self.bond_csr, &self.bond_forces);
         let ref_pos = &self.ref_pos;
         let p = &mut self.particles;
-        let (mass, im, ii, fixity, ext_f, ext_t) =
-            (&p.mass, &p.inertial_mass, &p.inertial_inertia, &p.fixity, &p.ext_force, &p.ext_torque);
+        let (mass, im, ii, fixity, ext_f, ext_t) = (
+            &p.mass,
+            &p.inertial_mass,
+            &p.inertial_inertia,
+            &p.fixity,
+            &p.ext_force,
+            &p.ext_torque,
+        );
         let parts: Vec<MotionSums> = (
             p.pos.par_chunks_mut(CHUNK),
             p.vel.par_chunks_mut(CHUNK),
@@ -854,7 +1012,15 @@ impl<L: ContactLaw> World<L> {
                     let lin = advance(&mut vel[k], f, f_ext, im[q], fx, params.local_damping, dt);
                     let mut sum = lin;
                     if params.rotation {
-                        let rot = advance(&mut spin[k], t, ext_t[q], ii[q], fx >> 3, params.local_damping, dt);
+                        let rot = advance(
+                            &mut spin[k],
+                            t,
+                            ext_t[q],
+                            ii[q],
+                            fx >> 3,
+                            params.local_damping,
+                            dt,
+                        );
                         sum.0 += rot.0;
                         sum.1 += rot.1;
                         sum.2 += rot.2;
@@ -867,10 +1033,18 @@ impl<L: ContactLaw> World<L> {
                     s.external_mid += sum.3;
                     s.external_pending += sum.4;
                     pos[k] += vel[k] * dt;
-                    if s.bad.is_none() && !(pos[k].iter().chain(vel[k].iter()).chain(spin[k].iter()).all(|x| x.is_finite())) {
+                    if s.bad.is_none()
+                        && !(pos[k]
+                            .iter()
+                            .chain(vel[k].iter())
+                            .chain(spin[k].iter())
+                            .all(|x| x.is_finite()))
+                    {
                         s.bad = Some(q);
                     }
-                    let d2 = ref_pos.get(q).map_or(f64::INFINITY, |r| (pos[k] - r).norm_squared());
+                    let d2 = ref_pos
+                        .get(q)
+                        .map_or(f64::INFINITY, |r| (pos[k] - r).norm_squared());
                     s.max_disp2 = s.max_disp2.max(d2);
                 }
                 s
@@ -895,9 +1069,21 @@ impl<L: ContactLaw> World<L> {
 /// Returns (kinetic energy 1/2 m v-.v+, damping work midpoint and pending, external plus
 /// constraint work midpoint and pending).
 #[inline]
-fn advance(v: &mut Vec3, f: Vec3, f_ext: Vec3, m: f64, fx: u8, alpha: f64, dt: f64) -> (f64, f64, f64, f64, f64) {
+fn advance(
+    v: &mut Vec3,
+    f: Vec3,
+    f_ext: Vec3,
+    m: f64,
+    fx: u8,
+    alpha: f64,
+    dt: f64,
+) -> (f64, f64, f64, f64, f64) {
     let v_old = *v;
-    let mut f_d = if alpha > 0.0 { local_damping(f, v_old, alpha) } else { Vec3::zeros() };
+    let mut f_d = if alpha > 0.0 {
+        local_damping(f, v_old, alpha)
+    } else {
+        Vec3::zeros()
+    };
     let mut v_new = v_old + (f + f_d) * (dt / m);
     let mut f_c = Vec3::zeros();
     if fx & 7 != 0 {

@@ -75,7 +75,15 @@ pub struct BondOutcome {
 
 impl ParallelBond {
     /// A new bond with zero force and moment between `i` and `j` (radii `ri`, `rj` in m).
-    pub fn new(i: u32, j: u32, ri: f64, rj: f64, p: &ParallelBondParams, tensile: f64, shear: f64) -> Self {
+    pub fn new(
+        i: u32,
+        j: u32,
+        ri: f64,
+        rj: f64,
+        p: &ParallelBondParams,
+        tensile: f64,
+        shear: f64,
+    ) -> Self {
         ParallelBond {
             i,
             j,
@@ -129,20 +137,32 @@ impl ParallelBond {
     /// Translational and rotational stiffness the bond adds to each of its balls (N/m, N m/rad).
     pub fn stiffness(&self) -> (f64, f64) {
         let a = self.area();
-        ((self.kn * a).max(self.ks * a), (self.kn * self.bending_inertia()).max(self.ks * self.polar_inertia()))
+        (
+            (self.kn * a).max(self.ks * a),
+            (self.kn * self.bending_inertia()).max(self.ks * self.polar_inertia()),
+        )
     }
 
     /// Advances the bond by `dt` (s) given the unit normal `n`, the velocity of B relative to
     /// A at the contact point (m/s), the relative spin omega_B - omega_A (rad/s) and the mean
     /// spin about the normal (rad/s).
     #[inline]
-    pub fn update(&mut self, n: Vec3, rel_vel: Vec3, rel_spin: Vec3, twist_rate: f64, dt: f64) -> BondOutcome {
+    pub fn update(
+        &mut self,
+        n: Vec3,
+        rel_vel: Vec3,
+        rel_spin: Vec3,
+        twist_rate: f64,
+        dt: f64,
+    ) -> BondOutcome {
         if !self.intact {
             return BondOutcome::default();
         }
         let turn = twist_rate * dt;
-        self.shear_force = rotate_in_plane(rotate_between(self.shear_force, self.normal, n), n, turn);
-        self.bending_moment = rotate_in_plane(rotate_between(self.bending_moment, self.normal, n), n, turn);
+        self.shear_force =
+            rotate_in_plane(rotate_between(self.shear_force, self.normal, n), n, turn);
+        self.bending_moment =
+            rotate_in_plane(rotate_between(self.bending_moment, self.normal, n), n, turn);
         self.normal = n;
         let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
         let du_n = rel_vel.dot(&n) * dt;
@@ -169,7 +189,11 @@ impl ParallelBond {
             self.shear_force = Vec3::zeros();
             self.twist_moment = 0.0;
             self.bending_moment = Vec3::zeros();
-            return BondOutcome { released, crack: Some((kind, sigma, tau)), ..BondOutcome::default() };
+            return BondOutcome {
+                released,
+                crack: Some((kind, sigma, tau)),
+                ..BondOutcome::default()
+            };
         }
         BondOutcome {
             force: n * self.normal_force + self.shear_force,

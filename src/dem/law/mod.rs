@@ -88,6 +88,9 @@ pub struct Kinematics {
     pub overlap: f64,
     /// Velocity of B relative to A at the contact point in m/s.
     pub rel_vel: Vec3,
+    /// Velocity of B relative to A at the previous step's contact point (same velocities)
+    /// in m/s: the force applied there did its work with it.
+    pub rel_vel_old: Vec3,
     /// Mean spin of the pair about the normal in rad/s (rotates the shear force with the pair).
     pub twist_rate: f64,
     /// Effective radius R* in m.
@@ -107,17 +110,27 @@ pub struct Outcome {
     pub slip: f64,
     /// Energy dissipated by the normal dashpot in this step in J.
     pub viscous: f64,
-    /// Set if a contact bond broke in this step.
-    pub crack: Option<CrackKind>,
+    /// Set if a contact bond broke in this step: the kind, the tensile force (N, positive
+    /// in tension) and the shear force magnitude (N) that broke it.
+    pub crack: Option<(CrackKind, f64, f64)>,
 }
 
 /// Advances one contact by one step `dt` (s): PFC 4.0 force-displacement law with slip,
 /// dashpot and contact bond. Updates `st` and returns the force on B and the energy terms.
 #[inline]
-pub fn update_contact<L: ContactLaw>(p: &L::Pair, k: &Kinematics, st: &mut ContactState, dt: f64) -> Outcome {
+pub fn update_contact<L: ContactLaw>(
+    p: &L::Pair,
+    k: &Kinematics,
+    st: &mut ContactState,
+    dt: f64,
+) -> Outcome {
     let n = k.normal;
     if k.overlap <= 0.0 && st.bond.is_none() {
-        *st = ContactState { normal: n, overlap: k.overlap, ..ContactState::new(st.i, st.j) };
+        *st = ContactState {
+            normal: n,
+            overlap: k.overlap,
+            ..ContactState::new(st.i, st.j)
+        };
         return Outcome::default();
     }
     let fs_old = rotate_in_plane(rotate_between(st.shear, st.normal, n), n, k.twist_rate * dt);
@@ -127,18 +140,26 @@ pub fn update_contact<L: ContactLaw>(p: &L::Pair, k: &Kinematics, st: &mut Conta
     } else {
         0.0
     };
-    let force_old = n * st.normal_force + fs_old;
+    // The force applied in the previous step, in its own frame and at its own contact point:
+    // the work is the trapezoid of the forces actually applied, so the books do not drift.
+    let work_old = (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old);
 
     let vn = k.rel_vel.dot(&n);
     let vs = k.rel_vel - n * vn;
     let (mut fn_el, kn_t) = L::normal(p, k.overlap, k.r_eff);
     let mut fs = fs_old - vs * (ks * dt);
     let zeta = L::damping_ratio(p);
-    let mut f_visc = if zeta > 0.0 && kn_t > 0.0 { -2.0 * zeta * (k.m_eff * kn_t).sqrt() * vn } else { 0.0 };
+    let mut f_visc = if zeta > 0.0 && kn_t > 0.0 {
+        -2.0 * zeta * (k.m_eff * kn_t).sqrt() * vn
+    } else {
+        0.0
+    };
 
     let mut crack = None;
     if let Some(b) = st.bond {
-        crack = b.check(fn_el + f_visc, fs.norm());
+        crack = b
+            .check(fn_el + f_visc, fs.norm())
+            .map(|kind| (kind, -(fn_el + f_visc), fs.norm()));
         if crack.is_some() {
             st.bond = None;
         }
@@ -160,16 +181,26 @@ pub fn update_contact<L: ContactLaw>(p: &L::Pair, k: &Kinematics, st: &mut Conta
     let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
     // Work of the elastic forces on the relative displacement (trapezoid over the step);
     // whatever does not go into strain energy was dissipated (slip, or a bond break).
-    let work = 0.5 * (force_old + force_new).dot(&k.rel_vel) * dt;
+    let work = 0.5 * (work_old + force_new.dot(&k.rel_vel)) * dt;
     let viscous = -f_visc * vn * dt;
     st.normal = n;
     st.shear = fs;
     st.normal_force = fn_el;
     st.overlap = k.overlap;
-    Outcome { force: force_new + n * f_visc, strain, slip: -work - (strain - energy_old), viscous, crack }
+    Outcome {
+        force: force_new + n * f_visc,
+        strain,
+        slip: -work - (strain - energy_old),
+        viscous,
+        crack,
+    }
 }
 
 #[inline]
 fn shear_energy(fs: Vec3, ks: f64) -> f64 {
-    if ks > 0.0 { 0.5 * fs.norm_squared() / ks } else { 0.0 }
+    if ks > 0.0 {
+        0.5 * fs.norm_squared() / ks
+    } else {
+        0.0
+    }
 }

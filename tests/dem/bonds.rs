@@ -1,0 +1,314 @@
+//! Parallel-bond closed forms (reference 4.5) under displacement control: with prescribed
+//! velocities every increment is exact, so the bond breaks at the predicted step and the
+//! force, moment and stresses at failure equal the closed forms to 1e-9 (rounding only).
+//! Also: axial stiffness of a bonded overlapping pair, objectivity under rigid rotation, and
+//! the contact bond's tension and shear strengths.
+
+use std::f64::consts::PI;
+use triax::dem::{
+    ContactBond, CrackKind, Linear, Material, ParallelBondParams, Params, TimestepMode, Vec3,
+    World, fix,
+};
+
+const R: f64 = 0.001;
+const DT: f64 = 1e-7;
+
+fn params(tensile: f64, shear: f64) -> ParallelBondParams {
+    ParallelBondParams {
+        kn: 6.56e12,
+        ks: 6.56e12 / 3.5,
+        radius_multiplier: 0.85,
+        tensile_strength: tensile,
+        shear_strength: shear,
+        tensile_std: 0.0,
+        shear_std: 0.0,
+    }
+}
+
+/// Two touching balls along x, bonded, both with all velocities and spins prescribed.
+fn bonded_pair(p: &ParallelBondParams, overlap: f64) -> World<Linear> {
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: DT },
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    w.add_particle(Vec3::zeros(), R, 0).unwrap();
+    w.add_particle(Vec3::new(2.0 * R - overlap, 0.0, 0.0), R, 0)
+        .unwrap();
+    w.add_parallel_bond(0, 1, p).unwrap();
+    for q in 0..2 {
+        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
+    }
+    w
+}
+
+/// Steps until the bond breaks (at most `limit` steps); returns the 0-based break step.
+fn steps_to_break(w: &mut World<Linear>, limit: u64) -> u64 {
+    for _ in 0..limit {
+        w.step().unwrap();
+        if !w.bonds[0].intact {
+            return w.cracks[0].step;
+        }
+    }
+    panic!("bond did not break in {limit} steps");
+}
+
+fn close(got: f64, want: f64, what: &str) {
+    let err = ((got - want) / want).abs();
+    assert!(
+        err < 1e-9,
+        "{what}: {got:e} vs closed form {want:e} (rel {err:e})"
+    );
+}
+
+/// Geometry of the test bond: radius, area, I, J.
+fn section() -> (f64, f64, f64, f64) {
+    let rb = 0.85 * R;
+    (
+        rb,
+        PI * rb * rb,
+        PI * rb.powi(4) / 4.0,
+        PI * rb.powi(4) / 2.0,
+    )
+}
+
+#[test]
+fn pure_tension_breaks_at_tensile_strength_times_area() {
+    let p = params(4e7, 1e12);
+    let mut w = bonded_pair(&p, 0.0);
+    let v = 1e-3;
+    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+    let (_, a, _, _) = section();
+    // sigma after k+1 updates = kn (k+1) v dt; the first step whose sigma >= sigma_c breaks.
+    let per_step = p.kn * v * DT;
+    let expected = (p.tensile_strength / per_step).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    close(c.tensile, per_step * (k + 1) as f64, "sigma at break");
+    // The force just before failure was the last sub-critical stress times A.
+    assert!(per_step * k as f64 * a < p.tensile_strength * a);
+}
+
+#[test]
+fn pure_shear_breaks_at_shear_strength_times_area() {
+    // Tiny strengths keep the shear displacement at failure ~1e-9 R, so the contact-plane
+    // rotation (second order in it) stays below the 1e-9 tolerance.
+    let p = ParallelBondParams {
+        tensile_strength: 1e12,
+        shear_strength: 1e3,
+        ..params(1e12, 1e3)
+    };
+    let mut w = bonded_pair(&p, 0.0);
+    let v = 1e-6;
+    w.particles.vel[1] = Vec3::new(0.0, v, 0.0);
+    let per_step = p.ks * v * DT;
+    let expected = (p.shear_strength / per_step).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Shear);
+    close(c.shear, per_step * (k + 1) as f64, "tau at break");
+}
+
+#[test]
+fn pure_bending_breaks_at_sigma_c_i_over_r() {
+    // Counter-rotating balls (A at -w, B at +w about z): no contact-point motion, pure bending.
+    let p = params(4e7, 1e15);
+    let mut w = bonded_pair(&p, 0.0);
+    let om = 1e-2;
+    w.particles.spin[0] = Vec3::new(0.0, 0.0, -om);
+    w.particles.spin[1] = Vec3::new(0.0, 0.0, om);
+    let (rb, _, i, _) = section();
+    let moment_per_step = p.kn * i * 2.0 * om * DT;
+    let limit_moment = p.tensile_strength * i / rb;
+    let expected = (limit_moment / moment_per_step).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    close(
+        c.tensile,
+        moment_per_step * (k + 1) as f64 * rb / i,
+        "sigma = |M| R / I at break",
+    );
+    assert!(
+        c.shear.abs() < 1e-6 * c.tensile,
+        "bending made shear stress {}",
+        c.shear
+    );
+}
+
+#[test]
+fn pure_twist_breaks_at_tau_c_j_over_r() {
+    let p = params(1e15, 4e7);
+    let mut w = bonded_pair(&p, 0.0);
+    let om = 1e-2;
+    w.particles.spin[1] = Vec3::new(om, 0.0, 0.0);
+    let (rb, _, _, j) = section();
+    let per_step = p.ks * j * om * DT;
+    let expected = (p.shear_strength * j / rb / per_step).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Shear);
+    close(
+        c.shear,
+        per_step * (k + 1) as f64 * rb / j,
+        "tau = |M_n| R / J at break",
+    );
+}
+
+#[test]
+fn tension_plus_bending_breaks_on_the_interaction_line() {
+    for (v, om) in [(1e-3, 1e-2), (3e-4, 1e-1), (1e-2, 1e-3)] {
+        let p = params(4e7, 1e15);
+        let mut w = bonded_pair(&p, 0.0);
+        w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+        w.particles.spin[0] = Vec3::new(0.0, 0.0, -om);
+        w.particles.spin[1] = Vec3::new(0.0, 0.0, om);
+        let (rb, a, i, _) = section();
+        let tension = p.kn * v * DT; // -F/A per step
+        let bending = p.kn * i * 2.0 * om * DT * rb / i; // |M| R/I per step
+        let expected = (p.tensile_strength / (tension + bending)).ceil() as u64 - 1;
+        let k = steps_to_break(&mut w, 10 * expected + 10);
+        assert_eq!(k, expected, "v {v} om {om}");
+        let c = w.cracks[0];
+        close(
+            c.tensile,
+            (tension + bending) * (k + 1) as f64,
+            "(-F/A) + |M|R/I at break",
+        );
+        assert!(
+            c.tensile >= p.tensile_strength
+                && (k as f64) * (tension + bending) < p.tensile_strength
+        );
+        let _ = a;
+    }
+}
+
+#[test]
+fn axial_stiffness_is_contact_plus_bond() {
+    // Overlapping bonded pair pushed together at constant speed: between two steps the
+    // force on B changes by (K^n + kn A) times the approach (K^n = kn/2 for equal balls).
+    let p = params(1e15, 1e15);
+    let mut w = bonded_pair(&p, 1e-6);
+    let v = -0.1;
+    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+    w.step().unwrap();
+    let f0 = w.particles.force[1].x;
+    let n = 50;
+    w.run(n).unwrap();
+    let f1 = w.particles.force[1].x;
+    let d = -v * DT * n as f64;
+    let (_, a, _, _) = section();
+    close((f1 - f0) / d, 2e7 / 2.0 + p.kn * a, "axial stiffness");
+}
+
+/// Preloads the bond by moving B with `v` and spinning it with `spin` for 20 steps, then
+/// turns the pair rigidly by 90 degrees about z (contact-point velocity zero) in `steps`
+/// steps. Returns the largest relative error of the bond vectors against R(phi) v0.
+fn rigid_turn_error(v: Vec3, spin: Vec3, steps: u64) -> f64 {
+    let p = params(1e15, 1e15);
+    let mut w = bonded_pair(&p, 0.0);
+    w.particles.vel[1] = v;
+    w.particles.spin[1] = spin;
+    w.run(20).unwrap();
+    // One step at rest brings the stored vectors to the normal of the current positions.
+    w.particles.vel[1] = Vec3::zeros();
+    w.particles.spin[1] = Vec3::zeros();
+    w.step().unwrap();
+    let b0 = w.bonds[0];
+    let turn = Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2 / (DT * steps as f64));
+    for _ in 0..steps {
+        let c = 0.5 * (w.particles.pos[0] + w.particles.pos[1]);
+        for q in 0..2 {
+            w.particles.spin[q] = turn;
+            w.particles.vel[q] = turn.cross(&(w.particles.pos[q] - c));
+        }
+        w.step().unwrap();
+    }
+    let b1 = w.bonds[0];
+    let phi = b0
+        .normal
+        .xy()
+        .perp(&b1.normal.xy())
+        .atan2(b0.normal.xy().dot(&b1.normal.xy()));
+    assert!(
+        (phi - std::f64::consts::FRAC_PI_2).abs() < 1e-3,
+        "turned {phi}"
+    );
+    let rot = nalgebra::Rotation3::from_axis_angle(&Vec3::z_axis(), phi);
+    let mut worst = ((b1.normal_force - b0.normal_force) / b0.normal_force).abs();
+    for (got, before) in [
+        (b1.shear_force, b0.shear_force),
+        (b1.bending_moment, b0.bending_moment),
+    ] {
+        worst = worst.max((got - rot * before).norm() / before.norm());
+    }
+    worst
+}
+
+#[test]
+fn rigid_rotation_of_a_bonded_pair_is_objective() {
+    // Bond normal in the plane of the turn: the contact-plane rotation is exact, so the
+    // tension, shear force and bending moment turn with the pair to rounding (1e-9).
+    let planar = rigid_turn_error(Vec3::new(1e-3, 1e-3, 0.0), Vec3::new(0.0, 0.0, 1e-2), 2000);
+    assert!(planar < 1e-9, "planar turn: relative error {planar:e}");
+    // Normal out of the plane of the turn (B also moved along z and was bent about y): the
+    // twist about the normal carries the rest of the frame rotation.
+    let general = rigid_turn_error(
+        Vec3::new(1e-3, 1e-3, 5e-4),
+        Vec3::new(0.0, 2e-2, 1e-2),
+        2000,
+    );
+    println!("objectivity: planar {planar:e}, general {general:e}");
+    assert!(general < 1e-9, "general turn: relative error {general:e}");
+}
+
+#[test]
+fn contact_bond_carries_tension_until_its_normal_strength() {
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: DT },
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    w.add_particle(Vec3::zeros(), R, 0).unwrap();
+    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
+    let strength = 100.3737;
+    w.add_contact_bond(
+        0,
+        1,
+        ContactBond {
+            normal_strength: strength,
+            shear_strength: 1e9,
+        },
+    )
+    .unwrap();
+    for q in 0..2 {
+        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
+    }
+    let v = 1e-2;
+    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+    // Normal force after k steps of motion = -K^n k v dt (total form), K^n = kn/2.
+    let per_step = 1e7 * v * DT;
+    let expected = (strength / per_step).ceil() as u64;
+    for _ in 0..10 * expected {
+        w.step().unwrap();
+        if !w.cracks.is_empty() {
+            break;
+        }
+    }
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    assert_eq!(c.step, expected);
+    close(c.tensile, per_step * expected as f64, "tension at break");
+    // Broken and apart: no force any more.
+    w.step().unwrap();
+    assert_eq!(w.particles.force[1].x, 0.0);
+}

@@ -1,0 +1,100 @@
+//! Determinism: the same bonded, walled, frictional scene gives bitwise-identical states,
+//! energies and crack logs on one and on two threads (fixed work chunks, gathered sums).
+
+use rand::{Rng, SeedableRng};
+use triax::dem::{
+    Linear, Material, ParallelBondParams, Params, Surface, Vec3, Wall, WallShape, World,
+};
+
+fn scene() -> World<Linear> {
+    let r = 1e-3;
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.56);
+    let prm = Params {
+        gravity: Vec3::new(0.0, 0.0, -9.81),
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+    for i in 0..16 {
+        for j in 0..16 {
+            for k in 0..12 {
+                let x = Vec3::new(i as f64, j as f64, k as f64) * 1.98 * r
+                    + Vec3::new(
+                        rng.random::<f64>(),
+                        rng.random::<f64>(),
+                        rng.random::<f64>(),
+                    ) * 0.01
+                        * r;
+                let q = w.add_particle(x, r, 0).unwrap();
+                w.particles.vel[q] = Vec3::new(
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                ) * 0.5;
+            }
+        }
+    }
+    let s = Surface {
+        kn: 2e7,
+        ks: 2e7,
+        friction: 0.3,
+        shear_modulus: None,
+        poisson: None,
+        normal_damping: 0.0,
+    };
+    w.add_wall(Wall::new(
+        "floor",
+        WallShape::Plane {
+            point: Vec3::new(0.0, 0.0, -r),
+            normal: Vec3::z(),
+        },
+        s,
+    ));
+    let mut top = Wall::new(
+        "top",
+        WallShape::Plane {
+            point: Vec3::new(0.0, 0.0, 11.0 * 1.98 * r + r),
+            normal: -Vec3::z(),
+        },
+        s,
+    );
+    top.velocity = Vec3::new(0.0, 0.0, -0.5);
+    w.add_wall(top);
+    let pb = ParallelBondParams {
+        kn: 6.56e12,
+        ks: 6.56e12 / 3.5,
+        radius_multiplier: 0.85,
+        tensile_strength: 4e6,
+        shear_strength: 4e6,
+        tensile_std: 1e6,
+        shear_std: 1e6,
+    };
+    let bonded = w.install_parallel_bonds(0, 0, &pb, 1e-5, 42).unwrap();
+    assert!(bonded > 3000, "{bonded} bonds");
+    w
+}
+
+fn run_on(threads: usize) -> World<Linear> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut w = scene();
+        w.run(400).unwrap();
+        w
+    })
+}
+
+#[test]
+fn one_and_two_threads_give_bitwise_identical_results() {
+    let a = run_on(1);
+    let b = run_on(2);
+    assert!(!a.cracks.is_empty(), "the scene should break bonds");
+    assert_eq!(a.particles.pos, b.particles.pos);
+    assert_eq!(a.particles.vel, b.particles.vel);
+    assert_eq!(a.particles.spin, b.particles.spin);
+    assert_eq!(a.energy(), b.energy());
+    assert_eq!(a.cracks, b.cracks);
+    assert_eq!(a.walls, b.walls);
+}

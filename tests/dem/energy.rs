@@ -1,0 +1,183 @@
+//! Energy: an undamped, frictionless-slip-free elastic assembly conserves energy without
+//! secular drift; with friction, slip, local damping, gravity and walls the balance
+//! (kinetic + strain + dissipated - work supplied) closes.
+
+use rand::{Rng, SeedableRng};
+use triax::dem::{Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World};
+
+fn wall_surface(kn: f64, mu: f64) -> Surface {
+    Surface {
+        kn,
+        ks: kn,
+        friction: mu,
+        shear_modulus: None,
+        poisson: None,
+        normal_damping: 0.0,
+    }
+}
+
+/// Six planes bounding [lo, hi]^3.
+fn add_box<L: triax::dem::ContactLaw>(
+    w: &mut World<L>,
+    lo: f64,
+    hi: f64,
+    s: Surface,
+    with_top: bool,
+) {
+    for axis in 0..3 {
+        let mut n = Vec3::zeros();
+        n[axis] = 1.0;
+        w.add_wall(Wall::new(
+            "low",
+            WallShape::Plane {
+                point: n * lo,
+                normal: n,
+            },
+            s,
+        ));
+        if axis < 2 || with_top {
+            w.add_wall(Wall::new(
+                "high",
+                WallShape::Plane {
+                    point: n * hi,
+                    normal: -n,
+                },
+                s,
+            ));
+        }
+    }
+}
+
+#[test]
+fn undamped_elastic_lattice_conserves_energy_without_drift() {
+    // 1000 balls on a simple-cubic lattice pre-compressed by 2e-5 m between six walls of the
+    // same contact stiffness (a static equilibrium), set vibrating by random velocities and
+    // spins small enough that no contact opens, friction high enough that nothing slips.
+    // Mechanical energy (kinetic + contact strain; the ledger's slip term is the contact
+    // work that did not go into strain, so here it must stay at rounding level) then shows
+    // only the bounded O(dt^2) oscillation of leapfrog, measured against the vibrational
+    // energy put in (the initial kinetic energy; the prestress is static).
+    let (r, n) = (1e-3, 10);
+    let squeeze = 2e-5;
+    let mat = Material::linear("m", 2650.0, 1e7, 0.7e7, 1e6);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Auto { safety: 0.5 },
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    let d = 2.0 * r - squeeze;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+    let mut random = move |scale: f64| {
+        Vec3::new(
+            rng.random::<f64>() - 0.5,
+            rng.random::<f64>() - 0.5,
+            rng.random::<f64>() - 0.5,
+        ) * scale
+    };
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let q = w
+                    .add_particle(Vec3::new(i as f64, j as f64, k as f64) * d, r, 0)
+                    .unwrap();
+                w.particles.vel[q] = random(0.02);
+                w.particles.spin[q] = random(20.0);
+            }
+        }
+    }
+    add_box(
+        &mut w,
+        -r + squeeze,
+        (n - 1) as f64 * d + r - squeeze,
+        wall_surface(1e7, 1e6),
+        true,
+    );
+    let steps = 100_000;
+    let mut series = Vec::with_capacity(steps / 100);
+    for s in 0..steps {
+        w.step().unwrap();
+        if s % 100 == 0 {
+            series.push(w.energy());
+        }
+    }
+    let vibration = series[0].kinetic;
+    let mech = |e: &triax::dem::Energy| e.kinetic + e.contact_strain;
+    let e0 = mech(&series[0]);
+    let dev = series
+        .iter()
+        .map(|e| (mech(e) - e0).abs())
+        .fold(0.0, f64::max)
+        / vibration;
+    let tenth = series.len() / 10;
+    let mean = |s: &[triax::dem::Energy]| s.iter().map(mech).sum::<f64>() / s.len() as f64;
+    let drift = (mean(&series[series.len() - tenth..]) - mean(&series[..tenth])) / vibration;
+    println!(
+        "energy: max |E-E0| = {dev:e} of the vibrational energy, drift first->last tenth {drift:e}"
+    );
+    assert_eq!(w.contact_count(), 3 * n * n * (n - 1), "a contact opened");
+    // Bounds: deviation below 1e-3 and drift below 1e-4 of the vibrational energy over 1e5
+    // steps (measured values are printed and given in the report).
+    assert!(dev < 1e-3, "energy deviation {dev:e}");
+    assert!(drift.abs() < 1e-4, "secular drift {drift:e}");
+}
+
+#[test]
+fn energy_balance_closes_with_slip_damping_gravity_and_walls() {
+    // 1000 balls rain into a frictional box under gravity with local damping 0.7; one side
+    // wall moves in. Every joule supplied by gravity and the wall is kinetic, strain, slip or
+    // damping to 0.1 % of the supplied work. (Slip is booked per contact as the work of its
+    // force minus its strain change, as in PFC; what this checks is the leapfrog
+    // kinetic-energy theorem against the separately summed damping, gravity and wall works.)
+    let r = 1e-3;
+    let mat = Material::linear("m", 2650.0, 1e6, 0.7e6, 0.5);
+    let prm = Params {
+        gravity: Vec3::new(0.0, 0.0, -9.81),
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..10 {
+                let jitter = Vec3::new(
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                ) * 0.2
+                    * r;
+                let x = Vec3::new(i as f64, j as f64, k as f64) * 2.5 * r
+                    + Vec3::repeat(1.5 * r)
+                    + jitter;
+                let q = w
+                    .add_particle(x, r * (0.8 + 0.2 * rng.random::<f64>()), 0)
+                    .unwrap();
+                w.particles.vel[q] =
+                    Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, 0.0) * 0.05;
+            }
+        }
+    }
+    add_box(&mut w, 0.0, 26.0 * r, wall_surface(1e6, 0.3), false);
+    w.walls[1].velocity = Vec3::new(-0.01, 0.0, 0.0);
+    let mut worst = 0.0_f64;
+    let mut e0 = None;
+    for s in 0..20_000 {
+        w.step().unwrap();
+        let e = w.energy();
+        let base = *e0.get_or_insert(e.total());
+        let supplied = e.external_work.abs() + e.boundary_work.abs();
+        if s > 100 && supplied > 0.0 {
+            worst = worst.max((e.total() - base).abs() / supplied);
+        }
+    }
+    let e = w.energy();
+    println!("balance: worst residual / supplied = {worst:e}; final {e:?}");
+    assert!(
+        e.slip > 0.0 && e.damping > 0.0 && e.boundary_work != 0.0,
+        "{e:?}"
+    );
+    assert!(
+        worst < 1e-3,
+        "energy balance residual {worst:e} of the supplied work"
+    );
+}
