@@ -1,0 +1,44 @@
+//! `triax simulate SCENE.toml --out DIR [--threads N]`: runs a scene file.
+
+use anyhow::Context;
+use std::path::PathBuf;
+
+/// Arguments of `triax simulate`.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Scene file (TOML, `kind = "free"`; schema in docs/scenes.md).
+    pub scene: PathBuf,
+    /// Output directory for history.csv, contacts.csv, cracks.csv and summary.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the scene and prints a one-line summary.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        anyhow::ensure!(n > 0, "--threads must be at least 1");
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().context("cannot start the thread pool")?;
+    let summary = pool.install(|| triax::scene::run_scene_file(&args.scene, &args.out, !args.quiet))?;
+    println!(
+        "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",
+        args.scene.display(),
+        summary.particles,
+        summary.steps,
+        summary.time_s,
+        summary.contacts,
+        summary.bonds_intact,
+        summary.tensile_cracks + summary.shear_cracks,
+        summary.particle_steps_per_s,
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,208 @@
+//! Scene outputs: `history.csv` (one row per output step: time, chosen particles' state,
+//! walls, contact count, energies), `contacts.csv` (long format: one row per active contact
+//! per output step), `cracks.csv` (the crack log) and `summary.json`. All values in SI units,
+//! named in the column headers.
+
+use crate::dem::{ContactLaw, Crack, Energy, World};
+use crate::error::{Error, Result};
+use serde::Serialize;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Writes `history.csv` and `contacts.csv` as a run proceeds.
+pub struct HistoryWriter {
+    history: BufWriter<File>,
+    history_path: PathBuf,
+    contacts: Option<(BufWriter<File>, PathBuf)>,
+    chosen: Vec<usize>,
+    out: PathBuf,
+}
+
+fn create(path: &Path) -> Result<BufWriter<File>> {
+    File::create(path).map(BufWriter::new).map_err(|e| Error::io(path, e))
+}
+
+impl HistoryWriter {
+    /// Creates the files in `out` (and `out` itself) and writes the headers.
+    pub fn create<L: ContactLaw>(out: &Path, world: &World<L>, chosen: Vec<usize>, contacts: bool) -> Result<Self> {
+        std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+        let history_path = out.join("history.csv");
+        let mut history = create(&history_path)?;
+        let mut header = vec!["step".to_string(), "time_s".into(), "contacts".into(), "bonds_intact".into(), "cracks".into()];
+        for q in &chosen {
+            for c in ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"] {
+                header.push(format!("p{q}_{c}"));
+            }
+        }
+        for w in &world.walls {
+            for c in ["x_m", "y_m", "z_m", "radius_m", "vx_m_s", "vy_m_s", "vz_m_s", "vr_m_s", "fx_N", "fy_N", "fz_N", "fr_N", "contacts"] {
+                header.push(format!("{}_{c}", w.name));
+            }
+        }
+        for c in ["kinetic", "contact_strain", "bond_strain", "slip", "viscous", "damping", "bond_break", "boundary_work", "external_work", "balance"] {
+            header.push(format!("energy_{c}_J"));
+        }
+        writeln!(history, "{}", header.join(",")).map_err(|e| Error::io(&history_path, e))?;
+        let contacts = if contacts {
+            let path = out.join("contacts.csv");
+            let mut f = create(&path)?;
+            writeln!(f, "step,time_s,i,j,overlap_m,normal_force_N,shear_force_N,bonded")
+                .map_err(|e| Error::io(&path, e))?;
+            Some((f, path))
+        } else {
+            None
+        };
+        Ok(HistoryWriter { history, history_path, contacts, chosen, out: out.to_path_buf() })
+    }
+
+    /// Appends the state of `world` (ball-wall contacts have `j` = `wall:NAME`).
+    pub fn record<L: ContactLaw>(&mut self, world: &World<L>) -> Result<()> {
+        let p = &world.particles;
+        let mut row = vec![
+            world.step_count.to_string(),
+            world.time.to_string(),
+            world.contact_count().to_string(),
+            world.intact_bond_count().to_string(),
+            world.cracks.len().to_string(),
+        ];
+        for &q in &self.chosen {
+            for v in [p.pos[q], p.vel[q], p.spin[q]] {
+                row.extend(v.iter().map(f64::to_string));
+            }
+        }
+        for w in &world.walls {
+            let (point, radius) = match w.shape {
+                crate::dem::WallShape::Plane { point, .. } => (point, 0.0),
+                crate::dem::WallShape::Cylinder { point, radius, .. } => (point, radius),
+            };
+            row.extend(point.iter().map(f64::to_string));
+            row.push(radius.to_string());
+            row.extend(w.velocity.iter().map(f64::to_string));
+            row.push(w.radial_velocity.to_string());
+            row.extend(w.force.iter().map(f64::to_string));
+            row.push(w.radial_force.to_string());
+            row.push(w.contact_count.to_string());
+        }
+        let e = world.energy();
+        for v in [e.kinetic, e.contact_strain, e.bond_strain, e.slip, e.viscous, e.damping, e.bond_break, e.boundary_work, e.external_work, e.total()] {
+            row.push(v.to_string());
+        }
+        writeln!(self.history, "{}", row.join(",")).map_err(|e| Error::io(&self.history_path, e))?;
+        if let Some((f, path)) = &mut self.contacts {
+            let (step, time) = (world.step_count, world.time);
+            for c in world.contacts.states.iter().filter(|c| c.is_active()) {
+                writeln!(f, "{step},{time},{},{},{},{},{},{}", c.i, c.j, c.overlap, c.normal_force, c.shear.norm(), c.bond.is_some())
+                    .map_err(|e| Error::io(&*path, e))?;
+            }
+            for c in world.wall_contacts.states.iter().filter(|c| c.is_active()) {
+                let name = &world.walls[c.j as usize].name;
+                writeln!(f, "{step},{time},{},wall:{name},{},{},{},false", c.i, c.overlap, c.normal_force, c.shear.norm())
+                    .map_err(|e| Error::io(&*path, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Flushes the files and writes `cracks.csv`.
+    pub fn finish<L: ContactLaw>(mut self, world: &World<L>) -> Result<()> {
+        self.history.flush().map_err(|e| Error::io(&self.history_path, e))?;
+        if let Some((mut f, path)) = self.contacts.take() {
+            f.flush().map_err(|e| Error::io(&path, e))?;
+        }
+        let path = self.out.join("cracks.csv");
+        let mut f = create(&path)?;
+        let io = |e| Error::io(&path, e);
+        writeln!(f, "step,time_s,kind,bond,i,j,x_m,y_m,z_m,tensile,shear").map_err(io)?;
+        for c in &world.cracks {
+            writeln!(
+                f,
+                "{},{},{:?},{:?},{},{},{},{},{},{},{}",
+                c.step, c.time, c.kind, c.bond, c.particles[0], c.particles[1], c.position[0], c.position[1], c.position[2], c.tensile, c.shear
+            )
+            .map_err(|e| Error::io(&path, e))?;
+        }
+        f.flush().map_err(|e| Error::io(&path, e))
+    }
+}
+
+/// Final wall state in the summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct WallSummary {
+    /// Wall name.
+    pub name: String,
+    /// Force of the balls on the wall in N.
+    pub force_n: [f64; 3],
+    /// Cylinder: outward radial force in N.
+    pub radial_force_n: f64,
+    /// Balls touching it.
+    pub contacts: usize,
+}
+
+/// What `summary.json` holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneSummary {
+    /// Scene kind.
+    pub kind: String,
+    /// Contact law.
+    pub law: String,
+    /// Number of particles.
+    pub particles: usize,
+    /// Steps run.
+    pub steps: u64,
+    /// Final simulated time in s.
+    pub time_s: f64,
+    /// Final timestep in s.
+    pub timestep_s: f64,
+    /// Active ball-ball contacts at the end.
+    pub contacts: usize,
+    /// Intact bonds at the end.
+    pub bonds_intact: usize,
+    /// Tensile cracks.
+    pub tensile_cracks: usize,
+    /// Shear cracks.
+    pub shear_cracks: usize,
+    /// Final energies in J.
+    pub energy: Energy,
+    /// Energy balance residual (J): change of kinetic + strain + dissipated - supplied.
+    pub energy_balance_j: f64,
+    /// Final wall states.
+    pub walls: Vec<WallSummary>,
+    /// Wall-clock time of the stepping in s.
+    pub wall_clock_s: f64,
+    /// Particle-steps per second of wall-clock time.
+    pub particle_steps_per_s: f64,
+}
+
+impl SceneSummary {
+    /// Builds the summary of a finished run and writes `summary.json` into `out`.
+    pub fn write<L: ContactLaw>(out: &Path, kind: &str, law: &str, world: &World<L>, steps: u64, elapsed: f64) -> Result<Self> {
+        let count = |k: crate::dem::CrackKind| world.cracks.iter().filter(|c: &&Crack| c.kind == k).count();
+        let e = world.energy();
+        let summary = SceneSummary {
+            kind: kind.into(),
+            law: law.into(),
+            particles: world.particles.len(),
+            steps,
+            time_s: world.time,
+            timestep_s: world.timestep(),
+            contacts: world.contact_count(),
+            bonds_intact: world.intact_bond_count(),
+            tensile_cracks: count(crate::dem::CrackKind::Tensile),
+            shear_cracks: count(crate::dem::CrackKind::Shear),
+            energy: e,
+            energy_balance_j: e.total() - world.initial_energy_total(),
+            walls: world
+                .walls
+                .iter()
+                .map(|w| WallSummary { name: w.name.clone(), force_n: w.force.into(), radial_force_n: w.radial_force, contacts: w.contact_count })
+                .collect(),
+            wall_clock_s: elapsed,
+            particle_steps_per_s: if elapsed > 0.0 { world.particles.len() as f64 * steps as f64 / elapsed } else { 0.0 },
+        };
+        let path = out.join("summary.json");
+        let text = serde_json::to_string_pretty(&summary).map_err(|e| Error::analysis("summary.json", e.to_string()))?;
+        std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
+        Ok(summary)
+    }
+}
