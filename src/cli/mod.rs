@@ -1,5 +1,7 @@
 //! Command-line interface (clap). Each subcommand lives in its own file.
 
+mod simulate;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -12,12 +14,17 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Run a DEM scene file and write its history and summary.
+    Simulate(simulate::SimulateArgs),
+}
 
 /// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
-    let result: anyhow::Result<()> = match cli.command {};
+    let result: anyhow::Result<()> = match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
