@@ -27,7 +27,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("cannot start the thread pool")?;
-    let summary = pool.install(|| triax::scene::run_scene_file(&args.scene, &args.out, !args.quiet))?;
+    let summary =
+        pool.install(|| triax::scene::run_scene_file(&args.scene, &args.out, !args.quiet))?;
     println!(
         "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",
         args.scene.display(),

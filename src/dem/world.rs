@@ -90,6 +90,7 @@ pub struct World<L: ContactLaw> {
     ref_pos: Vec<Vec3>,
     wall_travel: f64,
     energy: Energy,
+    initial_total: Option<f64>,
     damping_work: Work,
     external_work: Work,
     wall_work: Work,
@@ -238,6 +239,7 @@ impl<L: ContactLaw> World<L> {
             ref_pos: Vec::new(),
             wall_travel: 0.0,
             energy: Energy::default(),
+            initial_total: None,
             damping_work: Work::default(),
             external_work: Work::default(),
             wall_work: Work::default(),
@@ -299,6 +301,12 @@ impl<L: ContactLaw> World<L> {
     /// Energies at the last step.
     pub fn energy(&self) -> Energy {
         self.energy
+    }
+
+    /// The balance total ([`Energy::total`]) after the first step, the reference against
+    /// which the balance is checked (0 before any step).
+    pub fn initial_energy_total(&self) -> f64 {
+        self.initial_total.unwrap_or(0.0)
     }
 
     /// Number of ball-ball contacts carrying force.
@@ -746,6 +754,7 @@ impl<L: ContactLaw> World<L> {
         e.damping = -self.damping_work.value();
         e.external_work = self.external_work.value();
         e.boundary_work = self.wall_work.value();
+        self.initial_total.get_or_insert(e.total());
         let mut cracks = contact.cracks;
         cracks.extend(bond.cracks);
         cracks.extend(wall.cracks);
@@ -775,12 +784,9 @@ impl<L: ContactLaw> World<L> {
                 let mut sums = PassSums::default();
                 for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
                     let (i, j) = (st.i as usize, st.j as usize);
-                    if st.bond.is_none() {
+                    if st.bond.is_none() && st.overlap <= 0.0 {
                         let reach = p.radius[i] + p.radius[j];
                         if (p.pos[j] - p.pos[i]).norm_squared() >= reach * reach {
-                            if st.overlap > 0.0 {
-                                *st = ContactState::new(st.i, st.j);
-                            }
                             *out = PairForce::default();
                             continue;
                         }
@@ -884,10 +890,7 @@ impl<L: ContactLaw> World<L> {
                     let (n, dist) = wall.geometry(p.pos[i]);
                     let r = p.radius[i];
                     let overlap = r - dist;
-                    if overlap <= 0.0 && st.bond.is_none() {
-                        if st.overlap > 0.0 {
-                            *st = ContactState::new(st.i, st.j);
-                        }
+                    if overlap <= 0.0 && st.bond.is_none() && st.overlap <= 0.0 {
                         *out = PairForce::default();
                         continue;
                     }

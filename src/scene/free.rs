@@ -3,8 +3,8 @@
 
 use super::output::{HistoryWriter, SceneSummary};
 use crate::dem::{
-    ContactBond, ContactLaw, HertzMindlin, Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, Vec3,
-    Wall, WallShape, World, fix,
+    ContactBond, ContactLaw, HertzMindlin, Linear, Material, ParallelBondParams, Params, Surface,
+    TimestepMode, Vec3, Wall, WallShape, World, fix,
 };
 use crate::error::{Error, Result};
 use serde::Deserialize;
@@ -244,11 +244,19 @@ pub fn run(scene: &FreeScene, path: &Path, out: &Path, progress: bool) -> Result
     match scene.law.as_str() {
         "linear" => run_with::<Linear>(scene, path, out, progress),
         "hertz" => run_with::<HertzMindlin>(scene, path, out, progress),
-        other => Err(Error::parameter("law", format!("unknown law `{other}` (known: linear, hertz)"))),
+        other => Err(Error::parameter(
+            "law",
+            format!("unknown law `{other}` (known: linear, hertz)"),
+        )),
     }
 }
 
-fn run_with<L: ContactLaw>(scene: &FreeScene, path: &Path, out: &Path, progress: bool) -> Result<SceneSummary> {
+fn run_with<L: ContactLaw>(
+    scene: &FreeScene,
+    path: &Path,
+    out: &Path,
+    progress: bool,
+) -> Result<SceneSummary> {
     let mut world = build::<L>(scene, path)?;
     let steps = step_count(&scene.run, world.timestep())?;
     let every = scene.output.every.unwrap_or((steps / 100).max(1)).max(1);
@@ -256,16 +264,23 @@ fn run_with<L: ContactLaw>(scene: &FreeScene, path: &Path, out: &Path, progress:
         None => (0..world.particles.len()).collect(),
         Some(ParticleSelection::All(s)) if s == "all" => (0..world.particles.len()).collect(),
         Some(ParticleSelection::All(s)) => {
-            return Err(Error::parameter("output.particles", format!("`{s}`: give \"all\" or a list of indices")));
+            return Err(Error::parameter(
+                "output.particles",
+                format!("`{s}`: give \"all\" or a list of indices"),
+            ));
         }
         Some(ParticleSelection::List(v)) => {
             if let Some(&bad) = v.iter().find(|&&i| i >= world.particles.len()) {
-                return Err(Error::parameter("output.particles", format!("no particle {bad}")));
+                return Err(Error::parameter(
+                    "output.particles",
+                    format!("no particle {bad}"),
+                ));
             }
             v.clone()
         }
     };
-    let mut history = HistoryWriter::create(out, &world, chosen, scene.output.contacts.unwrap_or(true))?;
+    let mut history =
+        HistoryWriter::create(out, &world, chosen, scene.output.contacts.unwrap_or(true))?;
     let bar = progress.then(|| indicatif::ProgressBar::new(steps));
     let start = std::time::Instant::now();
     history.record(&world)?;
@@ -290,8 +305,14 @@ fn step_count(run: &RunSpec, dt: f64) -> Result<u64> {
     match (run.steps, run.duration) {
         (Some(n), None) => Ok(n),
         (None, Some(t)) if t > 0.0 && t.is_finite() => Ok((t / dt).ceil() as u64),
-        (None, Some(t)) => Err(Error::parameter("run.duration", format!("must be positive, got {t}"))),
-        _ => Err(Error::parameter("run", "give exactly one of `steps` and `duration`")),
+        (None, Some(t)) => Err(Error::parameter(
+            "run.duration",
+            format!("must be positive, got {t}"),
+        )),
+        _ => Err(Error::parameter(
+            "run",
+            "give exactly one of `steps` and `duration`",
+        )),
     }
 }
 
@@ -300,7 +321,9 @@ fn vec3(a: Option<[f64; 3]>) -> Vec3 {
 }
 
 fn unit(name: &str, a: Option<[f64; 3]>) -> Result<Vec3> {
-    let v = a.map(Vec3::from).ok_or_else(|| Error::parameter(name, "required"))?;
+    let v = a
+        .map(Vec3::from)
+        .ok_or_else(|| Error::parameter(name, "required"))?;
     let n = v.norm();
     if !(n > 0.0 && n.is_finite()) {
         return Err(Error::parameter(name, "must be a non-zero vector"));
@@ -326,20 +349,46 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         })
         .collect();
     let material_index = |field: &str, name: &str| -> Result<usize> {
-        names.iter().position(|n| n.as_str() == name).ok_or_else(|| {
-            Error::parameter(field, format!("unknown material `{name}` (defined: {})", scene.materials.keys().cloned().collect::<Vec<_>>().join(", ")))
-        })
+        names
+            .iter()
+            .position(|n| n.as_str() == name)
+            .ok_or_else(|| {
+                Error::parameter(
+                    field,
+                    format!(
+                        "unknown material `{name}` (defined: {})",
+                        scene
+                            .materials
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })
     };
     let r = &scene.run;
     let timestep = match (r.timestep, r.density_scaling) {
         (Some(dt), false) => TimestepMode::Fixed { dt },
-        (Some(dt), true) => TimestepMode::Scaled { dt, safety: r.safety.unwrap_or(0.8) },
-        (None, false) => TimestepMode::Auto { safety: r.safety.unwrap_or(0.8) },
-        (None, true) => return Err(Error::parameter("run.density_scaling", "needs `run.timestep`")),
+        (Some(dt), true) => TimestepMode::Scaled {
+            dt,
+            safety: r.safety.unwrap_or(0.8),
+        },
+        (None, false) => TimestepMode::Auto {
+            safety: r.safety.unwrap_or(0.8),
+        },
+        (None, true) => {
+            return Err(Error::parameter(
+                "run.density_scaling",
+                "needs `run.timestep`",
+            ));
+        }
     };
     let params = Params {
         gravity: vec3(r.gravity),
-        local_damping: r.damping.unwrap_or(crate::dem::damping::DEFAULT_LOCAL_DAMPING),
+        local_damping: r
+            .damping
+            .unwrap_or(crate::dem::damping::DEFAULT_LOCAL_DAMPING),
         timestep,
         skin: r.skin,
         rotation: r.rotation.unwrap_or(true),
@@ -364,7 +413,9 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         let m = material_index("packing.material", &pk.material)?;
         let file = path.parent().unwrap_or(Path::new(".")).join(&pk.file);
         for (line, (x, rad)) in read_packing(&file)? {
-            let q = world.add_particle(x, rad, m).map_err(|e| Error::parse(&file, Some(line), None, e.to_string()))?;
+            let q = world
+                .add_particle(x, rad, m)
+                .map_err(|e| Error::parse(&file, Some(line), None, e.to_string()))?;
             world.particles.vel[q] = vec3(pk.velocity);
         }
     }
@@ -376,7 +427,13 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
     }
     let seed = r.seed.unwrap_or(1);
     for (k, b) in scene.bonds.iter().enumerate() {
-        install_bond(&mut world, k, b, &material_index, seed.wrapping_add(k as u64))?;
+        install_bond(
+            &mut world,
+            k,
+            b,
+            &material_index,
+            seed.wrapping_add(k as u64),
+        )?;
     }
     world.prepare()?;
     check_overlaps(&mut world, r.overlap_tolerance.unwrap_or(0.0))?;
@@ -397,7 +454,10 @@ fn fixity_bits(field: &str, names: &[String]) -> Result<u8> {
             "spin" => fix::SPIN,
             "all" => fix::VELOCITY | fix::SPIN,
             other => {
-                return Err(Error::parameter(field, format!("unknown component `{other}` (vx vy vz wx wy wz velocity spin all)")));
+                return Err(Error::parameter(
+                    field,
+                    format!("unknown component `{other}` (vx vy vz wx wy wz velocity spin all)"),
+                ));
             }
         };
     }
@@ -418,18 +478,36 @@ fn read_packing(file: &Path) -> Result<Vec<(usize, (Vec3, f64))>> {
         let mut column = 1;
         for (start, word) in words(line) {
             if count == 4 {
-                return Err(Error::parse(file, Some(k + 1), Some(start + 1), "more than 4 values (expected x y z r)"));
+                return Err(Error::parse(
+                    file,
+                    Some(k + 1),
+                    Some(start + 1),
+                    "more than 4 values (expected x y z r)",
+                ));
             }
             values[count] = word.parse::<f64>().map_err(|_| {
-                Error::parse(file, Some(k + 1), Some(start + 1), format!("`{word}` is not a number"))
+                Error::parse(
+                    file,
+                    Some(k + 1),
+                    Some(start + 1),
+                    format!("`{word}` is not a number"),
+                )
             })?;
             column = start + 1;
             count += 1;
         }
         if count < 4 {
-            return Err(Error::parse(file, Some(k + 1), Some(column), format!("{count} values, expected x y z r")));
+            return Err(Error::parse(
+                file,
+                Some(k + 1),
+                Some(column),
+                format!("{count} values, expected x y z r"),
+            ));
         }
-        out.push((k + 1, (Vec3::new(values[0], values[1], values[2]), values[3])));
+        out.push((
+            k + 1,
+            (Vec3::new(values[0], values[1], values[2]), values[3]),
+        ));
     }
     Ok(out)
 }
@@ -448,13 +526,27 @@ fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
 fn wall(k: usize, w: &WallSpec) -> Result<Wall> {
     let field = |f: &str| format!("walls[{k}].{f}");
     let shape = match w.shape.as_str() {
-        "plane" => WallShape::Plane { point: Vec3::from(w.point), normal: unit(&field("normal"), w.normal)? },
+        "plane" => WallShape::Plane {
+            point: Vec3::from(w.point),
+            normal: unit(&field("normal"), w.normal)?,
+        },
         "cylinder" => {
-            let radius = w.radius.ok_or_else(|| Error::parameter(field("radius"), "required for a cylinder"))?;
+            let radius = w
+                .radius
+                .ok_or_else(|| Error::parameter(field("radius"), "required for a cylinder"))?;
             crate::dem::material::positive(&field("radius"), radius)?;
-            WallShape::Cylinder { point: Vec3::from(w.point), axis: unit(&field("axis"), w.axis)?, radius }
+            WallShape::Cylinder {
+                point: Vec3::from(w.point),
+                axis: unit(&field("axis"), w.axis)?,
+                radius,
+            }
         }
-        other => return Err(Error::parameter(field("type"), format!("unknown wall type `{other}` (plane, cylinder)"))),
+        other => {
+            return Err(Error::parameter(
+                field("type"),
+                format!("unknown wall type `{other}` (plane, cylinder)"),
+            ));
+        }
     };
     crate::dem::material::non_negative(&field("kn"), w.kn)?;
     crate::dem::material::non_negative(&field("ks"), w.ks)?;
@@ -467,7 +559,11 @@ fn wall(k: usize, w: &WallSpec) -> Result<Wall> {
         poisson: w.poisson,
         normal_damping: 0.0,
     };
-    let mut wall = Wall::new(&w.name.clone().unwrap_or_else(|| format!("wall{k}")), shape, surface);
+    let mut wall = Wall::new(
+        &w.name.clone().unwrap_or_else(|| format!("wall{k}")),
+        shape,
+        surface,
+    );
     wall.velocity = vec3(w.velocity);
     wall.radial_velocity = w.radial_velocity.unwrap_or(0.0);
     Ok(wall)
@@ -481,18 +577,28 @@ fn install_bond<L: ContactLaw>(
     seed: u64,
 ) -> Result<()> {
     let field = |f: &str| format!("bonds[{k}].{f}");
-    let need = |name: &str, v: Option<f64>| v.ok_or_else(|| Error::parameter(field(name), "required"));
+    let need =
+        |name: &str, v: Option<f64>| v.ok_or_else(|| Error::parameter(field(name), "required"));
     let materials = match &b.materials {
-        Some([a, c]) => Some((material_index(&field("materials"), a)?, material_index(&field("materials"), c)?)),
+        Some([a, c]) => Some((
+            material_index(&field("materials"), a)?,
+            material_index(&field("materials"), c)?,
+        )),
         None => None,
     };
     if materials.is_some() == b.pairs.is_some() {
-        return Err(Error::parameter(field("pairs"), "give exactly one of `pairs` and `materials`"));
+        return Err(Error::parameter(
+            field("pairs"),
+            "give exactly one of `pairs` and `materials`",
+        ));
     }
     let n = world.particles.len();
     for &[i, j] in b.pairs.iter().flatten() {
         if i >= n || j >= n || i == j {
-            return Err(Error::parameter(field("pairs"), format!("bad pair [{i}, {j}] for {n} particles")));
+            return Err(Error::parameter(
+                field("pairs"),
+                format!("bad pair [{i}, {j}] for {n} particles"),
+            ));
         }
     }
     match b.kind.as_str() {
@@ -521,13 +627,22 @@ fn install_bond<L: ContactLaw>(
                 shear_std: b.shear_std,
             };
             if let Some((a, c)) = materials {
-                world.install_parallel_bonds(a, c, &p, b.gap, seed).map_err(|e| prefix(&field(""), e))?;
+                world
+                    .install_parallel_bonds(a, c, &p, b.gap, seed)
+                    .map_err(|e| prefix(&field(""), e))?;
             }
             for &[i, j] in b.pairs.iter().flatten() {
-                world.add_parallel_bond(i, j, &p).map_err(|e| prefix(&field(""), e))?;
+                world
+                    .add_parallel_bond(i, j, &p)
+                    .map_err(|e| prefix(&field(""), e))?;
             }
         }
-        other => return Err(Error::parameter(field("type"), format!("unknown bond type `{other}` (contact, parallel)"))),
+        other => {
+            return Err(Error::parameter(
+                field("type"),
+                format!("unknown bond type `{other}` (contact, parallel)"),
+            ));
+        }
     }
     Ok(())
 }
@@ -546,10 +661,20 @@ fn check_overlaps<L: ContactLaw>(world: &mut World<L>, tolerance: f64) -> Result
         .bonds
         .iter()
         .map(|b| (b.i as usize, b.j as usize))
-        .chain(world.contacts.states.iter().filter(|c| c.bond.is_some()).map(|c| (c.i as usize, c.j as usize)))
+        .chain(
+            world
+                .contacts
+                .states
+                .iter()
+                .filter(|c| c.bond.is_some())
+                .map(|c| (c.i as usize, c.j as usize)),
+        )
         .collect();
-    let bad: Vec<_> =
-        world.overlapping_pairs(tolerance)?.into_iter().filter(|(i, j, _)| !bonded.contains(&(*i, *j))).collect();
+    let bad: Vec<_> = world
+        .overlapping_pairs(tolerance)?
+        .into_iter()
+        .filter(|(i, j, _)| !bonded.contains(&(*i, *j)))
+        .collect();
     if let Some(&(i, j, u)) = bad.first() {
         return Err(Error::parameter(
             "particles",

@@ -15,17 +15,31 @@ use std::path::Path;
 /// and `summary.json` into `out` (created if needed). `progress` shows a progress bar.
 pub fn run_scene_file(path: &Path, out: &Path, progress: bool) -> Result<SceneSummary> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let table: toml::Table = toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
     let kind = match table.get("kind") {
         Some(toml::Value::String(k)) => k.clone(),
         Some(_) => return Err(Error::parse(path, None, None, "`kind` must be a string")),
-        None => return Err(Error::parse(path, None, None, "missing `kind` (e.g. kind = \"free\")")),
+        None => {
+            return Err(Error::parse(
+                path,
+                None,
+                None,
+                "missing `kind` (e.g. kind = \"free\")",
+            ));
+        }
     };
     match kind.as_str() {
         "free" => {
-            let scene: free::FreeScene = toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
+            let scene: free::FreeScene =
+                toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
             free::run(&scene, path, out, progress)
         }
-        other => Err(Error::parse(path, None, None, format!("unknown scene kind `{other}` (known: free)"))),
+        other => Err(Error::parse(
+            path,
+            None,
+            None,
+            format!("unknown scene kind `{other}` (known: free)"),
+        )),
     }
 }

@@ -20,40 +20,79 @@ pub struct HistoryWriter {
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>> {
-    File::create(path).map(BufWriter::new).map_err(|e| Error::io(path, e))
+    File::create(path)
+        .map(BufWriter::new)
+        .map_err(|e| Error::io(path, e))
 }
 
 impl HistoryWriter {
     /// Creates the files in `out` (and `out` itself) and writes the headers.
-    pub fn create<L: ContactLaw>(out: &Path, world: &World<L>, chosen: Vec<usize>, contacts: bool) -> Result<Self> {
+    pub fn create<L: ContactLaw>(
+        out: &Path,
+        world: &World<L>,
+        chosen: Vec<usize>,
+        contacts: bool,
+    ) -> Result<Self> {
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
         let history_path = out.join("history.csv");
         let mut history = create(&history_path)?;
-        let mut header = vec!["step".to_string(), "time_s".into(), "contacts".into(), "bonds_intact".into(), "cracks".into()];
+        let mut header = vec![
+            "step".to_string(),
+            "time_s".into(),
+            "contacts".into(),
+            "bonds_intact".into(),
+            "cracks".into(),
+        ];
         for q in &chosen {
-            for c in ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"] {
+            for c in [
+                "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s",
+                "wz_rad_s",
+            ] {
                 header.push(format!("p{q}_{c}"));
             }
         }
         for w in &world.walls {
-            for c in ["x_m", "y_m", "z_m", "radius_m", "vx_m_s", "vy_m_s", "vz_m_s", "vr_m_s", "fx_N", "fy_N", "fz_N", "fr_N", "contacts"] {
+            for c in [
+                "x_m", "y_m", "z_m", "radius_m", "vx_m_s", "vy_m_s", "vz_m_s", "vr_m_s", "fx_N",
+                "fy_N", "fz_N", "fr_N", "contacts",
+            ] {
                 header.push(format!("{}_{c}", w.name));
             }
         }
-        for c in ["kinetic", "contact_strain", "bond_strain", "slip", "viscous", "damping", "bond_break", "boundary_work", "external_work", "balance"] {
+        for c in [
+            "kinetic",
+            "contact_strain",
+            "bond_strain",
+            "slip",
+            "viscous",
+            "damping",
+            "bond_break",
+            "boundary_work",
+            "external_work",
+            "balance",
+        ] {
             header.push(format!("energy_{c}_J"));
         }
         writeln!(history, "{}", header.join(",")).map_err(|e| Error::io(&history_path, e))?;
         let contacts = if contacts {
             let path = out.join("contacts.csv");
             let mut f = create(&path)?;
-            writeln!(f, "step,time_s,i,j,overlap_m,normal_force_N,shear_force_N,bonded")
-                .map_err(|e| Error::io(&path, e))?;
+            writeln!(
+                f,
+                "step,time_s,i,j,overlap_m,normal_force_N,shear_force_N,bonded"
+            )
+            .map_err(|e| Error::io(&path, e))?;
             Some((f, path))
         } else {
             None
         };
-        Ok(HistoryWriter { history, history_path, contacts, chosen, out: out.to_path_buf() })
+        Ok(HistoryWriter {
+            history,
+            history_path,
+            contacts,
+            chosen,
+            out: out.to_path_buf(),
+        })
     }
 
     /// Appends the state of `world` (ball-wall contacts have `j` = `wall:NAME`).
@@ -85,20 +124,48 @@ impl HistoryWriter {
             row.push(w.contact_count.to_string());
         }
         let e = world.energy();
-        for v in [e.kinetic, e.contact_strain, e.bond_strain, e.slip, e.viscous, e.damping, e.bond_break, e.boundary_work, e.external_work, e.total()] {
+        for v in [
+            e.kinetic,
+            e.contact_strain,
+            e.bond_strain,
+            e.slip,
+            e.viscous,
+            e.damping,
+            e.bond_break,
+            e.boundary_work,
+            e.external_work,
+            e.total(),
+        ] {
             row.push(v.to_string());
         }
-        writeln!(self.history, "{}", row.join(",")).map_err(|e| Error::io(&self.history_path, e))?;
+        writeln!(self.history, "{}", row.join(","))
+            .map_err(|e| Error::io(&self.history_path, e))?;
         if let Some((f, path)) = &mut self.contacts {
             let (step, time) = (world.step_count, world.time);
             for c in world.contacts.states.iter().filter(|c| c.is_active()) {
-                writeln!(f, "{step},{time},{},{},{},{},{},{}", c.i, c.j, c.overlap, c.normal_force, c.shear.norm(), c.bond.is_some())
-                    .map_err(|e| Error::io(&*path, e))?;
+                writeln!(
+                    f,
+                    "{step},{time},{},{},{},{},{},{}",
+                    c.i,
+                    c.j,
+                    c.overlap,
+                    c.normal_force,
+                    c.shear.norm(),
+                    c.bond.is_some()
+                )
+                .map_err(|e| Error::io(&*path, e))?;
             }
             for c in world.wall_contacts.states.iter().filter(|c| c.is_active()) {
                 let name = &world.walls[c.j as usize].name;
-                writeln!(f, "{step},{time},{},wall:{name},{},{},{},false", c.i, c.overlap, c.normal_force, c.shear.norm())
-                    .map_err(|e| Error::io(&*path, e))?;
+                writeln!(
+                    f,
+                    "{step},{time},{},wall:{name},{},{},{},false",
+                    c.i,
+                    c.overlap,
+                    c.normal_force,
+                    c.shear.norm()
+                )
+                .map_err(|e| Error::io(&*path, e))?;
             }
         }
         Ok(())
@@ -106,7 +173,9 @@ impl HistoryWriter {
 
     /// Flushes the files and writes `cracks.csv`.
     pub fn finish<L: ContactLaw>(mut self, world: &World<L>) -> Result<()> {
-        self.history.flush().map_err(|e| Error::io(&self.history_path, e))?;
+        self.history
+            .flush()
+            .map_err(|e| Error::io(&self.history_path, e))?;
         if let Some((mut f, path)) = self.contacts.take() {
             f.flush().map_err(|e| Error::io(&path, e))?;
         }
@@ -118,7 +187,17 @@ impl HistoryWriter {
             writeln!(
                 f,
                 "{},{},{:?},{:?},{},{},{},{},{},{},{}",
-                c.step, c.time, c.kind, c.bond, c.particles[0], c.particles[1], c.position[0], c.position[1], c.position[2], c.tensile, c.shear
+                c.step,
+                c.time,
+                c.kind,
+                c.bond,
+                c.particles[0],
+                c.particles[1],
+                c.position[0],
+                c.position[1],
+                c.position[2],
+                c.tensile,
+                c.shear
             )
             .map_err(|e| Error::io(&path, e))?;
         }
@@ -176,8 +255,16 @@ pub struct SceneSummary {
 
 impl SceneSummary {
     /// Builds the summary of a finished run and writes `summary.json` into `out`.
-    pub fn write<L: ContactLaw>(out: &Path, kind: &str, law: &str, world: &World<L>, steps: u64, elapsed: f64) -> Result<Self> {
-        let count = |k: crate::dem::CrackKind| world.cracks.iter().filter(|c: &&Crack| c.kind == k).count();
+    pub fn write<L: ContactLaw>(
+        out: &Path,
+        kind: &str,
+        law: &str,
+        world: &World<L>,
+        steps: u64,
+        elapsed: f64,
+    ) -> Result<Self> {
+        let count =
+            |k: crate::dem::CrackKind| world.cracks.iter().filter(|c: &&Crack| c.kind == k).count();
         let e = world.energy();
         let summary = SceneSummary {
             kind: kind.into(),
@@ -195,13 +282,23 @@ impl SceneSummary {
             walls: world
                 .walls
                 .iter()
-                .map(|w| WallSummary { name: w.name.clone(), force_n: w.force.into(), radial_force_n: w.radial_force, contacts: w.contact_count })
+                .map(|w| WallSummary {
+                    name: w.name.clone(),
+                    force_n: w.force.into(),
+                    radial_force_n: w.radial_force,
+                    contacts: w.contact_count,
+                })
                 .collect(),
             wall_clock_s: elapsed,
-            particle_steps_per_s: if elapsed > 0.0 { world.particles.len() as f64 * steps as f64 / elapsed } else { 0.0 },
+            particle_steps_per_s: if elapsed > 0.0 {
+                world.particles.len() as f64 * steps as f64 / elapsed
+            } else {
+                0.0
+            },
         };
         let path = out.join("summary.json");
-        let text = serde_json::to_string_pretty(&summary).map_err(|e| Error::analysis("summary.json", e.to_string()))?;
+        let text = serde_json::to_string_pretty(&summary)
+            .map_err(|e| Error::analysis("summary.json", e.to_string()))?;
         std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
         Ok(summary)
     }

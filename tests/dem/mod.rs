@@ -7,3 +7,4 @@ mod chain;
 mod chung_ooi;
 mod determinism;
 mod energy;
+mod scene;

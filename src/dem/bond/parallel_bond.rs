@@ -183,7 +183,11 @@ impl ParallelBond {
             None
         };
         if let Some(kind) = kind {
-            let released = self.strain_energy();
+            // The trial force is never applied: what the bond held is released, less the
+            // half step of work the trial force would have done (trapezoid bookkeeping).
+            let trial_power = (n * self.normal_force + self.shear_force).dot(&rel_vel)
+                + (n * self.twist_moment + self.bending_moment).dot(&rel_spin);
+            let released = self.strain_energy() + 0.5 * trial_power * dt;
             self.intact = false;
             self.normal_force = 0.0;
             self.shear_force = Vec3::zeros();

@@ -125,24 +125,31 @@ pub fn update_contact<L: ContactLaw>(
     dt: f64,
 ) -> Outcome {
     let n = k.normal;
+    // Strain and the work rate of the force applied in the previous step, in its own frame and
+    // at its own contact point: the work booked is the trapezoid of the forces actually
+    // applied, so the energy books do not drift.
+    let was_loaded = st.overlap > 0.0 || st.bond.is_some();
+    let energy_old = if was_loaded {
+        let ks_old = L::shear_stiffness(p, st.overlap.max(0.0), k.r_eff);
+        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(st.shear, ks_old)
+    } else {
+        0.0
+    };
+    let work_old = (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old);
     if k.overlap <= 0.0 && st.bond.is_none() {
+        // Apart (or just separated): the last force did its half-step of work, the strain is gone.
         *st = ContactState {
             normal: n,
             overlap: k.overlap,
             ..ContactState::new(st.i, st.j)
         };
-        return Outcome::default();
+        return Outcome {
+            slip: energy_old - 0.5 * work_old * dt,
+            ..Outcome::default()
+        };
     }
     let fs_old = rotate_in_plane(rotate_between(st.shear, st.normal, n), n, k.twist_rate * dt);
     let ks = L::shear_stiffness(p, k.overlap.max(0.0), k.r_eff);
-    let energy_old = if st.overlap > 0.0 || st.bond.is_some() {
-        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(fs_old, ks)
-    } else {
-        0.0
-    };
-    // The force applied in the previous step, in its own frame and at its own contact point:
-    // the work is the trapezoid of the forces actually applied, so the books do not drift.
-    let work_old = (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old);
 
     let vn = k.rel_vel.dot(&n);
     let vs = k.rel_vel - n * vn;
