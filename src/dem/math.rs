@@ -19,11 +19,16 @@ pub fn rotate_between(f: Vec3, from: Vec3, to: Vec3) -> Vec3 {
     f * s + c.cross(&f) + c * (c.dot(&f) / (1.0 + s))
 }
 
-/// Rotates `f`, assumed perpendicular to unit `axis`, by `angle` (rad) about `axis`.
+/// Rotates `f`, assumed perpendicular to unit `axis`, by about `angle` (rad) about `axis`.
+///
+/// Uses the Cayley form (cos, sin) = ((1 - t^2), 2t) / (1 + t^2) with t = angle/2: an exact
+/// rotation (length kept to rounding) by 2 atan(angle/2), i.e. the angle to within angle^3/12,
+/// about 1e-13 rad for the per-step angles of a stable simulation; no sin/cos call.
 #[inline]
 pub fn rotate_in_plane(f: Vec3, axis: Vec3, angle: f64) -> Vec3 {
-    let (s, c) = angle.sin_cos();
-    f * c + axis.cross(&f) * s
+    let t = 0.5 * angle;
+    let inv = 1.0 / (1.0 + t * t);
+    f * ((1.0 - t * t) * inv) + axis.cross(&f) * (2.0 * t * inv)
 }
 
 #[cfg(test)]
@@ -48,7 +53,14 @@ mod tests {
     fn rotate_in_plane_quarter_turn() {
         let n = Vec3::new(0.0, 0.0, 1.0);
         let f = Vec3::new(1.0, 0.0, 0.0);
-        let g = rotate_in_plane(f, n, std::f64::consts::FRAC_PI_2);
+        // The Cayley form turns by 2 atan(angle/2): angle = 2 tan(phi/2) turns by phi.
+        let phi: f64 = std::f64::consts::FRAC_PI_2;
+        let g = rotate_in_plane(f, n, 2.0 * (phi / 2.0).tan());
         assert!((g - Vec3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
+        // Small angles: the rotation angle matches to angle^3/12.
+        let a = 1e-3;
+        let h = rotate_in_plane(f, n, a);
+        assert!((h.y.atan2(h.x) - a).abs() < a.powi(3) / 12.0 * 1.01 + 1e-18);
+        assert!((h.norm() - 1.0).abs() < 1e-15);
     }
 }

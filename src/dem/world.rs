@@ -40,6 +40,8 @@ pub struct Params {
     pub skin: Option<f64>,
     /// Integrate rotations (false: spins stay as given and moments are ignored).
     pub rotation: bool,
+    /// Keep the energy books (contact strain, slip, works); off saves some time per step.
+    pub track_energy: bool,
 }
 
 impl Default for Params {
@@ -52,6 +54,7 @@ impl Default for Params {
             },
             skin: None,
             rotation: true,
+            track_energy: true,
         }
     }
 }
@@ -711,16 +714,21 @@ impl<L: ContactLaw> World<L> {
     pub fn step(&mut self) -> Result<()> {
         self.prepare()?;
         let dt = self.dt;
-        let contact = self.contact_pass(dt);
+        let energy = self.params.track_energy;
+        let contact = if energy {
+            self.contact_pass::<true>(dt)
+        } else {
+            self.contact_pass::<false>(dt)
+        };
         let bond = if self.bonds.is_empty() {
             PassSums::default()
         } else {
             self.bond_pass(dt)
         };
-        let wall = if self.walls.is_empty() {
-            PassSums::default()
-        } else {
-            self.wall_pass(dt)
+        let wall = match (self.walls.is_empty(), energy) {
+            (true, _) => PassSums::default(),
+            (false, true) => self.wall_pass::<true>(dt),
+            (false, false) => self.wall_pass::<false>(dt),
         };
         let motion = self.motion_pass(dt);
         if let Some(q) = motion.bad {
@@ -770,7 +778,7 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    fn contact_pass(&mut self, dt: f64) -> PassSums {
+    fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> PassSums {
         let p = &self.particles;
         let pairs = &self.pairs;
         let nm = self.materials.len();
@@ -792,9 +800,11 @@ impl<L: ContactLaw> World<L> {
                         }
                     }
                     let mut g = pair_geometry(p, i, j);
-                    g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                    if ENERGY {
+                        g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                    }
                     let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
-                    let o = update_contact::<L>(pair, &g.kin, st, dt);
+                    let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
                     *out = PairForce {
                         force: o.force,
                         torque_i: g.arm_a.cross(&(-o.force)),
@@ -823,6 +833,7 @@ impl<L: ContactLaw> World<L> {
     }
 
     fn bond_pass(&mut self, dt: f64) -> PassSums {
+        let energy = self.params.track_energy;
         let p = &self.particles;
         let (time, step) = (self.time, self.step_count);
         let parts: Vec<PassSums> = self
@@ -844,6 +855,7 @@ impl<L: ContactLaw> World<L> {
                         g.rel_spin,
                         g.kin.twist_rate,
                         dt,
+                        energy,
                     );
                     *out = PairForce {
                         force: o.force,
@@ -871,7 +883,7 @@ impl<L: ContactLaw> World<L> {
         PassSums::merge(parts)
     }
 
-    fn wall_pass(&mut self, dt: f64) -> PassSums {
+    fn wall_pass<const ENERGY: bool>(&mut self, dt: f64) -> PassSums {
         let p = &self.particles;
         let walls = &self.walls;
         let wall_pairs = &self.wall_pairs;
@@ -900,7 +912,7 @@ impl<L: ContactLaw> World<L> {
                         normal: n,
                         overlap,
                         rel_vel: wall.surface_velocity(n) - (p.vel[i] + p.spin[i].cross(&arm)),
-                        rel_vel_old: if st.overlap.is_finite() {
+                        rel_vel_old: if ENERGY && st.overlap.is_finite() {
                             wall.surface_velocity(st.normal)
                                 - (p.vel[i] + p.spin[i].cross(&arm_old))
                         } else {
@@ -911,7 +923,7 @@ impl<L: ContactLaw> World<L> {
                         m_eff: p.inertial_mass[i],
                     };
                     let pair = &wall_pairs[w * nm + p.material[i] as usize];
-                    let o = update_contact::<L>(pair, &kin, st, dt);
+                    let o = update_contact::<L, ENERGY>(pair, &kin, st, dt);
                     *out = PairForce {
                         force: o.force,
                         torque_i: arm.cross(&(-o.force)),

@@ -392,6 +392,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         timestep,
         skin: r.skin,
         rotation: r.rotation.unwrap_or(true),
+        track_energy: true,
     };
     let mut world: World<L> = World::new(materials, params)?;
     for p in &scene.pairs {

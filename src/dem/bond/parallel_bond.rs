@@ -46,6 +46,10 @@ pub struct ParallelBond {
     pub bending_moment: Vec3,
     /// Bond radius in m.
     pub radius: f64,
+    /// Cross-section area A = pi R^2 in m^2.
+    pub area: f64,
+    /// Bending moment of inertia I = pi R^4 / 4 in m^4 (the polar one is J = 2 I).
+    pub inertia: f64,
     /// Normal stiffness per unit area in N/m^3.
     pub kn: f64,
     /// Shear stiffness per unit area in N/m^3.
@@ -84,6 +88,7 @@ impl ParallelBond {
         tensile: f64,
         shear: f64,
     ) -> Self {
+        let radius = p.radius_multiplier * ri.min(rj);
         ParallelBond {
             i,
             j,
@@ -92,7 +97,9 @@ impl ParallelBond {
             shear_force: Vec3::zeros(),
             twist_moment: 0.0,
             bending_moment: Vec3::zeros(),
-            radius: p.radius_multiplier * ri.min(rj),
+            radius,
+            area: PI * radius * radius,
+            inertia: 0.25 * PI * radius.powi(4),
             kn: p.kn,
             ks: p.ks,
             tensile_strength: tensile,
@@ -101,33 +108,20 @@ impl ParallelBond {
         }
     }
 
-    /// Area A = pi R^2 in m^2.
-    pub fn area(&self) -> f64 {
-        PI * self.radius * self.radius
-    }
-
-    /// Bending moment of inertia I = pi R^4 / 4 in m^4.
-    pub fn bending_inertia(&self) -> f64 {
-        0.25 * PI * self.radius.powi(4)
-    }
-
-    /// Polar moment of inertia J = pi R^4 / 2 in m^4.
-    pub fn polar_inertia(&self) -> f64 {
-        0.5 * PI * self.radius.powi(4)
-    }
-
     /// Maximum tensile and shear stresses at the periphery in Pa:
     /// sigma = -F^n/A + |M^s| R / I, tau = |F^s|/A + |M^n| R / J.
+    #[inline]
     pub fn peripheral_stresses(&self) -> (f64, f64) {
-        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
-        let sigma = -self.normal_force / a + self.bending_moment.norm() * self.radius / i;
-        let tau = self.shear_force.norm() / a + self.twist_moment.abs() * self.radius / j;
+        let inv_a = 1.0 / self.area;
+        let r_over_i = self.radius / self.inertia;
+        let sigma = -self.normal_force * inv_a + self.bending_moment.norm() * r_over_i;
+        let tau = self.shear_force.norm() * inv_a + self.twist_moment.abs() * (0.5 * r_over_i);
         (sigma, tau)
     }
 
     /// Strain energy in J.
     pub fn strain_energy(&self) -> f64 {
-        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
+        let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
         0.5 * (self.normal_force.powi(2) / (self.kn * a)
             + self.shear_force.norm_squared() / (self.ks * a)
             + self.twist_moment.powi(2) / (self.ks * j)
@@ -136,16 +130,16 @@ impl ParallelBond {
 
     /// Translational and rotational stiffness the bond adds to each of its balls (N/m, N m/rad).
     pub fn stiffness(&self) -> (f64, f64) {
-        let a = self.area();
+        let (a, i) = (self.area, self.inertia);
         (
             (self.kn * a).max(self.ks * a),
-            (self.kn * self.bending_inertia()).max(self.ks * self.polar_inertia()),
+            (self.kn * i).max(self.ks * 2.0 * i),
         )
     }
 
     /// Advances the bond by `dt` (s) given the unit normal `n`, the velocity of B relative to
     /// A at the contact point (m/s), the relative spin omega_B - omega_A (rad/s) and the mean
-    /// spin about the normal (rad/s).
+    /// spin about the normal (rad/s). The strain energy is evaluated only if `energy`.
     #[inline]
     pub fn update(
         &mut self,
@@ -154,6 +148,7 @@ impl ParallelBond {
         rel_spin: Vec3,
         twist_rate: f64,
         dt: f64,
+        energy: bool,
     ) -> BondOutcome {
         if !self.intact {
             return BondOutcome::default();
@@ -164,7 +159,7 @@ impl ParallelBond {
         self.bending_moment =
             rotate_in_plane(rotate_between(self.bending_moment, self.normal, n), n, turn);
         self.normal = n;
-        let (a, i, j) = (self.area(), self.bending_inertia(), self.polar_inertia());
+        let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
         let du_n = rel_vel.dot(&n) * dt;
         let du_s = (rel_vel - n * rel_vel.dot(&n)) * dt;
         let dth = rel_spin * dt;
@@ -202,7 +197,7 @@ impl ParallelBond {
         BondOutcome {
             force: n * self.normal_force + self.shear_force,
             moment: n * self.twist_moment + self.bending_moment,
-            strain: self.strain_energy(),
+            strain: if energy { self.strain_energy() } else { 0.0 },
             released: 0.0,
             crack: None,
         }

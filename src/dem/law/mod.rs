@@ -118,7 +118,7 @@ pub struct Outcome {
 /// Advances one contact by one step `dt` (s): PFC 4.0 force-displacement law with slip,
 /// dashpot and contact bond. Updates `st` and returns the force on B and the energy terms.
 #[inline]
-pub fn update_contact<L: ContactLaw>(
+pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
     p: &L::Pair,
     k: &Kinematics,
     st: &mut ContactState,
@@ -129,13 +129,17 @@ pub fn update_contact<L: ContactLaw>(
     // at its own contact point: the work booked is the trapezoid of the forces actually
     // applied, so the energy books do not drift.
     let was_loaded = st.overlap > 0.0 || st.bond.is_some();
-    let energy_old = if was_loaded {
+    let energy_old = if ENERGY && was_loaded {
         let ks_old = L::shear_stiffness(p, st.overlap.max(0.0), k.r_eff);
         L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(st.shear, ks_old)
     } else {
         0.0
     };
-    let work_old = (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old);
+    let work_old = if ENERGY {
+        (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old)
+    } else {
+        0.0
+    };
     if k.overlap <= 0.0 && st.bond.is_none() {
         // Apart (or just separated): the last force did its half-step of work, the strain is gone.
         *st = ContactState {
@@ -185,11 +189,15 @@ pub fn update_contact<L: ContactLaw>(
         }
     }
     let force_new = n * fn_el + fs;
-    let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
-    // Work of the elastic forces on the relative displacement (trapezoid over the step);
-    // whatever does not go into strain energy was dissipated (slip, or a bond break).
-    let work = 0.5 * (work_old + force_new.dot(&k.rel_vel)) * dt;
-    let viscous = -f_visc * vn * dt;
+    let (strain, slip, viscous) = if ENERGY {
+        let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
+        // Work of the elastic forces on the relative displacement (trapezoid over the step);
+        // whatever does not go into strain energy was dissipated (slip, or a bond break).
+        let work = 0.5 * (work_old + force_new.dot(&k.rel_vel)) * dt;
+        (strain, -work - (strain - energy_old), -f_visc * vn * dt)
+    } else {
+        (0.0, 0.0, 0.0)
+    };
     st.normal = n;
     st.shear = fs;
     st.normal_force = fn_el;
@@ -197,7 +205,7 @@ pub fn update_contact<L: ContactLaw>(
     Outcome {
         force: force_new + n * f_visc,
         strain,
-        slip: -work - (strain - energy_old),
+        slip,
         viscous,
         crack,
     }
