@@ -2,6 +2,7 @@
 
 mod analyze;
 mod fit;
+mod simulate;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ enum Command {
     Fit(fit::FitArgs),
     /// Write synthetic load-frame files (a preset, or one explicit test).
     Synth(synth::SynthArgs),
+    /// Run a DEM scene file and write its history and summary.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
@@ -32,6 +35,7 @@ pub fn run() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
+        Command::Simulate(args) => simulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
