@@ -2,6 +2,7 @@
 //! Each module opens with the invariant or behaviour it checks.
 
 mod analysis;
+mod cli;
 mod dem;
 mod labdata;
 mod report;

@@ -208,17 +208,20 @@ pub fn table(analysis: &Analysis, units: StressUnits) -> String {
         StressUnits::Psi => triax::units::Unit::parse("ksi").expect("ksi is a known unit"),
         StressUnits::Mpa => triax::units::Unit::parse("GPa").expect("GPa is a known unit"),
     };
-    let mut out = format!(
-        "{:<40} {:>10} {:>10} {:>10} {:>9} {:>10} {:>7} {:>10}\n",
-        "test",
-        format!("s3 ({u})"),
-        format!("q ({u})"),
-        format!("s1 ({u})"),
-        "e_peak %",
-        format!("E ({e_unit})"),
-        "nu",
-        format!("resid ({u})"),
-    );
+    let mut out = String::new();
+    if !analysis.tests.is_empty() {
+        out += &format!(
+            "{:<40} {:>10} {:>10} {:>10} {:>9} {:>10} {:>7} {:>10}\n",
+            "test",
+            format!("s3 ({u})"),
+            format!("q ({u})"),
+            format!("s1 ({u})"),
+            "e_peak %",
+            format!("E ({e_unit})"),
+            "nu",
+            format!("resid ({u})"),
+        );
+    }
     for t in &analysis.tests {
         let e = t
             .youngs_modulus

@@ -62,7 +62,24 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
             is_data(non_blank[k])
                 && next.iter().filter(|&&j| is_data(j)).count() * 3 >= next.len() * 2
         })
-        .ok_or_else(|| Error::parse(path, Some(first + 1), None, "no rows of numbers found"))?;
+        .ok_or_else(|| match non_blank.iter().position(|&i| is_data(i)) {
+            // A numeric row whose neighbours are not: name the first line that breaks the table.
+            Some(k) => {
+                let row = non_blank[k];
+                let breaker = non_blank[k + 1..].iter().find(|&&j| !is_data(j)).unwrap_or(&row);
+                Error::parse(
+                    path,
+                    Some(breaker + 1),
+                    None,
+                    format!(
+                        "line {} is a row of numbers, but the rows after it do not continue a table of {} columns",
+                        row + 1,
+                        sniffed.columns
+                    ),
+                )
+            }
+            None => Error::parse(path, Some(first + 1), None, "no rows of numbers found"),
+        })?;
     let data_start = non_blank[start_pos];
     let trailing_empty = split_fields(lines[data_start], sniffed.separator)
         .last()

@@ -1,0 +1,125 @@
+//! The `triax` binary end to end: the public command names, flags and JSON keys of issue 2,
+//! and the `error: ...` contract (file and line named, exit status 1, no panic).
+
+use std::process::Command;
+
+fn triax(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_triax"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the triax binary runs")
+}
+
+#[test]
+fn analyze_json_carries_the_documented_keys() {
+    let out = triax(&["analyze", "lab_data/hydrostone", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let test = &doc["tests"][0];
+    for key in ["source", "confining_pressure_pa"] {
+        assert!(!test[key].is_null(), "tests[].{key}");
+    }
+    for key in ["deviator_stress_pa", "sigma1_pa", "axial_strain"] {
+        assert!(test["peak"][key].is_number(), "tests[].peak.{key}");
+    }
+    let methods: Vec<&str> = test["youngs_modulus"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods, ["tangent_50", "secant_50", "linear_auto"]);
+    assert!(test["youngs_modulus"][0]["value_pa"].is_number());
+    assert!(test["poisson_ratio"][0]["value"].is_number());
+    let b = &test["brittleness"][0];
+    assert!(b["name"].is_string() && b["inputs"].is_object());
+    let mc = &doc["envelope"]["mohr_coulomb"];
+    for key in [
+        "ucs_pa",
+        "n",
+        "friction_coefficient",
+        "friction_angle_deg",
+        "cohesion_pa",
+        "r2",
+    ] {
+        assert!(mc[key].is_number(), "envelope.mohr_coulomb.{key}");
+    }
+    assert_eq!(mc["method"], "least_squares_sigma1_sigma3");
+    assert_eq!(mc["ucs_ci95_pa"].as_array().unwrap().len(), 2);
+    assert_eq!(mc["n_ci95"].as_array().unwrap().len(), 2);
+    let hb = &doc["envelope"]["hoek_brown"];
+    assert_eq!(hb["method"], "hoek_linear_regression");
+    assert!(hb["sigma_ci_pa"].is_number() && hb["mi"].is_number() && hb["warnings"].is_array());
+}
+
+#[test]
+fn analyze_table_speaks_the_chosen_unit() {
+    let out = triax(&["analyze", "lab_data/hydrostone", "--units", "psi"]);
+    assert!(out.status.success());
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        table.contains("s3 (psi)") && table.contains("UCS 58"),
+        "{table}"
+    );
+    // Provenance goes to standard error: which column became which channel, and why.
+    let notes = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        notes.contains("`Load (lbf)` -> axial_force [lbf]"),
+        "{notes}"
+    );
+}
+
+#[test]
+fn fit_reads_a_peak_table_with_units_in_the_header() {
+    let dir = std::env::temp_dir().join(format!("triax_cli_fit_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("peaks.csv");
+    // RSData tutorial 3 (docs: labdata reference, section 5).
+    std::fs::write(
+        &path,
+        "sigma3 (MPa),sigma1 (MPa)\n0,15\n3,28\n5,49\n16,84\n27.5,102\n",
+    )
+    .unwrap();
+    let out = triax(&["fit", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ucs = doc["envelope"]["mohr_coulomb"]["ucs_pa"].as_f64().unwrap();
+    assert!((ucs / 23.4e6 - 1.0).abs() < 0.003, "UCS {ucs}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_is_an_error_line_naming_file_and_line() {
+    let dir = std::env::temp_dir().join(format!("triax_cli_bad_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.csv");
+    std::fs::write(&path, "Load (lbf),Disp (in)\n1,0.001\n2,oops\n").unwrap();
+    let out = triax(&[
+        "analyze",
+        path.to_str().unwrap(),
+        "--diameter",
+        "1in",
+        "--height",
+        "2in",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.starts_with("error: ") && err.contains("bad.csv:3"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let out = triax(&["analyze", path.to_str().unwrap(), "--diameter", "1psi"]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("--diameter"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
