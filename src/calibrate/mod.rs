@@ -1,1 +1,136 @@
-//! Calibration of DEM micro-properties against lab peaks (argmin loop, run log, resume).
+//! Calibration of DEM micro-properties against lab peaks.
+//!
+//! [`config`] reads the problem (lab data, scene template, free and fixed micro-properties,
+//! targets, budget); [`targets`] turns lab records and simulated curves into the same
+//! properties; [`evaluate`] runs every confining pressure and packing of one parameter set in
+//! parallel through the [`runlog`] (so `--resume` replays finished runs); [`physics`] is the
+//! physics-informed loop and [`plain`] the plain Nelder-Mead baseline; [`outputs`] writes the
+//! calibrated scene, `summary.json`, the comparison table and the figures.
+//! The simulator is any [`TriaxialModel`]; [`surrogate`] is a closed-form test double.
+
+pub mod config;
+pub mod evaluate;
+pub mod model;
+pub mod outputs;
+pub mod params;
+pub mod physics;
+pub mod plain;
+pub mod progress;
+pub mod runlog;
+pub mod surrogate;
+pub mod targets;
+
+pub use config::{Calibration, Method};
+pub use model::{ModelRun, TriaxialModel};
+pub use targets::LabTargets;
+
+use crate::error::{Error, Result};
+use evaluate::{Evaluation, Evaluator, Refusal};
+use progress::Progress;
+use runlog::RunLog;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// How a calibration ended: the `status` of `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// Every target within the tolerance.
+    Converged,
+    /// The run (or wall-time) budget ran out first; the best compromise is reported.
+    BudgetExhausted,
+    /// The best point presses against a bound the targets want crossed: widen the bounds.
+    UnreachableWithinBounds,
+    /// No further progress inside the bounds: this contact model cannot fit all targets at
+    /// once from here (e.g. the parallel bond's UCS/tension/friction limits); best compromise.
+    Stalled,
+}
+
+/// Options of one calibration (from the command line).
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Output folder (run log, calibrated scene, summary, table, figures).
+    pub out_dir: PathBuf,
+    /// Replay the run log in `out_dir` instead of starting afresh.
+    pub resume: bool,
+    /// Worker threads for the runs of one evaluation (0: all cores).
+    pub workers: usize,
+    /// Show the progress bar.
+    pub progress: bool,
+}
+
+/// The result of a calibration.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// How it ended.
+    pub stop: Stop,
+    /// The best evaluation (smallest score; the first of equals).
+    pub best: Evaluation,
+    /// Every evaluation, in order.
+    pub history: Vec<Evaluation>,
+    /// Distinct DEM runs used (replayed ones included).
+    pub dem_runs: usize,
+    /// Summed wall time of those runs, s.
+    pub wall_time_s: f64,
+    /// Warnings (e.g. a dropped half-written run-log line).
+    pub warnings: Vec<String>,
+}
+
+/// The simulator the CLI uses. The DEM triaxial runner is plugged in here.
+pub fn default_model(_config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
+    Err(Error::analysis(
+        "calibrate",
+        "the DEM triaxial runner is not available yet",
+    ))
+}
+
+/// Runs a calibration with `model` and writes its outputs into `opts.out_dir`.
+pub fn calibrate(
+    cal: &Calibration,
+    lab: &LabTargets,
+    model: &dyn TriaxialModel,
+    opts: &Options,
+) -> Result<Outcome> {
+    let (log, warnings) = RunLog::open(&opts.out_dir, opts.resume)?;
+    let progress = Progress::new(cal.max_runs, opts.progress);
+    let ev = Evaluator::new(cal, lab, model, log, opts.workers, &progress)?;
+    let stop = match cal.method {
+        Method::Physics => physics::run(
+            &ev,
+            &cal.space,
+            lab,
+            cal.youngs_modulus_weight,
+            cal.tolerance,
+        )?,
+        Method::NelderMead => plain::run(&ev, &cal.space, cal.tolerance)?,
+    };
+    let history = ev.history();
+    let best = history
+        .iter()
+        .min_by(|a, b| a.score.total_cmp(&b.score))
+        .cloned()
+        .ok_or_else(|| Error::analysis("calibrate", "no evaluation was made"))?;
+    let (dem_runs, wall_time_s) = ev.usage();
+    progress.finish(&format!("{stop:?}"));
+    let outcome = Outcome {
+        stop,
+        best,
+        history,
+        dem_runs,
+        wall_time_s,
+        warnings,
+    };
+    outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;
+    Ok(outcome)
+}
+
+/// The error when not even the first evaluation fits the budget.
+fn first_evaluation_refused(refusal: Refusal) -> Result<Stop> {
+    match refusal {
+        Refusal::Budget => Err(Error::parameter(
+            "budget.dem_runs",
+            "too small for one evaluation (confining pressures x packings runs)",
+        )),
+        Refusal::Failed(e) => Err(e),
+    }
+}

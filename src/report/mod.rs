@@ -3,6 +3,7 @@
 //! chart helper; test `i` has colour [`palette::test_color`]`(i)` in every figure.
 
 pub mod brittleness;
+pub mod calibration;
 pub mod chart;
 pub mod envelope;
 pub mod mohr;

@@ -1,0 +1,306 @@
+//! The calibration config file (`triax calibrate CONFIG.toml`): its TOML schema and its
+//! validation into a [`Calibration`]. Errors name the file with line and column for TOML
+//! syntax and schema errors, and the field path (`free."hydrostone.friction".lower`) for
+//! invalid values. Schema: `docs/calibration.md`.
+
+use super::params::{FreeParam, ParamPath, ParamSpace, Role, Scale};
+use crate::error::{Error, Result};
+use crate::labdata::ImportOptions;
+use crate::scene::triaxial::spec::TriaxialFile;
+use crate::units::{Dimension, QuantityValue};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The config file as written.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationFile {
+    /// Triaxial scene template (path relative to the config file).
+    pub scene: String,
+    /// The lab data.
+    pub lab: LabFile,
+    /// Free micro-properties, by `MATERIAL.FIELD`.
+    pub free: BTreeMap<String, FreeFile>,
+    /// Fixed micro-properties overriding the template, by `MATERIAL.FIELD` (SI or with unit).
+    #[serde(default)]
+    pub fixed: BTreeMap<String, QuantityValue>,
+    /// What to match besides the peaks.
+    #[serde(default)]
+    pub targets: TargetsFile,
+    /// Packings (random seeds) per evaluation; the seeds are the template's seed, +1, +2...
+    #[serde(default = "one")]
+    pub packings: usize,
+    /// The optimiser.
+    #[serde(default)]
+    pub method: Method,
+    /// Fidelity label passed to the model and recorded in the run log (default `full`).
+    #[serde(default = "default_fidelity")]
+    pub fidelity: String,
+    /// Largest acceptable relative error of every target (default 0.02).
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// When to stop.
+    pub budget: BudgetFile,
+}
+
+/// `[lab]`: the lab records and import options.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabFile {
+    /// Files or folders of load-frame records (relative to the config file).
+    pub paths: Vec<String>,
+    /// Specimen diameter where the files lack it (e.g. `"1 in"`).
+    pub diameter: Option<QuantityValue>,
+    /// Specimen height where the files lack it (e.g. `"2 in"`).
+    pub height: Option<QuantityValue>,
+}
+
+/// One entry of `[free]`: bounds and scale.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeFile {
+    /// Lower bound (SI, or with a unit for strengths).
+    pub lower: QuantityValue,
+    /// Upper bound.
+    pub upper: QuantityValue,
+    /// `linear` (default) or `log`.
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// `[targets]`: optional modulus and Poisson's-ratio targets. Their relative errors are
+/// multiplied by the weight before comparing with the tolerance (weight 0: not a target).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetsFile {
+    /// Weight of Young's modulus (default 0).
+    #[serde(default)]
+    pub youngs_modulus_weight: f64,
+    /// Weight of Poisson's ratio (default 0).
+    #[serde(default)]
+    pub poisson_ratio_weight: f64,
+}
+
+/// `[budget]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetFile {
+    /// Most DEM runs (each confining pressure and packing is one run).
+    pub dem_runs: usize,
+    /// Most wall time (e.g. `"2 h"`); none when omitted.
+    pub wall_time: Option<QuantityValue>,
+}
+
+/// The optimiser.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Stiffness and strength levels from the scaling relations, shape by quasi-Newton steps.
+    #[default]
+    Physics,
+    /// Plain Nelder-Mead (argmin) over all free parameters.
+    NelderMead,
+}
+
+fn one() -> usize {
+    1
+}
+fn default_fidelity() -> String {
+    "full".into()
+}
+fn default_tolerance() -> f64 {
+    0.02
+}
+
+/// The validated calibration problem, SI.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// The config file, for messages.
+    pub config_path: PathBuf,
+    /// The scene template path (resolved).
+    pub scene_path: PathBuf,
+    /// The parameter space over the template (fixed values applied).
+    pub space: ParamSpace,
+    /// Lab record paths (resolved).
+    pub lab_paths: Vec<PathBuf>,
+    /// Import options for the lab records.
+    pub import: ImportOptions,
+    /// Weight of the Young's-modulus target (0: none).
+    pub youngs_modulus_weight: f64,
+    /// Weight of the Poisson's-ratio target (0: none).
+    pub poisson_ratio_weight: f64,
+    /// Packing seeds per evaluation.
+    pub seeds: Vec<u64>,
+    /// The optimiser.
+    pub method: Method,
+    /// Fidelity label.
+    pub fidelity: String,
+    /// Relative tolerance of every target.
+    pub tolerance: f64,
+    /// Most DEM runs.
+    pub max_runs: usize,
+    /// Most wall time, s.
+    pub max_wall_time_s: Option<f64>,
+}
+
+/// Reads and validates a config file.
+pub fn load(path: &Path) -> Result<Calibration> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let file: CalibrationFile = parse_toml(path, &text)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let scene_path = dir.join(&file.scene);
+    let scene_text = std::fs::read_to_string(&scene_path).map_err(|e| Error::io(&scene_path, e))?;
+    let template: TriaxialFile = parse_toml(&scene_path, &scene_text)?;
+    let mut cal = validate(&file, template)?;
+    cal.config_path = path.to_path_buf();
+    cal.scene_path = scene_path;
+    cal.lab_paths = file.lab.paths.iter().map(|p| dir.join(p)).collect();
+    Ok(cal)
+}
+
+/// Parses TOML text, mapping syntax and schema errors to the file's line and column.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e: toml::de::Error| {
+        let (line, column) = match e.span() {
+            Some(span) => {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                (Some(line), Some(column))
+            }
+            None => (None, None),
+        };
+        Error::parse(path, line, column, e.message().to_string())
+    })
+}
+
+/// Validates a parsed config against its scene template (paths are left as written).
+pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibration> {
+    let mut template = template;
+    for (name, value) in &file.fixed {
+        let field = format!("fixed.\"{name}\"");
+        let path = ParamPath::parse(name, &field)?;
+        let v = value_si(&path, value, &field)?;
+        path.set(&mut template, v)?;
+    }
+    if file.free.is_empty() {
+        return Err(Error::parameter(
+            "free",
+            "name at least one free micro-property",
+        ));
+    }
+    let mut free = Vec::new();
+    for (name, f) in &file.free {
+        let field = format!("free.\"{name}\"");
+        let path = ParamPath::parse(name, &field)?;
+        if file.fixed.contains_key(name) {
+            return Err(Error::parameter(&field, "is also in [fixed]"));
+        }
+        path.get(&template)?;
+        let lower = value_si(&path, &f.lower, &format!("{field}.lower"))?;
+        let upper = value_si(&path, &f.upper, &format!("{field}.upper"))?;
+        if !(upper > lower) {
+            return Err(Error::parameter(
+                format!("{field}.upper"),
+                format!("{upper} must be larger than lower ({lower})"),
+            ));
+        }
+        if f.scale == Scale::Log && lower <= 0.0 {
+            return Err(Error::parameter(
+                format!("{field}.lower"),
+                format!("{lower} must be positive for scale = \"log\""),
+            ));
+        }
+        free.push(FreeParam {
+            path,
+            lower,
+            upper,
+            scale: f.scale,
+        });
+    }
+    // The scene must stay valid at the template values (bounds are checked per run).
+    template.resolve()?;
+    if file.lab.paths.is_empty() {
+        return Err(Error::parameter(
+            "lab.paths",
+            "name at least one file or folder",
+        ));
+    }
+    if file.packings == 0 {
+        return Err(Error::parameter("packings", "must be at least 1"));
+    }
+    if !(file.tolerance > 0.0 && file.tolerance < 1.0) {
+        return Err(Error::parameter(
+            "tolerance",
+            format!("{} must lie in (0, 1)", file.tolerance),
+        ));
+    }
+    for (name, w) in [
+        (
+            "targets.youngs_modulus_weight",
+            file.targets.youngs_modulus_weight,
+        ),
+        (
+            "targets.poisson_ratio_weight",
+            file.targets.poisson_ratio_weight,
+        ),
+    ] {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(Error::parameter(name, format!("{w} must be >= 0")));
+        }
+    }
+    if file.budget.dem_runs == 0 {
+        return Err(Error::parameter("budget.dem_runs", "must be at least 1"));
+    }
+    let max_wall_time_s = file
+        .budget
+        .wall_time
+        .as_ref()
+        .map(|q| q.si("budget.wall_time", Dimension::Time))
+        .transpose()?;
+    let length = |q: &Option<QuantityValue>, name: &str| {
+        q.as_ref()
+            .map(|v| v.si(name, Dimension::Length))
+            .transpose()
+    };
+    let import = ImportOptions {
+        diameter_m: length(&file.lab.diameter, "lab.diameter")?,
+        height_m: length(&file.lab.height, "lab.height")?,
+        ..ImportOptions::default()
+    };
+    let seed0 = template.specimen.seed;
+    Ok(Calibration {
+        config_path: PathBuf::new(),
+        scene_path: PathBuf::new(),
+        space: ParamSpace { template, free },
+        lab_paths: file.lab.paths.iter().map(PathBuf::from).collect(),
+        import,
+        youngs_modulus_weight: file.targets.youngs_modulus_weight,
+        poisson_ratio_weight: file.targets.poisson_ratio_weight,
+        seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
+        method: file.method,
+        fidelity: file.fidelity.clone(),
+        tolerance: file.tolerance,
+        max_runs: file.budget.dem_runs,
+        max_wall_time_s,
+    })
+}
+
+/// A config value in SI: strengths may carry a pressure unit, everything else is a number.
+fn value_si(path: &ParamPath, value: &QuantityValue, field: &str) -> Result<f64> {
+    let v = match (path.role, value) {
+        (Role::Strength, q) => q.si(field, Dimension::Pressure)?,
+        (_, QuantityValue::Si(v)) if v.is_finite() => *v,
+        (_, other) => {
+            return Err(Error::parameter(
+                field,
+                format!("{other:?} must be a plain finite number in SI units"),
+            ));
+        }
+    };
+    if v < 0.0 {
+        return Err(Error::parameter(field, format!("{v} must be >= 0")));
+    }
+    Ok(v)
+}

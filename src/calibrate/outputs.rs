@@ -1,0 +1,294 @@
+//! The outputs of a calibration in its folder: `calibrated.toml` (the full triaxial scene,
+//! the template with the calibrated values), `summary.json`, the comparison table
+//! (`table.md`, `table.csv`, like the seed's Table 4.4) and the SVG figures.
+
+use super::config::Calibration;
+use super::evaluate::Evaluation;
+use super::targets::{LabTargets, Response};
+use super::{Outcome, Stop};
+use crate::analysis::result::Analysis;
+use crate::error::{Error, Result};
+use crate::report::calibration::calibration_figures;
+use crate::units::StressUnits;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One peak target in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetRow {
+    /// Confining pressure sigma3, Pa.
+    pub confining_pressure_pa: f64,
+    /// Lab peak axial stress sigma1, Pa.
+    pub lab_peak_pa: f64,
+    /// DEM peak axial stress sigma1 (mean over packings), Pa.
+    pub dem_peak_pa: f64,
+    /// (DEM - lab) / lab.
+    pub relative_error: f64,
+}
+
+/// Macroscopic properties compared in the table (absent when they cannot be computed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Properties {
+    /// UCS from the least-squares Mohr-Coulomb envelope, Pa.
+    pub ucs_pa: Option<f64>,
+    /// Friction coefficient of that envelope.
+    pub friction_coefficient: Option<f64>,
+    /// Mean Young's modulus, Pa.
+    pub youngs_modulus_pa: Option<f64>,
+    /// Mean Poisson's ratio.
+    pub poisson_ratio: Option<f64>,
+}
+
+/// Packing scatter of the DEM peaks at the calibrated values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scatter {
+    /// Packings (seeds) per confining pressure.
+    pub packings: usize,
+    /// Relative sample standard deviation of the peak at each target pressure (0 with one packing).
+    pub peak_relative_sd: Vec<f64>,
+    /// The largest of them.
+    pub max_peak_relative_sd: f64,
+}
+
+/// One evaluation in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    /// DEM runs used when it finished.
+    pub dem_runs: usize,
+    /// Its largest weighted relative error.
+    pub max_relative_error: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// How the calibration ended.
+    pub status: Stop,
+    /// In words: what the status means for these values.
+    pub status_note: String,
+    /// The optimiser.
+    pub method: super::Method,
+    /// Peak targets.
+    pub targets: Vec<TargetRow>,
+    /// Largest |relative error| over the peak targets.
+    pub max_relative_error: f64,
+    /// Largest weighted error over all targets (peaks, E, nu): what the tolerance applies to.
+    pub score: f64,
+    /// The tolerance.
+    pub tolerance: f64,
+    /// Distinct DEM runs used (replayed ones included).
+    pub dem_runs: usize,
+    /// Summed wall time of those runs, s.
+    pub wall_time_s: f64,
+    /// Lab properties.
+    pub lab: Properties,
+    /// DEM properties at the calibrated values.
+    pub dem: Properties,
+    /// Packing scatter.
+    pub scatter: Scatter,
+    /// The calibrated free parameters, SI, by name.
+    pub parameters: BTreeMap<String, f64>,
+    /// Every evaluation.
+    pub history: Vec<HistoryRow>,
+    /// Warnings.
+    pub warnings: Vec<String>,
+}
+
+fn properties(analysis: &Analysis, response: &Response) -> Properties {
+    let mc = analysis.envelope.mohr_coulomb.as_ref();
+    Properties {
+        ucs_pa: mc.map(|m| m.ucs_pa),
+        friction_coefficient: mc.map(|m| m.friction_coefficient),
+        youngs_modulus_pa: response.youngs_modulus_pa,
+        poisson_ratio: response.poisson_ratio,
+    }
+}
+
+fn status_note(stop: Stop) -> &'static str {
+    match stop {
+        Stop::Converged => "every target is within the tolerance",
+        Stop::BudgetExhausted => {
+            "NOT converged: the budget ran out; the values are the best compromise found"
+        }
+        Stop::UnreachableWithinBounds => {
+            "NOT converged: the targets need a parameter beyond its bounds; the values are the best compromise within them"
+        }
+        Stop::Stalled => {
+            "NOT converged: no further progress inside the bounds; this contact model may not fit all targets at once; best compromise"
+        }
+    }
+}
+
+/// Builds the summary of an outcome.
+pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summary {
+    let best: &Evaluation = &outcome.best;
+    let targets: Vec<TargetRow> = lab
+        .points
+        .iter()
+        .zip(&best.response.peaks_pa)
+        .map(|(p, &d)| TargetRow {
+            confining_pressure_pa: p.confining_pa,
+            lab_peak_pa: p.peak_sigma1_pa,
+            dem_peak_pa: d,
+            relative_error: d / p.peak_sigma1_pa - 1.0,
+        })
+        .collect();
+    let spread = &best.response.peak_spread;
+    Summary {
+        status: outcome.stop,
+        status_note: status_note(outcome.stop).into(),
+        method: cal.method,
+        max_relative_error: targets
+            .iter()
+            .fold(0.0, |m, t| f64::max(m, t.relative_error.abs())),
+        targets,
+        score: best.score,
+        tolerance: cal.tolerance,
+        dem_runs: outcome.dem_runs,
+        wall_time_s: outcome.wall_time_s,
+        lab: properties(&lab.analysis, &lab.response),
+        dem: properties(&best.analysis, &best.response),
+        scatter: Scatter {
+            packings: cal.seeds.len(),
+            peak_relative_sd: spread.clone(),
+            max_peak_relative_sd: spread.iter().fold(0.0, |m, &s| f64::max(m, s)),
+        },
+        parameters: cal
+            .space
+            .names()
+            .into_iter()
+            .zip(best.values.clone())
+            .collect(),
+        history: outcome
+            .history
+            .iter()
+            .map(|e| HistoryRow {
+                dem_runs: e.runs_after,
+                max_relative_error: e.score,
+            })
+            .collect(),
+        warnings: outcome.warnings.clone(),
+    }
+}
+
+/// The comparison table rows: (property, unit, lab, DEM), values in the unit shown.
+fn table_rows(s: &Summary) -> Vec<(&'static str, &'static str, Option<f64>, Option<f64>)> {
+    let mpa = |v: Option<f64>| v.map(|x| x / 1e6);
+    let gpa = |v: Option<f64>| v.map(|x| x / 1e9);
+    vec![
+        ("UCS", "MPa", mpa(s.lab.ucs_pa), mpa(s.dem.ucs_pa)),
+        (
+            "Friction coefficient",
+            "",
+            s.lab.friction_coefficient,
+            s.dem.friction_coefficient,
+        ),
+        (
+            "Young's modulus",
+            "GPa",
+            gpa(s.lab.youngs_modulus_pa),
+            gpa(s.dem.youngs_modulus_pa),
+        ),
+        (
+            "Poisson's ratio",
+            "",
+            s.lab.poisson_ratio,
+            s.dem.poisson_ratio,
+        ),
+    ]
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(|| "n/a".into(), |x| format!("{x:.4}"))
+}
+
+fn error_cell(lab: Option<f64>, dem: Option<f64>) -> String {
+    match (lab, dem) {
+        (Some(l), Some(d)) if l != 0.0 => format!("{:.2}", 100.0 * (d / l - 1.0)),
+        _ => "n/a".into(),
+    }
+}
+
+/// `table.md`: the Table 4.4-style comparison.
+pub fn table_markdown(s: &Summary) -> String {
+    let mut out = String::from("| Property | Lab | DEM | Error (%) |\n|---|---|---|---|\n");
+    for (name, unit, lab, dem) in table_rows(s) {
+        let label = if unit.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name} ({unit})")
+        };
+        out += &format!(
+            "| {label} | {} | {} | {} |\n",
+            cell(lab),
+            cell(dem),
+            error_cell(lab, dem)
+        );
+    }
+    out += &format!("\nStatus: `{:?}`: {}.\n", s.status, s.status_note);
+    out
+}
+
+/// `table.csv`: the same table, one row per property.
+pub fn table_csv(s: &Summary) -> String {
+    let mut out = String::from("property,unit,lab,dem,error_percent\n");
+    for (name, unit, lab, dem) in table_rows(s) {
+        out += &format!(
+            "{name},{unit},{},{},{}\n",
+            cell(lab),
+            cell(dem),
+            error_cell(lab, dem)
+        );
+    }
+    out
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|e| Error::io(&path, e))
+}
+
+/// Writes every output of a calibration into `dir`.
+pub fn write_outputs(
+    dir: &Path,
+    cal: &Calibration,
+    lab: &LabTargets,
+    outcome: &Outcome,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let s = summary(cal, lab, outcome);
+    let scene = cal.space.scene(&outcome.best.values)?;
+    let scene_text =
+        toml::to_string(&scene).map_err(|e| Error::analysis("calibrated.toml", e.to_string()))?;
+    let header = format!(
+        "# Calibrated by `triax calibrate` from {} (status: {:?}: {}).\n",
+        cal.config_path.display(),
+        s.status,
+        s.status_note
+    );
+    write(dir, "calibrated.toml", &(header + &scene_text))?;
+    let json = serde_json::to_string_pretty(&s)
+        .map_err(|e| Error::analysis("summary.json", e.to_string()))?;
+    write(dir, "summary.json", &json)?;
+    write(dir, "table.md", &table_markdown(&s))?;
+    write(dir, "table.csv", &table_csv(&s))?;
+    let pressures: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
+    let history: Vec<(usize, f64)> = outcome
+        .history
+        .iter()
+        .map(|e| (e.runs_after, e.score))
+        .collect();
+    let figures = calibration_figures(
+        (&lab.curves, &lab.analysis),
+        (&outcome.best.curves, &outcome.best.analysis),
+        &pressures,
+        &history,
+        cal.tolerance,
+        StressUnits::Mpa,
+    )?;
+    for (name, svg) in figures {
+        write(dir, name, &svg)?;
+    }
+    Ok(())
+}

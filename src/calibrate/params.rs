@@ -1,0 +1,247 @@
+//! The parameter space: named micro-properties (`MATERIAL.FIELD`, e.g.
+//! `hydrostone.parallel_bond.normal_strength`), their bounds and scales, and how a set of
+//! values is written into a triaxial scene file.
+
+use crate::error::{Error, Result};
+use crate::scene::triaxial::spec::{MaterialFile, TriaxialFile};
+use crate::units::QuantityValue;
+use serde::{Deserialize, Serialize};
+
+/// How the optimisers move a parameter between its bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Steps are equal in the value.
+    #[default]
+    Linear,
+    /// Steps are equal in the logarithm (positive bounds only).
+    Log,
+}
+
+/// What a micro-property controls, by the scaling relations of the linear + parallel-bond
+/// model (reference dem.md 3.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A bond strength (Pa): peaks are homogeneous of degree one in the strengths and sigma3.
+    Strength,
+    /// A stiffness (ball `kn` N/m, bond `kn` N/m^3): E is linear in them at fixed ratios.
+    Stiffness,
+    /// Everything else (ratios, friction, radius multiplier): sets the shape of the response.
+    Shape,
+}
+
+/// The micro-property fields of a material that can be calibrated.
+const FIELDS: [(&str, Role); 10] = [
+    ("kn", Role::Stiffness),
+    ("kn_over_ks", Role::Shape),
+    ("friction", Role::Shape),
+    ("density", Role::Shape),
+    ("parallel_bond.kn", Role::Stiffness),
+    ("parallel_bond.kn_over_ks", Role::Shape),
+    ("parallel_bond.radius_multiplier", Role::Shape),
+    ("parallel_bond.normal_strength", Role::Strength),
+    ("parallel_bond.shear_strength", Role::Strength),
+    ("parallel_bond.strength_sd_fraction", Role::Shape),
+];
+
+/// A parameter path split into its material and field, with the field's role.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamPath {
+    /// The full name as written, e.g. `hydrostone.friction`.
+    pub name: String,
+    /// Material name (a key of `[materials]`).
+    pub material: String,
+    /// Field within the material, e.g. `parallel_bond.normal_strength`.
+    pub field: String,
+    /// What the field controls.
+    pub role: Role,
+}
+
+impl ParamPath {
+    /// Parses `MATERIAL.FIELD`; `context` is the config field path used in errors.
+    pub fn parse(name: &str, context: &str) -> Result<ParamPath> {
+        let (material, field) = name.split_once('.').ok_or_else(|| {
+            Error::parameter(
+                context,
+                format!("`{name}` is not of the form MATERIAL.FIELD"),
+            )
+        })?;
+        let role = FIELDS
+            .iter()
+            .find(|(f, _)| *f == field)
+            .map(|(_, r)| *r)
+            .ok_or_else(|| {
+                let known: Vec<&str> = FIELDS.iter().map(|(f, _)| *f).collect();
+                Error::parameter(
+                    context,
+                    format!(
+                        "unknown field `{field}`; calibratable: {}",
+                        known.join(", ")
+                    ),
+                )
+            })?;
+        Ok(ParamPath {
+            name: name.to_string(),
+            material: material.to_string(),
+            field: field.to_string(),
+            role,
+        })
+    }
+
+    /// The value of this parameter in a scene file, SI.
+    pub fn get(&self, scene: &TriaxialFile) -> Result<f64> {
+        let m = self.material_of(scene)?;
+        let pb = || {
+            m.parallel_bond.as_ref().ok_or_else(|| {
+                Error::parameter(
+                    &self.name,
+                    format!("material `{}` has no parallel_bond", self.material),
+                )
+            })
+        };
+        let strength = |q: &QuantityValue| q.si(&self.name, crate::units::Dimension::Pressure);
+        Ok(match self.field.as_str() {
+            "kn" => m.kn,
+            "kn_over_ks" => m.kn_over_ks,
+            "friction" => m.friction,
+            "density" => m.density,
+            "parallel_bond.kn" => pb()?.kn,
+            "parallel_bond.kn_over_ks" => pb()?.kn_over_ks,
+            "parallel_bond.radius_multiplier" => pb()?.radius_multiplier,
+            "parallel_bond.normal_strength" => strength(&pb()?.normal_strength)?,
+            "parallel_bond.shear_strength" => strength(&pb()?.shear_strength)?,
+            "parallel_bond.strength_sd_fraction" => pb()?.strength_sd_fraction,
+            other => unreachable!("field `{other}` was checked by ParamPath::parse"),
+        })
+    }
+
+    /// Writes `value` (SI) into the scene file.
+    pub fn set(&self, scene: &mut TriaxialFile, value: f64) -> Result<()> {
+        let name = self.name.clone();
+        let material = self.material.clone();
+        let m = scene.materials.get_mut(&material).ok_or_else(|| {
+            Error::parameter(&name, format!("the scene has no material `{material}`"))
+        })?;
+        if self.field == "kn" {
+            m.kn = value;
+            return Ok(());
+        }
+        let slot = match self.field.as_str() {
+            "kn_over_ks" => &mut m.kn_over_ks,
+            "friction" => &mut m.friction,
+            "density" => &mut m.density,
+            _ => {
+                let pb = m.parallel_bond.as_mut().ok_or_else(|| {
+                    Error::parameter(&name, format!("material `{material}` has no parallel_bond"))
+                })?;
+                match self.field.as_str() {
+                    "parallel_bond.kn" => &mut pb.kn,
+                    "parallel_bond.kn_over_ks" => &mut pb.kn_over_ks,
+                    "parallel_bond.radius_multiplier" => &mut pb.radius_multiplier,
+                    "parallel_bond.strength_sd_fraction" => &mut pb.strength_sd_fraction,
+                    "parallel_bond.normal_strength" => {
+                        pb.normal_strength = QuantityValue::Si(value);
+                        return Ok(());
+                    }
+                    "parallel_bond.shear_strength" => {
+                        pb.shear_strength = QuantityValue::Si(value);
+                        return Ok(());
+                    }
+                    other => unreachable!("field `{other}` was checked by ParamPath::parse"),
+                }
+            }
+        };
+        *slot = value;
+        Ok(())
+    }
+
+    fn material_of<'a>(&self, scene: &'a TriaxialFile) -> Result<&'a MaterialFile> {
+        scene.materials.get(&self.material).ok_or_else(|| {
+            let known: Vec<&str> = scene.materials.keys().map(String::as_str).collect();
+            Error::parameter(
+                &self.name,
+                format!(
+                    "the scene has no material `{}`; defined: {}",
+                    self.material,
+                    known.join(", ")
+                ),
+            )
+        })
+    }
+}
+
+/// One free parameter: its path, bounds (SI) and scale.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeParam {
+    /// Which micro-property.
+    pub path: ParamPath,
+    /// Lower bound, SI.
+    pub lower: f64,
+    /// Upper bound, SI.
+    pub upper: f64,
+    /// Scale of the search.
+    pub scale: Scale,
+}
+
+impl FreeParam {
+    /// The value clamped into the bounds.
+    pub fn clamp(&self, v: f64) -> f64 {
+        v.clamp(self.lower, self.upper)
+    }
+
+    /// Whether `v` sits on a bound (relative tolerance 1e-9 of the range).
+    pub fn at_bound(&self, v: f64) -> bool {
+        let tol = 1e-9 * (self.upper - self.lower).abs().max(self.upper.abs());
+        (v - self.lower).abs() <= tol || (v - self.upper).abs() <= tol
+    }
+
+    /// The value mapped to [0, 1] (in the log for [`Scale::Log`]).
+    pub fn to_unit(&self, v: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => (v - self.lower) / (self.upper - self.lower),
+            Scale::Log => (v / self.lower).ln() / (self.upper / self.lower).ln(),
+        }
+    }
+
+    /// The inverse of [`FreeParam::to_unit`]; `u` is clamped into [0, 1].
+    pub fn from_unit(&self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        match self.scale {
+            Scale::Linear => self.lower + u * (self.upper - self.lower),
+            Scale::Log => self.lower * (self.upper / self.lower).powf(u),
+        }
+    }
+}
+
+/// The free parameters over a template scene.
+#[derive(Debug, Clone)]
+pub struct ParamSpace {
+    /// The template scene (fixed values already applied).
+    pub template: TriaxialFile,
+    /// The free parameters, in config order.
+    pub free: Vec<FreeParam>,
+}
+
+impl ParamSpace {
+    /// The template's values of the free parameters, clamped into their bounds.
+    pub fn initial(&self) -> Result<Vec<f64>> {
+        self.free
+            .iter()
+            .map(|p| Ok(p.clamp(p.path.get(&self.template)?)))
+            .collect()
+    }
+
+    /// The template with `values` (SI, one per free parameter) written in.
+    pub fn scene(&self, values: &[f64]) -> Result<TriaxialFile> {
+        let mut scene = self.template.clone();
+        for (p, &v) in self.free.iter().zip(values) {
+            p.path.set(&mut scene, v)?;
+        }
+        Ok(scene)
+    }
+
+    /// Names of the free parameters.
+    pub fn names(&self) -> Vec<String> {
+        self.free.iter().map(|p| p.path.name.clone()).collect()
+    }
+}

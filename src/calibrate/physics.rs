@@ -1,0 +1,342 @@
+//! The physics-informed loop. The scaling relations of the linear + parallel-bond model
+//! (reference dem.md 3.4) fix two directions of the search without extra runs:
+//! - peaks are homogeneous of degree one in (bond strengths, sigma3), so scaling every free
+//!   strength by `exp(t)` changes sigma1 at fixed sigma3 by `d sigma1/dt = sigma1 - n sigma3`
+//!   (Euler's relation, n the slope of the simulated envelope);
+//! - E is linear in the stiffnesses at fixed ratios, so `d ln E/d ln(stiffness level) = 1`,
+//!   and the peaks do not depend on it.
+//!
+//! Only the shape coordinates (strength ratios, friction, kn/ks, ...) need finite
+//! differences, one evaluation each. The loop then takes damped Gauss-Newton steps inside a
+//! trust region, updating the Jacobian with Broyden's rank-one formula after every evaluation;
+//! a coordinate pushed against a bound is frozen and the step re-solved without it.
+//! The free stiffnesses move together (their ratios stay at the template's values).
+
+use super::Stop;
+use super::evaluate::{Evaluation, Evaluator, Refusal};
+use super::params::{ParamSpace, Role, Scale};
+use super::targets::LabTargets;
+use crate::error::Result;
+use nalgebra::{DMatrix, DVector};
+
+/// Finite-difference step of a logarithmic coordinate (10 %).
+const FD_LOG_STEP: f64 = 0.1;
+/// Finite-difference step of a linear coordinate, fraction of its range.
+const FD_LINEAR_STEP: f64 = 0.05;
+/// Largest and smallest trust-region radius, coordinate units (inf-norm).
+const MAX_RADIUS: f64 = 1.0;
+const MIN_RADIUS: f64 = 1e-3;
+/// Relative Levenberg damping of the normal equations.
+const DAMPING: f64 = 1e-8;
+
+/// One search coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Coord {
+    /// ln of the strength level (the first free strength).
+    StrengthLevel,
+    /// ln of the stiffness level (the first free stiffness); others keep their ratio to it.
+    StiffnessLevel,
+    /// ln(strength / strength level) of another free strength.
+    StrengthRatio(usize),
+    /// A shape parameter: ln(value) for log scale, (value - lower)/range for linear.
+    Shape(usize),
+}
+
+/// How the free parameters map to coordinates.
+struct Layout {
+    coords: Vec<Coord>,
+    strengths: Vec<usize>,
+    stiffnesses: Vec<usize>,
+    /// Template values (for the stiffness ratios and parameters left out).
+    template: Vec<f64>,
+}
+
+impl Layout {
+    fn new(space: &ParamSpace, template: Vec<f64>, with_stiffness: bool) -> Layout {
+        let of = |role| -> Vec<usize> {
+            (0..space.free.len())
+                .filter(|&i| space.free[i].path.role == role)
+                .collect()
+        };
+        let strengths = of(Role::Strength);
+        let stiffnesses = if with_stiffness {
+            of(Role::Stiffness)
+        } else {
+            Vec::new()
+        };
+        let mut coords = Vec::new();
+        if !strengths.is_empty() {
+            coords.push(Coord::StrengthLevel);
+        }
+        if !stiffnesses.is_empty() {
+            coords.push(Coord::StiffnessLevel);
+        }
+        coords.extend(strengths.iter().skip(1).map(|&i| Coord::StrengthRatio(i)));
+        coords.extend(of(Role::Shape).into_iter().map(Coord::Shape));
+        Layout {
+            coords,
+            strengths,
+            stiffnesses,
+            template,
+        }
+    }
+
+    fn to_coords(&self, space: &ParamSpace, v: &[f64]) -> Vec<f64> {
+        self.coords
+            .iter()
+            .map(|c| match *c {
+                Coord::StrengthLevel => v[self.strengths[0]].ln(),
+                Coord::StiffnessLevel => v[self.stiffnesses[0]].ln(),
+                Coord::StrengthRatio(i) => (v[i] / v[self.strengths[0]]).ln(),
+                Coord::Shape(i) => {
+                    let p = &space.free[i];
+                    match p.scale {
+                        Scale::Log => v[i].ln(),
+                        Scale::Linear => (v[i] - p.lower) / (p.upper - p.lower),
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// Values for coordinates, clamped into the bounds.
+    fn to_values(&self, space: &ParamSpace, x: &[f64]) -> Vec<f64> {
+        let mut v = self.template.clone();
+        for (c, &xc) in self.coords.iter().zip(x) {
+            match *c {
+                Coord::StrengthLevel => v[self.strengths[0]] = xc.exp(),
+                Coord::StiffnessLevel => {
+                    let k0 = self.stiffnesses[0];
+                    for &k in &self.stiffnesses {
+                        v[k] = xc.exp() * self.template[k] / self.template[k0];
+                    }
+                }
+                Coord::StrengthRatio(_) | Coord::Shape(_) => {}
+            }
+        }
+        for (c, &xc) in self.coords.iter().zip(x) {
+            match *c {
+                Coord::StrengthRatio(i) => v[i] = v[self.strengths[0]] * xc.exp(),
+                Coord::Shape(i) => {
+                    let p = &space.free[i];
+                    v[i] = match p.scale {
+                        Scale::Log => xc.exp(),
+                        Scale::Linear => p.lower + xc * (p.upper - p.lower),
+                    }
+                }
+                Coord::StrengthLevel | Coord::StiffnessLevel => {}
+            }
+        }
+        space
+            .free
+            .iter()
+            .zip(&mut v)
+            .for_each(|(p, x)| *x = p.clamp(*x));
+        v
+    }
+
+    fn fd_step(&self, space: &ParamSpace, j: usize) -> f64 {
+        match self.coords[j] {
+            Coord::Shape(i) if space.free[i].scale == Scale::Linear => FD_LINEAR_STEP,
+            _ => FD_LOG_STEP,
+        }
+    }
+}
+
+/// What the physics columns need to know about the residual layout.
+struct Rows<'a> {
+    lab_peaks: &'a [f64],
+    sigma3: &'a [f64],
+    /// Row and weight of the E residual, when E is a target.
+    youngs_modulus: Option<(usize, f64)>,
+}
+
+/// Sets the physics columns of the Jacobian from an evaluation.
+fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix<f64>) {
+    let slope = e
+        .analysis
+        .envelope
+        .mohr_coulomb
+        .as_ref()
+        .map_or(1.0, |mc| mc.n);
+    for (c, coord) in layout.coords.iter().enumerate() {
+        match coord {
+            Coord::StrengthLevel => {
+                for (i, (&lab, &s3)) in rows.lab_peaks.iter().zip(rows.sigma3).enumerate() {
+                    j[(i, c)] = (e.response.peaks_pa[i] - slope * s3) / lab;
+                }
+            }
+            Coord::StiffnessLevel => {
+                if let Some((row, w)) = rows.youngs_modulus {
+                    // residual w (E/E_lab - 1) with E linear in the level: derivative w E/E_lab.
+                    j[(row, c)] = e.residuals[row] + w;
+                }
+            }
+            Coord::StrengthRatio(_) | Coord::Shape(_) => {}
+        }
+    }
+}
+
+/// The damped Gauss-Newton step over the free coordinates (`frozen` ones stay), scaled into
+/// the trust region.
+fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], radius: f64) -> Vec<f64> {
+    let cols: Vec<usize> = (0..j.ncols()).filter(|&c| !frozen[c]).collect();
+    let mut d = vec![0.0; j.ncols()];
+    if cols.is_empty() {
+        return d;
+    }
+    let sub = DMatrix::from_fn(j.nrows(), cols.len(), |i, k| j[(i, cols[k])]);
+    let rv = DVector::from_column_slice(r);
+    let mut a = sub.transpose() * &sub;
+    let scale = (0..a.nrows())
+        .map(|i| a[(i, i)])
+        .fold(0.0f64, f64::max)
+        .max(1e-30);
+    for i in 0..a.nrows() {
+        a[(i, i)] += DAMPING * scale;
+    }
+    let b = -(sub.transpose() * rv);
+    let Some(sol) = a.lu().solve(&b) else {
+        return d;
+    };
+    let largest = sol.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let shrink = if largest > radius {
+        radius / largest
+    } else {
+        1.0
+    };
+    for (k, &c) in cols.iter().enumerate() {
+        d[c] = sol[k] * shrink;
+    }
+    d
+}
+
+/// Broyden's rank-one update of the Jacobian after a step `dx` that changed the residuals by `dr`.
+fn broyden(j: &mut DMatrix<f64>, dx: &[f64], dr: &[f64]) {
+    let norm2: f64 = dx.iter().map(|x| x * x).sum();
+    if norm2 == 0.0 {
+        return;
+    }
+    let dxv = DVector::from_column_slice(dx);
+    let y = DVector::from_column_slice(dr) - &*j * &dxv;
+    *j += y * dxv.transpose() / norm2;
+}
+
+/// Runs the physics-informed loop from the template's values.
+pub fn run(
+    ev: &Evaluator,
+    space: &ParamSpace,
+    lab: &LabTargets,
+    youngs_weight: f64,
+    tolerance: f64,
+) -> Result<Stop> {
+    let v0 = space.initial()?;
+    let layout = Layout::new(space, v0.clone(), youngs_weight > 0.0);
+    let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
+    let sigma3: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
+    let rows = Rows {
+        lab_peaks: &lab_peaks,
+        sigma3: &sigma3,
+        youngs_modulus: (youngs_weight > 0.0).then_some((lab_peaks.len(), youngs_weight)),
+    };
+    let mut best = match ev.evaluate(&v0) {
+        Ok(e) => e,
+        Err(refusal) => return super::first_evaluation_refused(refusal),
+    };
+    let mut x = layout.to_coords(space, &best.values);
+    if best.score <= tolerance {
+        return Ok(Stop::Converged);
+    }
+    let m = layout.coords.len();
+    let mut jac = DMatrix::zeros(best.residuals.len(), m);
+    physics_columns(&layout, &rows, &best, &mut jac);
+    for c in 0..m {
+        if matches!(
+            layout.coords[c],
+            Coord::StrengthLevel | Coord::StiffnessLevel
+        ) {
+            continue;
+        }
+        let h = layout.fd_step(space, c);
+        let mut probe = x.clone();
+        probe[c] += h;
+        let mut values = layout.to_values(space, &probe);
+        if layout.to_coords(space, &values)[c] == x[c] {
+            probe[c] = x[c] - h;
+            values = layout.to_values(space, &probe);
+        }
+        let moved = layout.to_coords(space, &values)[c] - x[c];
+        let e = match ev.evaluate(&values) {
+            Ok(e) => e,
+            Err(Refusal::Budget) => return Ok(Stop::BudgetExhausted),
+            Err(Refusal::Failed(err)) => return Err(err),
+        };
+        if moved != 0.0 {
+            for i in 0..jac.nrows() {
+                jac[(i, c)] = (e.residuals[i] - best.residuals[i]) / moved;
+            }
+        }
+    }
+    let mut radius = MAX_RADIUS;
+    loop {
+        if best.score <= tolerance {
+            return Ok(Stop::Converged);
+        }
+        let mut frozen = vec![false; m];
+        let mut d = step(&jac, &best.residuals, &frozen, radius);
+        // Freeze coordinates the step pushes out of their bounds, then re-solve without them.
+        let clamped = layout.to_coords(space, &layout.to_values(space, &add(&x, &d)));
+        let mut pushed = false;
+        for c in 0..m {
+            if (clamped[c] - (x[c] + d[c])).abs() > 1e-12 && (clamped[c] - x[c]).abs() < 1e-12 {
+                frozen[c] = true;
+                pushed = true;
+            }
+        }
+        if pushed {
+            d = step(&jac, &best.residuals, &frozen, radius);
+        }
+        let values = layout.to_values(space, &add(&x, &d));
+        let x_try = layout.to_coords(space, &values);
+        let dx: Vec<f64> = x_try.iter().zip(&x).map(|(a, b)| a - b).collect();
+        if dx.iter().all(|v| v.abs() < 1e-12) || radius < MIN_RADIUS {
+            let stop = if pushed {
+                Stop::UnreachableWithinBounds
+            } else {
+                Stop::Stalled
+            };
+            return Ok(stop);
+        }
+        let e = match ev.evaluate(&values) {
+            Ok(e) => e,
+            Err(Refusal::Budget) => {
+                let stop = if pushed {
+                    Stop::UnreachableWithinBounds
+                } else {
+                    Stop::BudgetExhausted
+                };
+                return Ok(stop);
+            }
+            Err(Refusal::Failed(err)) => return Err(err),
+        };
+        let dr: Vec<f64> = e
+            .residuals
+            .iter()
+            .zip(&best.residuals)
+            .map(|(a, b)| a - b)
+            .collect();
+        broyden(&mut jac, &dx, &dr);
+        if e.score < best.score {
+            physics_columns(&layout, &rows, &e, &mut jac);
+            best = e;
+            x = x_try;
+            radius = (2.0 * radius).min(MAX_RADIUS);
+        } else {
+            radius /= 2.0;
+        }
+    }
+}
+
+fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + y).collect()
+}

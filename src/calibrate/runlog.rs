@@ -1,0 +1,150 @@
+//! The run log: one JSON line per DEM run (parameters, confining pressure, seed, fidelity,
+//! peak, E, nu, wall time and the reduced curve), flushed and fsynced after every run.
+//! On `--resume` the log is replayed: a run whose key is logged is not run again. A last line
+//! cut short by a kill is dropped (with a warning) and the file is truncated before it.
+
+use crate::analysis::result::Curve;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// File name of the run log inside the output folder.
+pub const RUN_LOG_FILE: &str = "runs.jsonl";
+
+/// What identifies a run: the same key gives the same result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunKey {
+    /// Free-parameter values, SI, by name.
+    pub params: BTreeMap<String, f64>,
+    /// Confining pressure, Pa.
+    pub confining_pa: f64,
+    /// Packing seed.
+    pub seed: u64,
+    /// Fidelity label.
+    pub fidelity: String,
+}
+
+impl RunKey {
+    /// The key as canonical text (sorted names, round-trip floats).
+    pub fn text(&self) -> String {
+        serde_json::to_string(self).expect("a run key is plain data")
+    }
+}
+
+/// One logged run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunEntry {
+    /// The run's key.
+    pub key: RunKey,
+    /// Peak deviator stress, Pa.
+    pub peak_deviator_pa: f64,
+    /// Peak axial stress sigma1, Pa.
+    pub peak_sigma1_pa: f64,
+    /// Young's modulus (first method available), Pa.
+    pub youngs_modulus_pa: Option<f64>,
+    /// Poisson's ratio (first method available).
+    pub poisson_ratio: Option<f64>,
+    /// Wall time of the run, s.
+    pub wall_time_s: f64,
+    /// The reduced curve.
+    pub curve: Curve,
+}
+
+/// The open run log.
+#[derive(Debug)]
+pub struct RunLog {
+    path: PathBuf,
+    file: File,
+    entries: HashMap<String, RunEntry>,
+}
+
+impl RunLog {
+    /// Opens `dir/runs.jsonl`: replays it with `resume`, else starts it empty.
+    /// Returns the log and warnings (a dropped, half-written last line).
+    pub fn open(dir: &Path, resume: bool) -> Result<(RunLog, Vec<String>)> {
+        let path = dir.join(RUN_LOG_FILE);
+        let mut entries = HashMap::new();
+        let mut warnings = Vec::new();
+        if resume && path.is_file() {
+            let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+            let mut valid_len = 0;
+            let lines: Vec<&str> = text.split_inclusive('\n').collect();
+            for (i, line) in lines.iter().enumerate() {
+                let complete = line.ends_with('\n');
+                match serde_json::from_str::<RunEntry>(line.trim_end()) {
+                    Ok(entry) if complete => {
+                        entries.insert(entry.key.text(), entry);
+                        valid_len += line.len();
+                    }
+                    _ if i + 1 == lines.len() => warnings.push(format!(
+                        "{}:{}: dropped a half-written last run (killed mid-write?); it will be run again",
+                        path.display(),
+                        i + 1
+                    )),
+                    Err(e) => {
+                        return Err(Error::parse(
+                            &path,
+                            Some(i + 1),
+                            Some(e.column()),
+                            format!("not a run-log entry: {e}"),
+                        ));
+                    }
+                    Ok(_) => unreachable!("only the last line can lack its newline"),
+                }
+            }
+            let file = OpenOptions::new()
+                .write(true)
+                .open(&path)
+                .map_err(|e| Error::io(&path, e))?;
+            file.set_len(valid_len as u64)
+                .map_err(|e| Error::io(&path, e))?;
+            drop(file);
+        } else {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            File::create(&path).map_err(|e| Error::io(&path, e))?;
+        }
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| Error::io(&path, e))?;
+        Ok((
+            RunLog {
+                path,
+                file,
+                entries,
+            },
+            warnings,
+        ))
+    }
+
+    /// The logged run with this key.
+    pub fn get(&self, key: &RunKey) -> Option<&RunEntry> {
+        self.entries.get(&key.text())
+    }
+
+    /// Number of logged runs.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether no run is logged.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Appends a run: one line, flushed and fsynced before returning.
+    pub fn append(&mut self, entry: RunEntry) -> Result<()> {
+        let mut line =
+            serde_json::to_string(&entry).map_err(|e| Error::analysis("run log", e.to_string()))?;
+        line.push('\n');
+        let io = |e| Error::io(&self.path, e);
+        self.file.write_all(line.as_bytes()).map_err(io)?;
+        self.file.flush().map_err(io)?;
+        self.file.sync_data().map_err(io)?;
+        self.entries.insert(entry.key.text(), entry);
+        Ok(())
+    }
+}

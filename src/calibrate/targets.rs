@@ -1,0 +1,174 @@
+//! Lab targets and DEM responses, both read by the same analysis code
+//! ([`crate::analysis::analyze`] for lab records, [`crate::analysis::analyze_curves`] for
+//! simulated curves): peak sigma1 per confining pressure, Young's modulus, Poisson's ratio.
+
+use super::config::Calibration;
+use crate::analysis::properties::PropertyOptions;
+use crate::analysis::reduce::ReduceOptions;
+use crate::analysis::result::{Analysis, Curve, ModulusMethod, TestResult};
+use crate::analysis::{analyze, analyze_curves};
+use crate::error::{Error, Result};
+use crate::labdata::import_path;
+
+/// Modulus methods in order of preference for the E and nu targets.
+const METHODS: [ModulusMethod; 3] = [
+    ModulusMethod::LinearAuto,
+    ModulusMethod::Tangent50,
+    ModulusMethod::Secant50,
+];
+
+/// Two confining pressures closer than this fraction of the larger (or than
+/// [`SAME_PRESSURE_PA`]) are the same target.
+const SAME_PRESSURE_FRACTION: f64 = 0.02;
+/// Absolute closeness of confining pressures, Pa (for UCS tests at sigma3 = 0).
+const SAME_PRESSURE_PA: f64 = 1e4;
+
+/// One peak target: the lab tests at one confining pressure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetPoint {
+    /// Confining pressure sigma3 (mean over the lab tests), Pa.
+    pub confining_pa: f64,
+    /// Lab peak axial stress sigma1 (mean over the lab tests), Pa.
+    pub peak_sigma1_pa: f64,
+}
+
+/// The properties of a set of tests at the target pressures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Mean peak sigma1 at each target pressure, Pa (target order).
+    pub peaks_pa: Vec<f64>,
+    /// Relative sample standard deviation of the peaks at each pressure (0 with one test).
+    pub peak_spread: Vec<f64>,
+    /// Mean Young's modulus, Pa, when every test has one.
+    pub youngs_modulus_pa: Option<f64>,
+    /// Mean Poisson's ratio, when every test has one.
+    pub poisson_ratio: Option<f64>,
+}
+
+/// The lab side of the calibration.
+#[derive(Debug, Clone)]
+pub struct LabTargets {
+    /// The reduced lab curves.
+    pub curves: Vec<Curve>,
+    /// Their analysis.
+    pub analysis: Analysis,
+    /// One target per distinct confining pressure, increasing.
+    pub points: Vec<TargetPoint>,
+    /// The lab response (means per pressure, E, nu).
+    pub response: Response,
+}
+
+/// Imports and analyses the lab records named by the config.
+pub fn lab_targets(cal: &Calibration) -> Result<LabTargets> {
+    let mut records = Vec::new();
+    for path in &cal.lab_paths {
+        records.extend(import_path(path, &cal.import)?);
+    }
+    let (curves, analysis) = analyze(
+        &records,
+        &ReduceOptions::default(),
+        &PropertyOptions::default(),
+    )?;
+    targets_from(curves, analysis)
+}
+
+/// Groups analysed lab tests by confining pressure into targets.
+pub fn targets_from(curves: Vec<Curve>, analysis: Analysis) -> Result<LabTargets> {
+    let mut groups: Vec<Vec<&TestResult>> = Vec::new();
+    let mut sorted: Vec<&TestResult> = analysis.tests.iter().collect();
+    sorted.sort_by(|a, b| a.confining_pressure_pa.total_cmp(&b.confining_pressure_pa));
+    for t in sorted {
+        match groups.last_mut() {
+            Some(g) if same_pressure(g[0].confining_pressure_pa, t.confining_pressure_pa) => {
+                g.push(t)
+            }
+            _ => groups.push(vec![t]),
+        }
+    }
+    if groups.is_empty() {
+        return Err(Error::analysis("calibration targets", "no lab tests"));
+    }
+    let points = groups
+        .iter()
+        .map(|g| TargetPoint {
+            confining_pa: mean(g.iter().map(|t| t.confining_pressure_pa)),
+            peak_sigma1_pa: mean(g.iter().map(|t| t.peak.sigma1_pa)),
+        })
+        .collect::<Vec<_>>();
+    let response = response_at(&analysis, &points);
+    Ok(LabTargets {
+        curves,
+        analysis,
+        points,
+        response,
+    })
+}
+
+/// The response of analysed tests at the target pressures (each test joins the nearest).
+pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
+    let mut peaks: Vec<Vec<f64>> = vec![Vec::new(); points.len()];
+    for t in &analysis.tests {
+        let nearest = (0..points.len())
+            .min_by(|&a, &b| {
+                let d = |i: usize| (points[i].confining_pa - t.confining_pressure_pa).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(0);
+        peaks[nearest].push(t.peak.sigma1_pa);
+    }
+    let all = |f: fn(&TestResult) -> Option<f64>| -> Option<f64> {
+        let v: Option<Vec<f64>> = analysis.tests.iter().map(f).collect();
+        v.filter(|v| !v.is_empty()).map(|v| mean(v.into_iter()))
+    };
+    Response {
+        peaks_pa: peaks.iter().map(|p| mean(p.iter().copied())).collect(),
+        peak_spread: peaks.iter().map(|p| relative_sd(p)).collect(),
+        youngs_modulus_pa: all(youngs_modulus),
+        poisson_ratio: all(poisson_ratio),
+    }
+}
+
+/// Analyses simulated curves with the lab's property code.
+pub fn analyze_model_curves(curves: &[Curve]) -> Result<Analysis> {
+    analyze_curves(curves, &PropertyOptions::default())
+}
+
+/// The test's Young's modulus by the first preferred method available, Pa.
+pub fn youngs_modulus(t: &TestResult) -> Option<f64> {
+    METHODS.iter().find_map(|m| {
+        t.youngs_modulus
+            .iter()
+            .find(|x| x.method == *m)
+            .map(|x| x.value_pa)
+    })
+}
+
+/// The test's Poisson's ratio by the first preferred method available.
+pub fn poisson_ratio(t: &TestResult) -> Option<f64> {
+    METHODS.iter().find_map(|m| {
+        t.poisson_ratio
+            .iter()
+            .find(|x| x.method == *m)
+            .map(|x| x.value)
+    })
+}
+
+fn same_pressure(a: f64, b: f64) -> bool {
+    (a - b).abs() <= (SAME_PRESSURE_FRACTION * a.abs().max(b.abs())).max(SAME_PRESSURE_PA)
+}
+
+/// Arithmetic mean (0 for no values).
+pub fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// Sample standard deviation over the mean (0 with fewer than two values).
+pub fn relative_sd(values: &[f64]) -> f64 {
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(values.iter().copied());
+    let var = values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (values.len() - 1) as f64;
+    if m != 0.0 { var.sqrt() / m.abs() } else { 0.0 }
+}

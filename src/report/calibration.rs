@@ -1,0 +1,173 @@
+//! Calibration figures: lab and DEM stress-strain curves overlaid (one colour per confining
+//! pressure, lab solid, DEM dashed), both failure envelopes, and the error per evaluation.
+
+use super::chart::{Chart, LegendCorner, Mark, Series, series_chart};
+use super::envelope::envelope_fit;
+use super::palette::{FIT_COLOR, NEUTRAL_COLOR, test_color};
+use crate::analysis::result::{Analysis, Curve};
+use crate::error::{Error, Result};
+use crate::units::StressUnits;
+
+/// Index of the target pressure nearest to `sigma3_pa`.
+fn nearest(pressures_pa: &[f64], sigma3_pa: f64) -> usize {
+    (0..pressures_pa.len())
+        .min_by(|&a, &b| {
+            (pressures_pa[a] - sigma3_pa)
+                .abs()
+                .total_cmp(&(pressures_pa[b] - sigma3_pa).abs())
+        })
+        .unwrap_or(0)
+}
+
+/// Lab (solid) and DEM (dashed) deviator-strain curves, coloured by target pressure.
+pub fn overlay_chart(
+    lab: &[Curve],
+    dem: &[Curve],
+    pressures_pa: &[f64],
+    units: StressUnits,
+) -> Result<Chart> {
+    if lab.is_empty() || dem.is_empty() {
+        return Err(Error::analysis(
+            "figure `lab and DEM curves`",
+            "no curves to plot",
+        ));
+    }
+    let unit = units.unit();
+    let points = |c: &Curve| -> Vec<(f64, f64)> {
+        c.axial_strain
+            .iter()
+            .zip(&c.deviator_stress_pa)
+            .map(|(&e, &q)| (100.0 * e, unit.from_si(q)))
+            .collect()
+    };
+    let mut series = Vec::new();
+    for (kind, curves, mark) in [("lab", lab, Mark::Line), ("DEM", dem, Mark::Dashed)] {
+        let mut named = vec![false; pressures_pa.len()];
+        for c in curves {
+            let i = nearest(pressures_pa, c.confining_pressure_pa);
+            let name = format!(
+                "{kind}, σ3 = {:.3} {}",
+                unit.from_si(pressures_pa[i]),
+                unit.symbol
+            );
+            let s = Series::new(name, test_color(i), mark, points(c));
+            series.push(if named[i] { s.unlisted() } else { s });
+            named[i] = true;
+        }
+    }
+    Ok(Chart {
+        title: "Lab (solid) and calibrated DEM (dashed) stress-strain curves".into(),
+        x_label: "Axial strain (%)".into(),
+        y_label: format!("Deviator stress q ({})", unit.symbol),
+        series,
+        legend: Some(LegendCorner::LowerRight),
+        ..Chart::default()
+    })
+}
+
+/// Lab and DEM failure points with their least-squares Mohr-Coulomb lines.
+pub fn envelopes_chart(lab: &Analysis, dem: &Analysis, units: StressUnits) -> Result<Chart> {
+    let unit = units.unit();
+    let mut series = Vec::new();
+    for (kind, analysis, color, line) in [
+        ("lab", lab, FIT_COLOR, Mark::Line),
+        ("DEM", dem, NEUTRAL_COLOR, Mark::Dashed),
+    ] {
+        let points = &analysis.envelope.points;
+        if points.is_empty() {
+            return Err(Error::analysis(
+                "figure `envelopes`",
+                format!("no {kind} failure points"),
+            ));
+        }
+        let markers = points
+            .iter()
+            .map(|p| (unit.from_si(p.sigma3_pa), unit.from_si(p.sigma1_pa)))
+            .collect();
+        series.push(Series::new(
+            format!("{kind} peaks"),
+            color,
+            Mark::Markers,
+            markers,
+        ));
+        if let Some(fit) = envelope_fit(points) {
+            let high = points.iter().map(|p| p.sigma3_pa).fold(0.0f64, f64::max);
+            let ends = [0.0, high].map(|s| (unit.from_si(s), unit.from_si(fit.predict(s))));
+            series.push(Series::new(
+                format!(
+                    "{kind} envelope σ1 = {:.3} σ3 + {:.4} {}",
+                    fit.slope,
+                    unit.from_si(fit.intercept),
+                    unit.symbol
+                ),
+                color,
+                line,
+                ends.to_vec(),
+            ));
+        }
+    }
+    Ok(Chart {
+        title: "Failure envelopes: lab and calibrated DEM".into(),
+        x_label: format!("Confining stress σ3 ({})", unit.symbol),
+        y_label: format!("Peak axial stress σ1 ({})", unit.symbol),
+        series,
+        legend: Some(LegendCorner::LowerRight),
+        ..Chart::default()
+    })
+}
+
+/// The score (largest weighted relative error, %) after each evaluation against the DEM runs
+/// used so far, with the tolerance as a line.
+pub fn error_chart(runs_and_scores: &[(usize, f64)], tolerance: f64) -> Result<Chart> {
+    if runs_and_scores.is_empty() {
+        return Err(Error::analysis("figure `error per run`", "no evaluations"));
+    }
+    let points: Vec<(f64, f64)> = runs_and_scores
+        .iter()
+        .map(|&(runs, score)| (runs as f64, 100.0 * score))
+        .collect();
+    let last = points.last().map_or(1.0, |p| p.0);
+    Ok(Chart {
+        title: "Calibration error per evaluation".into(),
+        x_label: "DEM runs used".into(),
+        y_label: "Largest relative error (%)".into(),
+        series: vec![
+            Series::new("evaluation", test_color(0), Mark::Markers, points.clone()),
+            Series::new("path", test_color(0), Mark::Line, points).unlisted(),
+            Series::new(
+                format!("tolerance {:.1} %", 100.0 * tolerance),
+                FIT_COLOR,
+                Mark::Dashed,
+                vec![(0.0, 100.0 * tolerance), (last, 100.0 * tolerance)],
+            ),
+        ],
+        y_range: Some((0.0, 100.0 * tolerance)),
+        legend: Some(LegendCorner::UpperRight),
+        ..Chart::default()
+    })
+}
+
+/// The three calibration figures as (file name, SVG).
+pub fn calibration_figures(
+    lab: (&[Curve], &Analysis),
+    dem: (&[Curve], &Analysis),
+    pressures_pa: &[f64],
+    runs_and_scores: &[(usize, f64)],
+    tolerance: f64,
+    units: StressUnits,
+) -> Result<Vec<(&'static str, String)>> {
+    Ok(vec![
+        (
+            "curves.svg",
+            series_chart(&overlay_chart(lab.0, dem.0, pressures_pa, units)?)?,
+        ),
+        (
+            "envelopes.svg",
+            series_chart(&envelopes_chart(lab.1, dem.1, units)?)?,
+        ),
+        (
+            "error.svg",
+            series_chart(&error_chart(runs_and_scores, tolerance)?)?,
+        ),
+    ])
+}
