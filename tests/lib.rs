@@ -2,6 +2,7 @@
 //! Each module opens with the invariant or behaviour it checks.
 
 mod analysis;
+mod calibrate;
 mod dem;
 mod labdata;
 mod report;

@@ -7,8 +7,8 @@
 //!   and the peaks do not depend on it.
 //!
 //! Only the shape coordinates (strength ratios, friction, kn/ks, ...) need finite
-//! differences, one evaluation each. The loop then takes damped Gauss-Newton steps inside a
-//! trust region, updating the Jacobian with Broyden's rank-one formula after every evaluation;
+//! differences, one evaluation each. The loop then takes Levenberg-Marquardt steps,
+//! updating the Jacobian with Broyden's rank-one formula after every evaluation;
 //! a coordinate pushed against a bound is frozen and the step re-solved without it.
 //! The free stiffnesses move together (their ratios stay at the template's values).
 
@@ -23,11 +23,15 @@ use nalgebra::{DMatrix, DVector};
 const FD_LOG_STEP: f64 = 0.1;
 /// Finite-difference step of a linear coordinate, fraction of its range.
 const FD_LINEAR_STEP: f64 = 0.05;
-/// Largest and smallest trust-region radius, coordinate units (inf-norm).
-const MAX_RADIUS: f64 = 1.0;
-const MIN_RADIUS: f64 = 1e-3;
-/// Relative Levenberg damping of the normal equations.
-const DAMPING: f64 = 1e-8;
+/// Largest step of any coordinate in one iteration (a log step of 0.5 is a factor 1.65).
+const MAX_STEP: f64 = 0.5;
+/// Marquardt damping (relative to the diagonal of J^T J): start, smallest, and the value
+/// beyond which the loop gives up (the step has shrunk to nothing).
+const DAMPING_START: f64 = 1e-2;
+const DAMPING_MIN: f64 = 1e-6;
+const DAMPING_MAX: f64 = 1e4;
+/// Factor the damping grows by after a worse step and shrinks by after a better one.
+const DAMPING_FACTOR: f64 = 10.0;
 
 /// One search coordinate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,9 +181,9 @@ fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix
     }
 }
 
-/// The damped Gauss-Newton step over the free coordinates (`frozen` ones stay), scaled into
-/// the trust region.
-fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], radius: f64) -> Vec<f64> {
+/// The Levenberg-Marquardt step over the free coordinates (`frozen` ones stay), with no
+/// coordinate moving more than [`MAX_STEP`].
+fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], damping: f64) -> Vec<f64> {
     let cols: Vec<usize> = (0..j.ncols()).filter(|&c| !frozen[c]).collect();
     let mut d = vec![0.0; j.ncols()];
     if cols.is_empty() {
@@ -193,15 +197,15 @@ fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], radius: f64) -> Vec<f64> {
         .fold(0.0f64, f64::max)
         .max(1e-30);
     for i in 0..a.nrows() {
-        a[(i, i)] += DAMPING * scale;
+        a[(i, i)] += damping * a[(i, i)].max(1e-12 * scale);
     }
     let b = -(sub.transpose() * rv);
     let Some(sol) = a.lu().solve(&b) else {
         return d;
     };
     let largest = sol.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let shrink = if largest > radius {
-        radius / largest
+    let shrink = if largest > MAX_STEP {
+        MAX_STEP / largest
     } else {
         1.0
     };
@@ -271,19 +275,22 @@ pub fn run(
             Err(Refusal::Budget) => return Ok(Stop::BudgetExhausted),
             Err(Refusal::Failed(err)) => return Err(err),
         };
+        if e.score <= tolerance {
+            return Ok(Stop::Converged);
+        }
         if moved != 0.0 {
             for i in 0..jac.nrows() {
                 jac[(i, c)] = (e.residuals[i] - best.residuals[i]) / moved;
             }
         }
     }
-    let mut radius = MAX_RADIUS;
+    let mut damping = DAMPING_START;
     loop {
         if best.score <= tolerance {
             return Ok(Stop::Converged);
         }
         let mut frozen = vec![false; m];
-        let mut d = step(&jac, &best.residuals, &frozen, radius);
+        let mut d = step(&jac, &best.residuals, &frozen, damping);
         // Freeze coordinates the step pushes out of their bounds, then re-solve without them.
         let clamped = layout.to_coords(space, &layout.to_values(space, &add(&x, &d)));
         let mut pushed = false;
@@ -294,12 +301,12 @@ pub fn run(
             }
         }
         if pushed {
-            d = step(&jac, &best.residuals, &frozen, radius);
+            d = step(&jac, &best.residuals, &frozen, damping);
         }
         let values = layout.to_values(space, &add(&x, &d));
         let x_try = layout.to_coords(space, &values);
         let dx: Vec<f64> = x_try.iter().zip(&x).map(|(a, b)| a - b).collect();
-        if dx.iter().all(|v| v.abs() < 1e-12) || radius < MIN_RADIUS {
+        if dx.iter().all(|v| v.abs() < 1e-12) || damping > DAMPING_MAX {
             let stop = if pushed {
                 Stop::UnreachableWithinBounds
             } else {
@@ -330,9 +337,9 @@ pub fn run(
             physics_columns(&layout, &rows, &e, &mut jac);
             best = e;
             x = x_try;
-            radius = (2.0 * radius).min(MAX_RADIUS);
+            damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);
         } else {
-            radius /= 2.0;
+            damping *= DAMPING_FACTOR;
         }
     }
 }

@@ -1,0 +1,357 @@
+//! Integration tests of `triax::calibrate` on the closed-form surrogate (a test double that
+//! obeys the parallel-bond scaling relations): the physics-informed loop reaches every peak
+//! within 2 % in at most 30 runs and needs fewer runs than plain Nelder-Mead; a resumed run
+//! after a kill (log cut mid-line) ends where an uninterrupted one does; bounds that exclude
+//! the target give an honest status; config errors name the field.
+
+use std::path::{Path, PathBuf};
+use triax::calibrate::config::{self, Calibration};
+use triax::calibrate::outputs::Summary;
+use triax::calibrate::runlog::RUN_LOG_FILE;
+use triax::calibrate::surrogate::Surrogate;
+use triax::calibrate::targets::lab_targets;
+use triax::calibrate::{Method, Options, Outcome, Stop, TriaxialModel, calibrate};
+use triax::labdata::synth::write_preset;
+use triax::scene::triaxial::spec::TriaxialFile;
+
+/// Table 4.2 hydrostone micro-properties: the starting point of every calibration here.
+const SCENE: &str = r#"
+kind = "triaxial"
+[specimen]
+diameter = "1 in"
+height = "2 in"
+radius_min = "500 um"
+radius_max = "750 um"
+particles = 15102
+material = "hydrostone"
+[materials.hydrostone]
+kn = 2e7
+kn_over_ks = 3.5
+friction = 0.56
+[materials.hydrostone.parallel_bond]
+kn = 6.56e12
+kn_over_ks = 3.5
+radius_multiplier = 0.85
+normal_strength = "40 MPa"
+shear_strength = 4e7
+[loading]
+confining = "300 psi"
+"#;
+
+/// Strengths, friction and both stiffnesses free; peaks and E are targets.
+const CONFIG: &str = r#"
+scene = "scene.toml"
+method = "physics"
+packings = 1
+[lab]
+paths = ["lab"]
+[free."hydrostone.parallel_bond.normal_strength"]
+lower = "5 MPa"
+upper = "400 MPa"
+scale = "log"
+[free."hydrostone.parallel_bond.shear_strength"]
+lower = "5 MPa"
+upper = "400 MPa"
+scale = "log"
+[free."hydrostone.friction"]
+lower = 0.1
+upper = 2.0
+[free."hydrostone.kn"]
+lower = 1e6
+upper = 1e9
+scale = "log"
+[free."hydrostone.parallel_bond.kn"]
+lower = 1e11
+upper = 1e14
+scale = "log"
+[targets]
+youngs_modulus_weight = 1.0
+[budget]
+dem_runs = 30
+"#;
+
+/// A fresh folder with the hydrostone lab preset, the scene and a config.
+fn setup(name: &str, config: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("triax-calibrate-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    write_preset("hydrostone", &dir.join("lab")).unwrap();
+    std::fs::write(dir.join("scene.toml"), SCENE).unwrap();
+    std::fs::write(dir.join("calibration.toml"), config).unwrap();
+    dir
+}
+
+fn run(dir: &Path, cal: &Calibration, out: &str, resume: bool, workers: usize) -> Outcome {
+    let lab = lab_targets(cal).unwrap();
+    let opts = Options {
+        out_dir: dir.join(out),
+        resume,
+        workers,
+        progress: false,
+    };
+    calibrate(cal, &lab, &Surrogate, &opts).unwrap()
+}
+
+fn summary(dir: &Path, out: &str) -> Summary {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(out).join("summary.json")).unwrap())
+        .unwrap()
+}
+
+#[test]
+fn physics_loop_reaches_every_peak_within_two_percent_in_at_most_30_runs() {
+    let dir = setup("physics", CONFIG);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    eprintln!(
+        "physics: status {:?}, {} runs, {:.4} s, max peak error {:.4}, score {:.4}",
+        s.status, s.dem_runs, s.wall_time_s, s.max_relative_error, s.score
+    );
+    assert_eq!(s.status, Stop::Converged);
+    assert!(s.dem_runs <= 30, "{} runs", s.dem_runs);
+    assert_eq!(s.targets.len(), 4);
+    for t in &s.targets {
+        assert!(t.relative_error.abs() <= 0.02, "{t:?}");
+        let recomputed = t.dem_peak_pa / t.lab_peak_pa - 1.0;
+        assert!((recomputed - t.relative_error).abs() < 1e-12);
+    }
+    // E is a target with weight 1: within the same 2 %.
+    let (lab_e, dem_e) = (
+        s.lab.youngs_modulus_pa.unwrap(),
+        s.dem.youngs_modulus_pa.unwrap(),
+    );
+    assert!((dem_e / lab_e - 1.0).abs() <= 0.02, "E {dem_e} vs {lab_e}");
+    // The lab side is the hydrostone preset: UCS 5846 psi, f = 0.56 (Mohr-Coulomb exact,
+    // so the fit recovers it to the 1e-3 level of the sampled peaks).
+    let psi = triax::units::PSI;
+    assert!((s.lab.ucs_pa.unwrap() / (5846.0 * psi) - 1.0).abs() < 5e-3);
+    assert!((s.lab.friction_coefficient.unwrap() - 0.56).abs() < 5e-3);
+    // calibrated.toml is a full triaxial scene carrying the calibrated values, and running it
+    // again reproduces the reported peaks.
+    let text = std::fs::read_to_string(dir.join("out/calibrated.toml")).unwrap();
+    let scene: TriaxialFile = toml::from_str(&text).unwrap();
+    let spec = scene.resolve().unwrap();
+    let pb = spec.materials[0].parallel_bond.as_ref().unwrap();
+    assert_eq!(
+        pb.normal_strength_pa,
+        s.parameters["hydrostone.parallel_bond.normal_strength"]
+    );
+    for t in &s.targets {
+        let again = Surrogate
+            .run(&spec, t.confining_pressure_pa, spec.seed)
+            .unwrap();
+        let peak = again
+            .curve
+            .deviator_stress_pa
+            .iter()
+            .copied()
+            .fold(f64::MIN, f64::max)
+            + t.confining_pressure_pa;
+        assert!((peak / t.dem_peak_pa - 1.0).abs() < 1e-9);
+    }
+    for f in [
+        "table.md",
+        "table.csv",
+        "curves.svg",
+        "envelopes.svg",
+        "error.svg",
+        RUN_LOG_FILE,
+    ] {
+        assert!(dir.join("out").join(f).is_file(), "{f}");
+    }
+    let log = std::fs::read_to_string(dir.join("out").join(RUN_LOG_FILE)).unwrap();
+    assert_eq!(
+        log.lines().count(),
+        outcome.dem_runs,
+        "one log line per distinct run"
+    );
+    let table = std::fs::read_to_string(dir.join("out/table.md")).unwrap();
+    assert!(
+        table.contains("| UCS (MPa) |") && table.contains("Poisson"),
+        "{table}"
+    );
+}
+
+#[test]
+fn plain_nelder_mead_needs_more_runs_on_the_same_problem() {
+    let physics_dir = setup("cmp-physics", CONFIG);
+    let cal = config::load(&physics_dir.join("calibration.toml")).unwrap();
+    let physics = run(&physics_dir, &cal, "out", false, 0);
+    let plain_config = CONFIG
+        .replace("method = \"physics\"", "method = \"nelder_mead\"")
+        .replace("dem_runs = 30", "dem_runs = 2000");
+    let plain_dir = setup("cmp-plain", &plain_config);
+    let plain_cal = config::load(&plain_dir.join("calibration.toml")).unwrap();
+    assert_eq!(plain_cal.method, Method::NelderMead);
+    let plain = run(&plain_dir, &plain_cal, "out", false, 0);
+    eprintln!(
+        "physics: {:?} in {} runs ({:.4} s); nelder-mead: {:?} in {} runs ({:.4} s), best score {:.4}",
+        physics.stop,
+        physics.dem_runs,
+        physics.wall_time_s,
+        plain.stop,
+        plain.dem_runs,
+        plain.wall_time_s,
+        plain.best.score
+    );
+    assert_eq!(physics.stop, Stop::Converged);
+    assert!(physics.dem_runs < plain.dem_runs);
+    // Runs to reach 2 % (or never): the plain optimiser's first evaluation within tolerance.
+    let plain_to_tol = plain
+        .history
+        .iter()
+        .find(|e| e.score <= 0.02)
+        .map_or(usize::MAX, |e| e.runs_after);
+    assert!(physics.dem_runs < plain_to_tol);
+}
+
+#[test]
+fn resume_after_a_kill_mid_write_ends_where_an_uninterrupted_run_does() {
+    let dir = setup("resume", CONFIG);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let full = run(&dir, &cal, "full", false, 1);
+    // Simulate SIGKILL: keep half of the log's lines plus half of the next line.
+    let log = std::fs::read_to_string(dir.join("full").join(RUN_LOG_FILE)).unwrap();
+    let lines: Vec<&str> = log.split_inclusive('\n').collect();
+    let keep = lines.len() / 2;
+    let mut cut: String = lines[..keep].concat();
+    cut.push_str(&lines[keep][..lines[keep].len() / 2]);
+    std::fs::create_dir_all(dir.join("resumed")).unwrap();
+    std::fs::write(dir.join("resumed").join(RUN_LOG_FILE), cut).unwrap();
+    let resumed = run(&dir, &cal, "resumed", true, 2);
+    assert_eq!(resumed.best.values, full.best.values);
+    assert_eq!(resumed.stop, full.stop);
+    assert_eq!(resumed.dem_runs, full.dem_runs);
+    assert!(
+        resumed.warnings.iter().any(|w| w.contains("half-written")),
+        "{:?}",
+        resumed.warnings
+    );
+    let (a, b) = (summary(&dir, "full"), summary(&dir, "resumed"));
+    assert_eq!(a.targets, b.targets);
+    assert_eq!(a.parameters, b.parameters);
+    // Only the runs after the cut were simulated again: the log has every run once.
+    let relog = std::fs::read_to_string(dir.join("resumed").join(RUN_LOG_FILE)).unwrap();
+    assert_eq!(relog.lines().count(), full.dem_runs);
+    assert!(
+        relog
+            .lines()
+            .all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+    );
+}
+
+#[test]
+fn bounds_that_exclude_the_target_give_an_honest_status() {
+    // Friction capped at 0.4 and strengths within 35-45 MPa: the surrogate's envelope slope
+    // cannot reach the lab's n = 2.91 (f = 0.56), whatever the strength level.
+    let narrow = CONFIG
+        .replace("lower = 0.1\nupper = 2.0", "lower = 0.3\nupper = 0.4")
+        .replace(
+            "lower = \"5 MPa\"\nupper = \"400 MPa\"",
+            "lower = \"35 MPa\"\nupper = \"45 MPa\"",
+        );
+    let dir = setup("unreachable", &narrow);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    eprintln!(
+        "unreachable: {:?} after {} runs, max error {:.4}",
+        s.status, s.dem_runs, s.max_relative_error
+    );
+    assert_eq!(s.status, Stop::UnreachableWithinBounds);
+    assert!(s.status_note.starts_with("NOT converged"));
+    assert!(s.max_relative_error > 0.02);
+    // The friction sits on its upper bound in the reported compromise.
+    assert_eq!(s.parameters["hydrostone.friction"], 0.4);
+    assert!(outcome.dem_runs <= 30);
+    let table = std::fs::read_to_string(dir.join("out/table.md")).unwrap();
+    assert!(table.contains("NOT converged"));
+}
+
+#[test]
+fn packing_scatter_is_reported() {
+    let config = CONFIG
+        .replace("packings = 1", "packings = 3")
+        .replace("dem_runs = 30", "dem_runs = 120");
+    let dir = setup("scatter", &config);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    assert_eq!(cal.seeds, vec![1, 2, 3]);
+    run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    assert_eq!(s.scatter.packings, 3);
+    // The surrogate's seed factor lies within +-1 %, so the sample sd of three draws is
+    // positive and below 1.0 % * sqrt(3/2) (its largest possible value for values in [-1, 1] %).
+    for sd in &s.scatter.peak_relative_sd {
+        assert!(*sd > 0.0 && *sd < 0.01 * 1.5f64.sqrt(), "{sd}");
+    }
+}
+
+#[test]
+fn config_errors_name_the_field() {
+    let cases = [
+        (
+            CONFIG.replace("hydrostone.friction\"]", "hydrostone.stickiness\"]"),
+            "free.\"hydrostone.stickiness\"",
+        ),
+        (
+            CONFIG.replace("lower = 0.1\nupper = 2.0", "lower = 2.0\nupper = 0.1"),
+            "free.\"hydrostone.friction\".upper",
+        ),
+        (
+            CONFIG.replace("\"hydrostone.kn\"]", "\"granite.kn\"]"),
+            "granite",
+        ),
+        (CONFIG.replace("packings = 1", "packings = 0"), "packings"),
+        (
+            CONFIG.replace("lower = \"5 MPa\"", "lower = \"5 in\""),
+            "free.\"hydrostone.parallel_bond.normal_strength\".lower",
+        ),
+        (
+            CONFIG.replace("dem_runs = 30", "dem_runs = 30\nwall = 3"),
+            "calibration.toml:",
+        ),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let dir = setup(&format!("bad{i}"), text);
+        let err = config::load(&dir.join("calibration.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "case {i}: `{err}` lacks `{needle}`");
+    }
+}
+
+#[test]
+fn budget_smaller_than_one_evaluation_is_a_parameter_error() {
+    let dir = setup("tiny", &CONFIG.replace("dem_runs = 30", "dem_runs = 3"));
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let lab = lab_targets(&cal).unwrap();
+    let opts = Options {
+        out_dir: dir.join("out"),
+        resume: false,
+        workers: 1,
+        progress: false,
+    };
+    let err = calibrate(&cal, &lab, &Surrogate, &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("budget.dem_runs"), "{err}");
+}
+
+#[test]
+fn physics_steps_reach_half_a_percent_within_30_runs() {
+    // At 2 % a finite-difference probe may already hit the target; at 0.5 % the
+    // Levenberg-Marquardt steps have to do the work.
+    let dir = setup(
+        "tight",
+        &CONFIG.replace("packings = 1", "packings = 1\ntolerance = 0.005"),
+    );
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    eprintln!(
+        "physics at 0.5 %: {:?} in {} runs",
+        outcome.stop, outcome.dem_runs
+    );
+    assert_eq!(outcome.stop, Stop::Converged);
+    assert!(outcome.dem_runs <= 30);
+    assert!(outcome.best.score <= 0.005);
+}
