@@ -1,6 +1,7 @@
 //! Command-line interface (clap). Each subcommand lives in its own file.
 
 mod analyze;
+mod calibrate;
 mod fit;
 mod synth;
 
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Import load-frame records and derive properties and failure envelopes.
     Analyze(analyze::AnalyzeArgs),
+    /// Calibrate DEM micro-properties against lab peaks.
+    Calibrate(calibrate::CalibrateArgs),
     /// Fit failure envelopes to a table of peak stresses.
     Fit(fit::FitArgs),
     /// Write synthetic load-frame files (a preset, or one explicit test).
@@ -30,6 +33,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
         Command::Analyze(args) => analyze::run(args),
+        Command::Calibrate(args) => calibrate::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
     };

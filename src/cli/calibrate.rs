@@ -1,0 +1,90 @@
+//! `triax calibrate`: fit DEM micro-properties to lab peaks (config: `docs/calibration.md`).
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use triax::calibrate::outputs::{summary, table_markdown};
+use triax::calibrate::surrogate::Surrogate;
+use triax::calibrate::targets::lab_targets;
+use triax::calibrate::{Method, Options, TriaxialModel, calibrate, config, default_model};
+
+/// Calibrate DEM micro-properties against lab peak stresses (and optionally E and nu).
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// The calibration config (TOML; see docs/calibration.md).
+    #[arg(value_name = "CONFIG.toml")]
+    config: PathBuf,
+    /// Output folder: run log, calibrated.toml, summary.json, table.md/csv, figures.
+    #[arg(long, value_name = "DIR", default_value = "calibration")]
+    out: PathBuf,
+    /// Continue from the run log in DIR: logged runs are not run again.
+    #[arg(long)]
+    resume: bool,
+    /// Fidelity label passed to the model and recorded per run (overrides the config).
+    #[arg(long, value_name = "NAME")]
+    fidelity: Option<String>,
+    /// Worker threads for the runs of one evaluation (0: all cores).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    workers: usize,
+    /// Optimiser (overrides the config's `method`).
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// Simulator: `dem` (the DEM triaxial runner) or `surrogate`, a closed-form TEST DOUBLE
+    /// for trying the loop out; its numbers are not rock behaviour.
+    #[arg(long, value_enum, default_value_t = ModelArg::Dem)]
+    model: ModelArg,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ModelArg {
+    Dem,
+    Surrogate,
+}
+
+/// Runs `triax calibrate`.
+pub fn run(args: CalibrateArgs) -> Result<()> {
+    let mut cal = config::load(&args.config)?;
+    if let Some(f) = args.fidelity {
+        cal.fidelity = f;
+    }
+    if let Some(m) = args.method {
+        cal.method = m;
+    }
+    let model: Box<dyn TriaxialModel> = match args.model {
+        ModelArg::Dem => default_model(&cal)?,
+        ModelArg::Surrogate => {
+            eprintln!("warning: --model surrogate is a closed-form test double, not a DEM");
+            Box::new(Surrogate)
+        }
+    };
+    let lab = lab_targets(&cal)?;
+    let opts = Options {
+        out_dir: args.out.clone(),
+        resume: args.resume,
+        workers: args.workers,
+        progress: true,
+    };
+    let outcome = calibrate(&cal, &lab, model.as_ref(), &opts)
+        .with_context(|| format!("calibrating into {}", args.out.display()))?;
+    for w in &outcome.warnings {
+        eprintln!("warning: {w}");
+    }
+    let s = summary(&cal, &lab, &outcome);
+    for t in &s.targets {
+        println!(
+            "sigma3 {:>9.3} MPa: lab peak {:>9.3} MPa, DEM {:>9.3} MPa, error {:+.2} %",
+            t.confining_pressure_pa / 1e6,
+            t.lab_peak_pa / 1e6,
+            t.dem_peak_pa / 1e6,
+            100.0 * t.relative_error
+        );
+    }
+    print!("{}", table_markdown(&s));
+    println!(
+        "{} DEM runs, {:.1} s of run time; outputs in {}",
+        s.dem_runs,
+        s.wall_time_s,
+        args.out.display()
+    );
+    Ok(())
+}
