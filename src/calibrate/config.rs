@@ -200,7 +200,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         path.get(&template)?;
         let lower = value_si(&path, &f.lower, &format!("{field}.lower"))?;
         let upper = value_si(&path, &f.upper, &format!("{field}.upper"))?;
-        if !(upper > lower) {
+        if upper <= lower {
             return Err(Error::parameter(
                 format!("{field}.upper"),
                 format!("{upper} must be larger than lower ({lower})"),

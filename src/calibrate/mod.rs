@@ -109,7 +109,12 @@ pub fn calibrate(
         .iter()
         .min_by(|a, b| a.score.total_cmp(&b.score))
         .cloned()
-        .ok_or_else(|| Error::analysis("calibrate", "no evaluation was made"))?;
+        .ok_or_else(|| {
+            Error::parameter(
+                "budget.dem_runs",
+                "too small for one evaluation (confining pressures x packings runs)",
+            )
+        })?;
     let (dem_runs, wall_time_s) = ev.usage();
     progress.finish(&format!("{stop:?}"));
     let outcome = Outcome {

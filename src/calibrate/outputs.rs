@@ -135,6 +135,27 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         })
         .collect();
     let spread = &best.response.peak_spread;
+    let lab_props = properties(&lab.analysis, &lab.response);
+    let dem_props = properties(&best.analysis, &best.response);
+    let mut warnings = outcome.warnings.clone();
+    for (name, l, d) in [
+        ("UCS", lab_props.ucs_pa, dem_props.ucs_pa),
+        (
+            "friction coefficient",
+            lab_props.friction_coefficient,
+            dem_props.friction_coefficient,
+        ),
+    ] {
+        if let (Some(l), Some(d)) = (l, d) {
+            let error = d / l - 1.0;
+            if error.abs() > cal.tolerance {
+                warnings.push(format!(
+                    "the envelope {name} is not a target and differs from the lab's by {:+.1} % (peaks over a narrow sigma3 range do not pin it)",
+                    100.0 * error
+                ));
+            }
+        }
+    }
     Summary {
         status: outcome.stop,
         status_note: status_note(outcome.stop).into(),
@@ -147,8 +168,8 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         tolerance: cal.tolerance,
         dem_runs: outcome.dem_runs,
         wall_time_s: outcome.wall_time_s,
-        lab: properties(&lab.analysis, &lab.response),
-        dem: properties(&best.analysis, &best.response),
+        lab: lab_props,
+        dem: dem_props,
         scatter: Scatter {
             packings: cal.seeds.len(),
             peak_relative_sd: spread.clone(),
@@ -168,7 +189,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
                 max_relative_error: e.score,
             })
             .collect(),
-        warnings: outcome.warnings.clone(),
+        warnings,
     }
 }
 

@@ -245,3 +245,109 @@ impl ParamSpace {
         self.free.iter().map(|p| p.path.name.clone()).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = r#"
+kind = "triaxial"
+[specimen]
+diameter = "1 in"
+height = "2 in"
+radius_min = "500 um"
+radius_max = "750 um"
+particles = 1000
+material = "rock"
+[materials.rock]
+kn = 2e7
+kn_over_ks = 3.5
+friction = 0.56
+[materials.rock.parallel_bond]
+kn = 6.56e12
+kn_over_ks = 3.5
+radius_multiplier = 0.85
+normal_strength = "40 MPa"
+shear_strength = 4e7
+[loading]
+confining = "300 psi"
+"#;
+
+    #[test]
+    fn every_field_reads_back_what_was_written() {
+        let mut scene: TriaxialFile = toml::from_str(SCENE).unwrap();
+        for (k, (field, _)) in FIELDS.iter().enumerate() {
+            let path = ParamPath::parse(&format!("rock.{field}"), "free").unwrap();
+            let value = 0.1 + k as f64 * 0.01;
+            path.set(&mut scene, value).unwrap();
+            assert_eq!(path.get(&scene).unwrap(), value, "{field}");
+        }
+        // The strengths went in as SI numbers and resolve to the same Pa.
+        let spec = scene.resolve().unwrap();
+        let pb = spec.materials[0].parallel_bond.as_ref().unwrap();
+        assert_eq!(pb.normal_strength_pa, 0.1 + 7.0 * 0.01);
+    }
+
+    #[test]
+    fn strength_with_a_unit_reads_in_pa_and_roles_follow_the_field() {
+        let scene: TriaxialFile = toml::from_str(SCENE).unwrap();
+        let p = ParamPath::parse("rock.parallel_bond.normal_strength", "free").unwrap();
+        assert_eq!(p.get(&scene).unwrap(), 40e6);
+        assert_eq!(p.role, Role::Strength);
+        assert_eq!(
+            ParamPath::parse("rock.kn", "f").unwrap().role,
+            Role::Stiffness
+        );
+        assert_eq!(
+            ParamPath::parse("rock.friction", "f").unwrap().role,
+            Role::Shape
+        );
+    }
+
+    #[test]
+    fn bad_paths_name_the_context() {
+        let err = ParamPath::parse("rock", "free.\"rock\"")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("free.\"rock\"") && err.contains("MATERIAL.FIELD"),
+            "{err}"
+        );
+        let err = ParamPath::parse("rock.colour", "fixed.x")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("fixed.x") && err.contains("colour"), "{err}");
+        let scene: TriaxialFile = toml::from_str(SCENE).unwrap();
+        let err = ParamPath::parse("granite.kn", "f")
+            .unwrap()
+            .get(&scene)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("granite") && err.contains("rock"), "{err}");
+    }
+
+    #[test]
+    fn unit_coordinates_invert_on_both_scales() {
+        for scale in [Scale::Linear, Scale::Log] {
+            let p = FreeParam {
+                path: ParamPath::parse("rock.kn", "f").unwrap(),
+                lower: 1e6,
+                upper: 1e9,
+                scale,
+            };
+            for v in [1e6, 3.3e7, 1e9] {
+                let back = p.from_unit(p.to_unit(v));
+                assert!((back / v - 1.0).abs() < 1e-12, "{scale:?} {v} -> {back}");
+            }
+            assert_eq!(p.from_unit(1.5), 1e9, "clamped into the bounds");
+        }
+        let log = FreeParam {
+            path: ParamPath::parse("rock.kn", "f").unwrap(),
+            lower: 1e6,
+            upper: 1e9,
+            scale: Scale::Log,
+        };
+        // The geometric midpoint sits at u = 1/2 on the log scale.
+        assert!((log.to_unit(10f64.powf(7.5)) - 0.5).abs() < 1e-12);
+    }
+}

@@ -347,3 +347,107 @@ pub fn run(
 fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x + y).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibrate::params::{FreeParam, ParamPath};
+    use crate::scene::triaxial::spec::TriaxialFile;
+
+    #[test]
+    fn broyden_update_satisfies_the_secant_condition() {
+        let mut j = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
+        let (dx, dr) = ([0.3, -0.1], [0.5, 0.7]);
+        broyden(&mut j, &dx, &dr);
+        let got = &j * DVector::from_column_slice(&dx);
+        assert!((got[0] - dr[0]).abs() < 1e-12 && (got[1] - dr[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn step_solves_a_linear_problem_and_respects_frozen_coordinates() {
+        // r + J d = 0 with J = diag(2, 4), r = (-0.2, 0.4): d = (0.1, -0.1), up to the
+        // relative damping 1e-6 (the smallest the loop uses).
+        let j = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
+        let d = step(&j, &[-0.2, 0.4], &[false, false], DAMPING_MIN);
+        assert!(
+            (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6,
+            "{d:?}"
+        );
+        let d = step(&j, &[-0.2, 0.4], &[false, true], DAMPING_MIN);
+        assert_eq!(d[1], 0.0);
+        // A huge residual is capped at MAX_STEP.
+        let d = step(&j, &[-200.0, 0.0], &[false, false], DAMPING_MIN);
+        assert!((d[0] - MAX_STEP).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn coordinates_round_trip_and_stiffnesses_keep_their_ratio() {
+        let scene: TriaxialFile = toml::from_str(
+            r#"
+kind = "triaxial"
+[specimen]
+diameter = "1 in"
+height = "2 in"
+radius_min = "500 um"
+radius_max = "750 um"
+particles = 1000
+material = "rock"
+[materials.rock]
+kn = 2e7
+kn_over_ks = 3.5
+friction = 0.56
+[materials.rock.parallel_bond]
+kn = 6.56e12
+kn_over_ks = 3.5
+radius_multiplier = 0.85
+normal_strength = 4e7
+shear_strength = 2e7
+[loading]
+confining = 0
+"#,
+        )
+        .unwrap();
+        let free = |name: &str, lower: f64, upper: f64, scale| FreeParam {
+            path: ParamPath::parse(name, "free").unwrap(),
+            lower,
+            upper,
+            scale,
+        };
+        let space = ParamSpace {
+            template: scene,
+            free: vec![
+                free("rock.friction", 0.1, 2.0, Scale::Linear),
+                free("rock.kn", 1e6, 1e9, Scale::Log),
+                free("rock.parallel_bond.kn", 1e11, 1e14, Scale::Log),
+                free("rock.parallel_bond.normal_strength", 1e6, 1e9, Scale::Log),
+                free("rock.parallel_bond.shear_strength", 1e6, 1e9, Scale::Log),
+            ],
+        };
+        let v0 = space.initial().unwrap();
+        let layout = Layout::new(&space, v0.clone(), true);
+        assert_eq!(
+            layout.coords,
+            vec![
+                Coord::StrengthLevel,
+                Coord::StiffnessLevel,
+                Coord::StrengthRatio(4),
+                Coord::Shape(0)
+            ]
+        );
+        let x = layout.to_coords(&space, &v0);
+        let back = layout.to_values(&space, &x);
+        for (a, b) in v0.iter().zip(&back) {
+            assert!((a / b - 1.0).abs() < 1e-12);
+        }
+        assert!((x[2] - 0.5f64.ln()).abs() < 1e-12, "shear/normal = 1/2");
+        // Doubling the stiffness level doubles both stiffnesses.
+        let mut x2 = x.clone();
+        x2[1] += 2f64.ln();
+        let v2 = layout.to_values(&space, &x2);
+        assert!((v2[1] / v0[1] - 2.0).abs() < 1e-12 && (v2[2] / v0[2] - 2.0).abs() < 1e-12);
+        // Out-of-bounds coordinates come back clamped.
+        let mut x3 = x;
+        x3[3] = 5.0;
+        assert_eq!(layout.to_values(&space, &x3)[0], 2.0);
+    }
+}

@@ -23,11 +23,9 @@ impl Progress {
     /// Records `runs` used with the best error so far; `fresh` runs were just simulated
     /// (replayed runs do not count toward the ETA's rate).
     pub fn update(&self, runs: usize, best_error: f64, fresh: usize) {
+        self.0.set_position(runs as u64);
         if fresh == 0 {
-            self.0.set_position(runs as u64);
             self.0.reset_eta();
-        } else {
-            self.0.set_position(runs as u64);
         }
         self.0.set_message(format!("{:.2} %", 100.0 * best_error));
     }

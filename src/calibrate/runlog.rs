@@ -148,3 +148,98 @@ impl RunLog {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(seed: u64) -> RunEntry {
+        RunEntry {
+            key: RunKey {
+                params: [("rock.friction".to_string(), 0.1 + 0.2)]
+                    .into_iter()
+                    .collect(),
+                confining_pa: 2e6,
+                seed,
+                fidelity: "full".into(),
+            },
+            peak_deviator_pa: 4e7,
+            peak_sigma1_pa: 4.2e7,
+            youngs_modulus_pa: Some(6e9),
+            poisson_ratio: None,
+            wall_time_s: 1.5,
+            curve: Curve {
+                source: "test".into(),
+                confining_pressure_pa: 2e6,
+                axial_strain: vec![0.0, 1e-3],
+                deviator_stress_pa: vec![0.0, 4e7],
+                radial_strain: None,
+                volumetric_strain: None,
+                corrections: Vec::new(),
+            },
+        }
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("triax-runlog-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn appended_runs_replay_exactly_and_a_fresh_start_forgets_them() {
+        let dir = scratch("replay");
+        let (mut log, _) = RunLog::open(&dir, false).unwrap();
+        log.append(entry(1)).unwrap();
+        log.append(entry(2)).unwrap();
+        drop(log);
+        let (log, warnings) = RunLog::open(&dir, true).unwrap();
+        assert!(warnings.is_empty());
+        assert_eq!(log.len(), 2);
+        // Float keys survive the JSON round trip bit for bit (0.1 + 0.2 is not 0.3).
+        assert_eq!(log.get(&entry(2).key), Some(&entry(2)));
+        assert!(
+            log.get(&RunKey {
+                seed: 3,
+                ..entry(1).key
+            })
+            .is_none()
+        );
+        let (log, _) = RunLog::open(&dir, false).unwrap();
+        assert!(log.is_empty());
+    }
+
+    #[test]
+    fn a_cut_last_line_is_dropped_and_the_file_truncated_before_it() {
+        let dir = scratch("cut");
+        let (mut log, _) = RunLog::open(&dir, false).unwrap();
+        log.append(entry(1)).unwrap();
+        drop(log);
+        let path = dir.join(RUN_LOG_FILE);
+        let whole = std::fs::read_to_string(&path).unwrap();
+        let line = serde_json::to_string(&entry(2)).unwrap();
+        std::fs::write(&path, format!("{whole}{}", &line[..line.len() / 3])).unwrap();
+        let (mut log, warnings) = RunLog::open(&dir, true).unwrap();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains(":2:"), "{warnings:?}");
+        assert_eq!(log.len(), 1);
+        log.append(entry(3)).unwrap();
+        drop(log);
+        let (log, warnings) = RunLog::open(&dir, true).unwrap();
+        assert!(warnings.is_empty());
+        assert_eq!(log.len(), 2);
+    }
+
+    #[test]
+    fn a_broken_line_in_the_middle_is_an_error_naming_it() {
+        let dir = scratch("broken");
+        let (mut log, _) = RunLog::open(&dir, false).unwrap();
+        log.append(entry(1)).unwrap();
+        drop(log);
+        let path = dir.join(RUN_LOG_FILE);
+        let whole = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, format!("{{\"oops\": 1}}\n{whole}")).unwrap();
+        let err = RunLog::open(&dir, true).unwrap_err().to_string();
+        assert!(err.contains(&format!("{}:1", path.display())), "{err}");
+    }
+}

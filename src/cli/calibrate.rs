@@ -66,10 +66,10 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     };
     let outcome = calibrate(&cal, &lab, model.as_ref(), &opts)
         .with_context(|| format!("calibrating into {}", args.out.display()))?;
-    for w in &outcome.warnings {
+    let s = summary(&cal, &lab, &outcome);
+    for w in &s.warnings {
         eprintln!("warning: {w}");
     }
-    let s = summary(&cal, &lab, &outcome);
     for t in &s.targets {
         println!(
             "sigma3 {:>9.3} MPa: lab peak {:>9.3} MPa, DEM {:>9.3} MPa, error {:+.2} %",
