@@ -355,3 +355,42 @@ fn physics_steps_reach_half_a_percent_within_30_runs() {
     assert!(outcome.dem_runs <= 30);
     assert!(outcome.best.score <= 0.005);
 }
+
+#[test]
+fn cli_runs_the_example_with_the_surrogate_and_refuses_the_missing_dem() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let config = root.join("calibrations/hydrostone/calibration.toml");
+    let out = std::env::temp_dir().join(format!("triax-calibrate-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let triax = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_triax"))
+            .arg("calibrate")
+            .arg(&config)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = triax(&["--model", "surrogate", "--workers", "2"]);
+    let stdout = String::from_utf8_lossy(&ok.stdout);
+    assert!(
+        ok.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(stdout.contains("Converged"), "{stdout}");
+    let s = summary(&out, "");
+    assert!(s.dem_runs <= 30 && s.max_relative_error <= 0.02);
+    // Running again without --resume would overwrite the log: refused, naming the flag.
+    let again = triax(&["--model", "surrogate"]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    // With --resume everything is replayed: same parameters.
+    let resumed = triax(&["--model", "surrogate", "--resume"]);
+    assert!(resumed.status.success());
+    assert_eq!(summary(&out, "").parameters, s.parameters);
+    let dem = triax(&["--resume"]);
+    assert!(!dem.status.success());
+    assert!(String::from_utf8_lossy(&dem.stderr).contains("not available yet"));
+}

@@ -6,12 +6,15 @@ use super::config::Calibration;
 use super::model::TriaxialModel;
 use super::progress::Progress;
 use super::runlog::{RunEntry, RunKey, RunLog};
-use super::targets::{LabTargets, Response, analyze_model_curves, response_at};
+use super::targets::{
+    LabTargets, Response, analyze_model_curves, poisson_ratio, response_at, youngs_modulus,
+};
 use crate::analysis::properties::{PropertyOptions, test_properties};
 use crate::analysis::result::{Analysis, Curve};
 use crate::error::{Error, Result};
+use crate::scene::triaxial::spec::TriaxialSpec;
 use rayon::prelude::*;
-use std::collections::HashSet;
+use std::collections::{BTreeMap, HashSet};
 use std::sync::Mutex;
 
 /// One evaluated parameter set.
@@ -186,7 +189,7 @@ impl<'a> Evaluator<'a> {
                     .map(move |&seed| (p.confining_pa, seed))
             })
             .map(|(confining_pa, seed)| RunKey {
-                params: std::collections::BTreeMap::clone(&params),
+                params: params.clone(),
                 confining_pa,
                 seed,
                 fidelity: self.cal.fidelity.clone(),
@@ -194,11 +197,7 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    fn run_or_replay(
-        &self,
-        spec: &crate::scene::triaxial::spec::TriaxialSpec,
-        key: &RunKey,
-    ) -> Result<RunEntry> {
+    fn run_or_replay(&self, spec: &TriaxialSpec, key: &RunKey) -> Result<RunEntry> {
         if let Some(entry) = self.log.lock().expect("no panics holding the log").get(key) {
             return Ok(entry.clone());
         }
@@ -211,8 +210,8 @@ impl<'a> Evaluator<'a> {
             key: key.clone(),
             peak_deviator_pa: props.peak.deviator_stress_pa,
             peak_sigma1_pa: props.peak.sigma1_pa,
-            youngs_modulus_pa: super::targets::youngs_modulus(&props),
-            poisson_ratio: super::targets::poisson_ratio(&props),
+            youngs_modulus_pa: youngs_modulus(&props),
+            poisson_ratio: poisson_ratio(&props),
             wall_time_s: run.wall_time_s,
             curve: run.curve,
         };

@@ -109,12 +109,7 @@ pub fn calibrate(
         .iter()
         .min_by(|a, b| a.score.total_cmp(&b.score))
         .cloned()
-        .ok_or_else(|| {
-            Error::parameter(
-                "budget.dem_runs",
-                "too small for one evaluation (confining pressures x packings runs)",
-            )
-        })?;
+        .ok_or_else(budget_too_small)?;
     let (dem_runs, wall_time_s) = ev.usage();
     progress.finish(&format!("{stop:?}"));
     let outcome = Outcome {
@@ -130,12 +125,17 @@ pub fn calibrate(
 }
 
 /// The error when not even the first evaluation fits the budget.
+fn budget_too_small() -> Error {
+    Error::parameter(
+        "budget.dem_runs",
+        "too small for one evaluation (confining pressures x packings runs)",
+    )
+}
+
+/// The loop's answer when its first evaluation is refused.
 fn first_evaluation_refused(refusal: Refusal) -> Result<Stop> {
     match refusal {
-        Refusal::Budget => Err(Error::parameter(
-            "budget.dem_runs",
-            "too small for one evaluation (confining pressures x packings runs)",
-        )),
+        Refusal::Budget => Err(budget_too_small()),
         Refusal::Failed(e) => Err(e),
     }
 }

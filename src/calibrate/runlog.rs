@@ -62,7 +62,8 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// Opens `dir/runs.jsonl`: replays it with `resume`, else starts it empty.
+    /// Opens `dir/runs.jsonl`: replays it with `resume`; without, starts it empty (an
+    /// existing non-empty log is an error rather than being overwritten).
     /// Returns the log and warnings (a dropped, half-written last line).
     pub fn open(dir: &Path, resume: bool) -> Result<(RunLog, Vec<String>)> {
         let path = dir.join(RUN_LOG_FILE);
@@ -103,6 +104,15 @@ impl RunLog {
                 .map_err(|e| Error::io(&path, e))?;
             drop(file);
         } else {
+            if path.is_file() && std::fs::metadata(&path).is_ok_and(|m| m.len() > 0) {
+                return Err(Error::parameter(
+                    "--out",
+                    format!(
+                        "{} already holds runs: pass --resume to continue them, or choose another folder",
+                        path.display()
+                    ),
+                ));
+            }
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
             File::create(&path).map_err(|e| Error::io(&path, e))?;
         }
@@ -187,7 +197,7 @@ mod tests {
     }
 
     #[test]
-    fn appended_runs_replay_exactly_and_a_fresh_start_forgets_them() {
+    fn appended_runs_replay_exactly_and_are_never_overwritten() {
         let dir = scratch("replay");
         let (mut log, _) = RunLog::open(&dir, false).unwrap();
         log.append(entry(1)).unwrap();
@@ -205,8 +215,9 @@ mod tests {
             })
             .is_none()
         );
-        let (log, _) = RunLog::open(&dir, false).unwrap();
-        assert!(log.is_empty());
+        let err = RunLog::open(&dir, false).unwrap_err().to_string();
+        assert!(err.contains("--resume"), "{err}");
+        assert_eq!(RunLog::open(&dir, true).unwrap().0.len(), 2);
     }
 
     #[test]

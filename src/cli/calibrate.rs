@@ -81,7 +81,7 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     }
     print!("{}", table_markdown(&s));
     println!(
-        "{} DEM runs, {:.1} s of run time; outputs in {}",
+        "{} DEM runs, {:.3} s of run time; outputs in {}",
         s.dem_runs,
         s.wall_time_s,
         args.out.display()
