@@ -172,7 +172,7 @@ impl<'a> Evaluator<'a> {
 
     /// The run keys of one evaluation: pressure-major, then packing seed.
     fn keys(&self, values: &[f64]) -> Vec<RunKey> {
-        let params = self
+        let params: BTreeMap<String, f64> = self
             .cal
             .space
             .names()
