@@ -394,3 +394,22 @@ fn cli_runs_the_example_with_the_surrogate_and_refuses_the_missing_dem() {
     assert!(!dem.status.success());
     assert!(String::from_utf8_lossy(&dem.stderr).contains("not available yet"));
 }
+
+#[test]
+fn physics_loop_also_matches_poisson_ratio_with_kn_over_ks_free() {
+    // nu depends on kn/ks only (in the surrogate, as in P&C 2004): one more shape coordinate.
+    let config = CONFIG.replace("[targets]", "[targets]\npoisson_ratio_weight = 1.0")
+        + "[free.\"hydrostone.kn_over_ks\"]\nlower = 1.5\nupper = 12.0\n";
+    let dir = setup("nu", &config);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    eprintln!("physics with nu: {:?} in {} runs", s.status, s.dem_runs);
+    assert_eq!(s.status, Stop::Converged);
+    assert!(outcome.dem_runs <= 30);
+    let (lab_nu, dem_nu) = (s.lab.poisson_ratio.unwrap(), s.dem.poisson_ratio.unwrap());
+    assert!(
+        (dem_nu / lab_nu - 1.0).abs() <= 0.02,
+        "nu {dem_nu} vs {lab_nu}"
+    );
+}
