@@ -413,3 +413,49 @@ fn physics_loop_also_matches_poisson_ratio_with_kn_over_ks_free() {
         "nu {dem_nu} vs {lab_nu}"
     );
 }
+
+#[test]
+fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
+    // Lab peaks on a straight Mohr-Coulomb line up to sigma3 = 2 UCS (f = 0.56, n = 2.9);
+    // the surrogate's envelope is concave (sigma1 = sigma3 + U sqrt(1 + m sigma3/U)), so no
+    // parameter set puts all four peaks within 2 %: the loop must say it did not converge.
+    // (Its best compromise is about 11 %.)
+    use triax::labdata::synth::{SynthSpec, write_load_frame_file};
+    let dir = setup(
+        "model-limit",
+        &CONFIG.replace("dem_runs = 30", "dem_runs = 200"),
+    );
+    std::fs::remove_dir_all(dir.join("lab")).unwrap();
+    std::fs::create_dir_all(dir.join("lab")).unwrap();
+    for (i, sigma3) in [0.0, 20e6, 40e6, 80e6].into_iter().enumerate() {
+        let spec = SynthSpec {
+            ucs_pa: 40e6,
+            friction_coefficient: 0.56,
+            confining_pa: sigma3,
+            seed: 7 + i as u64,
+            ..SynthSpec::default()
+        };
+        std::fs::write(
+            dir.join(format!("lab/t{i}.txt")),
+            write_load_frame_file(&spec),
+        )
+        .unwrap();
+    }
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    eprintln!(
+        "model limit: {:?} after {} runs, score {:.4}",
+        s.status, s.dem_runs, s.score
+    );
+    assert_ne!(s.status, Stop::Converged);
+    assert!(s.score > 0.02);
+    assert!(
+        s.status_note.starts_with("NOT converged"),
+        "{}",
+        s.status_note
+    );
+    assert!(outcome.dem_runs <= 30);
+    let scene = std::fs::read_to_string(dir.join("out/calibrated.toml")).unwrap();
+    assert!(scene.starts_with("# Calibrated") && scene.contains("NOT converged"));
+}

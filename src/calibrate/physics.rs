@@ -30,6 +30,10 @@ const MAX_STEP: f64 = 0.5;
 const DAMPING_START: f64 = 1e-2;
 const DAMPING_MIN: f64 = 1e-6;
 const DAMPING_MAX: f64 = 1e4;
+/// The loop stalls after this many evaluations in a row that lower the best score by less
+/// than [`STALL_IMPROVEMENT`] (relative).
+const STALL_EVALUATIONS: usize = 4;
+const STALL_IMPROVEMENT: f64 = 0.01;
 /// Factor the damping grows by after a worse step and shrinks by after a better one.
 const DAMPING_FACTOR: f64 = 10.0;
 
@@ -285,6 +289,7 @@ pub fn run(
         }
     }
     let mut damping = DAMPING_START;
+    let (mut progress_mark, mut stale) = (best.score, 0);
     loop {
         if best.score <= tolerance {
             return Ok(Stop::Converged);
@@ -306,24 +311,13 @@ pub fn run(
         let values = layout.to_values(space, &add(&x, &d));
         let x_try = layout.to_coords(space, &values);
         let dx: Vec<f64> = x_try.iter().zip(&x).map(|(a, b)| a - b).collect();
-        if dx.iter().all(|v| v.abs() < 1e-12) || damping > DAMPING_MAX {
-            let stop = if pushed {
-                Stop::UnreachableWithinBounds
-            } else {
-                Stop::Stalled
-            };
-            return Ok(stop);
+        if dx.iter().all(|v| v.abs() < 1e-12) || damping > DAMPING_MAX || stale >= STALL_EVALUATIONS
+        {
+            return Ok(blocked_or(pushed, Stop::Stalled));
         }
         let e = match ev.evaluate(&values) {
             Ok(e) => e,
-            Err(Refusal::Budget) => {
-                let stop = if pushed {
-                    Stop::UnreachableWithinBounds
-                } else {
-                    Stop::BudgetExhausted
-                };
-                return Ok(stop);
-            }
+            Err(Refusal::Budget) => return Ok(blocked_or(pushed, Stop::BudgetExhausted)),
             Err(Refusal::Failed(err)) => return Err(err),
         };
         let dr: Vec<f64> = e
@@ -341,6 +335,21 @@ pub fn run(
         } else {
             damping *= DAMPING_FACTOR;
         }
+        if best.score < progress_mark * (1.0 - STALL_IMPROVEMENT) {
+            progress_mark = best.score;
+            stale = 0;
+        } else {
+            stale += 1;
+        }
+    }
+}
+
+/// Why the loop stopped short: a bound the step pushed against, or `other`.
+fn blocked_or(pushed: bool, other: Stop) -> Stop {
+    if pushed {
+        Stop::UnreachableWithinBounds
+    } else {
+        other
     }
 }
 
