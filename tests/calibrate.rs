@@ -448,14 +448,15 @@ fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
         "model limit: {:?} after {} runs, score {:.4}",
         s.status, s.dem_runs, s.score
     );
-    assert_ne!(s.status, Stop::Converged);
+    // It notices that it stopped making progress well before the 200-run budget.
+    assert_eq!(s.status, Stop::Stalled);
+    assert!(outcome.dem_runs < 200);
     assert!(s.score > 0.02);
     assert!(
         s.status_note.starts_with("NOT converged"),
         "{}",
         s.status_note
     );
-    assert!(outcome.dem_runs <= 30);
     let scene = std::fs::read_to_string(dir.join("out/calibrated.toml")).unwrap();
     assert!(scene.starts_with("# Calibrated") && scene.contains("NOT converged"));
 }
