@@ -97,7 +97,7 @@ impl<'a> Evaluator<'a> {
     /// Evaluates one parameter set (SI values, config order, inside the bounds).
     pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, Refusal> {
         let keys = self.keys(values);
-        let fresh = {
+        {
             let st = self
                 .state
                 .lock()
@@ -110,15 +110,16 @@ impl<'a> Evaluator<'a> {
             if st.used.len() + new > self.cal.max_runs || (new > 0 && over_time) {
                 return Err(Refusal::Budget);
             }
-            new
-        };
+        }
         let scene = self.cal.space.scene(values)?;
         let spec = scene.resolve()?;
-        let entries: Vec<RunEntry> = self.pool.install(|| {
+        let runs: Vec<(RunEntry, bool)> = self.pool.install(|| {
             keys.par_iter()
                 .map(|key| self.run_or_replay(&spec, key))
                 .collect::<Result<Vec<_>>>()
         })?;
+        let simulated = runs.iter().filter(|(_, fresh)| *fresh).count();
+        let entries: Vec<RunEntry> = runs.into_iter().map(|(entry, _)| entry).collect();
         let curves: Vec<Curve> = entries.iter().map(|e| e.curve.clone()).collect();
         let analysis = analyze_model_curves(&curves)?;
         let response = response_at(&analysis, &self.lab.points);
@@ -148,7 +149,7 @@ impl<'a> Evaluator<'a> {
             .iter()
             .map(|e| e.score)
             .fold(f64::INFINITY, f64::min);
-        self.progress.update(st.used.len(), best, fresh);
+        self.progress.update(st.used.len(), best, simulated);
         Ok(evaluation)
     }
 
@@ -197,9 +198,10 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    fn run_or_replay(&self, spec: &TriaxialSpec, key: &RunKey) -> Result<RunEntry> {
+    /// The logged run with this key, or a fresh one (appended to the log); `true` when fresh.
+    fn run_or_replay(&self, spec: &TriaxialSpec, key: &RunKey) -> Result<(RunEntry, bool)> {
         if let Some(entry) = self.log.lock().expect("no panics holding the log").get(key) {
-            return Ok(entry.clone());
+            return Ok((entry.clone(), false));
         }
         let mut spec = spec.clone();
         spec.confining_pa = key.confining_pa;
@@ -219,7 +221,7 @@ impl<'a> Evaluator<'a> {
             .lock()
             .expect("no panics holding the log")
             .append(entry.clone())?;
-        Ok(entry)
+        Ok((entry, true))
     }
 
     fn residuals(&self, dem: &Response) -> Result<Vec<f64>> {

@@ -70,8 +70,10 @@ pub struct Outcome {
     pub history: Vec<Evaluation>,
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
-    /// Summed wall time of those runs, s.
+    /// Summed wall time of those runs (logged times for replayed ones), s.
     pub wall_time_s: f64,
+    /// Wall-clock time of this call (a resumed calibration counts only its own), s.
+    pub elapsed_s: f64,
     /// Warnings (e.g. a dropped half-written run-log line).
     pub warnings: Vec<String>,
 }
@@ -91,6 +93,7 @@ pub fn calibrate(
     model: &dyn TriaxialModel,
     opts: &Options,
 ) -> Result<Outcome> {
+    let start = std::time::Instant::now();
     let (log, warnings) = RunLog::open(&opts.out_dir, opts.resume)?;
     let progress = Progress::new(cal.max_runs, opts.progress);
     let ev = Evaluator::new(cal, lab, model, log, opts.workers, &progress)?;
@@ -118,6 +121,7 @@ pub fn calibrate(
         history,
         dem_runs,
         wall_time_s,
+        elapsed_s: start.elapsed().as_secs_f64(),
         warnings,
     };
     outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;

@@ -79,8 +79,10 @@ pub struct Summary {
     pub tolerance: f64,
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
-    /// Summed wall time of those runs, s.
+    /// Summed wall time of those runs (logged times for replayed ones), s.
     pub wall_time_s: f64,
+    /// Wall-clock time of the calibrate call that wrote this summary, s.
+    pub elapsed_s: f64,
     /// Lab properties.
     pub lab: Properties,
     /// DEM properties at the calibrated values.
@@ -168,6 +170,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         tolerance: cal.tolerance,
         dem_runs: outcome.dem_runs,
         wall_time_s: outcome.wall_time_s,
+        elapsed_s: outcome.elapsed_s,
         lab: lab_props,
         dem: dem_props,
         scatter: Scatter {
