@@ -171,3 +171,50 @@ pub fn calibration_figures(
         ),
     ])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(sigma3: f64, peak: f64, seed: u64) -> Curve {
+        Curve {
+            source: format!("c{seed}"),
+            confining_pressure_pa: sigma3,
+            axial_strain: vec![0.0, 0.005, 0.01],
+            deviator_stress_pa: vec![0.0, peak, 0.5 * peak],
+            radial_strain: None,
+            volumetric_strain: None,
+            corrections: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn overlay_lists_each_kind_and_pressure_once_with_the_pressure_colour() {
+        let pressures = [2e6, 5e6];
+        let lab = [curve(2e6, 4e7, 1), curve(5e6, 5e7, 2)];
+        // Two DEM packings at 5 MPa: one legend entry, same colour as the lab test there.
+        let dem = [
+            curve(2e6, 4e7, 3),
+            curve(5.0e6, 5e7, 4),
+            curve(5.0e6, 5.1e7, 5),
+        ];
+        let chart = overlay_chart(&lab, &dem, &pressures, StressUnits::Mpa).unwrap();
+        assert_eq!(chart.series.len(), 5);
+        assert_eq!(chart.series.iter().filter(|s| s.in_legend).count(), 4);
+        assert_eq!(chart.series[1].color, chart.series[3].color);
+        assert_eq!(chart.series[3].color, chart.series[4].color);
+        assert_eq!(chart.series[1].mark, Mark::Line);
+        assert_eq!(chart.series[4].mark, Mark::Dashed);
+        // Strain in %, stress in MPa.
+        assert_eq!(chart.series[0].points[1], (0.5, 40.0));
+    }
+
+    #[test]
+    fn error_chart_plots_percent_and_rejects_no_history() {
+        let chart = error_chart(&[(4, 0.05), (8, 0.01)], 0.02).unwrap();
+        assert_eq!(chart.series[0].points, vec![(4.0, 5.0), (8.0, 1.0)]);
+        assert_eq!(chart.series[2].points, vec![(0.0, 2.0), (8.0, 2.0)]);
+        assert!(error_chart(&[], 0.02).is_err());
+        assert!(series_chart(&chart).unwrap().starts_with("<svg"));
+    }
+}
