@@ -54,6 +54,9 @@ pub struct ParticleSet {
     pub ext_force: Vec<Vec3>,
     /// Applied external moment in N m.
     pub ext_torque: Vec<Vec3>,
+    /// Index the particle had when it was added (stable across spatial sorting); outputs
+    /// name particles by it.
+    pub id: Vec<u32>,
 }
 
 impl ParticleSet {
@@ -86,6 +89,7 @@ impl ParticleSet {
         self.fixity.push(0);
         self.ext_force.push(Vec3::zeros());
         self.ext_torque.push(Vec3::zeros());
+        self.id.push(self.pos.len() as u32 - 1);
         self.pos.len() - 1
     }
 
@@ -99,9 +103,40 @@ impl ParticleSet {
         self.radius.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
+    /// Reorders the particles: new particle k is old particle `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&o| v[o as usize]).collect();
+        }
+        apply(&mut self.pos, order);
+        apply(&mut self.vel, order);
+        apply(&mut self.spin, order);
+        apply(&mut self.force, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.inertia, order);
+        apply(&mut self.inertial_mass, order);
+        apply(&mut self.inertial_inertia, order);
+        apply(&mut self.material, order);
+        apply(&mut self.fixity, order);
+        apply(&mut self.ext_force, order);
+        apply(&mut self.ext_torque, order);
+        apply(&mut self.id, order);
+    }
+
+    /// Current index of each original id (inverse of `id`).
+    pub fn index_of_ids(&self) -> Vec<u32> {
+        let mut inv = vec![0u32; self.len()];
+        for (k, &id) in self.id.iter().enumerate() {
+            inv[id as usize] = k as u32;
+        }
+        inv
+    }
+
     /// Bytes held by this set's vectors (their lengths, not capacities).
     pub fn memory_bytes(&self) -> usize {
         let n = self.len();
-        n * (7 * std::mem::size_of::<Vec3>() + 5 * std::mem::size_of::<f64>() + 4 + 1)
+        n * (7 * std::mem::size_of::<Vec3>() + 5 * std::mem::size_of::<f64>() + 4 + 4 + 1)
     }
 }

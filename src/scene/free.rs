@@ -260,9 +260,10 @@ fn run_with<L: ContactLaw>(
     let mut world = build::<L>(scene, path)?;
     let steps = step_count(&scene.run, world.timestep())?;
     let every = scene.output.every.unwrap_or((steps / 100).max(1)).max(1);
-    let chosen = match &scene.output.particles {
-        None => (0..world.particles.len()).collect(),
-        Some(ParticleSelection::All(s)) if s == "all" => (0..world.particles.len()).collect(),
+    let n = world.particles.len();
+    let ids: Vec<usize> = match &scene.output.particles {
+        None => (0..n).collect(),
+        Some(ParticleSelection::All(s)) if s == "all" => (0..n).collect(),
         Some(ParticleSelection::All(s)) => {
             return Err(Error::parameter(
                 "output.particles",
@@ -270,7 +271,7 @@ fn run_with<L: ContactLaw>(
             ));
         }
         Some(ParticleSelection::List(v)) => {
-            if let Some(&bad) = v.iter().find(|&&i| i >= world.particles.len()) {
+            if let Some(&bad) = v.iter().find(|&&i| i >= n) {
                 return Err(Error::parameter(
                     "output.particles",
                     format!("no particle {bad}"),
@@ -279,6 +280,9 @@ fn run_with<L: ContactLaw>(
             v.clone()
         }
     };
+    // Outputs name particles by their original index (the world sorted them spatially).
+    let index = world.particles.index_of_ids();
+    let chosen = ids.iter().map(|&id| index[id] as usize).collect();
     let mut history =
         HistoryWriter::create(out, &world, chosen, scene.output.contacts.unwrap_or(true))?;
     let bar = progress.then(|| indicatif::ProgressBar::new(steps));
@@ -426,6 +430,8 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
     for (k, w) in scene.walls.iter().enumerate() {
         world.add_wall(wall(k, w)?);
     }
+    // Cell order for memory locality; listed indices (bonds, outputs) are original ids.
+    world.sort_spatially();
     let seed = r.seed.unwrap_or(1);
     for (k, b) in scene.bonds.iter().enumerate() {
         install_bond(
@@ -594,6 +600,8 @@ fn install_bond<L: ContactLaw>(
         ));
     }
     let n = world.particles.len();
+    let index = world.particles.index_of_ids();
+    let mut pairs = Vec::new();
     for &[i, j] in b.pairs.iter().flatten() {
         if i >= n || j >= n || i == j {
             return Err(Error::parameter(
@@ -601,6 +609,7 @@ fn install_bond<L: ContactLaw>(
                 format!("bad pair [{i}, {j}] for {n} particles"),
             ));
         }
+        pairs.push((index[i] as usize, index[j] as usize));
     }
     match b.kind.as_str() {
         "contact" => {
@@ -613,7 +622,7 @@ fn install_bond<L: ContactLaw>(
             if let Some((a, c)) = materials {
                 world.install_contact_bonds(a, c, bond, b.gap)?;
             }
-            for &[i, j] in b.pairs.iter().flatten() {
+            for &(i, j) in &pairs {
                 world.add_contact_bond(i, j, bond)?;
             }
         }
@@ -632,7 +641,7 @@ fn install_bond<L: ContactLaw>(
                     .install_parallel_bonds(a, c, &p, b.gap, seed)
                     .map_err(|e| prefix(&field(""), e))?;
             }
-            for &[i, j] in b.pairs.iter().flatten() {
+            for &(i, j) in &pairs {
                 world
                     .add_parallel_bond(i, j, &p)
                     .map_err(|e| prefix(&field(""), e))?;

@@ -43,12 +43,13 @@ impl HistoryWriter {
             "bonds_intact".into(),
             "cracks".into(),
         ];
-        for q in &chosen {
+        for &q in &chosen {
+            let id = world.particles.id[q];
             for c in [
                 "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s",
                 "wz_rad_s",
             ] {
-                header.push(format!("p{q}_{c}"));
+                header.push(format!("p{id}_{c}"));
             }
         }
         for w in &world.walls {
@@ -95,7 +96,8 @@ impl HistoryWriter {
         })
     }
 
-    /// Appends the state of `world` (ball-wall contacts have `j` = `wall:NAME`).
+    /// Appends the state of `world`; particles are named by their ids (ball-wall contacts have
+    /// `j` = `wall:NAME`).
     pub fn record<L: ContactLaw>(&mut self, world: &World<L>) -> Result<()> {
         let p = &world.particles;
         let mut row = vec![
@@ -146,8 +148,8 @@ impl HistoryWriter {
                 writeln!(
                     f,
                     "{step},{time},{},{},{},{},{},{}",
-                    c.i,
-                    c.j,
+                    p.id[c.i as usize],
+                    p.id[c.j as usize],
                     c.overlap,
                     c.normal_force,
                     c.shear.norm(),
@@ -160,7 +162,7 @@ impl HistoryWriter {
                 writeln!(
                     f,
                     "{step},{time},{},wall:{name},{},{},{},false",
-                    c.i,
+                    p.id[c.i as usize],
                     c.overlap,
                     c.normal_force,
                     c.shear.norm()

@@ -98,3 +98,30 @@ fn one_and_two_threads_give_bitwise_identical_results() {
     assert_eq!(a.cracks, b.cracks);
     assert_eq!(a.walls, b.walls);
 }
+
+#[test]
+fn spatial_sorting_mid_run_keeps_the_dynamics() {
+    // Sorting renumbers particles and flips the A/B roles of some contacts and bonds; their
+    // stored shear forces and bond vectors must follow, so the sorted run continues the
+    // unsorted one (to rounding: the gather order changes).
+    let mut a = scene();
+    a.run(100).unwrap();
+    let mut b = a.clone();
+    b.sort_spatially();
+    // Both rebuild their lists (and re-evaluate the automatic timestep) at the same step.
+    a.invalidate_neighbors();
+    assert_ne!(b.particles.id, a.particles.id, "sorting changed nothing");
+    a.run(100).unwrap();
+    b.run(100).unwrap();
+    let index = b.particles.index_of_ids();
+    let mut worst = 0.0_f64;
+    for q in 0..a.particles.len() {
+        let k = index[a.particles.id[q] as usize] as usize;
+        worst = worst.max((a.particles.pos[q] - b.particles.pos[k]).norm());
+        worst = worst.max((a.particles.vel[q] - b.particles.vel[k]).norm() * a.timestep());
+    }
+    // Rounding differences only: below 1e-15 m (1e-12 of a radius) after 100 steps.
+    assert!(worst < 1e-15, "sorted run departs by {worst:e} m");
+    assert_eq!(a.cracks.len(), b.cracks.len());
+    assert_eq!(a.intact_bond_count(), b.intact_bond_count());
+}

@@ -40,7 +40,8 @@ pub struct Crack {
     pub time: f64,
     /// Step number of failure.
     pub step: u64,
-    /// The two particles.
+    /// Ids ([`ParticleSet::id`](crate::dem::ParticleSet)) of the two particles (the second is
+    /// `u32::MAX` for a ball-wall bond).
     pub particles: [u32; 2],
     /// Maximum tensile stress at the bond periphery at failure in Pa (parallel bond), or the
     /// tensile force in N (contact bond).
