@@ -27,6 +27,9 @@ use std::marker::PhantomData;
 /// therefore results, do not depend on the number of threads.
 const CHUNK: usize = 1024;
 
+/// How many offending particles a non-finite-state error names.
+const BAD_SHOWN: usize = 8;
+
 /// Global parameters of a world (PFC 4.0 defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -125,7 +128,7 @@ impl PassSums {
 }
 
 /// Per-chunk partial sums of the particle pass.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(Debug, Default, Clone)]
 struct MotionSums {
     kinetic: f64,
     damping_mid: f64,
@@ -133,7 +136,8 @@ struct MotionSums {
     external_mid: f64,
     external_pending: f64,
     max_disp2: f64,
-    bad: Option<usize>,
+    /// First few particles (indices) with a non-finite state.
+    bad: Vec<usize>,
 }
 
 /// Geometry of a ball-ball pair at the current positions.
@@ -782,11 +786,15 @@ impl<L: ContactLaw> World<L> {
             (false, false) => self.wall_pass::<false>(dt),
         };
         let motion = self.motion_pass(dt);
-        if let Some(q) = motion.bad {
+        if !motion.bad.is_empty() {
+            let ids: Vec<u32> = motion.bad.iter().map(|&q| self.particles.id[q]).collect();
             return Err(Error::Numerical {
                 message: format!(
-                    "non-finite position or velocity of particle {q} at step {} (t = {:e} s); timestep {:e} s",
-                    self.step_count, self.time, dt
+                    "non-finite position or velocity at step {} (t = {:e} s, timestep {:e} s) of particles {ids:?} (ids; first {} shown)",
+                    self.step_count,
+                    self.time,
+                    dt,
+                    ids.len()
                 ),
             });
         }
@@ -1099,14 +1107,14 @@ impl<L: ContactLaw> World<L> {
                     s.external_mid += sum.3;
                     s.external_pending += sum.4;
                     pos[k] += vel[k] * dt;
-                    if s.bad.is_none()
+                    if s.bad.len() < BAD_SHOWN
                         && !(pos[k]
                             .iter()
                             .chain(vel[k].iter())
                             .chain(spin[k].iter())
                             .all(|x| x.is_finite()))
                     {
-                        s.bad = Some(q);
+                        s.bad.push(q);
                     }
                     let d2 = ref_pos
                         .get(q)
@@ -1124,7 +1132,8 @@ impl<L: ContactLaw> World<L> {
             total.external_mid += s.external_mid;
             total.external_pending += s.external_pending;
             total.max_disp2 = total.max_disp2.max(s.max_disp2);
-            total.bad = total.bad.or(s.bad);
+            total.bad.extend(s.bad);
+            total.bad.truncate(BAD_SHOWN);
         }
         total
     }

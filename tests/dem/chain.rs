@@ -148,3 +148,18 @@ fn fixed_timestep_above_the_critical_estimate_is_refused() {
     );
     ok.step().unwrap();
 }
+
+#[test]
+fn non_finite_state_is_reported_with_step_and_particle() {
+    let (mut w, _, _) = chain(1, 1e-8, TimestepMode::Fixed { dt: 1e-7 });
+    w.run(3).unwrap();
+    w.particles.vel[7] = Vec3::new(f64::NAN, 0.0, 0.0);
+    let err = w.step().unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, triax::Error::Numerical { .. }), "{text}");
+    // The NaN reached the neighbours through their contacts within the same step.
+    assert!(
+        text.contains("particles [6, 7, 8]") && text.contains("step 3"),
+        "{text}"
+    );
+}

@@ -117,12 +117,18 @@ fn test1_hertz_sphere_sphere_normal_impact() {
 }
 
 #[test]
-fn test2_hertz_sphere_rigid_wall_normal_impact() {
-    // Al alloy and Mg alloy, R = 0.1 m, 0.2 m/s onto a rigid plane: R* = R, E* = E/(1-nu^2).
-    for (e, nu, rho) in [(70e9, 0.30, 2699.0), (40e9, 0.35, 1800.0)] {
-        let r: f64 = 0.1;
+fn test2_and_3_hertz_sphere_rigid_wall_normal_impact() {
+    // Al alloy and Mg alloy, R = 0.1 m, 0.2 m/s onto a rigid plane: R* = R, E* = E/(1-nu^2);
+    // and the elastic limit (e = 1) of test 3: Al oxide and cast iron, R = 2.5 mm, 3.9 m/s.
+    for (e, nu, rho, r, v) in [
+        (70e9, 0.30, 2699.0, 0.1, 0.2),
+        (40e9, 0.35, 1800.0, 0.1, 0.2),
+        (380e9, 0.23, 4000.0, 0.0025, 3.9),
+        (100e9, 0.25, 7000.0, 0.0025, 3.9),
+    ] {
+        let r: f64 = r;
         let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        let (delta, force, time) = hertz_closed_form(e / (1.0 - nu * nu), r, m, 0.2);
+        let (delta, force, time) = hertz_closed_form(e / (1.0 - nu * nu), r, m, v);
         let mut w: World<HertzMindlin> = World::new(
             vec![hertz_material("m", e, nu, rho)],
             undamped(time / 2000.0),
@@ -145,7 +151,7 @@ fn test2_hertz_sphere_rigid_wall_normal_impact() {
             rigid,
         ));
         let b = w.add_particle(Vec3::new(0.0, 0.0, r + 1e-8), r, 0).unwrap();
-        w.particles.vel[b] = Vec3::new(0.0, 0.0, -0.2);
+        w.particles.vel[b] = Vec3::new(0.0, 0.0, -v);
         let Impact {
             overlap: u,
             force: f,
