@@ -99,9 +99,16 @@ fn throughput(c: &mut Criterion) {
             if bonded { "hydrostone_bonded" } else { "sand" },
             if energy { "_energy" } else { "" }
         );
-        let mut group = c.benchmark_group(name);
+        let mut group = c.benchmark_group(name.as_str());
         group.sample_size(10);
         let base = packing(bonded, energy);
+        eprintln!(
+            "{name}: {} particles, {} contacts, {} bonds, {} B/particle",
+            base.particles.len(),
+            base.contact_count(),
+            base.bonds.len(),
+            base.memory_bytes() / base.particles.len()
+        );
         group.throughput(Throughput::Elements((base.particles.len() * steps) as u64));
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
