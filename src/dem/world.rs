@@ -287,6 +287,63 @@ impl<L: ContactLaw> World<L> {
         self.walls.len() - 1
     }
 
+    /// Removes wall `index` (e.g. a genesis vessel); later walls shift down by one and
+    /// their contacts keep their history.
+    pub fn remove_wall(&mut self, index: usize) {
+        self.walls.remove(index);
+        let w = index as u32;
+        self.wall_contacts.states.retain(|c| c.j != w);
+        for c in &mut self.wall_contacts.states {
+            if c.j > w {
+                c.j -= 1;
+            }
+        }
+        let keys: Vec<_> = self
+            .wall_contacts
+            .states
+            .iter()
+            .map(|c| (c.i, c.j))
+            .collect();
+        self.wall_contacts
+            .rebuild(&keys, self.particles.len(), false);
+        self.stale_pairs = true;
+        self.rebuild_due = true;
+    }
+
+    /// Multiplies every radius by `factor` (radius-expansion genesis), updating masses and
+    /// moments of inertia from the materials' densities.
+    pub fn scale_radii(&mut self, factor: f64) -> Result<()> {
+        crate::dem::material::positive("radius factor", factor)?;
+        for q in 0..self.particles.len() {
+            let r = self.particles.radius[q] * factor;
+            self.set_radius(q, r)?;
+        }
+        Ok(())
+    }
+
+    /// Sets the radius (m) of particle `q`, updating its mass and moment of inertia.
+    pub fn set_radius(&mut self, q: usize, radius: f64) -> Result<()> {
+        crate::dem::material::positive(&format!("particles[{q}].radius"), radius)?;
+        let p = &mut self.particles;
+        let density = self.materials[p.material[q] as usize].density;
+        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let inertia = 0.4 * mass * radius * radius;
+        p.radius[q] = radius;
+        p.mass[q] = mass;
+        p.inertia[q] = inertia;
+        p.inertial_mass[q] = mass;
+        p.inertial_inertia[q] = inertia;
+        self.rebuild_due = true;
+        Ok(())
+    }
+
+    /// Re-reads material and wall properties (call after editing `materials` or a wall's
+    /// `surface`).
+    pub fn properties_changed(&mut self) {
+        self.stale_pairs = true;
+        self.rebuild_due = true;
+    }
+
     /// Overrides the friction coefficient of contacts between materials `a` and `b` (an
     /// interface class).
     pub fn set_pair_friction(&mut self, a: usize, b: usize, friction: f64) {
@@ -1206,4 +1263,55 @@ fn validate_bond_params(p: &ParallelBondParams) -> Result<()> {
     non_negative("pb_nstren_std", p.tensile_std)?;
     non_negative("pb_sstren_std", p.shear_std)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::{Linear, WallShape};
+
+    fn two_balls() -> World<Linear> {
+        let m = Material::linear("m", 1000.0, 1e5, 1e5, 0.5);
+        let mut w: World<Linear> = World::new(vec![m], Params::default()).unwrap();
+        w.add_particle(Vec3::zeros(), 0.01, 0).unwrap();
+        w.add_particle(Vec3::new(0.03, 0.0, 0.0), 0.01, 0).unwrap();
+        w
+    }
+
+    #[test]
+    fn scaling_radii_scales_mass_by_the_cube_and_makes_contacts() {
+        let mut w = two_balls();
+        let m0 = w.particles.mass[0];
+        w.prepare().unwrap();
+        assert_eq!(w.contact_count(), 0);
+        w.scale_radii(1.6).unwrap();
+        assert!((w.particles.mass[0] / m0 - 1.6f64.powi(3)).abs() < 1e-12);
+        w.step().unwrap();
+        assert_eq!(w.contact_count(), 1, "radii 0.016 m at 0.03 m overlap");
+        assert!(w.scale_radii(-1.0).is_err());
+    }
+
+    #[test]
+    fn removing_a_wall_keeps_the_others_contacts() {
+        let mut w = two_balls();
+        let s = Material::linear("w", 1.0, 1e5, 1e5, 0.0).surface();
+        let floor = |z: f64| WallShape::Plane {
+            point: Vec3::new(0.0, 0.0, z),
+            normal: Vec3::z(),
+        };
+        w.add_wall(Wall::new("far", floor(-1.0), s));
+        w.add_wall(Wall::new("near", floor(-0.009), s));
+        w.step().unwrap();
+        assert_eq!(w.walls[1].contact_count, 2);
+        w.remove_wall(0);
+        w.step().unwrap();
+        assert_eq!(
+            (
+                w.walls.len(),
+                w.walls[0].name.as_str(),
+                w.walls[0].contact_count
+            ),
+            (1, "near", 2)
+        );
+    }
 }
