@@ -162,7 +162,15 @@ fn old_rel_vel(p: &ParticleSet, i: usize, j: usize, n_old: Vec3, u_old: f64) -> 
 }
 
 #[inline]
-fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
+/// `need_radius`, `need_mass`: whether the effective radius and mass are wanted (each costs a
+/// division; the linear law without a dashpot needs neither).
+fn pair_geometry(
+    p: &ParticleSet,
+    i: usize,
+    j: usize,
+    need_radius: bool,
+    need_mass: bool,
+) -> PairGeometry {
     let d = p.pos[j] - p.pos[i];
     let dist = d.norm();
     let n = if dist > 0.0 { d / dist } else { Vec3::z() };
@@ -179,8 +187,12 @@ fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
             rel_vel,
             rel_vel_old: Vec3::zeros(),
             twist_rate: 0.5 * (p.spin[i] + p.spin[j]).dot(&n),
-            r_eff: ra * rb / (ra + rb),
-            m_eff: ma * mb / (ma + mb),
+            r_eff: if need_radius {
+                ra * rb / (ra + rb)
+            } else {
+                0.0
+            },
+            m_eff: if need_mass { ma * mb / (ma + mb) } else { 0.0 },
         },
         arm_a,
         arm_b,
@@ -471,7 +483,7 @@ impl<L: ContactLaw> World<L> {
         let mut k = vec![(0.0, 0.0); p.len()];
         for c in &self.contacts.states {
             let (i, j) = (c.i as usize, c.j as usize);
-            let g = pair_geometry(p, i, j);
+            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
             if g.kin.overlap <= 0.0 && c.bond.is_none() {
                 continue;
             }
@@ -915,11 +927,12 @@ impl<L: ContactLaw> World<L> {
                             continue;
                         }
                     }
-                    let mut g = pair_geometry(p, i, j);
+                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                    let dashpot = L::damping_ratio(pair) > 0.0;
+                    let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
                     if ENERGY {
                         g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
                     }
-                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                     let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
                     *out = PairForce {
                         force: o.force,
@@ -964,7 +977,7 @@ impl<L: ContactLaw> World<L> {
                         continue;
                     }
                     let (i, j) = (b.i as usize, b.j as usize);
-                    let g = pair_geometry(p, i, j);
+                    let g = pair_geometry(p, i, j, false, false);
                     let o = b.update(
                         g.kin.normal,
                         g.kin.rel_vel,

@@ -37,6 +37,7 @@ fn compliances(s: &Surface) -> (f64, f64) {
 impl ContactLaw for HertzMindlin {
     type Pair = HertzPair;
     const NAME: &'static str = "hertz";
+    const NEEDS_RADIUS: bool = true;
     const TENSION: bool = false;
 
     fn pair(a: &Surface, b: &Surface) -> HertzPair {

@@ -24,6 +24,7 @@ pub struct LinearPair {
 impl ContactLaw for Linear {
     type Pair = LinearPair;
     const NAME: &'static str = "linear";
+    const NEEDS_RADIUS: bool = false;
     const TENSION: bool = true;
 
     fn pair(a: &Surface, b: &Surface) -> LinearPair {

@@ -25,6 +25,8 @@ pub trait ContactLaw: Send + Sync + 'static {
     const NAME: &'static str;
     /// True if the normal spring can carry tension (needed by contact bonds).
     const TENSION: bool;
+    /// True if the law uses the effective radius R* (otherwise it is not computed).
+    const NEEDS_RADIUS: bool;
     /// Combines the two sides of a contact.
     fn pair(a: &Surface, b: &Surface) -> Self::Pair;
     /// Friction coefficient of the pair.
@@ -93,9 +95,9 @@ pub struct Kinematics {
     pub rel_vel_old: Vec3,
     /// Mean spin of the pair about the normal in rad/s (rotates the shear force with the pair).
     pub twist_rate: f64,
-    /// Effective radius R* in m.
+    /// Effective radius R* in m (0 when the law does not use it).
     pub r_eff: f64,
-    /// Effective (inertial) mass m* in kg.
+    /// Effective (inertial) mass m* in kg (0 when the pair has no dashpot).
     pub m_eff: f64,
 }
 
