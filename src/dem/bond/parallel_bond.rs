@@ -5,7 +5,7 @@
 //! periphery (beam theory) are checked against the strengths every step.
 
 use super::CrackKind;
-use crate::dem::math::{Vec3, rotate_between, rotate_in_plane};
+use crate::dem::math::{FrameRotation, Vec3};
 use std::f64::consts::PI;
 
 /// Material of a parallel bond (PFC 4.0 `pb_*` properties).
@@ -153,11 +153,9 @@ impl ParallelBond {
         if !self.intact {
             return BondOutcome::default();
         }
-        let turn = twist_rate * dt;
-        self.shear_force =
-            rotate_in_plane(rotate_between(self.shear_force, self.normal, n), n, turn);
-        self.bending_moment =
-            rotate_in_plane(rotate_between(self.bending_moment, self.normal, n), n, turn);
+        let frame = FrameRotation::new(self.normal, n, twist_rate * dt);
+        self.shear_force = frame.apply(self.shear_force);
+        self.bending_moment = frame.apply(self.bending_moment);
         self.normal = n;
         let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
         let du_n = rel_vel.dot(&n) * dt;

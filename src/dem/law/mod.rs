@@ -15,7 +15,7 @@ pub use linear::{Linear, LinearPair};
 use super::bond::CrackKind;
 use super::bond::contact_bond::ContactBond;
 use super::material::Surface;
-use super::math::{Vec3, rotate_between, rotate_in_plane};
+use super::math::{FrameRotation, Vec3};
 
 /// A contact stiffness model (one per file). All methods are pure functions of the pair.
 pub trait ContactLaw: Send + Sync + 'static {
@@ -154,7 +154,7 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             ..Outcome::default()
         };
     }
-    let fs_old = rotate_in_plane(rotate_between(st.shear, st.normal, n), n, k.twist_rate * dt);
+    let fs_old = FrameRotation::new(st.normal, n, k.twist_rate * dt).apply(st.shear);
     let ks = L::shear_stiffness(p, k.overlap.max(0.0), k.r_eff);
 
     let vn = k.rel_vel.dot(&n);
