@@ -105,6 +105,7 @@ fn test1_hertz_sphere_sphere_normal_impact() {
             (t, time, "time"),
         ] {
             let err = (got / want - 1.0).abs();
+            println!("test 1 E={e:e}: {what} rel. error {err:.2e}");
             assert!(
                 err < 0.005,
                 "test 1 E={e:e}: {what} {got:e} vs Hertz {want:e} ({err:e})"
@@ -164,6 +165,7 @@ fn test2_and_3_hertz_sphere_rigid_wall_normal_impact() {
             (t, time, "time"),
         ] {
             let err = (got / want - 1.0).abs();
+            println!("test 2 E={e:e}: {what} rel. error {err:.2e}");
             assert!(
                 err < 0.005,
                 "test 2 E={e:e}: {what} {got:e} vs Hertz {want:e} ({err:e})"
@@ -233,6 +235,7 @@ fn test3_restitution_of_linear_spring_dashpot() {
             Vec3::zeros(),
         );
         let got = w.particles.vel[0].z / 3.9;
+        println!("test 3 e={e}: rel. error {:.2e}", (got / e - 1.0).abs());
         assert!(
             (got / e - 1.0).abs() < 0.01,
             "restitution {got} for input {e}"
@@ -324,6 +327,7 @@ fn check_sliding(
             continue;
         }
         let err = (got_t - want_t).norm() / want_t.norm();
+        println!("{label}: {what} rel. error {err:.2e}");
         assert!(
             err < 0.01,
             "{label}: {what} {got_t:?} vs rigid-body {want_t:?} ({err:e})"
