@@ -184,9 +184,10 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             fs = Vec3::zeros();
         } else {
             let f_max = L::friction(p) * (fn_el + f_visc).max(0.0);
-            let mag = fs.norm();
-            if mag > f_max {
-                fs *= if mag > 0.0 { f_max / mag } else { 0.0 };
+            // Compare squares: no square root unless the contact slips.
+            let mag2 = fs.norm_squared();
+            if mag2 > f_max * f_max {
+                fs *= f_max / mag2.sqrt();
             }
         }
     }
