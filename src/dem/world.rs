@@ -460,14 +460,26 @@ impl<L: ContactLaw> World<L> {
         let p = &self.particles;
         let keys = candidate_pairs(&p.pos, &p.radius, skin);
         self.contacts.rebuild(&keys, p.len(), true);
-        let mut wall_keys = Vec::new();
-        for (i, (&x, &r)) in p.pos.iter().zip(&p.radius).enumerate() {
-            for (w, wall) in self.walls.iter().enumerate() {
-                if wall.geometry(x).1 - r < skin {
-                    wall_keys.push((i as u32, w as u32));
+        let walls = &self.walls;
+        // Ball-wall candidates, in fixed chunks so the order never depends on threads.
+        let wall_keys: Vec<(u32, u32)> = p
+            .pos
+            .par_chunks(CHUNK)
+            .zip(p.radius.par_chunks(CHUNK))
+            .enumerate()
+            .map(|(c, (pos, rad))| {
+                let mut keys = Vec::new();
+                for (k, (&x, &r)) in pos.iter().zip(rad).enumerate() {
+                    for (w, wall) in walls.iter().enumerate() {
+                        if wall.geometry(x).1 - r < skin {
+                            keys.push(((c * CHUNK + k) as u32, w as u32));
+                        }
+                    }
                 }
-            }
-        }
+                keys
+            })
+            .collect::<Vec<_>>()
+            .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
         self.ref_pos.clone_from(&self.particles.pos);
         self.wall_travel = 0.0;
