@@ -13,7 +13,7 @@ use super::energy::{Energy, Work};
 use super::law::{ContactLaw, ContactState, Kinematics, update_contact};
 use super::material::Material;
 use super::math::Vec3;
-use super::neighbors::candidate_pairs;
+use super::neighbors::{candidate_pairs, cell_order};
 use super::particles::ParticleSet;
 use super::timestep::{DEFAULT_SAFETY, TimestepMode, critical_step, scaled_inertia};
 use super::walls::Wall;
@@ -26,6 +26,9 @@ use std::marker::PhantomData;
 /// Interactions (or particles) per parallel work item; fixed so that partial sums, and
 /// therefore results, do not depend on the number of threads.
 const CHUNK: usize = 1024;
+
+/// How many offending particles a non-finite-state error names.
+const BAD_SHOWN: usize = 8;
 
 /// Global parameters of a world (PFC 4.0 defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,7 +128,7 @@ impl PassSums {
 }
 
 /// Per-chunk partial sums of the particle pass.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(Debug, Default, Clone)]
 struct MotionSums {
     kinetic: f64,
     damping_mid: f64,
@@ -133,7 +136,8 @@ struct MotionSums {
     external_mid: f64,
     external_pending: f64,
     max_disp2: f64,
-    bad: Option<usize>,
+    /// First few particles (indices) with a non-finite state.
+    bad: Vec<usize>,
 }
 
 /// Geometry of a ball-ball pair at the current positions.
@@ -158,7 +162,15 @@ fn old_rel_vel(p: &ParticleSet, i: usize, j: usize, n_old: Vec3, u_old: f64) -> 
 }
 
 #[inline]
-fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
+/// `need_radius`, `need_mass`: whether the effective radius and mass are wanted (each costs a
+/// division; the linear law without a dashpot needs neither).
+fn pair_geometry(
+    p: &ParticleSet,
+    i: usize,
+    j: usize,
+    need_radius: bool,
+    need_mass: bool,
+) -> PairGeometry {
     let d = p.pos[j] - p.pos[i];
     let dist = d.norm();
     let n = if dist > 0.0 { d / dist } else { Vec3::z() };
@@ -175,8 +187,12 @@ fn pair_geometry(p: &ParticleSet, i: usize, j: usize) -> PairGeometry {
             rel_vel,
             rel_vel_old: Vec3::zeros(),
             twist_rate: 0.5 * (p.spin[i] + p.spin[j]).dot(&n),
-            r_eff: ra * rb / (ra + rb),
-            m_eff: ma * mb / (ma + mb),
+            r_eff: if need_radius {
+                ra * rb / (ra + rb)
+            } else {
+                0.0
+            },
+            m_eff: if need_mass { ma * mb / (ma + mb) } else { 0.0 },
         },
         arm_a,
         arm_b,
@@ -283,6 +299,63 @@ impl<L: ContactLaw> World<L> {
         self.walls.len() - 1
     }
 
+    /// Removes wall `index` (e.g. a genesis vessel); later walls shift down by one and
+    /// their contacts keep their history.
+    pub fn remove_wall(&mut self, index: usize) {
+        self.walls.remove(index);
+        let w = index as u32;
+        self.wall_contacts.states.retain(|c| c.j != w);
+        for c in &mut self.wall_contacts.states {
+            if c.j > w {
+                c.j -= 1;
+            }
+        }
+        let keys: Vec<_> = self
+            .wall_contacts
+            .states
+            .iter()
+            .map(|c| (c.i, c.j))
+            .collect();
+        self.wall_contacts
+            .rebuild(&keys, self.particles.len(), false);
+        self.stale_pairs = true;
+        self.rebuild_due = true;
+    }
+
+    /// Multiplies every radius by `factor` (radius-expansion genesis), updating masses and
+    /// moments of inertia from the materials' densities.
+    pub fn scale_radii(&mut self, factor: f64) -> Result<()> {
+        crate::dem::material::positive("radius factor", factor)?;
+        for q in 0..self.particles.len() {
+            let r = self.particles.radius[q] * factor;
+            self.set_radius(q, r)?;
+        }
+        Ok(())
+    }
+
+    /// Sets the radius (m) of particle `q`, updating its mass and moment of inertia.
+    pub fn set_radius(&mut self, q: usize, radius: f64) -> Result<()> {
+        crate::dem::material::positive(&format!("particles[{q}].radius"), radius)?;
+        let p = &mut self.particles;
+        let density = self.materials[p.material[q] as usize].density;
+        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let inertia = 0.4 * mass * radius * radius;
+        p.radius[q] = radius;
+        p.mass[q] = mass;
+        p.inertia[q] = inertia;
+        p.inertial_mass[q] = mass;
+        p.inertial_inertia[q] = inertia;
+        self.rebuild_due = true;
+        Ok(())
+    }
+
+    /// Re-reads material and wall properties (call after editing `materials` or a wall's
+    /// `surface`).
+    pub fn properties_changed(&mut self) {
+        self.stale_pairs = true;
+        self.rebuild_due = true;
+    }
+
     /// Overrides the friction coefficient of contacts between materials `a` and `b` (an
     /// interface class).
     pub fn set_pair_friction(&mut self, a: usize, b: usize, friction: f64) {
@@ -387,14 +460,26 @@ impl<L: ContactLaw> World<L> {
         let p = &self.particles;
         let keys = candidate_pairs(&p.pos, &p.radius, skin);
         self.contacts.rebuild(&keys, p.len(), true);
-        let mut wall_keys = Vec::new();
-        for (i, (&x, &r)) in p.pos.iter().zip(&p.radius).enumerate() {
-            for (w, wall) in self.walls.iter().enumerate() {
-                if wall.geometry(x).1 - r < skin {
-                    wall_keys.push((i as u32, w as u32));
+        let walls = &self.walls;
+        // Ball-wall candidates, in fixed chunks so the order never depends on threads.
+        let wall_keys: Vec<(u32, u32)> = p
+            .pos
+            .par_chunks(CHUNK)
+            .zip(p.radius.par_chunks(CHUNK))
+            .enumerate()
+            .map(|(c, (pos, rad))| {
+                let mut keys = Vec::new();
+                for (k, (&x, &r)) in pos.iter().zip(rad).enumerate() {
+                    for (w, wall) in walls.iter().enumerate() {
+                        if wall.geometry(x).1 - r < skin {
+                            keys.push(((c * CHUNK + k) as u32, w as u32));
+                        }
+                    }
                 }
-            }
-        }
+                keys
+            })
+            .collect::<Vec<_>>()
+            .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
         self.ref_pos.clone_from(&self.particles.pos);
         self.wall_travel = 0.0;
@@ -410,7 +495,7 @@ impl<L: ContactLaw> World<L> {
         let mut k = vec![(0.0, 0.0); p.len()];
         for c in &self.contacts.states {
             let (i, j) = (c.i as usize, c.j as usize);
-            let g = pair_geometry(p, i, j);
+            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
             if g.kin.overlap <= 0.0 && c.bond.is_none() {
                 continue;
             }
@@ -526,6 +611,57 @@ impl<L: ContactLaw> World<L> {
             }
         }
         Ok(())
+    }
+
+    /// Renumbers the particles in the cell order of the neighbour grid, so that neighbours
+    /// sit close in memory; contact and bond histories follow them. `particles.id` keeps each
+    /// particle's original index (outputs and crack logs use it). Call it once after building
+    /// a packing, before referring to particles by index.
+    pub fn sort_spatially(&mut self) {
+        let n = self.particles.len();
+        if n == 0 {
+            return;
+        }
+        let order = cell_order(&self.particles.pos, &self.particles.radius, self.skin());
+        let mut new_of_old = vec![0u32; n];
+        for (k, &o) in order.iter().enumerate() {
+            new_of_old[o as usize] = k as u32;
+        }
+        self.particles.permute(&order);
+        for c in &mut self.contacts.states {
+            let (a, b) = (new_of_old[c.i as usize], new_of_old[c.j as usize]);
+            (c.i, c.j) = (a.min(b), a.max(b));
+            if a > b {
+                // A and B swap: the normal and the force on B change sign.
+                c.normal = -c.normal;
+                c.shear = -c.shear;
+            }
+        }
+        self.contacts.states.sort_by_key(|c| (c.i, c.j));
+        let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
+        self.contacts.rebuild(&keys, n, true);
+        for c in &mut self.wall_contacts.states {
+            c.i = new_of_old[c.i as usize];
+        }
+        self.wall_contacts.states.sort_by_key(|c| (c.i, c.j));
+        let keys: Vec<_> = self
+            .wall_contacts
+            .states
+            .iter()
+            .map(|c| (c.i, c.j))
+            .collect();
+        self.wall_contacts.rebuild(&keys, n, false);
+        for b in &mut self.bonds {
+            let (x, y) = (new_of_old[b.i as usize], new_of_old[b.j as usize]);
+            (b.i, b.j) = (x.min(y), x.max(y));
+            if x > y {
+                b.normal = -b.normal;
+                b.shear_force = -b.shear_force;
+                b.bending_moment = -b.bending_moment;
+            }
+        }
+        self.refresh_bond_csr();
+        self.rebuild_due = true;
     }
 
     /// Installs contact bonds at every contact (gap <= `gap` m) between a ball of material
@@ -731,11 +867,15 @@ impl<L: ContactLaw> World<L> {
             (false, false) => self.wall_pass::<false>(dt),
         };
         let motion = self.motion_pass(dt);
-        if let Some(q) = motion.bad {
+        if !motion.bad.is_empty() {
+            let ids: Vec<u32> = motion.bad.iter().map(|&q| self.particles.id[q]).collect();
             return Err(Error::Numerical {
                 message: format!(
-                    "non-finite position or velocity of particle {q} at step {} (t = {:e} s); timestep {:e} s",
-                    self.step_count, self.time, dt
+                    "non-finite position or velocity at step {} (t = {:e} s, timestep {:e} s) of particles {ids:?} (ids; first {} shown)",
+                    self.step_count,
+                    self.time,
+                    dt,
+                    ids.len()
                 ),
             });
         }
@@ -799,11 +939,12 @@ impl<L: ContactLaw> World<L> {
                             continue;
                         }
                     }
-                    let mut g = pair_geometry(p, i, j);
+                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                    let dashpot = L::damping_ratio(pair) > 0.0;
+                    let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
                     if ENERGY {
                         g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
                     }
-                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                     let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
                     *out = PairForce {
                         force: o.force,
@@ -820,7 +961,7 @@ impl<L: ContactLaw> World<L> {
                             position: to_array(p.pos[i] + g.arm_a),
                             time,
                             step,
-                            particles: [st.i, st.j],
+                            particles: [p.id[i], p.id[j]],
                             tensile,
                             shear,
                         });
@@ -848,7 +989,7 @@ impl<L: ContactLaw> World<L> {
                         continue;
                     }
                     let (i, j) = (b.i as usize, b.j as usize);
-                    let g = pair_geometry(p, i, j);
+                    let g = pair_geometry(p, i, j, false, false);
                     let o = b.update(
                         g.kin.normal,
                         g.kin.rel_vel,
@@ -871,7 +1012,7 @@ impl<L: ContactLaw> World<L> {
                             position: to_array(p.pos[i] + g.arm_a),
                             time,
                             step,
-                            particles: [b.i, b.j],
+                            particles: [p.id[i], p.id[j]],
                             tensile: sigma,
                             shear: tau,
                         });
@@ -939,7 +1080,7 @@ impl<L: ContactLaw> World<L> {
                             position: to_array(p.pos[i] + arm),
                             time,
                             step,
-                            particles: [st.i, u32::MAX],
+                            particles: [p.id[i], u32::MAX],
                             tensile,
                             shear,
                         });
@@ -1048,14 +1189,14 @@ impl<L: ContactLaw> World<L> {
                     s.external_mid += sum.3;
                     s.external_pending += sum.4;
                     pos[k] += vel[k] * dt;
-                    if s.bad.is_none()
+                    if s.bad.len() < BAD_SHOWN
                         && !(pos[k]
                             .iter()
                             .chain(vel[k].iter())
                             .chain(spin[k].iter())
                             .all(|x| x.is_finite()))
                     {
-                        s.bad = Some(q);
+                        s.bad.push(q);
                     }
                     let d2 = ref_pos
                         .get(q)
@@ -1073,7 +1214,8 @@ impl<L: ContactLaw> World<L> {
             total.external_mid += s.external_mid;
             total.external_pending += s.external_pending;
             total.max_disp2 = total.max_disp2.max(s.max_disp2);
-            total.bad = total.bad.or(s.bad);
+            total.bad.extend(s.bad);
+            total.bad.truncate(BAD_SHOWN);
         }
         total
     }
@@ -1146,4 +1288,55 @@ fn validate_bond_params(p: &ParallelBondParams) -> Result<()> {
     non_negative("pb_nstren_std", p.tensile_std)?;
     non_negative("pb_sstren_std", p.shear_std)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::{Linear, WallShape};
+
+    fn two_balls() -> World<Linear> {
+        let m = Material::linear("m", 1000.0, 1e5, 1e5, 0.5);
+        let mut w: World<Linear> = World::new(vec![m], Params::default()).unwrap();
+        w.add_particle(Vec3::zeros(), 0.01, 0).unwrap();
+        w.add_particle(Vec3::new(0.03, 0.0, 0.0), 0.01, 0).unwrap();
+        w
+    }
+
+    #[test]
+    fn scaling_radii_scales_mass_by_the_cube_and_makes_contacts() {
+        let mut w = two_balls();
+        let m0 = w.particles.mass[0];
+        w.prepare().unwrap();
+        assert_eq!(w.contact_count(), 0);
+        w.scale_radii(1.6).unwrap();
+        assert!((w.particles.mass[0] / m0 - 1.6f64.powi(3)).abs() < 1e-12);
+        w.step().unwrap();
+        assert_eq!(w.contact_count(), 1, "radii 0.016 m at 0.03 m overlap");
+        assert!(w.scale_radii(-1.0).is_err());
+    }
+
+    #[test]
+    fn removing_a_wall_keeps_the_others_contacts() {
+        let mut w = two_balls();
+        let s = Material::linear("w", 1.0, 1e5, 1e5, 0.0).surface();
+        let floor = |z: f64| WallShape::Plane {
+            point: Vec3::new(0.0, 0.0, z),
+            normal: Vec3::z(),
+        };
+        w.add_wall(Wall::new("far", floor(-1.0), s));
+        w.add_wall(Wall::new("near", floor(-0.009), s));
+        w.step().unwrap();
+        assert_eq!(w.walls[1].contact_count, 2);
+        w.remove_wall(0);
+        w.step().unwrap();
+        assert_eq!(
+            (
+                w.walls.len(),
+                w.walls[0].name.as_str(),
+                w.walls[0].contact_count
+            ),
+            (1, "near", 2)
+        );
+    }
 }

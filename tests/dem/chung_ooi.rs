@@ -105,6 +105,7 @@ fn test1_hertz_sphere_sphere_normal_impact() {
             (t, time, "time"),
         ] {
             let err = (got / want - 1.0).abs();
+            println!("test 1 E={e:e}: {what} rel. error {err:.2e}");
             assert!(
                 err < 0.005,
                 "test 1 E={e:e}: {what} {got:e} vs Hertz {want:e} ({err:e})"
@@ -117,12 +118,18 @@ fn test1_hertz_sphere_sphere_normal_impact() {
 }
 
 #[test]
-fn test2_hertz_sphere_rigid_wall_normal_impact() {
-    // Al alloy and Mg alloy, R = 0.1 m, 0.2 m/s onto a rigid plane: R* = R, E* = E/(1-nu^2).
-    for (e, nu, rho) in [(70e9, 0.30, 2699.0), (40e9, 0.35, 1800.0)] {
-        let r: f64 = 0.1;
+fn test2_and_3_hertz_sphere_rigid_wall_normal_impact() {
+    // Al alloy and Mg alloy, R = 0.1 m, 0.2 m/s onto a rigid plane: R* = R, E* = E/(1-nu^2);
+    // and the elastic limit (e = 1) of test 3: Al oxide and cast iron, R = 2.5 mm, 3.9 m/s.
+    for (e, nu, rho, r, v) in [
+        (70e9, 0.30, 2699.0, 0.1, 0.2),
+        (40e9, 0.35, 1800.0, 0.1, 0.2),
+        (380e9, 0.23, 4000.0, 0.0025, 3.9),
+        (100e9, 0.25, 7000.0, 0.0025, 3.9),
+    ] {
+        let r: f64 = r;
         let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        let (delta, force, time) = hertz_closed_form(e / (1.0 - nu * nu), r, m, 0.2);
+        let (delta, force, time) = hertz_closed_form(e / (1.0 - nu * nu), r, m, v);
         let mut w: World<HertzMindlin> = World::new(
             vec![hertz_material("m", e, nu, rho)],
             undamped(time / 2000.0),
@@ -145,7 +152,7 @@ fn test2_hertz_sphere_rigid_wall_normal_impact() {
             rigid,
         ));
         let b = w.add_particle(Vec3::new(0.0, 0.0, r + 1e-8), r, 0).unwrap();
-        w.particles.vel[b] = Vec3::new(0.0, 0.0, -0.2);
+        w.particles.vel[b] = Vec3::new(0.0, 0.0, -v);
         let Impact {
             overlap: u,
             force: f,
@@ -158,6 +165,7 @@ fn test2_hertz_sphere_rigid_wall_normal_impact() {
             (t, time, "time"),
         ] {
             let err = (got / want - 1.0).abs();
+            println!("test 2 E={e:e}: {what} rel. error {err:.2e}");
             assert!(
                 err < 0.005,
                 "test 2 E={e:e}: {what} {got:e} vs Hertz {want:e} ({err:e})"
@@ -227,6 +235,7 @@ fn test3_restitution_of_linear_spring_dashpot() {
             Vec3::zeros(),
         );
         let got = w.particles.vel[0].z / 3.9;
+        println!("test 3 e={e}: rel. error {:.2e}", (got / e - 1.0).abs());
         assert!(
             (got / e - 1.0).abs() < 0.01,
             "restitution {got} for input {e}"
@@ -318,6 +327,7 @@ fn check_sliding(
             continue;
         }
         let err = (got_t - want_t).norm() / want_t.norm();
+        println!("{label}: {what} rel. error {err:.2e}");
         assert!(
             err < 0.01,
             "{label}: {what} {got_t:?} vs rigid-body {want_t:?} ({err:e})"

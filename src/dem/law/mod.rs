@@ -15,7 +15,7 @@ pub use linear::{Linear, LinearPair};
 use super::bond::CrackKind;
 use super::bond::contact_bond::ContactBond;
 use super::material::Surface;
-use super::math::{Vec3, rotate_between, rotate_in_plane};
+use super::math::{FrameRotation, Vec3};
 
 /// A contact stiffness model (one per file). All methods are pure functions of the pair.
 pub trait ContactLaw: Send + Sync + 'static {
@@ -25,6 +25,8 @@ pub trait ContactLaw: Send + Sync + 'static {
     const NAME: &'static str;
     /// True if the normal spring can carry tension (needed by contact bonds).
     const TENSION: bool;
+    /// True if the law uses the effective radius R* (otherwise it is not computed).
+    const NEEDS_RADIUS: bool;
     /// Combines the two sides of a contact.
     fn pair(a: &Surface, b: &Surface) -> Self::Pair;
     /// Friction coefficient of the pair.
@@ -93,9 +95,9 @@ pub struct Kinematics {
     pub rel_vel_old: Vec3,
     /// Mean spin of the pair about the normal in rad/s (rotates the shear force with the pair).
     pub twist_rate: f64,
-    /// Effective radius R* in m.
+    /// Effective radius R* in m (0 when the law does not use it).
     pub r_eff: f64,
-    /// Effective (inertial) mass m* in kg.
+    /// Effective (inertial) mass m* in kg (0 when the pair has no dashpot).
     pub m_eff: f64,
 }
 
@@ -152,7 +154,7 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             ..Outcome::default()
         };
     }
-    let fs_old = rotate_in_plane(rotate_between(st.shear, st.normal, n), n, k.twist_rate * dt);
+    let fs_old = FrameRotation::new(st.normal, n, k.twist_rate * dt).apply(st.shear);
     let ks = L::shear_stiffness(p, k.overlap.max(0.0), k.r_eff);
 
     let vn = k.rel_vel.dot(&n);
@@ -182,9 +184,10 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             fs = Vec3::zeros();
         } else {
             let f_max = L::friction(p) * (fn_el + f_visc).max(0.0);
-            let mag = fs.norm();
-            if mag > f_max {
-                fs *= if mag > 0.0 { f_max / mag } else { 0.0 };
+            // Compare squares: no square root unless the contact slips.
+            let mag2 = fs.norm_squared();
+            if mag2 > f_max * f_max {
+                fs *= f_max / mag2.sqrt();
             }
         }
     }
