@@ -327,6 +327,30 @@ impl From<f64> for QuantityValue {
     }
 }
 
+/// Checks that a parameter's SI value is finite and positive (a length, a modulus...).
+pub fn require_positive(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::parameter(
+            name,
+            format!("{value} must be a positive finite number"),
+        ))
+    }
+}
+
+/// Checks that a parameter's SI value is finite and not negative (a confining pressure...).
+pub fn require_non_negative(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::parameter(
+            name,
+            format!("{value} must be a finite number >= 0"),
+        ))
+    }
+}
+
 /// The stress units a user can choose for printed tables (`--units psi|mpa`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -424,6 +448,21 @@ mod tests {
             (parse_quantity("x", "1.5e-3 m", Dimension::Length).unwrap() - 1.5e-3).abs() < 1e-18
         );
         assert!((parse_quantity("x", "2e3Pa", Dimension::Pressure).unwrap() - 2e3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn range_checks_name_the_parameter() {
+        assert_eq!(require_positive("--diameter", 0.0254).unwrap(), 0.0254);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(
+                require_positive("--diameter", bad)
+                    .unwrap_err()
+                    .to_string()
+                    .contains("--diameter")
+            );
+        }
+        assert_eq!(require_non_negative("--confining", 0.0).unwrap(), 0.0);
+        assert!(require_non_negative("--confining", -1.0).is_err());
     }
 
     #[test]

@@ -118,8 +118,67 @@ fn bad_input_is_an_error_line_naming_file_and_line() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
-    let out = triax(&["analyze", path.to_str().unwrap(), "--diameter", "1psi"]);
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("--diameter"), "{err}");
+    for (flag, bad) in [
+        ("--diameter", "--diameter=1psi"),
+        ("--diameter", "--diameter=-1in"),
+        ("--height", "--height=0mm"),
+        ("--confining", "--confining=-300psi"),
+    ] {
+        let out = triax(&["analyze", "lab_data/hydrostone", bad]);
+        assert_eq!(out.status.code(), Some(1), "{bad}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.contains(&format!("parameter `{flag}`")), "{bad}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn import_warnings_and_conventions_reach_the_user() {
+    // Nothing is dropped silently: a NaN row and a duplicated row are reported on standard
+    // error and in the JSON, and the sign convention applied is stated.
+    let dir = std::env::temp_dir().join(format!("triax_cli_warn_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("nan.csv");
+    std::fs::write(
+        &path,
+        "Load (lbf),Disp (in)\n0,0\n1,0.001\nNaN,0.002\n3,0.003\n3,0.003\n2,0.004\n",
+    )
+    .unwrap();
+    let file = path.to_str().unwrap();
+    let out = triax(&[
+        "analyze",
+        file,
+        "--diameter",
+        "1in",
+        "--height",
+        "2in",
+        "--confining",
+        "1psi",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("dropped 1 rows") && stderr.contains("lines 4"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("duplicated"), "{stderr}");
+    assert!(
+        stderr.contains("convention: axial_force: compression positive"),
+        "{stderr}"
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings = doc["tests"][0]["warnings"].to_string();
+    assert!(warnings.contains("dropped 1 rows"), "{warnings}");
+    let channels = doc["tests"][0]["channels"].as_array().unwrap();
+    assert!(
+        channels
+            .iter()
+            .any(|c| c["column"] == "Load (lbf)" && c["channel"] == "axial_force")
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -43,7 +43,7 @@ fn curve(source: &str, sigma3_mpa: f64, peak_q_mpa: f64) -> Curve {
         deviator_stress_pa: q,
         radial_strain: Some(radial),
         volumetric_strain: Some(volumetric),
-        corrections: vec![],
+        ..Curve::default()
     }
 }
 
@@ -93,6 +93,7 @@ fn test_result(k: usize) -> TestResult {
             index("rickman", Some(40.0 + 5.0 * k as f64)),
         ],
         corrections: vec![],
+        channels: vec![],
         warnings: vec![],
     }
 }

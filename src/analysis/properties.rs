@@ -130,7 +130,8 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         crack_damage_pa,
         brittleness: brittleness::per_test(&inputs),
         corrections: curve.corrections.clone(),
-        warnings,
+        channels: curve.provenance.clone(),
+        warnings: curve.warnings.iter().cloned().chain(warnings).collect(),
     })
 }
 

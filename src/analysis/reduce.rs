@@ -196,7 +196,9 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
         deviator_stress_pa: q,
         radial_strain: er,
         volumetric_strain: ev,
-        corrections: notes,
+        corrections: record.conventions.iter().cloned().chain(notes).collect(),
+        provenance: record.provenance.clone(),
+        warnings: record.warnings.clone(),
     })
 }
 

@@ -1,6 +1,7 @@
 //! Result types of the analysis. Their serde names are the public JSON interface documented in
 //! `docs/json.md`: keep them, extend rather than rename.
 
+use crate::record::ChannelSource;
 use serde::{Deserialize, Serialize};
 
 /// How a modulus or Poisson's ratio was computed (ASTM D7012 / ISRM methods).
@@ -178,7 +179,7 @@ pub struct Envelope {
 }
 
 /// A reduced stress-strain curve: what the property code reads. Lab and DEM curves alike.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Curve {
     /// Where the curve came from.
     pub source: String,
@@ -192,8 +193,15 @@ pub struct Curve {
     pub radial_strain: Option<Vec<f64>>,
     /// Volumetric strain eps_a + 2 eps_r, fraction (compaction positive), when known.
     pub volumetric_strain: Option<Vec<f64>>,
-    /// Reduction steps applied (zero offset, area and membrane corrections), in words.
+    /// Reduction steps applied (zero offset, area and membrane corrections) and the import's
+    /// conventions, in words.
     pub corrections: Vec<String>,
+    /// How each channel was obtained (importer provenance, or `simulated`).
+    #[serde(default)]
+    pub provenance: Vec<ChannelSource>,
+    /// Warnings carried over from the import (dropped rows, duplicates, constant columns...).
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Everything derived from one test: one entry of the JSON `tests[]` array.
@@ -219,7 +227,10 @@ pub struct TestResult {
     pub brittleness: Vec<Brittleness>,
     /// Reduction steps applied and conventions, in words.
     pub corrections: Vec<String>,
-    /// Warnings about this test.
+    /// Which source column became which channel, in which unit, and why.
+    #[serde(default)]
+    pub channels: Vec<ChannelSource>,
+    /// Warnings about this test, the import's included.
     pub warnings: Vec<String>,
 }
 

@@ -185,7 +185,7 @@ mod tests {
                 deviator_stress_pa: vec![0.0, 4e7],
                 radial_strain: None,
                 volumetric_strain: None,
-                corrections: Vec::new(),
+                ..Curve::default()
             },
         }
     }

@@ -8,7 +8,10 @@ use triax::analysis::properties::PropertyOptions;
 use triax::analysis::reduce::{AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure};
 use triax::analysis::result::{Analysis, ModulusMethod};
 use triax::labdata::{ImportOptions, import_path};
-use triax::units::{Dimension, StressUnits, parse_quantity};
+use triax::record::Record;
+use triax::units::{
+    Dimension, StressUnits, parse_quantity, require_non_negative, require_positive,
+};
 
 /// Import load-frame records (files or folders) and derive peak, moduli, Poisson's ratio,
 /// brittleness and failure envelopes.
@@ -81,7 +84,7 @@ impl AnalyzeArgs {
     fn import_options(&self) -> Result<ImportOptions> {
         let length = |name: &str, v: &Option<String>| {
             v.as_deref()
-                .map(|t| parse_quantity(name, t, Dimension::Length))
+                .map(|t| require_positive(name, parse_quantity(name, t, Dimension::Length)?))
                 .transpose()
         };
         Ok(ImportOptions {
@@ -102,7 +105,10 @@ impl AnalyzeArgs {
             confining_pa: self
                 .confining
                 .as_deref()
-                .map(|t| parse_quantity("--confining", t, Dimension::Pressure))
+                .map(|t| {
+                    let p = parse_quantity("--confining", t, Dimension::Pressure)?;
+                    require_non_negative("--confining", p)
+                })
                 .transpose()?,
         })
     }
@@ -184,20 +190,34 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
             eprintln!("wrote {}", path.display());
         }
     }
+    for record in &records {
+        eprint!("{}", import_report(record));
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&analysis)?);
     } else {
-        for record in &records {
-            for note in record.provenance.iter() {
-                eprintln!(
-                    "{}: column `{}` -> {} [{}] ({})",
-                    record.source, note.column, note.channel, note.unit, note.reason
-                );
-            }
-        }
         print!("{}", table(&analysis, args.units));
     }
     Ok(())
+}
+
+/// What the importer did with one file, for standard error: which column became which channel
+/// (unit, reason), the conventions applied and the import warnings.
+fn import_report(record: &Record) -> String {
+    let mut out = String::new();
+    for note in &record.provenance {
+        out += &format!(
+            "{}: column `{}` -> {} [{}] ({})\n",
+            record.source, note.column, note.channel, note.unit, note.reason
+        );
+    }
+    for convention in &record.conventions {
+        out += &format!("{}: convention: {convention}\n", record.source);
+    }
+    for warning in &record.warnings {
+        out += &format!("{}: warning: {warning}\n", record.source);
+    }
+    out
 }
 
 /// The human-readable table of `triax analyze`.

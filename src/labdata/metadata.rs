@@ -77,8 +77,13 @@ pub(crate) fn interpret(path: &Path, lines: &[MetaLine], decimal_comma: bool) ->
                 q.si
             }
         };
-        if value <= 0.0 && slot != 2 {
-            return Err(fail(format!("`{}` must be positive", m.value)));
+        if !value.is_finite() || value < 0.0 || (value == 0.0 && slot != 2) {
+            let bound = if slot == 2 {
+                "must not be negative"
+            } else {
+                "must be positive"
+            };
+            return Err(fail(format!("`{}` {bound}", m.value)));
         }
         slots[slot] = Some(value);
     }

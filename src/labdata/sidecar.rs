@@ -63,7 +63,11 @@ pub(crate) fn parse_sidecar(path: &Path, text: &str) -> Result<ImportOptions> {
                 format!("`{text}` is a {}, expected a {dim}", q.dimension),
             ));
         }
-        Ok(Some(q.si))
+        let in_range = match dim {
+            Dimension::Length => crate::units::require_positive(key, q.si),
+            _ => crate::units::require_non_negative(key, q.si),
+        };
+        in_range.map(Some).map_err(|e| bad(key, e.to_string()))
     };
     let mut opts = ImportOptions {
         diameter_m: quantity("diameter", Dimension::Length)?,

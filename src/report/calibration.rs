@@ -184,7 +184,7 @@ mod tests {
             deviator_stress_pa: vec![0.0, peak, 0.5 * peak],
             radial_strain: None,
             volumetric_strain: None,
-            corrections: Vec::new(),
+            ..Curve::default()
         }
     }
 

@@ -17,7 +17,7 @@ pub fn curve(points: &[(f64, f64)], sigma3: f64) -> Curve {
         deviator_stress_pa: points.iter().map(|p| p.1).collect(),
         radial_strain: None,
         volumetric_strain: None,
-        corrections: Vec::new(),
+        ..Curve::default()
     }
 }
 
