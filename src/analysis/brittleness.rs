@@ -152,17 +152,21 @@ pub fn per_test(x: &BrittlenessInputs) -> Vec<Brittleness> {
         e_pre.and_then(|e| m_ok(post_peak).map(|m| e / m)),
     ));
     let unconfined = x.confining_pressure_pa.abs() <= 1e-9 * qp;
-    let ucs = unconfined.then_some(qp).ok_or_else(|| {
-        format!(
-            "confined test (sigma3 = {:e} Pa): the peak is not the UCS; see the envelope-based value",
+    let ucs = match (x.tensile_strength_pa, unconfined) {
+        (None, _) => Err("no tensile strength given (--tensile-strength)".to_string()),
+        (Some(_), true) => Ok(qp),
+        (Some(_), false) => Err(format!(
+            "confined test (sigma3 = {:e} Pa): its peak is not the UCS; the Mohr-Coulomb UCS \
+             replaces it when an envelope can be fitted over several tests",
             x.confining_pressure_pa
-        )
-    });
-    out.extend(tensile_indices(
-        ucs,
-        "peak_deviator_unconfined",
-        x.tensile_strength_pa,
-    ));
+        )),
+    };
+    let ucs_source = if unconfined {
+        "peak_deviator_unconfined"
+    } else {
+        "none"
+    };
+    out.extend(tensile_indices(ucs, ucs_source, x.tensile_strength_pa));
     out.push(rickman(x.modulus.map(|m| m.0), x.poisson));
     out.push(index(
         "strain_at_peak",

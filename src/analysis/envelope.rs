@@ -157,6 +157,13 @@ fn mohr_coulomb(
 /// Least squares of sigma1 on sigma3: sigma1 = n sigma3 + UCS, with Student-t intervals.
 fn mc_least_squares(s3: &[f64], s1: &[f64], w: &mut Vec<String>) -> Option<MohrCoulomb> {
     let fit = LinearFit::fit(s3, s1)?;
+    if fit.n == 2 {
+        w.push(
+            "Mohr-Coulomb from 2 tests: the line passes through both points (r2 = 1 says \
+             nothing), no standard errors or confidence intervals; test a third confining pressure"
+                .into(),
+        );
+    }
     let mut mc = mohr_coulomb(
         "least_squares_sigma1_sigma3",
         fit.intercept,

@@ -5,7 +5,9 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use triax::analysis::analyze;
 use triax::analysis::properties::PropertyOptions;
-use triax::analysis::reduce::{AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure};
+use triax::analysis::reduce::{
+    AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure, ZeroOffset,
+};
 use triax::analysis::result::{Analysis, ModulusMethod};
 use triax::labdata::{ImportOptions, import_path};
 use triax::record::Record;
@@ -43,9 +45,14 @@ pub struct AnalyzeArgs {
     #[arg(long, value_enum, default_value_t = AreaArg::None)]
     area: AreaArg,
     /// Membrane correction: `none`, `seed-eq15`, or the ASTM D4767 form with the membrane's
-    /// modulus as `astm:<modulus>` (e.g. `astm:1.4MPa`; thickness from the file's metadata).
+    /// modulus and optionally its thickness, `astm:<modulus>[:<thickness>]` (e.g.
+    /// `astm:1.4MPa:0.3mm`; without a thickness, the file's metadata gives it).
     #[arg(long, default_value = "none", value_name = "CORRECTION")]
     membrane: String,
+    /// Take the zero of strain and deviator at this sample of the analysed stage (0-based)
+    /// instead of the auto-detected start of deviatoric loading.
+    #[arg(long, value_name = "SAMPLE")]
+    zero_at: Option<usize>,
     /// Stage to analyse (value of the stage channel); default: the stage with the largest
     /// deviator rise.
     #[arg(long)]
@@ -118,12 +125,24 @@ impl AnalyzeArgs {
             "none" => None,
             "seed-eq15" => Some(MembraneCorrection::SeedEq15),
             other => match other.strip_prefix("astm:") {
-                Some(modulus) => Some(MembraneCorrection::Astm {
-                    modulus_pa: parse_quantity("--membrane", modulus, Dimension::Pressure)?,
-                    thickness_m: None,
-                }),
+                Some(spec) => {
+                    let (modulus, thickness) = match spec.split_once(':') {
+                        Some((m, t)) => (m, Some(t)),
+                        None => (spec, None),
+                    };
+                    let modulus = parse_quantity("--membrane", modulus, Dimension::Pressure)?;
+                    let thickness = thickness
+                        .map(|t| parse_quantity("--membrane", t, Dimension::Length))
+                        .transpose()?;
+                    Some(MembraneCorrection::Astm {
+                        modulus_pa: require_positive("--membrane", modulus)?,
+                        thickness_m: thickness
+                            .map(|t| require_positive("--membrane", t))
+                            .transpose()?,
+                    })
+                }
                 None => anyhow::bail!(
-                    "parameter `--membrane`: `{other}` is not one of none, seed-eq15, astm:<modulus>"
+                    "parameter `--membrane`: `{other}` is not one of none, seed-eq15, astm:<modulus>[:<thickness>]"
                 ),
             },
         };
@@ -138,8 +157,8 @@ impl AnalyzeArgs {
                 AreaArg::Drained => AreaCorrection::Drained,
             },
             membrane,
+            zero: self.zero_at.map_or(ZeroOffset::Auto, ZeroOffset::Index),
             stage: self.stage,
-            ..ReduceOptions::default()
         })
     }
 
@@ -247,7 +266,14 @@ pub fn table(analysis: &Analysis, units: StressUnits) -> String {
             .youngs_modulus
             .iter()
             .find(|m| m.method == ModulusMethod::LinearAuto)
-            .map_or("-".into(), |m| format!("{:.0}", e_unit.from_si(m.value_pa)));
+            .map_or("-".into(), |m| {
+                let e = e_unit.from_si(m.value_pa);
+                if e < 100.0 {
+                    format!("{e:.2}")
+                } else {
+                    format!("{e:.0}")
+                }
+            });
         let nu = t
             .poisson_ratio
             .iter()

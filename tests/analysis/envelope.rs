@@ -37,8 +37,8 @@ fn rsdata_tutorial_3_reproduced() {
     assert_eq!(mc.method, "least_squares_sigma1_sigma3");
     close(mc.ucs_pa / MPA, 23.4, 0.05);
     close(mc.n, 3.13, 0.005);
-    // phi = asin((n-1)/(n+1)) = 31.049 deg; the table's 31.1 is 31.05 rounded half up, so the
-    // tolerance is half a digit plus that last rounding step.
+    // phi = asin((n-1)/(n+1)) = 31.049 deg against the table's 31.1: the published value was
+    // evidently rounded from an unrounded n, so the tolerance is half a digit plus 0.001 deg.
     close(mc.friction_angle_deg, 31.1, 0.051);
     close(mc.cohesion_pa / MPA, 6.6, 0.05);
     // The interval is t(3 dof) = 3.182 standard errors either side.
@@ -55,6 +55,19 @@ fn rsdata_tutorial_3_reproduced() {
         mc.n_se.unwrap(),
         mc.r2
     );
+    // Tangent to the circles, by hand in s-t space (s = (s1+s3)/2, t = (s1-s3)/2):
+    // Sst = 1224.35, Sss = 2289.55, tan(alpha) = 0.534755 = sin(phi), phi = 32.327 deg,
+    // a = 22.65 - 0.534755 * 32.95 = 5.0298, c = a / cos(phi) = 5.9524 MPa,
+    // n = (1 + sin)/(1 - sin) = 3.29880, UCS = 2 c sqrt(n) = 21.622 MPa.
+    let tc = env
+        .mohr_coulomb_alternatives
+        .iter()
+        .find(|m| m.method == "tangent_to_circles")
+        .unwrap();
+    close(tc.friction_angle_deg, 32.327, 0.001);
+    close(tc.cohesion_pa / MPA, 5.9524, 0.0005);
+    close(tc.n, 3.2988, 0.0005);
+    close(tc.ucs_pa / MPA, 21.622, 0.002);
     let hb = env.hoek_brown.as_ref().unwrap();
     assert_eq!(hb.method, "hoek_linear_regression");
     close(hb.sigma_ci_pa.unwrap() / MPA, 22.4, 0.05);
@@ -155,4 +168,13 @@ fn single_test_and_repeated_confining_give_warnings() {
     assert!(three.warnings.iter().any(|w| w.contains("same sigma3")));
     let mc = three.mohr_coulomb.unwrap();
     close(mc.n, 19.0 / 5.0, 1e-12);
+    // Two distinct tests: the line is exact by construction; say so, give no intervals.
+    let two = fit_envelope(&points(&[5.0, 10.0], &[50.0, 70.0], MPA));
+    let mc = two.mohr_coulomb.unwrap();
+    assert!(mc.ucs_ci95_pa.is_none() && mc.n_ci95.is_none());
+    assert!(
+        two.warnings.iter().any(|w| w.contains("from 2 tests")),
+        "{:?}",
+        two.warnings
+    );
 }
