@@ -6,7 +6,7 @@ use std::path::PathBuf;
 /// Arguments of `triax simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// Scene file (TOML, `kind = "free"`; schema in docs/scenes.md).
+    /// Scene file (TOML, `kind = "free"` or `"triaxial"`; schema in docs/scenes.md).
     pub scene: PathBuf,
     /// Output directory for history.csv, contacts.csv, cracks.csv and summary.json.
     #[arg(long)]
@@ -27,19 +27,32 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("cannot start the thread pool")?;
-    let summary =
-        pool.install(|| triax::scene::run_scene_file(&args.scene, &args.out, !args.quiet))?;
-    println!(
-        "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",
-        args.scene.display(),
-        summary.particles,
-        summary.steps,
-        summary.time_s,
-        summary.contacts,
-        summary.bonds_intact,
-        summary.tensile_cracks + summary.shear_cracks,
-        summary.particle_steps_per_s,
-        args.out.display()
-    );
+    let outcome = pool.install(|| triax::scene::simulate(&args.scene, &args.out, !args.quiet))?;
+    match outcome {
+        triax::scene::SceneOutcome::Free(summary) => println!(
+            "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",
+            args.scene.display(),
+            summary.particles,
+            summary.steps,
+            summary.time_s,
+            summary.contacts,
+            summary.bonds_intact,
+            summary.tensile_cracks + summary.shear_cracks,
+            summary.particle_steps_per_s,
+            args.out.display()
+        ),
+        triax::scene::SceneOutcome::Triaxial(s) => println!(
+            "{}: {} particles, confining {:e} Pa, peak deviator {:e} Pa at axial strain {:.4e}, {} steps in {:.1} s (genesis {:.1} s); outputs in {}",
+            args.scene.display(),
+            s.particles,
+            s.confining.target_pa,
+            s.peak.deviator_stress_pa,
+            s.peak.axial_strain,
+            s.steps,
+            s.wall_time_s,
+            s.genesis.wall_time_s,
+            args.out.display()
+        ),
+    }
     Ok(())
 }

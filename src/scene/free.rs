@@ -466,7 +466,7 @@ fn fixity_bits(field: &str, names: &[String]) -> Result<u8> {
 }
 
 /// Reads `x y z r` lines (m); blank lines and `#` comments are skipped.
-fn read_packing(file: &Path) -> Result<Vec<(usize, (Vec3, f64))>> {
+pub(crate) fn read_packing(file: &Path) -> Result<Vec<(usize, (Vec3, f64))>> {
     let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
     let mut out = Vec::new();
     for (k, raw) in text.lines().enumerate() {

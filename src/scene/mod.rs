@@ -1,7 +1,7 @@
 //! Scene descriptions (serde/TOML) and their builders. A scene file names its `kind`;
 //! [`run_scene_file`] reads it, dispatches on the kind and writes the outputs. Kinds:
 //! `free` (explicit particles, bonds and walls: [`free`]); `triaxial` (the triaxial test:
-//! [`triaxial`], being built).
+//! [`triaxial`]). [`simulate`] runs either.
 
 pub mod free;
 mod output;
@@ -13,9 +13,36 @@ pub use output::SceneSummary;
 use crate::error::{Error, Result};
 use std::path::Path;
 
-/// Reads the scene at `path`, runs it and writes `history.csv`, `contacts.csv`, `cracks.csv`
-/// and `summary.json` into `out` (created if needed). `progress` shows a progress bar.
+/// What [`simulate`] ran, by scene kind.
+#[derive(Debug, Clone)]
+pub enum SceneOutcome {
+    /// A `free` scene's summary.
+    Free(SceneSummary),
+    /// A `triaxial` scene's summary.
+    Triaxial(Box<triaxial::TriaxialSummary>),
+}
+
+/// Reads the scene at `path`, dispatches on its `kind` and writes its outputs into `out`
+/// (created if needed): `free` as [`run_scene_file`], `triaxial` as [`triaxial::run_file`].
+pub fn simulate(path: &Path, out: &Path, progress: bool) -> Result<SceneOutcome> {
+    let (text, kind) = read_kind(path)?;
+    match kind.as_str() {
+        "triaxial" => triaxial::run_file(path, &text, out, progress)
+            .map(|s| SceneOutcome::Triaxial(Box::new(s))),
+        _ => run_free(path, &text, &kind, out, progress).map(SceneOutcome::Free),
+    }
+}
+
+/// Reads the `free` scene at `path`, runs it and writes `history.csv`, `contacts.csv`,
+/// `cracks.csv` and `summary.json` into `out` (created if needed). `progress` shows a
+/// progress bar. Other kinds are refused (use [`simulate`]).
 pub fn run_scene_file(path: &Path, out: &Path, progress: bool) -> Result<SceneSummary> {
+    let (text, kind) = read_kind(path)?;
+    run_free(path, &text, &kind, out, progress)
+}
+
+/// The file's text and its `kind`.
+fn read_kind(path: &Path) -> Result<(String, String)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let table: toml::Table =
         toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
@@ -31,17 +58,27 @@ pub fn run_scene_file(path: &Path, out: &Path, progress: bool) -> Result<SceneSu
             ));
         }
     };
-    match kind.as_str() {
+    Ok((text, kind))
+}
+
+fn run_free(
+    path: &Path,
+    text: &str,
+    kind: &str,
+    out: &Path,
+    progress: bool,
+) -> Result<SceneSummary> {
+    match kind {
         "free" => {
             let scene: free::FreeScene =
-                toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
+                toml::from_str(text).map_err(|e| toml_error::convert(path, text, &e))?;
             free::run(&scene, path, out, progress)
         }
         other => Err(Error::parse(
             path,
             None,
             None,
-            format!("unknown scene kind `{other}` (known: free)"),
+            format!("unknown scene kind `{other}` (known: free, triaxial)"),
         )),
     }
 }

@@ -223,6 +223,26 @@ pub struct NumericsFile {
     /// Worker threads (0 = all cores).
     #[serde(default)]
     pub threads: usize,
+    /// Ball and vessel normal stiffness during genesis, N/m (Table 4.2 Knn). Genesis depends
+    /// only on geometry, radii, seed and this stiffness and stress, so calibration reuses it.
+    #[serde(default = "default_genesis_kn")]
+    pub genesis_kn: f64,
+    /// Isotropic stress installed at the end of genesis, Pa (P&C 2004: about 1 % of UCS).
+    #[serde(default = "default_genesis_stress")]
+    pub genesis_stress_pa: f64,
+    /// Relaxation factor alpha of the servo gain (0 < alpha < 1; P&C 2004: 0.5).
+    #[serde(default = "default_servo_relaxation")]
+    pub servo_relaxation: f64,
+}
+
+fn default_genesis_kn() -> f64 {
+    2e7
+}
+fn default_genesis_stress() -> f64 {
+    1e5
+}
+fn default_servo_relaxation() -> f64 {
+    0.5
 }
 
 fn default_damping() -> f64 {
@@ -242,6 +262,9 @@ impl Default for NumericsFile {
             timestep_safety: default_safety(),
             density_scale: default_density_scale(),
             threads: 0,
+            genesis_kn: default_genesis_kn(),
+            genesis_stress_pa: default_genesis_stress(),
+            servo_relaxation: default_servo_relaxation(),
         }
     }
 }
@@ -503,6 +526,14 @@ impl TriaxialFile {
             ));
         }
         positive("numerics.density_scale", n.density_scale)?;
+        positive("numerics.genesis_kn", n.genesis_kn)?;
+        positive("numerics.genesis_stress_pa", n.genesis_stress_pa)?;
+        if !(n.servo_relaxation > 0.0 && n.servo_relaxation < 1.0) {
+            return Err(Error::parameter(
+                "numerics.servo_relaxation",
+                format!("{} is outside (0, 1)", n.servo_relaxation),
+            ));
+        }
         if self.output.curve_every == 0 {
             return Err(Error::parameter("output.curve_every", "must be at least 1"));
         }

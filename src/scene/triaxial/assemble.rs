@@ -1,0 +1,164 @@
+//! The test world from a packing and a [`TriaxialSpec`]: one DEM material per scene material,
+//! each particle in the layer holding its centre, platens (and the servo cylinder for the
+//! displacement boundary) with the scene's wall stiffness and friction, the interface friction
+//! class, and parallel bonds at every touching pair of a bonded material (and across
+//! interfaces when `interface.bonded`, with the weaker of the two bonds).
+
+use super::genesis::{Packing, vessel};
+use super::layers::material_at;
+use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
+use crate::dem::{Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, World};
+use crate::error::{Error, Result};
+
+/// The assembled world and what was installed.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// The world: walls 0 (bottom platen), 1 (top platen) and, for the servo boundary, 2.
+    pub world: World<Linear>,
+    /// Membrane (boundary) particles: centres in the outer ring of thickness 2 r_max.
+    pub ring: Vec<usize>,
+    /// Parallel bonds installed.
+    pub bonds_installed: usize,
+}
+
+/// Index of the lateral servo wall when there is one.
+pub const LATERAL_WALL: usize = 2;
+
+fn bond_params(b: &ParallelBondSpec) -> ParallelBondParams {
+    ParallelBondParams {
+        kn: b.kn,
+        ks: b.ks,
+        radius_multiplier: b.radius_multiplier,
+        tensile_strength: b.normal_strength_pa,
+        shear_strength: b.shear_strength_pa,
+        tensile_std: b.strength_sd_fraction * b.normal_strength_pa,
+        shear_std: b.strength_sd_fraction * b.shear_strength_pa,
+    }
+}
+
+/// Checks that an imported packing lies inside the specimen (centres within the cylinder and
+/// between the platens) and that its radii are positive.
+pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Result<()> {
+    let radius = 0.5 * spec.diameter_m;
+    for (q, (x, &r)) in packing.centres.iter().zip(&packing.radii).enumerate() {
+        let rho = x.x.hypot(x.y);
+        if !(r > 0.0) || rho > radius || x.z < 0.0 || x.z > spec.height_m {
+            return Err(Error::parameter(
+                "specimen.packing",
+                format!(
+                    "{source}: particle {} (x {:e}, y {:e}, z {:e}, r {r:e} m) is outside the {:e} m x {:e} m specimen (axis z, bottom at z = 0)",
+                    q + 1,
+                    x.x,
+                    x.y,
+                    x.z,
+                    spec.diameter_m,
+                    spec.height_m
+                ),
+            ));
+        }
+    }
+    if packing.radii.is_empty() {
+        return Err(Error::parameter(
+            "specimen.packing",
+            format!("{source}: no particles"),
+        ));
+    }
+    Ok(())
+}
+
+/// Builds the test world (see the module doc).
+pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
+    let materials: Vec<Material> = spec
+        .materials
+        .iter()
+        .map(|m: &MaterialSpec| Material::linear(&m.name, m.density, m.kn, m.ks, m.friction))
+        .collect();
+    let params = Params {
+        local_damping: spec.numerics.damping,
+        timestep: TimestepMode::Auto {
+            safety: spec.numerics.timestep_safety,
+        },
+        track_energy: false,
+        ..Params::default()
+    };
+    let mut world: World<Linear> = World::new(materials, params)?;
+    for (&x, &r) in packing.centres.iter().zip(&packing.radii) {
+        let m = material_at(&spec.layers, spec.interface_roughness_m, x);
+        world.add_particle(x, r, m)?;
+    }
+    let surface = Surface {
+        kn: spec.wall_kn,
+        ks: spec.wall_kn,
+        friction: spec.wall_friction,
+        shear_modulus: None,
+        poisson: None,
+        normal_damping: 0.0,
+    };
+    let [bottom, top, lateral] = vessel(spec.diameter_m, spec.height_m, surface);
+    world.add_wall(bottom);
+    world.add_wall(top);
+    if spec.lateral == LateralBoundary::Servo {
+        world.add_wall(lateral);
+    }
+    let n_mat = spec.materials.len();
+    for a in 0..n_mat {
+        for b in a + 1..n_mat {
+            world.set_pair_friction(a, b, spec.interface_friction);
+        }
+    }
+    let mut bonds_installed = 0;
+    for (k, m) in spec.materials.iter().enumerate() {
+        if let Some(b) = &m.parallel_bond {
+            let seed = spec.seed.wrapping_mul(31).wrapping_add(k as u64);
+            bonds_installed += world.install_parallel_bonds(k, k, &bond_params(b), 0.0, seed)?;
+        }
+    }
+    if spec.interface_bonded {
+        for a in 0..n_mat {
+            for b in a + 1..n_mat {
+                let weaker = [a, b]
+                    .iter()
+                    .filter_map(|&k| spec.materials[k].parallel_bond.as_ref())
+                    .min_by(|x, y| x.normal_strength_pa.total_cmp(&y.normal_strength_pa))
+                    .ok_or_else(|| {
+                        Error::parameter(
+                            "interface.bonded",
+                            format!(
+                                "neither `{}` nor `{}` has a parallel bond to bond their interface with",
+                                spec.materials[a].name, spec.materials[b].name
+                            ),
+                        )
+                    })?;
+                let seed = spec.seed.wrapping_mul(37).wrapping_add((a * n_mat + b) as u64);
+                bonds_installed +=
+                    world.install_parallel_bonds(a, b, &bond_params(weaker), 0.0, seed)?;
+            }
+        }
+    }
+    world.prepare()?;
+    if spec.numerics.density_scale != 1.0 {
+        let s = spec.numerics.density_scale;
+        let p = &mut world.particles;
+        for q in 0..p.len() {
+            p.inertial_mass[q] *= s;
+            p.inertial_inertia[q] *= s;
+        }
+        world.invalidate_neighbors();
+    }
+    let r_max = spec.radius_range_m.1;
+    let edge = 0.5 * spec.diameter_m - 2.0 * r_max;
+    let ring = match spec.lateral {
+        LateralBoundary::Membrane => (0..world.particles.len())
+            .filter(|&q| {
+                let x = world.particles.pos[q];
+                x.x.hypot(x.y) > edge
+            })
+            .collect(),
+        LateralBoundary::Servo => Vec::new(),
+    };
+    Ok(Assembly {
+        world,
+        ring,
+        bonds_installed,
+    })
+}

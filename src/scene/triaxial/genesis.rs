@@ -1,0 +1,347 @@
+//! Specimen genesis by radius expansion (Potyondy & Cundall 2004, section 3.1):
+//! (1) random non-overlapping placement at reduced size inside a frictionless vessel (two
+//! planes and a cylinder), (2) radius expansion to the drawn radii (the target porosity),
+//! (3) installation of a small isotropic stress by scaling all radii, (4) floater elimination
+//! (balls with fewer than 3 contacts are enlarged a little and the packing re-cycled).
+//!
+//! The result depends only on the geometry, the radius range, the particle count, the seed,
+//! the genesis stiffness and the genesis stress (see [`GenesisInput`]): material strengths and
+//! frictions play no part, so a calibration loop reuses one packing for every trial
+//! ([`generate_cached`] keeps the packings of this process in memory).
+
+use crate::dem::{Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World};
+use crate::error::{Error, Result};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// Everything genesis depends on, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenesisInput {
+    /// Cylinder diameter, m.
+    pub diameter_m: f64,
+    /// Cylinder height, m.
+    pub height_m: f64,
+    /// Radius range of the uniform size distribution, m.
+    pub radius_range_m: (f64, f64),
+    /// Number of particles.
+    pub particles: usize,
+    /// Seed of the radii and positions.
+    pub seed: u64,
+    /// Ball and vessel normal stiffness during genesis, N/m.
+    pub kn: f64,
+    /// Isotropic stress installed at the end of genesis, Pa.
+    pub stress_pa: f64,
+}
+
+/// A packing: sphere centres (m, axis along z through the origin, bottom at z = 0) and radii (m).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Packing {
+    /// Centres, m.
+    pub centres: Vec<Vec3>,
+    /// Radii, m.
+    pub radii: Vec<f64>,
+}
+
+/// What genesis achieved.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GenesisStats {
+    /// Porosity of the final packing in the vessel (overlaps ignored).
+    pub porosity: f64,
+    /// Mean vessel-wall stress at the end, Pa.
+    pub stress_pa: f64,
+    /// Balls left with fewer than 3 contacts.
+    pub floaters: usize,
+    /// DEM steps taken.
+    pub steps: u64,
+    /// Wall-clock time of genesis, s (0 when the packing came from the cache or a file).
+    pub wall_time_s: f64,
+}
+
+/// Fraction of the drawn radius at which balls are first placed.
+const PLACEMENT_SCALE: f64 = 0.6;
+/// Expansion stages and steps per stage.
+const GROWTH_STAGES: usize = 20;
+const STEPS_PER_STAGE: u64 = 60;
+/// Steps between radius corrections while installing the isotropic stress.
+const STRESS_STEPS: u64 = 50;
+/// Accepted relative error of the installed stress.
+const STRESS_TOLERANCE: f64 = 0.1;
+/// Largest relative radius change per correction.
+const MAX_RADIUS_STEP: f64 = 2e-3;
+/// Contacts a ball needs not to be a floater (P&C: 3).
+const MIN_CONTACTS: usize = 3;
+/// Floater elimination rounds and the radius increase of a floater per round.
+const FLOATER_ROUNDS: usize = 8;
+const FLOATER_GROWTH: f64 = 0.01;
+
+/// The three vessel walls: bottom plane (index 0), top plane (1), cylinder (2).
+pub fn vessel(diameter_m: f64, height_m: f64, surface: Surface) -> [Wall; 3] {
+    [
+        Wall::new(
+            "bottom",
+            WallShape::Plane {
+                point: Vec3::zeros(),
+                normal: Vec3::z(),
+            },
+            surface,
+        ),
+        Wall::new(
+            "top",
+            WallShape::Plane {
+                point: Vec3::new(0.0, 0.0, height_m),
+                normal: -Vec3::z(),
+            },
+            surface,
+        ),
+        Wall::new(
+            "lateral",
+            WallShape::Cylinder {
+                point: Vec3::zeros(),
+                axis: Vec3::z(),
+                radius: 0.5 * diameter_m,
+            },
+            surface,
+        ),
+    ]
+}
+
+/// Mean stress on the three vessel walls (radial stress counted twice), Pa.
+pub fn vessel_stress(walls: &[Wall], radius_m: f64, height_m: f64) -> f64 {
+    let area = std::f64::consts::PI * radius_m * radius_m;
+    let axial = 0.5 * (walls[0].force.z.abs() + walls[1].force.z.abs()) / area;
+    let radial = super::boundary::cylinder_stress(walls[2].radial_force, radius_m, height_m);
+    (axial + 2.0 * radial) / 3.0
+}
+
+/// Runs genesis (see the module doc).
+pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
+    let start = std::time::Instant::now();
+    let radius = 0.5 * input.diameter_m;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(input.seed);
+    let (r_min, r_max) = input.radius_range_m;
+    let radii: Vec<f64> = (0..input.particles)
+        .map(|_| r_min + (r_max - r_min) * rng.random::<f64>())
+        .collect();
+    let centres = place(&radii, PLACEMENT_SCALE, radius, input.height_m, &mut rng)?;
+
+    let material = Material::linear("genesis", 2650.0, input.kn, input.kn, 0.0);
+    let params = Params {
+        rotation: false,
+        track_energy: false,
+        timestep: TimestepMode::Auto { safety: 0.8 },
+        ..Params::default()
+    };
+    let mut world: World<Linear> = World::new(vec![material.clone()], params)?;
+    for (&x, &r) in centres.iter().zip(&radii) {
+        world.add_particle(x, r * PLACEMENT_SCALE, 0)?;
+    }
+    for w in vessel(input.diameter_m, input.height_m, material.surface()) {
+        world.add_wall(w);
+    }
+    // (2) Expansion to the drawn radii in stages.
+    let stage_factor = (1.0 / PLACEMENT_SCALE).powf(1.0 / GROWTH_STAGES as f64);
+    for _ in 0..GROWTH_STAGES {
+        scale_radii(&mut world, |_| stage_factor);
+        world.run(STEPS_PER_STAGE)?;
+    }
+    // (3) The isotropic stress: scale all radii until the mean wall stress is right.
+    let r_mean = 0.5 * (r_min + r_max);
+    // Modulus of a packing of linear springs, E ~ kn / (2 r) (order of magnitude, for the gain).
+    let modulus = input.kn / (2.0 * r_mean);
+    let target = input.stress_pa;
+    let mut stress = vessel_stress(&world.walls, radius, input.height_m);
+    for _ in 0..400 {
+        world.run(STRESS_STEPS)?;
+        stress = vessel_stress(&world.walls, radius, input.height_m);
+        if (stress - target).abs() <= STRESS_TOLERANCE * target
+            && super::measure::unbalanced_ratio(&world) < 0.05
+        {
+            break;
+        }
+        let step = (0.5 * (target - stress) / modulus).clamp(-MAX_RADIUS_STEP, MAX_RADIUS_STEP);
+        scale_radii(&mut world, |_| 1.0 + step);
+    }
+    // (4) Floaters.
+    let mut floaters = floater_list(&world);
+    for _ in 0..FLOATER_ROUNDS {
+        if floaters.len() * 200 <= world.particles.len() {
+            break;
+        }
+        let mut grow = vec![1.0; world.particles.len()];
+        for &q in &floaters {
+            grow[q] = 1.0 + FLOATER_GROWTH;
+        }
+        scale_radii(&mut world, |q| grow[q]);
+        world.run(2 * STRESS_STEPS)?;
+        floaters = floater_list(&world);
+    }
+    let solid: f64 = world
+        .particles
+        .radius
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .sum();
+    let vessel_volume = std::f64::consts::PI * radius * radius * input.height_m;
+    let stats = GenesisStats {
+        porosity: 1.0 - solid / vessel_volume,
+        stress_pa: stress,
+        floaters: floaters.len(),
+        steps: world.step_count,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    };
+    let packing = Packing {
+        centres: world.particles.pos.clone(),
+        radii: world.particles.radius.clone(),
+    };
+    Ok((packing, stats))
+}
+
+type CacheKey = [u64; 9];
+
+fn cache_key(input: &GenesisInput) -> CacheKey {
+    [
+        input.diameter_m.to_bits(),
+        input.height_m.to_bits(),
+        input.radius_range_m.0.to_bits(),
+        input.radius_range_m.1.to_bits(),
+        input.particles as u64,
+        input.seed,
+        input.kn.to_bits(),
+        input.stress_pa.to_bits(),
+        0,
+    ]
+}
+
+/// Packings generated in this process, keyed by their full [`GenesisInput`].
+static CACHE: Mutex<Option<HashMap<CacheKey, Arc<(Packing, GenesisStats)>>>> = Mutex::new(None);
+
+/// [`generate`], or the packing already generated in this process for the same input (its
+/// `wall_time_s` is then 0). The cache keeps at most 16 packings.
+pub fn generate_cached(input: &GenesisInput) -> Result<Arc<(Packing, GenesisStats)>> {
+    let key = cache_key(input);
+    if let Some(hit) = CACHE
+        .lock()
+        .ok()
+        .and_then(|c| c.as_ref().and_then(|m| m.get(&key).cloned()))
+    {
+        let mut stats = hit.1;
+        stats.wall_time_s = 0.0;
+        return Ok(Arc::new((hit.0.clone(), stats)));
+    }
+    let fresh = Arc::new(generate(input)?);
+    if let Ok(mut guard) = CACHE.lock() {
+        let map = guard.get_or_insert_with(HashMap::new);
+        if map.len() >= 16 {
+            map.clear();
+        }
+        map.insert(key, fresh.clone());
+    }
+    Ok(fresh)
+}
+
+/// Multiplies each radius by `factor(q)` and updates masses (density 2650 kg/m^3 of the
+/// genesis material; the test world sets its own).
+fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
+    let p = &mut world.particles;
+    for q in 0..p.len() {
+        let f = factor(q);
+        p.radius[q] *= f;
+        let f3 = f * f * f;
+        p.mass[q] *= f3;
+        p.inertial_mass[q] *= f3;
+        p.inertia[q] *= f3 * f * f;
+        p.inertial_inertia[q] *= f3 * f * f;
+    }
+    world.invalidate_neighbors();
+}
+
+/// Contacts (ball-ball and ball-wall, overlapping) of each particle.
+pub fn contact_counts(world: &World<Linear>) -> Vec<usize> {
+    let mut count = vec![0; world.particles.len()];
+    for c in &world.contacts.states {
+        if c.overlap > 0.0 {
+            count[c.i as usize] += 1;
+            count[c.j as usize] += 1;
+        }
+    }
+    for c in &world.wall_contacts.states {
+        if c.overlap > 0.0 {
+            count[c.i as usize] += 1;
+        }
+    }
+    count
+}
+
+fn floater_list(world: &World<Linear>) -> Vec<usize> {
+    contact_counts(world)
+        .iter()
+        .enumerate()
+        .filter(|&(_, &n)| n < MIN_CONTACTS)
+        .map(|(q, _)| q)
+        .collect()
+}
+
+/// Random sequential placement of spheres of radii `scale * radii` inside the cylinder of
+/// `radius` and `height`, without overlaps (a cell grid finds the neighbours).
+fn place(
+    radii: &[f64],
+    scale: f64,
+    radius: f64,
+    height: f64,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Result<Vec<Vec3>> {
+    let r_big = radii.iter().copied().fold(0.0, f64::max) * scale;
+    let cell = 2.0 * r_big;
+    let nx = ((2.0 * radius / cell).ceil() as usize).max(1);
+    let nz = ((height / cell).ceil() as usize).max(1);
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nx * nx * nz];
+    let index = |x: Vec3| {
+        let ix = (((x.x + radius) / cell) as usize).min(nx - 1);
+        let iy = (((x.y + radius) / cell) as usize).min(nx - 1);
+        let iz = ((x.z / cell) as usize).min(nz - 1);
+        (ix, iy, iz)
+    };
+    let mut centres: Vec<Vec3> = Vec::with_capacity(radii.len());
+    for (q, &r0) in radii.iter().enumerate() {
+        let r = r0 * scale;
+        let mut placed = false;
+        for _ in 0..10_000 {
+            let rho = (radius - r) * rng.random::<f64>().sqrt();
+            let phi = std::f64::consts::TAU * rng.random::<f64>();
+            let x = Vec3::new(
+                rho * phi.cos(),
+                rho * phi.sin(),
+                r + (height - 2.0 * r) * rng.random::<f64>(),
+            );
+            let (ix, iy, iz) = index(x);
+            let free = (ix.saturating_sub(1)..=(ix + 1).min(nx - 1)).all(|a| {
+                (iy.saturating_sub(1)..=(iy + 1).min(nx - 1)).all(|b| {
+                    (iz.saturating_sub(1)..=(iz + 1).min(nz - 1)).all(|c| {
+                        grid[(a * nx + b) * nz + c].iter().all(|&o| {
+                            let o = o as usize;
+                            (centres[o] - x).norm() >= r + radii[o] * scale
+                        })
+                    })
+                })
+            });
+            if free {
+                grid[(ix * nx + iy) * nz + iz].push(q as u32);
+                centres.push(x);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return Err(Error::parameter(
+                "specimen.particles",
+                format!(
+                    "cannot place particle {q} of {} at {scale} of its radius without overlap: too many particles for the specimen",
+                    radii.len()
+                ),
+            ));
+        }
+    }
+    Ok(centres)
+}

@@ -1,0 +1,53 @@
+//! Quasi-static monitors of a running test: the unbalanced-force ratio and the inertial number.
+
+use crate::dem::{ContactLaw, World};
+
+/// Unbalanced-force ratio: mean magnitude of the particles' unbalanced forces over the mean
+/// magnitude of the contact forces (ball-ball and ball-wall contacts carrying force), as YADE's
+/// `unbalancedForce()`. About 1e-2 or less is a quasi-static state. Infinite without contacts.
+pub fn unbalanced_ratio<L: ContactLaw>(world: &World<L>) -> f64 {
+    let p = &world.particles;
+    if p.is_empty() {
+        return 0.0;
+    }
+    let unbalanced = p.force.iter().map(|f| f.norm()).sum::<f64>() / p.len() as f64;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for set in [&world.contacts, &world.wall_contacts] {
+        for (st, f) in set.states.iter().zip(&set.forces) {
+            if st.is_active() {
+                sum += f.force.norm();
+                n += 1;
+            }
+        }
+    }
+    if n == 0 || sum == 0.0 {
+        f64::INFINITY
+    } else {
+        unbalanced / (sum / n as f64)
+    }
+}
+
+/// Inertial number `I = strain_rate d sqrt(rho / p)` (GDR MiDi 2004) for a strain rate (1/s),
+/// mean particle diameter `d` (m), particle (inertial) density `rho` (kg/m^3) and mean stress
+/// `p` (Pa); quasi-static for I below about 1e-3. Zero when `p` is not positive.
+pub fn inertial_number(strain_rate: f64, diameter_m: f64, density: f64, mean_stress_pa: f64) -> f64 {
+    if mean_stress_pa > 0.0 {
+        strain_rate * diameter_m * (density / mean_stress_pa).sqrt()
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inertial_number_by_hand() {
+        // 10/s, d = 1.25 mm, rho = 2650, p = 2.07 MPa: 10 * 1.25e-3 * sqrt(2650 / 2.07e6) = 4.47e-4.
+        let i = inertial_number(10.0, 1.25e-3, 2650.0, 2.07e6);
+        assert!((i - 10.0 * 1.25e-3 * (2650.0f64 / 2.07e6).sqrt()).abs() < 1e-15);
+        assert!((i - 4.47e-4).abs() < 1e-6);
+        assert_eq!(inertial_number(10.0, 1e-3, 2650.0, 0.0), 0.0);
+    }
+}

@@ -1,0 +1,188 @@
+//! Outputs of a triaxial run: the canonical [`Record`] (written as `curve.csv`), `monitor.csv`
+//! (cracks by type, inertial number and unbalanced-force ratio over strain), the packing as
+//! `x y z r` text (YADE-compatible) and legacy-ASCII VTK snapshots that ParaView opens.
+
+use super::genesis::Packing;
+use super::protocol::{Run, Sample};
+use super::spec::{LateralBoundary, TriaxialSpec};
+use crate::dem::{Linear, Vec3, World};
+use crate::error::{Error, Result};
+use crate::record::{Channel, ChannelSource, Record, Specimen};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The canonical record of the shear stage (SI, compression positive).
+pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
+    let s = &run.samples;
+    let column = |f: fn(&Sample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+    let channels: Vec<(Channel, Vec<f64>, &str)> = vec![
+        (Channel::Time, column(|x| x.time_s), "time since the start of shearing"),
+        (
+            Channel::AxialForce,
+            column(|x| x.axial_force_n),
+            "mean of the two platen forces",
+        ),
+        (
+            Channel::AxialDisplacement,
+            column(|x| x.axial_displacement_m),
+            "platen approach since the start of shearing",
+        ),
+        (
+            Channel::AxialStress,
+            column(|x| x.axial_stress_pa),
+            "mean platen force over the current cross-section",
+        ),
+        (
+            Channel::DeviatorStress,
+            column(|x| x.axial_stress_pa - x.confining_pa),
+            "axial stress minus the confinement applied",
+        ),
+        (
+            Channel::AxialStrain,
+            column(|x| x.axial_strain),
+            "platen approach over the height at the start of shearing",
+        ),
+        (
+            Channel::ConfiningPressure,
+            column(|x| x.confining_pa),
+            match spec.lateral {
+                LateralBoundary::Servo => "measured stress on the servo wall",
+                LateralBoundary::Membrane => "membrane pressure P + sigma_bp (seed eq. 14-15)",
+            },
+        ),
+        (
+            Channel::RadialStrain,
+            column(|x| x.radial_strain),
+            match spec.lateral {
+                LateralBoundary::Servo => "servo wall radius change",
+                LateralBoundary::Membrane => "mean radial position of the membrane particles",
+            },
+        ),
+        (
+            Channel::VolumeChange,
+            column(|x| x.volume_change_m3),
+            "cylinder volume from height and radius",
+        ),
+    ];
+    let mut record = Record {
+        source: source.to_string(),
+        specimen: Specimen {
+            diameter_m: Some(spec.diameter_m),
+            height_m: Some(run.initial_height_m),
+            membrane_thickness_m: None,
+        },
+        confining_pressure_pa: Some(spec.confining_pa),
+        conventions: vec![
+            "simulated: compression positive, radial extension negative, zero at the start of shearing".into(),
+        ],
+        ..Record::default()
+    };
+    for (channel, values, reason) in channels {
+        record.provenance.push(ChannelSource {
+            channel,
+            column: "simulated".into(),
+            unit: channel
+                .dimension()
+                .map_or(String::new(), |d| d.si_symbol().to_string()),
+            reason: reason.into(),
+        });
+        record.channels.insert(channel, values);
+    }
+    record
+}
+
+/// `monitor.csv`: per sample, strain, cracks by type, inertial number, unbalanced ratio.
+pub fn monitor_csv(run: &Run) -> String {
+    let mut out = String::from(
+        "step,time_s,axial_strain_fraction,confining_pressure_Pa,tensile_cracks,shear_cracks,inertial_number,unbalanced_force_ratio\n",
+    );
+    for s in &run.samples {
+        let _ = writeln!(
+            out,
+            "{},{:e},{:e},{:e},{},{},{:e},{:e}",
+            s.step,
+            s.time_s,
+            s.axial_strain,
+            s.confining_pa,
+            s.tensile_cracks,
+            s.shear_cracks,
+            s.inertial_number,
+            s.unbalanced_ratio
+        );
+    }
+    out
+}
+
+/// The packing as `x y z r` lines (m), with a comment header: the format YADE's
+/// `ymport.text` and [`read_packing`] read.
+pub fn packing_text(packing: &Packing) -> String {
+    let mut out = String::from("# x_m y_m z_m r_m (triax packing; axis z, bottom at z = 0)\n");
+    for (x, r) in packing.centres.iter().zip(&packing.radii) {
+        let _ = writeln!(out, "{:e} {:e} {:e} {:e}", x.x, x.y, x.z, r);
+    }
+    out
+}
+
+/// Reads an `x y z r` packing file (m; `#` comments and blank lines skipped); errors name
+/// the file, line and column.
+pub fn read_packing(path: &Path) -> Result<Packing> {
+    let mut packing = Packing::default();
+    for (_, (x, r)) in crate::scene::free::read_packing(path)? {
+        packing.centres.push(x);
+        packing.radii.push(r);
+    }
+    Ok(packing)
+}
+
+/// Writes `text` to `path`.
+pub fn write(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+/// A legacy-ASCII VTK polydata snapshot: particles as vertices with radius, material,
+/// displacement since `start` (m) and broken-bond count; intact parallel bonds as lines.
+pub fn vtk(world: &World<Linear>, start: &[Vec3]) -> String {
+    let p = &world.particles;
+    let n = p.len();
+    let mut broken = vec![0u32; n];
+    let mut lines = Vec::new();
+    for b in &world.bonds {
+        if b.intact {
+            lines.push((b.i, b.j));
+        } else {
+            broken[b.i as usize] += 1;
+            broken[b.j as usize] += 1;
+        }
+    }
+    let mut out = String::from("# vtk DataFile Version 3.0\ntriax triaxial snapshot\nASCII\nDATASET POLYDATA\n");
+    let _ = writeln!(out, "POINTS {n} double");
+    for x in &p.pos {
+        let _ = writeln!(out, "{:e} {:e} {:e}", x.x, x.y, x.z);
+    }
+    let _ = writeln!(out, "VERTICES {n} {}", 2 * n);
+    for q in 0..n {
+        let _ = writeln!(out, "1 {q}");
+    }
+    let _ = writeln!(out, "LINES {} {}", lines.len(), 3 * lines.len());
+    for (i, j) in &lines {
+        let _ = writeln!(out, "2 {i} {j}");
+    }
+    let _ = writeln!(out, "POINT_DATA {n}\nSCALARS radius_m double 1\nLOOKUP_TABLE default");
+    for r in &p.radius {
+        let _ = writeln!(out, "{r:e}");
+    }
+    out.push_str("SCALARS material int 1\nLOOKUP_TABLE default\n");
+    for m in &p.material {
+        let _ = writeln!(out, "{m}");
+    }
+    out.push_str("SCALARS broken_bonds int 1\nLOOKUP_TABLE default\n");
+    for b in &broken {
+        let _ = writeln!(out, "{b}");
+    }
+    out.push_str("VECTORS displacement_m double\n");
+    for (x, x0) in p.pos.iter().zip(start) {
+        let d = x - x0;
+        let _ = writeln!(out, "{:e} {:e} {:e}", d.x, d.y, d.z);
+    }
+    out
+}
