@@ -66,15 +66,18 @@ const GROWTH_STAGES: usize = 20;
 const STEPS_PER_STAGE: u64 = 60;
 /// Steps between radius corrections while installing the isotropic stress.
 const STRESS_STEPS: u64 = 50;
-/// Accepted relative error of the installed stress.
-const STRESS_TOLERANCE: f64 = 0.1;
-/// Largest relative radius change per correction.
-const MAX_RADIUS_STEP: f64 = 2e-3;
+/// Accepted relative error of the installed stress (a frictionless packing near jamming
+/// responds unevenly to radius changes; sigma0 only has to be small and known, it is reported).
+const STRESS_TOLERANCE: f64 = 0.2;
+/// Largest relative radius change per correction, and the number of corrections allowed.
+const MAX_RADIUS_STEP: f64 = 5e-3;
+const STRESS_ROUNDS: usize = 200;
+const MAX_GAIN: f64 = 1e3;
 /// Contacts a ball needs not to be a floater (P&C: 3).
 const MIN_CONTACTS: usize = 3;
 /// Floater elimination rounds and the radius increase of a floater per round.
-const FLOATER_ROUNDS: usize = 8;
-const FLOATER_GROWTH: f64 = 0.01;
+const FLOATER_ROUNDS: usize = 5;
+const FLOATER_GROWTH: f64 = 0.02;
 
 /// The three vessel walls: bottom plane (index 0), top plane (1), cylinder (2).
 pub fn vessel(diameter_m: f64, height_m: f64, surface: Surface) -> [Wall; 3] {
@@ -145,23 +148,59 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     for _ in 0..GROWTH_STAGES {
         scale_radii(&mut world, |_| stage_factor);
         world.run(STEPS_PER_STAGE)?;
+        calm(&mut world);
     }
-    // (3) The isotropic stress: scale all radii until the mean wall stress is right.
+    // (3) The isotropic stress: scale all radii until the mean wall stress is right. With
+    // linear contacts the stress is proportional to the mean overlap, so the overlap is
+    // scaled by target / stress (a Newton step at a fixed contact network, relaxed).
     let r_mean = 0.5 * (r_min + r_max);
-    // Modulus of a packing of linear springs, E ~ kn / (2 r) (order of magnitude, for the gain).
-    let modulus = input.kn / (2.0 * r_mean);
     let target = input.stress_pa;
-    let mut stress = vessel_stress(&world.walls, radius, input.height_m);
-    for _ in 0..400 {
-        world.run(STRESS_STEPS)?;
-        stress = vessel_stress(&world.walls, radius, input.height_m);
-        if (stress - target).abs() <= STRESS_TOLERANCE * target
-            && super::measure::unbalanced_ratio(&world) < 0.05
-        {
+    let mut stress = 0.0;
+    let mut good = 0;
+    // The packing also rearranges while it grows (frictionless balls), so the static Newton
+    // step is too timid near jamming: the gain doubles while the error shrinks by under 20 % and
+    // halves when the error changes sign.
+    let (mut gain, mut last_error) = (1.0f64, 0.0);
+    for _ in 0..STRESS_ROUNDS {
+        calm(&mut world);
+        world.run(STRESS_STEPS / 2)?;
+        // The mean over the second half of the round: one step's wall force is noisy.
+        stress = 0.0;
+        for _ in 0..STRESS_STEPS / 2 {
+            world.step()?;
+            stress += vessel_stress(&world.walls, radius, input.height_m);
+        }
+        stress /= (STRESS_STEPS / 2) as f64;
+        good = if (stress - target).abs() <= STRESS_TOLERANCE * target {
+            good + 1
+        } else {
+            0
+        };
+        if good >= 1 {
             break;
         }
-        let step = (0.5 * (target - stress) / modulus).clamp(-MAX_RADIUS_STEP, MAX_RADIUS_STEP);
+        let overlap = mean_overlap(&world);
+        let error = target / stress.max(1e-12 * target) - 1.0;
+        if error * last_error < 0.0 {
+            gain = (0.5 * gain).max(1.0);
+        } else if error.abs() > 0.8 * last_error.abs() {
+            gain = (2.0 * gain).min(MAX_GAIN);
+        }
+        last_error = error;
+        let step = if stress > 0.0 && overlap > 0.0 {
+            gain * overlap * error / (2.0 * r_mean)
+        } else {
+            MAX_RADIUS_STEP
+        };
+        let step = step.clamp(-MAX_RADIUS_STEP, MAX_RADIUS_STEP);
         scale_radii(&mut world, |_| 1.0 + step);
+    }
+    if good == 0 {
+        return Err(Error::Numerical {
+            message: format!(
+                "genesis could not install the isotropic stress {target:e} Pa (vessel stress {stress:e} Pa after {STRESS_ROUNDS} corrections)"
+            ),
+        });
     }
     // (4) Floaters.
     let mut floaters = floater_list(&world);
@@ -174,6 +213,7 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
             grow[q] = 1.0 + FLOATER_GROWTH;
         }
         scale_radii(&mut world, |q| grow[q]);
+        calm(&mut world);
         world.run(2 * STRESS_STEPS)?;
         floaters = floater_list(&world);
     }
@@ -255,6 +295,25 @@ fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
         p.inertial_inertia[q] *= f3 * f * f;
     }
     world.invalidate_neighbors();
+}
+
+/// Sets all velocities to zero (PFC's `calm`): local damping only acts on balls that carry
+/// force, so rattlers would keep the kinetic energy of the expansion.
+fn calm(world: &mut World<Linear>) {
+    let p = &mut world.particles;
+    p.vel.iter_mut().for_each(|v| *v = Vec3::zeros());
+    p.spin.iter_mut().for_each(|w| *w = Vec3::zeros());
+}
+
+/// Mean overlap of the overlapping ball-ball contacts, m (0 without any).
+fn mean_overlap(world: &World<Linear>) -> f64 {
+    let (sum, n) = world
+        .contacts
+        .states
+        .iter()
+        .filter(|c| c.overlap > 0.0)
+        .fold((0.0, 0usize), |(s, n), c| (s + c.overlap, n + 1));
+    if n > 0 { sum / n as f64 } else { 0.0 }
 }
 
 /// Contacts (ball-ball and ball-wall, overlapping) of each particle.

@@ -106,3 +106,185 @@ fn unknown_fields_are_rejected_by_name() {
         .to_string();
     assert!(err.contains("stiffness"), "{err}");
 }
+
+// ---- genesis, assembly and the protocol on small specimens (a few hundred particles) ----
+
+use super::assemble::assemble;
+use super::genesis::{GenesisInput, generate};
+use super::output::{packing_text, read_packing};
+use super::{genesis_input, run_triaxial};
+
+/// A coarse Table 4.1 specimen (1 in x 2 in, radii x3: about 560 particles) with the
+/// Table 4.2 hydrostone, confined at 300 psi; tests edit the text.
+fn coarse(lateral: &str) -> String {
+    HYDROSTONE
+        .replace("\"500 um\"", "\"1500 um\"")
+        .replace("\"750 um\"", "\"2250 um\"")
+        .replace("particles = 15102", "particles = 560")
+        + &format!(
+            "lateral = \"{lateral}\"\nstrain_rate = 5.0\naxial_strain_limit = 0.006\n"
+        )
+}
+
+/// A 1 in x 1 in vessel, radii 1-1.5 mm: 944 particles (the drawn radii fill 62 %).
+fn small_genesis() -> GenesisInput {
+    GenesisInput {
+        diameter_m: 0.0254,
+        height_m: 0.0254,
+        radius_range_m: (1e-3, 1.5e-3),
+        particles: 944,
+        seed: 7,
+        kn: 2e7,
+        stress_pa: 1e5,
+    }
+}
+
+#[test]
+fn genesis_fills_the_vessel_at_the_requested_stress() {
+    let input = small_genesis();
+    let (packing, stats) = generate(&input).unwrap();
+    assert_eq!(packing.radii.len(), 944);
+    let (radius, h) = (0.5 * input.diameter_m, input.height_m);
+    for (x, &r) in packing.centres.iter().zip(&packing.radii) {
+        // Centres inside the vessel; overlaps with the walls at 0.1 MPa are tiny (the contact
+        // force ~ sigma d^2 ~ 2 N over k = 1e7 N/m: under 1e-6 m), but the last floater
+        // growth (2 % of r) may not have relaxed fully: allow 3 % of r.
+        assert!(x.x.hypot(x.y) + r <= radius + 0.03 * r, "{x:?} r {r}");
+        assert!(x.z - r >= -0.03 * r && x.z + r <= h + 0.03 * r, "{x:?} r {r}");
+    }
+    // The stress loop accepts 20 % (STRESS_TOLERANCE).
+    assert!(
+        (stats.stress_pa - 1e5).abs() <= 0.2 * 1e5,
+        "stress {}",
+        stats.stress_pa
+    );
+    // A random packing of spheres in a narrow vessel (D/d about 10): between random close
+    // packing (0.36) and a loose random packing with strong wall effects (0.5).
+    assert!(
+        (0.36..0.5).contains(&stats.porosity),
+        "porosity {}",
+        stats.porosity
+    );
+    // Radii stay near the drawn range: the stress installation scales them all by a few
+    // percent, floater elimination grows a floater by at most 1.02^5 - 1 = 10.4 %.
+    let r_min = packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
+    let r_max = packing.radii.iter().copied().fold(0.0, f64::max);
+    assert!(r_min > 0.9 * 1e-3 && r_max < 1.15 * 1.5e-3, "{r_min} {r_max}");
+    // Floater elimination leaves a small fraction of balls with under 3 contacts (this
+    // vessel is only 10 diameters wide, so wall rattlers abound: allow 5 %).
+    assert!(stats.floaters * 20 <= 944, "{} floaters", stats.floaters);
+}
+
+#[test]
+fn genesis_is_deterministic_and_seeded() {
+    let input = small_genesis();
+    let a = generate(&input).unwrap().0;
+    let b = generate(&input).unwrap().0;
+    assert_eq!(a, b);
+    let c = generate(&GenesisInput { seed: 8, ..input }).unwrap().0;
+    assert_ne!(a.centres, c.centres);
+}
+
+#[test]
+fn genesis_ignores_strengths_and_friction() {
+    // Calibration edits these between runs: the genesis input, hence the packing, must not move.
+    let base = parse(&coarse("servo")).resolve().unwrap();
+    let mut edited = base.clone();
+    edited.materials[0].friction = 0.9;
+    edited.materials[0].kn = 5e7;
+    edited.materials[0].parallel_bond.as_mut().unwrap().normal_strength_pa = 9e7;
+    edited.confining_pa = 7e6;
+    assert_eq!(genesis_input(&base), genesis_input(&edited));
+    let mut reseeded = base.clone();
+    reseeded.seed += 1;
+    assert_ne!(genesis_input(&base), genesis_input(&reseeded));
+}
+
+#[test]
+fn packing_text_round_trips_exactly() {
+    let (packing, _) = generate(&GenesisInput {
+        particles: 50,
+        ..small_genesis()
+    })
+    .unwrap();
+    let path = std::env::temp_dir().join(format!("triax-packing-{}.txt", std::process::id()));
+    std::fs::write(&path, packing_text(&packing)).unwrap();
+    // `{:e}` prints the shortest decimal that parses back to the same f64.
+    assert_eq!(read_packing(&path).unwrap(), packing);
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn layers_assign_materials_and_bond_only_hydrostone() {
+    let text = coarse("servo")
+        .replace("material = \"hydrostone\"\n[materials", "[materials")
+        + "[materials.sand]\nkn = 1.3e6\nkn_over_ks = 3.5\nfriction = 1.5\n[alternating]\ncount = 2\nmaterials = [\"hydrostone\", \"sand\"]\n";
+    let spec = parse(&text).resolve().unwrap();
+    let packing = generate(&genesis_input(&spec)).unwrap().0;
+    let a = assemble(&spec, &packing).unwrap();
+    let w = &a.world;
+    let hydro = spec
+        .materials
+        .iter()
+        .position(|m| m.name == "hydrostone")
+        .unwrap() as u32;
+    let half = 0.5 * spec.height_m;
+    for (x, &m) in w.particles.pos.iter().zip(&w.particles.material) {
+        assert_eq!(m == hydro, x.z < half, "z {} material {m}", x.z);
+    }
+    assert!(a.bonds_installed > 0 && a.bonds_installed == w.bonds.len());
+    for b in &w.bonds {
+        assert_eq!(w.particles.material[b.i as usize], hydro);
+        assert_eq!(w.particles.material[b.j as usize], hydro);
+    }
+}
+
+#[test]
+fn servo_holds_the_confining_stress_within_half_a_percent() {
+    let spec = parse(&coarse("servo")).resolve().unwrap();
+    let out = run_triaxial(&spec, false).unwrap();
+    let c = &out.summary.confining;
+    let rms = c.rms_relative_error.unwrap();
+    // The requirement: RMS relative error under 0.5 % after the first 0.1 % strain.
+    assert!(rms < 5e-3, "servo RMS error {rms}");
+    assert!((c.mean_applied_pa - c.target_pa).abs() < 5e-3 * c.target_pa);
+    // The bonded specimen carries a deviator well above the confinement before 0.6 % strain.
+    assert!(out.summary.peak.deviator_stress_pa > c.target_pa);
+    // Quasi-static by the inertial number (GDR MiDi: I < 1e-3).
+    assert!(out.summary.inertial_number_max < 1e-3);
+}
+
+#[test]
+fn membrane_applies_seed_eq_14_15() {
+    let spec = parse(&coarse("membrane")).resolve().unwrap();
+    let out = run_triaxial(&spec, false).unwrap();
+    let r = &out.record;
+    let conf = r.channel(crate::record::Channel::ConfiningPressure).unwrap();
+    let ea = r.channel(crate::record::Channel::AxialStrain).unwrap();
+    let radial = r.channel(crate::record::Channel::RadialStrain).unwrap();
+    let d = spec.diameter_m;
+    for ((&c, &e), &er) in conf.iter().zip(ea).zip(radial) {
+        // The pressure applied is P + sigma_bp(D, eps) by eq. 15 with D the current diameter,
+        // about D0 (1 - eps_r). The diameter the run uses differs from D0 (1 - eps_r) by the
+        // consolidation strain (< 1e-3), which moves 0.038/D kPa (1.5 kPa) by under 2 Pa:
+        // a relative tolerance of 1e-5 on 2 MPa.
+        let expected =
+            spec.confining_pa + super::boundary::membrane_correction_pa(d * (1.0 - er), e);
+        assert!((c - expected).abs() < 1e-5 * expected, "{c} vs {expected}");
+    }
+    // Total ring force over the lateral area: the ring of thickness 2 r_max holds about one
+    // layer of balls, each loaded with P times its hexagon, so the same order as P (a random
+    // surface layer is looser than the honeycomb: below P at coarse resolution).
+    let eff = out.summary.confining.membrane_effective_pa.unwrap();
+    assert!(eff > 0.5 * spec.confining_pa && eff < 2.0 * spec.confining_pa, "{eff}");
+}
+
+#[test]
+fn unreachable_confinement_is_a_numerical_error_naming_the_wall() {
+    let text = coarse("servo").replace("\"300 psi\"", "\"1e13 Pa\"");
+    let spec = parse(&text).resolve().unwrap();
+    let err = run_triaxial(&spec, false).unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, crate::Error::Numerical { .. }), "{msg}");
+    assert!(msg.contains("lateral") && msg.contains("1e13"), "{msg}");
+}
