@@ -5,3 +5,4 @@ mod analysis;
 mod dem;
 mod labdata;
 mod report;
+mod triaxial;
