@@ -4,6 +4,8 @@
 //! scene resolves.
 
 use std::path::{Path, PathBuf};
+use triax::analysis::properties::{PropertyOptions, test_properties};
+use triax::analysis::reduce::{ReduceOptions, reduce};
 use triax::labdata::{ImportOptions, import_file};
 use triax::record::Channel;
 use triax::scene::{SceneOutcome, simulate};
@@ -62,13 +64,18 @@ fn curve_csv_is_read_back_by_the_lab_importer() {
     let q = record.channel(Channel::DeviatorStress).unwrap();
     let ea = record.channel(Channel::AxialStrain).unwrap();
     assert!(q.len() > 10);
-    // The summary's peak comes from the same analysis of the same samples: its deviator is
-    // the largest one in the file (written with round-trip precision), at its strain less
-    // the auto zero offset (a fraction of a percent of the strain range at most).
+    // The lab analysis of the file read back gives the summary's peak and moduli exactly:
+    // the CSV holds every value with round-trip precision and both go through the same code.
+    let curve = reduce(&record, &ReduceOptions::default()).unwrap();
+    let props = test_properties(&curve, &PropertyOptions::default()).unwrap();
+    assert_eq!(props.peak, summary.peak);
+    assert_eq!(props.youngs_modulus, summary.youngs_modulus);
+    assert_eq!(props.poisson_ratio, summary.poisson_ratio);
+    // The peak is the largest deviator of the file, less the auto zero offset at the start of
+    // loading (a small fraction of the peak).
     let q_max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    assert!((q_max - summary.peak.deviator_stress_pa).abs() <= 1e-9 * q_max);
-    let i = q.iter().position(|&v| v == q_max).unwrap();
-    assert!((ea[i] - summary.peak.axial_strain).abs() < 0.05 * ea[i]);
+    assert!((q_max - summary.peak.deviator_stress_pa).abs() <= 0.05 * q_max);
+    assert!(ea.iter().all(|e| e.is_finite()));
     assert_eq!(record.specimen.diameter_m, Some(0.0254));
     assert!((record.confining_pressure_pa.unwrap() - 300.0 * triax::units::PSI).abs() < 1e-6);
     for c in [
