@@ -1,10 +1,10 @@
 //! The test world from a packing and a [`TriaxialSpec`]: one DEM material per scene material,
 //! each particle in the layer holding its centre, platens (and the servo cylinder for the
 //! displacement boundary) with the scene's wall stiffness and friction, the interface friction
-//! class, and parallel bonds at every touching pair of a bonded material (and across
+//! class, and parallel bonds at every pair of a bonded material closer than 1 % of r_min (and across
 //! interfaces when `interface.bonded`, with the weaker of the two bonds).
 
-use super::genesis::{Packing, vessel};
+use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
 use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
 use crate::dem::{Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, World};
@@ -106,11 +106,13 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
             world.set_pair_friction(a, b, spec.interface_friction);
         }
     }
+    // Neighbours (within NEAR_GAP_FRACTION r_min) are bonded.
+    let gap = NEAR_GAP_FRACTION * packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
     let mut bonds_installed = 0;
     for (k, m) in spec.materials.iter().enumerate() {
         if let Some(b) = &m.parallel_bond {
             let seed = spec.seed.wrapping_mul(31).wrapping_add(k as u64);
-            bonds_installed += world.install_parallel_bonds(k, k, &bond_params(b), 0.0, seed)?;
+            bonds_installed += world.install_parallel_bonds(k, k, &bond_params(b), gap, seed)?;
         }
     }
     if spec.interface_bonded {
@@ -129,9 +131,12 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
                             ),
                         )
                     })?;
-                let seed = spec.seed.wrapping_mul(37).wrapping_add((a * n_mat + b) as u64);
+                let seed = spec
+                    .seed
+                    .wrapping_mul(37)
+                    .wrapping_add((a * n_mat + b) as u64);
                 bonds_installed +=
-                    world.install_parallel_bonds(a, b, &bond_params(weaker), 0.0, seed)?;
+                    world.install_parallel_bonds(a, b, &bond_params(weaker), gap, seed)?;
             }
         }
     }

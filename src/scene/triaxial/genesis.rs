@@ -2,7 +2,8 @@
 //! (1) random non-overlapping placement at reduced size inside a frictionless vessel (two
 //! planes and a cylinder), (2) radius expansion to the drawn radii (the target porosity),
 //! (3) installation of a small isotropic stress by scaling all radii, (4) floater elimination
-//! (balls with fewer than 3 contacts are enlarged a little and the packing re-cycled).
+//! (balls with fewer than 3 contacts are enlarged a little and the packing re-cycled), then
+//! the isotropic stress once more (floater growth raises it) and a final calm.
 //!
 //! The result depends only on the geometry, the radius range, the particle count, the seed,
 //! the genesis stiffness and the genesis stress (see [`GenesisInput`]): material strengths and
@@ -73,11 +74,16 @@ const STRESS_TOLERANCE: f64 = 0.2;
 const MAX_RADIUS_STEP: f64 = 5e-3;
 const STRESS_ROUNDS: usize = 200;
 const MAX_GAIN: f64 = 1e3;
-/// Contacts a ball needs not to be a floater (P&C: 3).
+/// Two balls (or a ball and a wall) closer than this fraction of the smallest radius are
+/// neighbours: bonded by the assembly, and counted against floaters. At the genesis stress the
+/// overlaps are ~5e-5 r and the frictionless packing rattles, so "overlapping in the last
+/// step" would miss about half of the neighbours that touch on average.
+pub const NEAR_GAP_FRACTION: f64 = 1e-2;
+/// Neighbours a ball needs not to be a floater (P&C: 3 contacts).
 const MIN_CONTACTS: usize = 3;
 /// Floater elimination rounds and the radius increase of a floater per round.
-const FLOATER_ROUNDS: usize = 5;
-const FLOATER_GROWTH: f64 = 0.02;
+const FLOATER_ROUNDS: usize = 8;
+const FLOATER_GROWTH: f64 = 0.01;
 
 /// The three vessel walls: bottom plane (index 0), top plane (1), cylinder (2).
 pub fn vessel(diameter_m: f64, height_m: f64, surface: Surface) -> [Wall; 3] {
@@ -150,58 +156,9 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
         world.run(STEPS_PER_STAGE)?;
         calm(&mut world);
     }
-    // (3) The isotropic stress: scale all radii until the mean wall stress is right. With
-    // linear contacts the stress is proportional to the mean overlap, so the overlap is
-    // scaled by target / stress (a Newton step at a fixed contact network, relaxed).
+    // (3) The isotropic stress.
     let r_mean = 0.5 * (r_min + r_max);
-    let target = input.stress_pa;
-    let mut stress = 0.0;
-    let mut good = 0;
-    // The packing also rearranges while it grows (frictionless balls), so the static Newton
-    // step is too timid near jamming: the gain doubles while the error shrinks by under 20 % and
-    // halves when the error changes sign.
-    let (mut gain, mut last_error) = (1.0f64, 0.0);
-    for _ in 0..STRESS_ROUNDS {
-        calm(&mut world);
-        world.run(STRESS_STEPS / 2)?;
-        // The mean over the second half of the round: one step's wall force is noisy.
-        stress = 0.0;
-        for _ in 0..STRESS_STEPS / 2 {
-            world.step()?;
-            stress += vessel_stress(&world.walls, radius, input.height_m);
-        }
-        stress /= (STRESS_STEPS / 2) as f64;
-        good = if (stress - target).abs() <= STRESS_TOLERANCE * target {
-            good + 1
-        } else {
-            0
-        };
-        if good >= 1 {
-            break;
-        }
-        let overlap = mean_overlap(&world);
-        let error = target / stress.max(1e-12 * target) - 1.0;
-        if error * last_error < 0.0 {
-            gain = (0.5 * gain).max(1.0);
-        } else if error.abs() > 0.8 * last_error.abs() {
-            gain = (2.0 * gain).min(MAX_GAIN);
-        }
-        last_error = error;
-        let step = if stress > 0.0 && overlap > 0.0 {
-            gain * overlap * error / (2.0 * r_mean)
-        } else {
-            MAX_RADIUS_STEP
-        };
-        let step = step.clamp(-MAX_RADIUS_STEP, MAX_RADIUS_STEP);
-        scale_radii(&mut world, |_| 1.0 + step);
-    }
-    if good == 0 {
-        return Err(Error::Numerical {
-            message: format!(
-                "genesis could not install the isotropic stress {target:e} Pa (vessel stress {stress:e} Pa after {STRESS_ROUNDS} corrections)"
-            ),
-        });
-    }
+    install_stress(&mut world, input, r_mean)?;
     // (4) Floaters.
     let mut floaters = floater_list(&world);
     for _ in 0..FLOATER_ROUNDS {
@@ -213,10 +170,15 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
             grow[q] = 1.0 + FLOATER_GROWTH;
         }
         scale_radii(&mut world, |q| grow[q]);
-        calm(&mut world);
         world.run(2 * STRESS_STEPS)?;
         floaters = floater_list(&world);
     }
+    // Floater growth raises the stress of a packing at jamming (a 0.5 % solid volume is
+    // a 0.2 % strain, several MPa): install the isotropic stress again, which also relaxes
+    // the few large overlaps of grown floaters (bonds installed on them would break at once).
+    let stress = install_stress(&mut world, input, r_mean)?;
+    calm(&mut world);
+    let floaters = floater_list(&world);
     let solid: f64 = world
         .particles
         .radius
@@ -297,6 +259,63 @@ fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
     world.invalidate_neighbors();
 }
 
+/// Scales all radii until the mean vessel stress is `input.stress_pa` (within
+/// STRESS_TOLERANCE); returns it. With linear contacts the stress is proportional to the mean
+/// overlap, so the overlap is scaled by target / stress (a Newton step at a fixed contact
+/// network, with an adaptive gain).
+fn install_stress(world: &mut World<Linear>, input: &GenesisInput, r_mean: f64) -> Result<f64> {
+    let radius = 0.5 * input.diameter_m;
+    let target = input.stress_pa;
+    let mut stress = 0.0;
+    let mut good = 0;
+    // The packing also rearranges while it grows (frictionless balls), so the static Newton
+    // step is too timid near jamming: the gain doubles while the error shrinks by under 20 % and
+    // halves when the error changes sign.
+    let (mut gain, mut last_error) = (1.0f64, 0.0);
+    for _ in 0..STRESS_ROUNDS {
+        calm(world);
+        world.run(STRESS_STEPS / 2)?;
+        // The mean over the second half of the round: one step's wall force is noisy.
+        stress = 0.0;
+        for _ in 0..STRESS_STEPS / 2 {
+            world.step()?;
+            stress += vessel_stress(&world.walls, radius, input.height_m);
+        }
+        stress /= (STRESS_STEPS / 2) as f64;
+        good = if (stress - target).abs() <= STRESS_TOLERANCE * target {
+            good + 1
+        } else {
+            0
+        };
+        if good >= 1 {
+            break;
+        }
+        let overlap = mean_overlap(world);
+        let error = target / stress.max(1e-12 * target) - 1.0;
+        if error * last_error < 0.0 {
+            gain = (0.5 * gain).max(1.0);
+        } else if error.abs() > 0.8 * last_error.abs() {
+            gain = (2.0 * gain).min(MAX_GAIN);
+        }
+        last_error = error;
+        let step = if stress > 0.0 && overlap > 0.0 {
+            gain * overlap * error / (2.0 * r_mean)
+        } else {
+            MAX_RADIUS_STEP
+        };
+        let step = step.clamp(-MAX_RADIUS_STEP, MAX_RADIUS_STEP);
+        scale_radii(world, |_| 1.0 + step);
+    }
+    if good == 0 {
+        return Err(Error::Numerical {
+            message: format!(
+                "genesis could not install the isotropic stress {target:e} Pa (vessel stress {stress:e} Pa after {STRESS_ROUNDS} corrections)"
+            ),
+        });
+    }
+    Ok(stress)
+}
+
 /// Sets all velocities to zero (PFC's `calm`): local damping only acts on balls that carry
 /// force, so rattlers would keep the kinetic energy of the expansion.
 fn calm(world: &mut World<Linear>) {
@@ -316,25 +335,30 @@ fn mean_overlap(world: &World<Linear>) -> f64 {
     if n > 0 { sum / n as f64 } else { 0.0 }
 }
 
-/// Contacts (ball-ball and ball-wall, overlapping) of each particle.
-pub fn contact_counts(world: &World<Linear>) -> Vec<usize> {
-    let mut count = vec![0; world.particles.len()];
+/// Neighbours of each particle: balls and walls within a gap of `gap` m (the bonding
+/// tolerance: a floater is a ball that would get fewer than 3 bonds or wall contacts).
+pub fn neighbour_counts(world: &World<Linear>, gap: f64) -> Vec<usize> {
+    let p = &world.particles;
+    let mut count = vec![0; p.len()];
     for c in &world.contacts.states {
-        if c.overlap > 0.0 {
-            count[c.i as usize] += 1;
-            count[c.j as usize] += 1;
+        let (i, j) = (c.i as usize, c.j as usize);
+        if (p.pos[j] - p.pos[i]).norm() - p.radius[i] - p.radius[j] <= gap {
+            count[i] += 1;
+            count[j] += 1;
         }
     }
     for c in &world.wall_contacts.states {
-        if c.overlap > 0.0 {
-            count[c.i as usize] += 1;
+        let i = c.i as usize;
+        if world.walls[c.j as usize].geometry(p.pos[i]).1 - p.radius[i] <= gap {
+            count[i] += 1;
         }
     }
     count
 }
 
 fn floater_list(world: &World<Linear>) -> Vec<usize> {
-    contact_counts(world)
+    let gap = NEAR_GAP_FRACTION * world.particles.min_radius();
+    neighbour_counts(world, gap)
         .iter()
         .enumerate()
         .filter(|&(_, &n)| n < MIN_CONTACTS)

@@ -30,7 +30,12 @@ pub fn unbalanced_ratio<L: ContactLaw>(world: &World<L>) -> f64 {
 /// Inertial number `I = strain_rate d sqrt(rho / p)` (GDR MiDi 2004) for a strain rate (1/s),
 /// mean particle diameter `d` (m), particle (inertial) density `rho` (kg/m^3) and mean stress
 /// `p` (Pa); quasi-static for I below about 1e-3. Zero when `p` is not positive.
-pub fn inertial_number(strain_rate: f64, diameter_m: f64, density: f64, mean_stress_pa: f64) -> f64 {
+pub fn inertial_number(
+    strain_rate: f64,
+    diameter_m: f64,
+    density: f64,
+    mean_stress_pa: f64,
+) -> f64 {
     if mean_stress_pa > 0.0 {
         strain_rate * diameter_m * (density / mean_stress_pa).sqrt()
     } else {

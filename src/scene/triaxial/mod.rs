@@ -55,6 +55,8 @@ pub struct CrackSummary {
     pub tensile: usize,
     /// Bonds broken in shear.
     pub shear: usize,
+    /// Of these, bonds broken during consolidation (before shearing).
+    pub during_consolidation: usize,
 }
 
 /// The bonds.
@@ -229,6 +231,7 @@ fn run_with_snapshots(
         cracks: CrackSummary {
             tensile: count(crate::dem::CrackKind::Tensile),
             shear: count(crate::dem::CrackKind::Shear),
+            during_consolidation: run.consolidation_cracks,
         },
         bonds: BondSummary {
             installed: bonds_installed,

@@ -16,7 +16,11 @@ pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
     let s = &run.samples;
     let column = |f: fn(&Sample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
     let channels: Vec<(Channel, Vec<f64>, &str)> = vec![
-        (Channel::Time, column(|x| x.time_s), "time since the start of shearing"),
+        (
+            Channel::Time,
+            column(|x| x.time_s),
+            "time since the start of shearing",
+        ),
         (
             Channel::AxialForce,
             column(|x| x.axial_force_n),
@@ -154,7 +158,9 @@ pub fn vtk(world: &World<Linear>, start: &[Vec3]) -> String {
             broken[b.j as usize] += 1;
         }
     }
-    let mut out = String::from("# vtk DataFile Version 3.0\ntriax triaxial snapshot\nASCII\nDATASET POLYDATA\n");
+    let mut out = String::from(
+        "# vtk DataFile Version 3.0\ntriax triaxial snapshot\nASCII\nDATASET POLYDATA\n",
+    );
     let _ = writeln!(out, "POINTS {n} double");
     for x in &p.pos {
         let _ = writeln!(out, "{:e} {:e} {:e}", x.x, x.y, x.z);
@@ -167,7 +173,10 @@ pub fn vtk(world: &World<Linear>, start: &[Vec3]) -> String {
     for (i, j) in &lines {
         let _ = writeln!(out, "2 {i} {j}");
     }
-    let _ = writeln!(out, "POINT_DATA {n}\nSCALARS radius_m double 1\nLOOKUP_TABLE default");
+    let _ = writeln!(
+        out,
+        "POINT_DATA {n}\nSCALARS radius_m double 1\nLOOKUP_TABLE default"
+    );
     for r in &p.radius {
         let _ = writeln!(out, "{r:e}");
     }

@@ -60,6 +60,8 @@ pub struct Run {
     pub consolidation_steps: u64,
     /// Steps of the shear stage.
     pub shear_steps: u64,
+    /// Bonds broken during consolidation.
+    pub consolidation_cracks: usize,
     /// RMS of (confinement applied - target) / target over shearing after 0.1 % strain
     /// (`None` for a zero target).
     pub rms_relative_error: Option<f64>,
@@ -284,7 +286,9 @@ pub fn run(
     progress: bool,
     snapshot: &mut Snapshot,
 ) -> Result<(Run, World<Linear>)> {
-    let Assembly { mut world, ring, .. } = assembly;
+    let Assembly {
+        mut world, ring, ..
+    } = assembly;
     world.prepare()?;
     let v_max = SERVO_STEP_LIMIT * spec.radius_range_m.0 / world.timestep();
     let lateral = if ring.is_empty() {
@@ -302,6 +306,7 @@ pub fn run(
         saturated: 0,
     };
     let consolidation_steps = test.consolidate()?;
+    let consolidation_cracks = test.world.cracks.len();
     test.saturated = 0;
     // Shearing starts from the consolidated state.
     let l0 = height(&test.world);
@@ -313,8 +318,8 @@ pub fn run(
     let v0 = l0 * r_start * r_start;
     let start_pos = test.world.particles.pos.clone();
     let (t0, s0) = (test.world.time, test.world.step_count);
-    let d_mean = 2.0 * test.world.particles.radius.iter().sum::<f64>()
-        / test.world.particles.len() as f64;
+    let d_mean =
+        2.0 * test.world.particles.radius.iter().sum::<f64>() / test.world.particles.len() as f64;
     let p = &test.world.particles;
     let volume: f64 = p.radius.iter().map(|r| 4.0 / 3.0 * PI * r.powi(3)).sum();
     let rho_inertial = p.inertial_mass.iter().sum::<f64>() / volume;
@@ -406,6 +411,7 @@ pub fn run(
     let run = Run {
         shear_steps: test.world.step_count - s0,
         consolidation_steps,
+        consolidation_cracks,
         rms_relative_error: (target > 0.0 && err_n > 0).then(|| (err2 / err_n as f64).sqrt()),
         mean_confining_pa: if err_n > 0 {
             conf_sum / err_n as f64

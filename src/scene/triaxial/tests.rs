@@ -121,9 +121,7 @@ fn coarse(lateral: &str) -> String {
         .replace("\"500 um\"", "\"1500 um\"")
         .replace("\"750 um\"", "\"2250 um\"")
         .replace("particles = 15102", "particles = 560")
-        + &format!(
-            "lateral = \"{lateral}\"\nstrain_rate = 5.0\naxial_strain_limit = 0.006\n"
-        )
+        + &format!("lateral = \"{lateral}\"\nstrain_rate = 5.0\naxial_strain_limit = 0.006\n")
 }
 
 /// A 1 in x 1 in vessel, radii 1-1.5 mm: 944 particles (the drawn radii fill 62 %).
@@ -148,9 +146,12 @@ fn genesis_fills_the_vessel_at_the_requested_stress() {
     for (x, &r) in packing.centres.iter().zip(&packing.radii) {
         // Centres inside the vessel; overlaps with the walls at 0.1 MPa are tiny (the contact
         // force ~ sigma d^2 ~ 2 N over k = 1e7 N/m: under 1e-6 m), but the last floater
-        // growth (2 % of r) may not have relaxed fully: allow 3 % of r.
+        // growth (1 % of r) may not have relaxed fully: allow 3 % of r.
         assert!(x.x.hypot(x.y) + r <= radius + 0.03 * r, "{x:?} r {r}");
-        assert!(x.z - r >= -0.03 * r && x.z + r <= h + 0.03 * r, "{x:?} r {r}");
+        assert!(
+            x.z - r >= -0.03 * r && x.z + r <= h + 0.03 * r,
+            "{x:?} r {r}"
+        );
     }
     // The stress loop accepts 20 % (STRESS_TOLERANCE).
     assert!(
@@ -166,10 +167,13 @@ fn genesis_fills_the_vessel_at_the_requested_stress() {
         stats.porosity
     );
     // Radii stay near the drawn range: the stress installation scales them all by a few
-    // percent, floater elimination grows a floater by at most 1.02^5 - 1 = 10.4 %.
+    // percent, floater elimination grows a floater by at most 1.01^10 - 1 = 10.5 %.
     let r_min = packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
     let r_max = packing.radii.iter().copied().fold(0.0, f64::max);
-    assert!(r_min > 0.9 * 1e-3 && r_max < 1.15 * 1.5e-3, "{r_min} {r_max}");
+    assert!(
+        r_min > 0.9 * 1e-3 && r_max < 1.15 * 1.5e-3,
+        "{r_min} {r_max}"
+    );
     // Floater elimination leaves a small fraction of balls with under 3 contacts (this
     // vessel is only 10 diameters wide, so wall rattlers abound: allow 5 %).
     assert!(stats.floaters * 20 <= 944, "{} floaters", stats.floaters);
@@ -192,7 +196,11 @@ fn genesis_ignores_strengths_and_friction() {
     let mut edited = base.clone();
     edited.materials[0].friction = 0.9;
     edited.materials[0].kn = 5e7;
-    edited.materials[0].parallel_bond.as_mut().unwrap().normal_strength_pa = 9e7;
+    edited.materials[0]
+        .parallel_bond
+        .as_mut()
+        .unwrap()
+        .normal_strength_pa = 9e7;
     edited.confining_pa = 7e6;
     assert_eq!(genesis_input(&base), genesis_input(&edited));
     let mut reseeded = base.clone();
@@ -216,8 +224,7 @@ fn packing_text_round_trips_exactly() {
 
 #[test]
 fn layers_assign_materials_and_bond_only_hydrostone() {
-    let text = coarse("servo")
-        .replace("material = \"hydrostone\"\n[materials", "[materials")
+    let text = coarse("servo").replace("material = \"hydrostone\"\n[materials", "[materials")
         + "[materials.sand]\nkn = 1.3e6\nkn_over_ks = 3.5\nfriction = 1.5\n[alternating]\ncount = 2\nmaterials = [\"hydrostone\", \"sand\"]\n";
     let spec = parse(&text).resolve().unwrap();
     let packing = generate(&genesis_input(&spec)).unwrap().0;
@@ -250,6 +257,10 @@ fn servo_holds_the_confining_stress_within_half_a_percent() {
     assert!((c.mean_applied_pa - c.target_pa).abs() < 5e-3 * c.target_pa);
     // The bonded specimen carries a deviator well above the confinement before 0.6 % strain.
     assert!(out.summary.peak.deviator_stress_pa > c.target_pa);
+    // Genesis leaves the packing at rest: consolidation breaks hardly any bond (1 %).
+    let b = &out.summary.bonds;
+    assert!(b.installed > 0);
+    assert!(out.summary.cracks.during_consolidation * 100 <= b.installed);
     // Quasi-static by the inertial number (GDR MiDi: I < 1e-3).
     assert!(out.summary.inertial_number_max < 1e-3);
 }
@@ -259,7 +270,9 @@ fn membrane_applies_seed_eq_14_15() {
     let spec = parse(&coarse("membrane")).resolve().unwrap();
     let out = run_triaxial(&spec, false).unwrap();
     let r = &out.record;
-    let conf = r.channel(crate::record::Channel::ConfiningPressure).unwrap();
+    let conf = r
+        .channel(crate::record::Channel::ConfiningPressure)
+        .unwrap();
     let ea = r.channel(crate::record::Channel::AxialStrain).unwrap();
     let radial = r.channel(crate::record::Channel::RadialStrain).unwrap();
     let d = spec.diameter_m;
@@ -276,7 +289,10 @@ fn membrane_applies_seed_eq_14_15() {
     // layer of balls, each loaded with P times its hexagon, so the same order as P (a random
     // surface layer is looser than the honeycomb: below P at coarse resolution).
     let eff = out.summary.confining.membrane_effective_pa.unwrap();
-    assert!(eff > 0.5 * spec.confining_pa && eff < 2.0 * spec.confining_pa, "{eff}");
+    assert!(
+        eff > 0.5 * spec.confining_pa && eff < 2.0 * spec.confining_pa,
+        "{eff}"
+    );
 }
 
 #[test]
