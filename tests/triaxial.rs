@@ -121,7 +121,10 @@ fn an_exported_packing_is_reused_as_is() {
     let packing = dir.join("out/packing.txt");
     let reuse = SMALL.replace(
         "material = \"hydrostone\"",
-        &format!("material = \"hydrostone\"\npacking = \"{}\"", packing.display()),
+        &format!(
+            "material = \"hydrostone\"\npacking = \"{}\"",
+            packing.display()
+        ),
     );
     let dir2 = out_dir("packing2");
     let second = run(&dir2, &reuse);
@@ -143,7 +146,10 @@ fn an_exported_packing_is_reused_as_is() {
     let err = simulate(&scene, &dir.join("bad_out"), false)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("specimen.packing") && err.contains("particle 2"), "{err}");
+    assert!(
+        err.contains("specimen.packing") && err.contains("particle 2"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -17,7 +17,7 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub enum SceneOutcome {
     /// A `free` scene's summary.
-    Free(SceneSummary),
+    Free(Box<SceneSummary>),
     /// A `triaxial` scene's summary.
     Triaxial(Box<triaxial::TriaxialSummary>),
 }
@@ -29,7 +29,7 @@ pub fn simulate(path: &Path, out: &Path, progress: bool) -> Result<SceneOutcome>
     match kind.as_str() {
         "triaxial" => triaxial::run_file(path, &text, out, progress)
             .map(|s| SceneOutcome::Triaxial(Box::new(s))),
-        _ => run_free(path, &text, &kind, out, progress).map(SceneOutcome::Free),
+        _ => run_free(path, &text, &kind, out, progress).map(|s| SceneOutcome::Free(Box::new(s))),
     }
 }
 

@@ -217,7 +217,8 @@ fn cache_key(input: &GenesisInput) -> CacheKey {
 }
 
 /// Packings generated in this process, keyed by their full [`GenesisInput`].
-static CACHE: Mutex<Option<HashMap<CacheKey, Arc<(Packing, GenesisStats)>>>> = Mutex::new(None);
+type Cache = HashMap<CacheKey, Arc<(Packing, GenesisStats)>>;
+static CACHE: Mutex<Option<Cache>> = Mutex::new(None);
 
 /// [`generate`], or the packing already generated in this process for the same input (its
 /// `wall_time_s` is then 0). The cache keeps at most 16 packings.

@@ -253,7 +253,7 @@ impl Test<'_> {
             self.control_lateral(0.0)?;
             self.control_platens(axial_target);
             self.world.step()?;
-            if self.world.step_count % CHECK_EVERY == 0 {
+            if self.world.step_count.is_multiple_of(CHECK_EVERY) {
                 let good = tol(self.confining(0.0), target)
                     && tol(self.axial_stress(), axial_target)
                     && unbalanced_ratio(&self.world) < UNBALANCED_OK;
@@ -354,11 +354,11 @@ pub fn run(
             conf_sum += confining;
             err_n += 1;
         }
-        if vtk_every > 0 && step % vtk_every == 0 {
+        if vtk_every > 0 && step.is_multiple_of(vtk_every) {
             snapshot(&test.world, step, &start_pos)?;
         }
         let done = strain >= spec.axial_strain_limit;
-        if step % spec.output.curve_every as u64 == 0 || done {
+        if step.is_multiple_of(spec.output.curve_every as u64) || done {
             let sigma1 = test.axial_stress();
             let r = test.radius();
             let h = height(&test.world);
