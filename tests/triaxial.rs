@@ -171,3 +171,16 @@ fn example_scenes_resolve() {
     }
     assert_eq!(seen, 4, "hydrostone, sand and the two layered scenes");
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let path = Path::new("scene.toml");
+    let text = SMALL.replace("[output]", "[numerics]\nthreads = 1\n[output]");
+    let one = triax::scene::triaxial::read_scene(path, &text).unwrap();
+    let mut two = one.clone();
+    two.numerics.threads = 2;
+    let a = triax::scene::triaxial::run_triaxial(&one, false).unwrap();
+    let b = triax::scene::triaxial::run_triaxial(&two, false).unwrap();
+    assert_eq!(a.record.channels, b.record.channels);
+    assert_eq!(a.summary.peak, b.summary.peak);
+}

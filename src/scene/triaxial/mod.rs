@@ -144,7 +144,23 @@ pub fn run_triaxial(spec: &TriaxialSpec, progress: bool) -> Result<TriaxialOutco
     run_with_snapshots(spec, progress, &mut |_, _, _| Ok(()))
 }
 
+/// Runs in a pool of `numerics.threads` workers when given (results do not depend on it).
 fn run_with_snapshots(
+    spec: &TriaxialSpec,
+    progress: bool,
+    snapshot: &mut protocol::Snapshot,
+) -> Result<TriaxialOutcome> {
+    match spec.numerics.threads {
+        0 => run_here(spec, progress, snapshot),
+        n => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::parameter("numerics.threads", e.to_string()))?
+            .install(|| run_here(spec, progress, snapshot)),
+    }
+}
+
+fn run_here(
     spec: &TriaxialSpec,
     progress: bool,
     snapshot: &mut protocol::Snapshot,

@@ -277,7 +277,7 @@ impl Test<'_> {
 }
 
 /// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
-pub type Snapshot<'a> = dyn FnMut(&World<Linear>, u64, &[Vec3]) -> Result<()> + 'a;
+pub type Snapshot<'a> = dyn FnMut(&World<Linear>, u64, &[Vec3]) -> Result<()> + Send + 'a;
 
 /// Consolidates and shears `assembly`; `progress` draws a bar over the strain.
 pub fn run(
