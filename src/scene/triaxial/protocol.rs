@@ -73,6 +73,9 @@ pub struct Run {
     pub initial_height_m: f64,
 }
 
+/// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
+/// a small deviator are not a failure).
+const POST_PEAK_STRAIN: f64 = 5e-3;
 /// Strain from which the servo error is counted (the issue: after the first 0.1 %).
 const ERROR_FROM_STRAIN: f64 = 1e-3;
 /// Nominal strain over which the platens ramp up (half-cosine).
@@ -332,7 +335,7 @@ pub fn run(
     });
     let mut samples = Vec::new();
     let (mut err2, mut err_n, mut conf_sum) = (0.0, 0u64, 0.0);
-    let mut q_peak = f64::NEG_INFINITY;
+    let (mut q_peak, mut strain_at_peak) = (f64::NEG_INFINITY, 0.0);
     let vtk_every = spec.output.vtk_every as u64;
     snapshot(&test.world, 0, &start_pos)?;
     loop {
@@ -382,13 +385,19 @@ pub fn run(
             };
             samples.push(sample);
             let q = sigma1 - confining;
-            q_peak = q_peak.max(q);
+            if q > q_peak {
+                (q_peak, strain_at_peak) = (q, strain);
+            }
             if let Some(b) = &bar {
                 b.set_position((strain.max(0.0) * 1e5) as u64);
             }
             let dropped = spec
                 .post_peak_drop
-                .is_some_and(|d| q_peak > 0.0 && q < (1.0 - d) * q_peak);
+                .is_some_and(|d| {
+                    q_peak > 0.0
+                        && q < (1.0 - d) * q_peak
+                        && strain >= strain_at_peak + POST_PEAK_STRAIN
+                });
             if done || dropped {
                 break;
             }
