@@ -7,7 +7,9 @@
 #   RESOLUTION  full   (Table 4.1: radii 500-750 um, 15102 particles)
 #               coarse (radii 1000-1500 um, 1888 particles: the same specimen, 8x fewer balls)
 #   RATE        axial strain rate, 1/s (the seed used 0.1; 10 and 5 here, see README.md)
-# Outputs go to reports/triaxial_table44/RESOLUTION_rateRATE/.
+#   PRESSURES   (environment) confining stresses in psi, default "300 500 700 1000"
+# Outputs go to reports/triaxial_table44/RESOLUTION_rateRATE/; a confinement whose
+# summary.json exists is not run again. The fit uses every curve present.
 set -e
 res=$1
 rate=$2
@@ -15,7 +17,7 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 triax=${TRIAX:-$root/target/release/triax}
 dir=$root/reports/triaxial_table44/${res}_rate$rate
 mkdir -p "$dir"
-for p in 300 500 700 1000; do
+for p in ${PRESSURES:-300 500 700 1000}; do
     if [ -f "$dir/p$p/summary.json" ]; then continue; fi  # resume
     scene=$dir/hydrostone_${p}psi.toml
     sed -e "s/confining = \"300 psi\"/confining = \"$p psi\"/" \
@@ -28,7 +30,6 @@ for p in 300 500 700 1000; do
     "$triax" simulate "$scene" --out "$dir/p$p" --quiet
     rm -rf "$dir/p$p/packing.txt"
 done
-"$triax" analyze "$dir"/p300/curve.csv "$dir"/p500/curve.csv "$dir"/p700/curve.csv \
-    "$dir"/p1000/curve.csv --json > "$dir/analysis.json"
-"$triax" analyze "$dir"/p300/curve.csv "$dir"/p500/curve.csv "$dir"/p700/curve.csv \
-    "$dir"/p1000/curve.csv --units psi > "$dir/analysis.txt"
+curves=$(ls "$dir"/p*/curve.csv)
+"$triax" analyze $curves --json > "$dir/analysis.json"
+"$triax" analyze $curves --units psi > "$dir/analysis.txt" 2>&1

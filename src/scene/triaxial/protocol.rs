@@ -391,13 +391,11 @@ pub fn run(
             if let Some(b) = &bar {
                 b.set_position((strain.max(0.0) * 1e5) as u64);
             }
-            let dropped = spec
-                .post_peak_drop
-                .is_some_and(|d| {
-                    q_peak > 0.0
-                        && q < (1.0 - d) * q_peak
-                        && strain >= strain_at_peak + POST_PEAK_STRAIN
-                });
+            let dropped = spec.post_peak_drop.is_some_and(|d| {
+                q_peak > 0.0
+                    && q < (1.0 - d) * q_peak
+                    && strain >= strain_at_peak + POST_PEAK_STRAIN
+            });
             if done || dropped {
                 break;
             }
