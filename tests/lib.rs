@@ -7,3 +7,4 @@ mod cli;
 mod dem;
 mod labdata;
 mod report;
+mod triaxial;
