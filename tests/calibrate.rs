@@ -357,7 +357,7 @@ fn physics_steps_reach_half_a_percent_within_30_runs() {
 }
 
 #[test]
-fn cli_runs_the_example_with_the_surrogate_and_refuses_the_missing_dem() {
+fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let config = root.join("calibrations/hydrostone/calibration.toml");
     let out = std::env::temp_dir().join(format!("triax-calibrate-cli-{}", std::process::id()));
@@ -390,9 +390,13 @@ fn cli_runs_the_example_with_the_surrogate_and_refuses_the_missing_dem() {
     let resumed = triax(&["--model", "surrogate", "--resume"]);
     assert!(resumed.status.success());
     assert_eq!(summary(&out, "").parameters, s.parameters);
-    let dem = triax(&["--resume"]);
-    assert!(!dem.status.success());
-    assert!(String::from_utf8_lossy(&dem.stderr).contains("not available yet"));
+    // Every logged run names its model, so a surrogate log can never be replayed as DEM runs.
+    let log = std::fs::read_to_string(out.join("runs.jsonl")).unwrap();
+    assert!(log.lines().count() > 0);
+    assert!(
+        log.lines().all(|l| l.contains("\"model\":\"surrogate\"")),
+        "{log}"
+    );
 }
 
 #[test]

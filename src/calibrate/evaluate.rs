@@ -194,6 +194,7 @@ impl<'a> Evaluator<'a> {
                 confining_pa,
                 seed,
                 fidelity: self.cal.fidelity.clone(),
+                model: self.model.name().to_string(),
             })
             .collect()
     }

@@ -78,12 +78,9 @@ pub struct Outcome {
     pub warnings: Vec<String>,
 }
 
-/// The simulator the CLI uses. The DEM triaxial runner is plugged in here.
+/// The simulator the CLI uses: the DEM triaxial runner.
 pub fn default_model(_config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
-    Err(Error::analysis(
-        "calibrate",
-        "the DEM triaxial runner is not available yet",
-    ))
+    Ok(Box::new(model::DemModel))
 }
 
 /// Runs a calibration with `model` and writes its outputs into `opts.out_dir`.

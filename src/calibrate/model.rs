@@ -16,7 +16,37 @@ pub struct ModelRun {
 /// A triaxial test simulator: the DEM scene runner, or a test double.
 /// Must be deterministic: the same spec, confining pressure and seed give the same curve.
 pub trait TriaxialModel: Sync {
+    /// A short name recorded with every logged run, so a log is never replayed into another model.
+    fn name(&self) -> &'static str;
+
     /// One simulated triaxial test: the curve (reduced, ready for analysis) at this confining
     /// pressure (Pa) and packing seed.
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun>;
+}
+
+/// The DEM triaxial runner: one [`crate::scene::triaxial::run_triaxial`] per call (genesis is
+/// cached per geometry and seed, so it runs once per packing), reduced by the lab pipeline's own
+/// [`crate::analysis::reduce::reduce`] so lab and simulated curves share one code path.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DemModel;
+
+impl TriaxialModel for DemModel {
+    fn name(&self) -> &'static str {
+        "dem"
+    }
+
+    fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
+        let mut spec = spec.clone();
+        spec.confining_pa = confining_pa;
+        spec.seed = seed;
+        // The calibration runs its tests side by side; each test takes one worker.
+        spec.numerics.threads = 1;
+        let start = std::time::Instant::now();
+        let outcome = crate::scene::triaxial::run_triaxial(&spec, false)?;
+        let curve = crate::analysis::reduce::reduce(&outcome.record, &Default::default())?;
+        Ok(ModelRun {
+            curve,
+            wall_time_s: start.elapsed().as_secs_f64(),
+        })
+    }
 }

@@ -25,6 +25,13 @@ pub struct RunKey {
     pub seed: u64,
     /// Fidelity label.
     pub fidelity: String,
+    /// The model that ran it (`dem`, or `surrogate` for the test double).
+    #[serde(default = "dem_model")]
+    pub model: String,
+}
+
+fn dem_model() -> String {
+    "dem".into()
 }
 
 impl RunKey {
@@ -172,6 +179,7 @@ mod tests {
                 confining_pa: 2e6,
                 seed,
                 fidelity: "full".into(),
+                model: "dem".into(),
             },
             peak_deviator_pa: 4e7,
             peak_sigma1_pa: 4.2e7,

@@ -90,6 +90,10 @@ fn scatter_factor(seed: u64) -> f64 {
 }
 
 impl TriaxialModel for Surrogate {
+    fn name(&self) -> &'static str {
+        "surrogate"
+    }
+
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
         let start = std::time::Instant::now();
         let r = Surrogate::response(spec)?;
