@@ -359,7 +359,7 @@ fn physics_steps_reach_half_a_percent_within_30_runs() {
 #[test]
 fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let config = root.join("calibrations/hydrostone/calibration.toml");
+    let config = root.join("calibrations/hydrostone.toml");
     let out = std::env::temp_dir().join(format!("triax-calibrate-cli-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let triax = |extra: &[&str]| {
