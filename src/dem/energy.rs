@@ -14,8 +14,12 @@ pub struct Energy {
     pub contact_strain: f64,
     /// Strain energy in the parallel bonds.
     pub bond_strain: f64,
-    /// Dissipated by contact slip (including contact-bond breaks), cumulative.
+    /// Dissipated by Coulomb slip, booked directly (sliding force x slip displacement), cumulative.
     pub slip: f64,
+    /// Contact energy not booked as strain or slip, cumulative: contact-bond break releases,
+    /// strain left in springs that open within a step, and time-discretisation error. Small
+    /// when the slip and strain books are right (the energy tests bound it).
+    pub contact_residual: f64,
     /// Dissipated by normal dashpots, cumulative.
     pub viscous: f64,
     /// Dissipated by local damping, cumulative.
@@ -35,6 +39,7 @@ impl Energy {
             + self.contact_strain
             + self.bond_strain
             + self.slip
+            + self.contact_residual
             + self.viscous
             + self.damping
             + self.bond_break
@@ -48,6 +53,7 @@ impl Energy {
             + self.contact_strain.abs()
             + self.bond_strain.abs()
             + self.slip.abs()
+            + self.contact_residual.abs()
             + self.viscous.abs()
             + self.damping.abs()
             + self.bond_break.abs()

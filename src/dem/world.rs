@@ -108,6 +108,7 @@ pub struct World<L: ContactLaw> {
 struct PassSums {
     strain: f64,
     slip: f64,
+    residual: f64,
     viscous: f64,
     released: f64,
     cracks: Vec<Crack>,
@@ -119,6 +120,7 @@ impl PassSums {
         for p in parts {
             total.strain += p.strain;
             total.slip += p.slip;
+            total.residual += p.residual;
             total.viscous += p.viscous;
             total.released += p.released;
             total.cracks.extend(p.cracks);
@@ -897,6 +899,7 @@ impl<L: ContactLaw> World<L> {
         e.contact_strain = contact.strain + wall.strain;
         e.bond_strain = bond.strain;
         e.slip += contact.slip + wall.slip;
+        e.contact_residual += contact.residual + wall.residual;
         e.viscous += contact.viscous + wall.viscous;
         e.bond_break += bond.released;
         e.damping = -self.damping_work.value();
@@ -953,6 +956,7 @@ impl<L: ContactLaw> World<L> {
                     };
                     sums.strain += o.strain;
                     sums.slip += o.slip;
+                    sums.residual += o.residual;
                     sums.viscous += o.viscous;
                     if let Some((kind, tensile, shear)) = o.crack {
                         sums.cracks.push(Crack {
@@ -1072,6 +1076,7 @@ impl<L: ContactLaw> World<L> {
                     };
                     sums.strain += o.strain;
                     sums.slip += o.slip;
+                    sums.residual += o.residual;
                     sums.viscous += o.viscous;
                     if let Some((kind, tensile, shear)) = o.crack {
                         sums.cracks.push(Crack {

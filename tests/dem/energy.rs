@@ -116,19 +116,23 @@ fn undamped_elastic_lattice_conserves_energy_without_drift() {
         "energy: max |E-E0| = {dev:e} of the vibrational energy, drift first->last tenth {drift:e}"
     );
     assert_eq!(w.contact_count(), 3 * n * n * (n - 1), "a contact opened");
-    // Bounds: deviation below 1e-3 and drift below 1e-4 of the vibrational energy over 1e5
-    // steps (measured values are printed and given in the report).
-    assert!(dev < 1e-3, "energy deviation {dev:e}");
-    assert!(drift.abs() < 1e-4, "secular drift {drift:e}");
+    // Bounds on the deviation and drift of the vibrational energy over 1e5 steps (the
+    // measured values are printed).
+    // Tightened to 10x the measured 1.6e-6 / 8e-7 so that a real regression fails.
+    assert!(dev < 2e-5, "energy deviation {dev:e}");
+    assert!(drift.abs() < 1e-5, "secular drift {drift:e}");
+    let last = series.last().unwrap();
+    assert_eq!(last.slip, 0.0, "an elastic lattice never slips");
 }
 
 #[test]
 fn energy_balance_closes_with_slip_damping_gravity_and_walls() {
     // 1000 balls rain into a frictional box under gravity with local damping 0.7; one side
     // wall moves in. Every joule supplied by gravity and the wall is kinetic, strain, slip or
-    // damping to 0.1 % of the supplied work. (Slip is booked per contact as the work of its
-    // force minus its strain change, as in PFC; what this checks is the leapfrog
-    // kinetic-energy theorem against the separately summed damping, gravity and wall works.)
+    // damping to 0.1 % of the supplied work. Slip is booked directly (sliding force times slip
+    // displacement, as in PFC), so the contact residual (work on contacts not found in strain
+    // or slip) is an independent check of the slip and strain books: it must stay below 0.1 %
+    // of the supplied work too, and slip can never be negative.
     let r = 1e-3;
     let mat = Material::linear("m", 2650.0, 1e6, 0.7e6, 0.5);
     let prm = Params {
@@ -160,18 +164,31 @@ fn energy_balance_closes_with_slip_damping_gravity_and_walls() {
     add_box(&mut w, 0.0, 26.0 * r, wall_surface(1e6, 0.3), false);
     w.walls[1].velocity = Vec3::new(-0.01, 0.0, 0.0);
     let mut worst = 0.0_f64;
+    let mut worst_contact = 0.0_f64;
     let mut e0 = None;
     for s in 0..20_000 {
         w.step().unwrap();
         let e = w.energy();
+        assert!(
+            e.slip >= 0.0,
+            "negative slip dissipation at step {s}: {e:?}"
+        );
         let base = *e0.get_or_insert(e.total());
         let supplied = e.external_work.abs() + e.boundary_work.abs();
         if s > 100 && supplied > 0.0 {
             worst = worst.max((e.total() - base).abs() / supplied);
+            worst_contact = worst_contact.max(e.contact_residual.abs() / supplied);
         }
     }
     let e = w.energy();
-    println!("balance: worst residual / supplied = {worst:e}; final {e:?}");
+    println!(
+        "balance: worst residual / supplied = {worst:e}, contact residual / supplied = \
+         {worst_contact:e}; final {e:?}"
+    );
+    assert!(
+        worst_contact < 1e-3,
+        "contact residual {worst_contact:e} of the supplied work: slip or strain mis-booked"
+    );
     assert!(
         e.slip > 0.0 && e.damping > 0.0 && e.boundary_work != 0.0,
         "{e:?}"

@@ -108,8 +108,14 @@ pub struct Outcome {
     pub force: Vec3,
     /// Strain energy stored in the contact after the update in J.
     pub strain: f64,
-    /// Energy dissipated by slip in this step in J (a bond break's release included).
+    /// Energy dissipated by Coulomb slip in this step in J, booked directly as PFC does: the
+    /// sliding force times the slip displacement, `F_max (|F_trial| - F_max) / k_s`.
     pub slip: f64,
+    /// The rest of the contact's energy change in this step in J: work on the contact minus
+    /// the change of its strain energy minus `slip` (what a contact-bond break releases, the
+    /// strain left in a spring that opens within a step, and time-discretisation error).
+    /// Booked apart so that the energy balance is a check of the slip and strain books.
+    pub residual: f64,
     /// Energy dissipated by the normal dashpot in this step in J.
     pub viscous: f64,
     /// Set if a contact bond broke in this step: the kind, the tensile force (N, positive
@@ -150,7 +156,7 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             ..ContactState::new(st.i, st.j)
         };
         return Outcome {
-            slip: energy_old - 0.5 * work_old * dt,
+            residual: energy_old - 0.5 * work_old * dt,
             ..Outcome::default()
         };
     }
@@ -169,6 +175,7 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
     };
 
     let mut crack = None;
+    let mut slip = 0.0;
     if let Some(b) = st.bond {
         crack = b
             .check(fn_el + f_visc, fs.norm())
@@ -187,17 +194,25 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             // Compare squares: no square root unless the contact slips.
             let mag2 = fs.norm_squared();
             if mag2 > f_max * f_max {
-                fs *= f_max / mag2.sqrt();
+                let mag = mag2.sqrt();
+                if ENERGY && ks > 0.0 {
+                    slip = f_max * (mag - f_max) / ks;
+                }
+                fs *= f_max / mag;
             }
         }
     }
     let force_new = n * fn_el + fs;
-    let (strain, slip, viscous) = if ENERGY {
+    let (strain, residual, viscous) = if ENERGY {
         let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
         // Work of the elastic forces on the relative displacement (trapezoid over the step);
-        // whatever does not go into strain energy was dissipated (slip, or a bond break).
+        // what goes neither into strain energy nor into slip is the residual.
         let work = 0.5 * (work_old + force_new.dot(&k.rel_vel)) * dt;
-        (strain, -work - (strain - energy_old), -f_visc * vn * dt)
+        (
+            strain,
+            -work - (strain - energy_old) - slip,
+            -f_visc * vn * dt,
+        )
     } else {
         (0.0, 0.0, 0.0)
     };
@@ -209,6 +224,7 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
         force: force_new + n * f_visc,
         strain,
         slip,
+        residual,
         viscous,
         crack,
     }
