@@ -1,0 +1,54 @@
+//! `triax bench`: time the DEM engine on a consolidated triaxial-like scene.
+
+use triax::bench::{self, BenchScene};
+
+/// Arguments of `triax bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Scene: `sand` (Table 4.3-like, unbonded) or `hydrostone` (Table 4.2, bonded).
+    #[arg(long, default_value = "sand")]
+    pub scene: String,
+    /// Number of balls.
+    #[arg(long, default_value_t = 15000)]
+    pub particles: usize,
+    /// Timed shearing steps (the build is timed apart).
+    #[arg(long, default_value_t = 2000)]
+    pub steps: u64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `triax bench`.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let scene: BenchScene = args.scene.parse()?;
+    let r = bench::run(scene, args.particles, args.steps, args.threads)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(());
+    }
+    println!(
+        "{} particles ({} scene), {} threads, timestep {:.3e} s, build {:.1} s",
+        r.particles, r.scene, r.threads, r.timestep_s, r.build_s
+    );
+    println!(
+        "{} steps in {:.2} s: {:.1} steps/s, {:.3e} particle-steps/s",
+        r.steps, r.run_s, r.steps_per_s, r.particle_steps_per_s
+    );
+    println!(
+        "contacts per particle {:.2}, bonds {}, engine {:.0} B/particle, peak RSS {:.1} MiB",
+        r.contacts_per_particle,
+        r.bonds,
+        r.engine_bytes_per_particle,
+        r.peak_rss_bytes as f64 / 1048576.0
+    );
+    println!(
+        "axial strain {:.3e}, lateral stress {:.4} MPa",
+        r.axial_strain,
+        r.lateral_stress / 1e6
+    );
+    Ok(())
+}
