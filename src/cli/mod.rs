@@ -1,6 +1,7 @@
 //! Command-line interface (clap). Each subcommand lives in its own file.
 
 mod analyze;
+mod bench;
 mod calibrate;
 mod fit;
 mod simulate;
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Import load-frame records and derive properties and failure envelopes.
     Analyze(analyze::AnalyzeArgs),
+    /// Time the DEM engine on a triaxial-like scene.
+    Bench(bench::BenchArgs),
     /// Calibrate DEM micro-properties against lab peaks.
     Calibrate(calibrate::CalibrateArgs),
     /// Fit failure envelopes to a table of peak stresses.
@@ -36,6 +39,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<()> = match cli.command {
         Command::Analyze(args) => analyze::run(args),
+        Command::Bench(args) => bench::run(args),
         Command::Calibrate(args) => calibrate::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
