@@ -65,6 +65,10 @@ pub struct BenchReport {
     pub build_s: f64,
     /// Wall-clock time of the timed steps in s.
     pub run_s: f64,
+    /// CPU time of the process (all threads, user + system) during the timed steps in s;
+    /// on a loaded machine `particles * steps / cpu_s` is steadier than the wall-clock rate
+    /// for one thread.
+    pub cpu_s: f64,
     /// Timed steps per second (1/s).
     pub steps_per_s: f64,
     /// Balls times steps per second (1/s).
@@ -260,6 +264,21 @@ pub fn peak_rss_bytes() -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
+/// CPU time (user + system, all threads) of this process in s from /proc/self/stat
+/// (clock ticks of 1/100 s); 0 where unavailable.
+pub fn process_cpu_s() -> f64 {
+    let Ok(text) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let Some(rest) = text.rsplit_once(')').map(|(_, r)| r) else {
+        return 0.0;
+    };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |k: usize| f.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
 /// Builds the scene on `threads` threads, then times `steps` shearing steps.
 pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<BenchReport> {
     if threads == 0 {
@@ -275,12 +294,13 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
         let build_s = t0.elapsed().as_secs_f64();
         let h0 = platen_gap(&w);
         w.walls[TOP].velocity = Vec3::new(0.0, 0.0, -STRAIN_RATE * h0);
-        let t1 = Instant::now();
+        let (t1, c1) = (Instant::now(), process_cpu_s());
         for _ in 0..steps {
             servo(&mut w, false);
             w.step()?;
         }
         let run_s = t1.elapsed().as_secs_f64().max(1e-9);
+        let cpu_s = process_cpu_s() - c1;
         let active = w
             .contacts
             .states
@@ -300,6 +320,7 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
             timestep_s: w.timestep(),
             build_s,
             run_s,
+            cpu_s,
             steps_per_s: steps as f64 / run_s,
             particle_steps_per_s: (n as u64 * steps) as f64 / run_s,
             contacts_per_particle: 2.0 * active as f64 / n as f64,

@@ -35,8 +35,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         r.particles, r.scene, r.threads, r.timestep_s, r.build_s
     );
     println!(
-        "{} steps in {:.2} s: {:.1} steps/s, {:.3e} particle-steps/s",
-        r.steps, r.run_s, r.steps_per_s, r.particle_steps_per_s
+        "{} steps in {:.2} s ({:.2} s CPU): {:.1} steps/s, {:.3e} particle-steps/s",
+        r.steps, r.run_s, r.cpu_s, r.steps_per_s, r.particle_steps_per_s
     );
     println!(
         "contacts per particle {:.2}, bonds {}, engine {:.0} B/particle, peak RSS {:.1} MiB",

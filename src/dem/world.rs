@@ -7,7 +7,7 @@
 use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{ParallelBond, ParallelBondParams};
 use super::bond::{BondType, Crack, to_array};
-use super::contacts::{ContactSet, Csr, PairForce, gather};
+use super::contacts::{ContactSet, PairForce, gather};
 use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
 use super::energy::{Energy, Work};
 use super::law::{ContactLaw, ContactState, Kinematics, update_contact};
@@ -75,7 +75,8 @@ pub struct World<L: ContactLaw> {
     pub contacts: ContactSet,
     /// Ball-wall contacts: `i` the particle, `j` the wall.
     pub wall_contacts: ContactSet,
-    /// Parallel bonds (broken ones stay, marked).
+    /// Parallel bonds sorted by (i, j) (broken ones stay, marked); each intact bond is
+    /// updated in its pair's contact slot, with the geometry computed once.
     pub bonds: Vec<ParallelBond>,
     /// Global parameters.
     pub params: Params,
@@ -86,8 +87,9 @@ pub struct World<L: ContactLaw> {
     /// Steps taken.
     pub step_count: u64,
     dt: f64,
-    bond_forces: Vec<PairForce>,
-    bond_csr: Csr,
+    /// For contact slot s, the index of the first bond whose key is >= the slot's key
+    /// (length slots + 1; empty without bonds).
+    bond_start: Vec<u32>,
     pairs: Vec<L::Pair>,
     wall_pairs: Vec<L::Pair>,
     friction_overrides: Vec<(u32, u32, f64)>,
@@ -248,8 +250,7 @@ impl<L: ContactLaw> World<L> {
             time: 0.0,
             step_count: 0,
             dt: 0.0,
-            bond_forces: Vec::new(),
-            bond_csr: Csr::default(),
+            bond_start: Vec::new(),
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
             friction_overrides: Vec::new(),
@@ -406,9 +407,8 @@ impl<L: ContactLaw> World<L> {
         self.particles.memory_bytes()
             + self.contacts.memory_bytes()
             + self.wall_contacts.memory_bytes()
-            + self.bonds.len()
-                * (std::mem::size_of::<ParallelBond>() + std::mem::size_of::<PairForce>())
-            + self.bond_csr.memory_bytes()
+            + self.bonds.len() * std::mem::size_of::<ParallelBond>()
+            + self.bond_start.len() * std::mem::size_of::<u32>()
             + self.ref_pos.len() * std::mem::size_of::<Vec3>()
     }
 
@@ -458,7 +458,13 @@ impl<L: ContactLaw> World<L> {
     fn rebuild(&mut self) -> Result<()> {
         let skin = self.skin();
         let p = &self.particles;
-        let keys = candidate_pairs(&p.pos, &p.radius, skin);
+        let mut keys = candidate_pairs(&p.pos, &p.radius, skin);
+        if !self.bonds.is_empty() {
+            // Every intact bond keeps a contact slot, wherever its balls have gone.
+            keys.extend(self.bonds.iter().filter(|b| b.intact).map(|b| (b.i, b.j)));
+            keys.sort_unstable();
+            keys.dedup();
+        }
         self.contacts.rebuild(&keys, p.len(), true);
         let walls = &self.walls;
         // Ball-wall candidates, in fixed chunks so the order never depends on threads.
@@ -481,6 +487,7 @@ impl<L: ContactLaw> World<L> {
             .collect::<Vec<_>>()
             .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
+        self.index_bonds();
         self.ref_pos.clone_from(&self.particles.pos);
         self.wall_travel = 0.0;
         self.rebuild_due = false;
@@ -660,8 +667,7 @@ impl<L: ContactLaw> World<L> {
                 b.bending_moment = -b.bending_moment;
             }
         }
-        self.refresh_bond_csr();
-        self.rebuild_due = true;
+        self.bonds_changed();
     }
 
     /// Installs contact bonds at every contact (gap <= `gap` m) between a ball of material
@@ -720,6 +726,7 @@ impl<L: ContactLaw> World<L> {
                 self.contacts.states.insert(idx, c);
                 let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
                 self.contacts.rebuild(&keys, self.particles.len(), true);
+                self.index_bonds();
             }
         }
         Ok(())
@@ -760,11 +767,12 @@ impl<L: ContactLaw> World<L> {
                 shear,
             ));
         }
-        self.refresh_bond_csr();
+        self.bonds_changed();
         Ok(pairs.len())
     }
 
-    /// Installs one parallel bond between `i` and `j` with the mean strengths.
+    /// Installs one parallel bond between `i` and `j` with the mean strengths. Returns its
+    /// index in `bonds` (kept sorted by pair, so valid until the next bond is added).
     pub fn add_parallel_bond(
         &mut self,
         i: usize,
@@ -775,29 +783,46 @@ impl<L: ContactLaw> World<L> {
         self.check_pair(i, j)?;
         let p = &self.particles;
         let (a, b) = (i.min(j), i.max(j));
-        self.bonds.push(ParallelBond::new(
-            a as u32,
-            b as u32,
-            p.radius[a],
-            p.radius[b],
-            params,
-            params.tensile_strength,
-            params.shear_strength,
-        ));
-        self.refresh_bond_csr();
-        self.rebuild_due = true;
-        Ok(self.bonds.len() - 1)
-    }
-
-    fn refresh_bond_csr(&mut self) {
-        self.bond_forces
-            .resize(self.bonds.len(), PairForce::default());
-        self.bond_csr.build(
-            self.particles.len(),
-            self.bonds.iter().map(|b| (b.i, b.j)),
-            true,
+        let key = (a as u32, b as u32);
+        // After the bonds of the same or smaller keys: `bonds` stays sorted.
+        let at = self.bonds.partition_point(|b| (b.i, b.j) <= key);
+        self.bonds.insert(
+            at,
+            ParallelBond::new(
+                key.0,
+                key.1,
+                p.radius[a],
+                p.radius[b],
+                params,
+                params.tensile_strength,
+                params.shear_strength,
+            ),
         );
         self.rebuild_due = true;
+        Ok(at)
+    }
+
+    /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
+    /// every intact bond a contact slot.
+    fn bonds_changed(&mut self) {
+        self.bonds.sort_by_key(|b| (b.i, b.j));
+        self.rebuild_due = true;
+    }
+
+    /// Recomputes `bond_start` after the contact list changed.
+    fn index_bonds(&mut self) {
+        self.bond_start.clear();
+        if self.bonds.is_empty() {
+            return;
+        }
+        let mut k = 0;
+        for c in &self.contacts.states {
+            while k < self.bonds.len() && (self.bonds[k].i, self.bonds[k].j) < (c.i, c.j) {
+                k += 1;
+            }
+            self.bond_start.push(k as u32);
+        }
+        self.bond_start.push(self.bonds.len() as u32);
     }
 
     fn check_pair(&self, i: usize, j: usize) -> Result<()> {
@@ -851,15 +876,10 @@ impl<L: ContactLaw> World<L> {
         self.prepare()?;
         let dt = self.dt;
         let energy = self.params.track_energy;
-        let contact = if energy {
+        let (contact, bond) = if energy {
             self.contact_pass::<true>(dt)
         } else {
             self.contact_pass::<false>(dt)
-        };
-        let bond = if self.bonds.is_empty() {
-            PassSums::default()
-        } else {
-            self.bond_pass(dt)
         };
         let wall = match (self.walls.is_empty(), energy) {
             (true, _) => PassSums::default(),
@@ -918,110 +938,132 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> PassSums {
+    /// Contacts and the parallel bonds of their pairs, in one pass over the contact slots:
+    /// the pair geometry is computed once and the slot's force record holds both. Returns the
+    /// contact and the bond sums apart.
+    fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> (PassSums, PassSums) {
         let p = &self.particles;
         let pairs = &self.pairs;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
-        let parts: Vec<PassSums> = self
+        let bond_start = &self.bond_start;
+        let n_slots = self.contacts.states.len();
+        // The bonds of each chunk of slots: a contiguous, disjoint range (both sorted by key).
+        let mut bond_chunks: Vec<(usize, &mut [ParallelBond])> = Vec::new();
+        let mut rest: &mut [ParallelBond] = &mut self.bonds;
+        let mut taken = 0;
+        for c in 0..n_slots.div_ceil(CHUNK) {
+            if bond_start.is_empty() {
+                bond_chunks.push((0, &mut []));
+                continue;
+            }
+            let (lo, hi) = (
+                bond_start[c * CHUNK] as usize,
+                bond_start[((c + 1) * CHUNK).min(n_slots)] as usize,
+            );
+            let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - taken);
+            let (mine, tail) = tail.split_at_mut(hi - lo);
+            rest = tail;
+            taken = hi;
+            bond_chunks.push((lo, mine));
+        }
+        let parts: Vec<(PassSums, PassSums)> = self
             .contacts
             .states
             .par_chunks_mut(CHUNK)
             .zip(self.contacts.forces.par_chunks_mut(CHUNK))
-            .map(|(states, forces)| {
+            .zip(bond_chunks.into_par_iter())
+            .enumerate()
+            .map(|(c, ((states, forces), (bond_base, bonds)))| {
                 let mut sums = PassSums::default();
-                for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
+                let mut bond_sums = PassSums::default();
+                for (k, (st, out)) in states.iter_mut().zip(forces.iter_mut()).enumerate() {
                     let (i, j) = (st.i as usize, st.j as usize);
-                    if st.bond.is_none() && st.overlap <= 0.0 {
-                        let reach = p.radius[i] + p.radius[j];
-                        if (p.pos[j] - p.pos[i]).norm_squared() >= reach * reach {
-                            *out = PairForce::default();
-                            continue;
-                        }
+                    let first_bond = if bonds.is_empty() {
+                        bonds.len()
+                    } else {
+                        bond_start[c * CHUNK + k] as usize - bond_base
+                    };
+                    let bonded = bonds
+                        .get(first_bond)
+                        .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
+                    let reach = p.radius[i] + p.radius[j];
+                    let touching = st.bond.is_some()
+                        || st.overlap > 0.0
+                        || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
+                    if !touching && !bonded {
+                        *out = PairForce::default();
+                        continue;
                     }
                     let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                     let dashpot = L::damping_ratio(pair) > 0.0;
                     let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
-                    if ENERGY {
-                        g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                    let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+                    if touching {
+                        if ENERGY {
+                            g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                        }
+                        let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
+                        force = o.force;
+                        sums.strain += o.strain;
+                        sums.slip += o.slip;
+                        sums.viscous += o.viscous;
+                        if let Some((kind, tensile, shear)) = o.crack {
+                            sums.cracks.push(Crack {
+                                kind,
+                                bond: BondType::Contact,
+                                position: to_array(p.pos[i] + g.arm_a),
+                                time,
+                                step,
+                                particles: [p.id[i], p.id[j]],
+                                tensile,
+                                shear,
+                            });
+                        }
                     }
-                    let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
+                    if bonded {
+                        for b in bonds[first_bond..]
+                            .iter_mut()
+                            .take_while(|b| (b.i, b.j) == (st.i, st.j))
+                            .filter(|b| b.intact)
+                        {
+                            let o = b.update(
+                                g.kin.normal,
+                                g.kin.rel_vel,
+                                g.rel_spin,
+                                g.kin.twist_rate,
+                                dt,
+                                ENERGY,
+                            );
+                            force += o.force;
+                            moment += o.moment;
+                            bond_sums.strain += o.strain;
+                            bond_sums.released += o.released;
+                            if let Some((kind, sigma, tau)) = o.crack {
+                                bond_sums.cracks.push(Crack {
+                                    kind,
+                                    bond: BondType::Parallel,
+                                    position: to_array(p.pos[i] + g.arm_a),
+                                    time,
+                                    step,
+                                    particles: [p.id[i], p.id[j]],
+                                    tensile: sigma,
+                                    shear: tau,
+                                });
+                            }
+                        }
+                    }
                     *out = PairForce {
-                        force: o.force,
-                        torque_i: g.arm_a.cross(&(-o.force)),
-                        torque_j: g.arm_b.cross(&o.force),
+                        force,
+                        torque_i: g.arm_a.cross(&(-force)) - moment,
+                        torque_j: g.arm_b.cross(&force) + moment,
                     };
-                    sums.strain += o.strain;
-                    sums.slip += o.slip;
-                    sums.viscous += o.viscous;
-                    if let Some((kind, tensile, shear)) = o.crack {
-                        sums.cracks.push(Crack {
-                            kind,
-                            bond: BondType::Contact,
-                            position: to_array(p.pos[i] + g.arm_a),
-                            time,
-                            step,
-                            particles: [p.id[i], p.id[j]],
-                            tensile,
-                            shear,
-                        });
-                    }
                 }
-                sums
+                (sums, bond_sums)
             })
             .collect();
-        PassSums::merge(parts)
-    }
-
-    fn bond_pass(&mut self, dt: f64) -> PassSums {
-        let energy = self.params.track_energy;
-        let p = &self.particles;
-        let (time, step) = (self.time, self.step_count);
-        let parts: Vec<PassSums> = self
-            .bonds
-            .par_chunks_mut(CHUNK)
-            .zip(self.bond_forces.par_chunks_mut(CHUNK))
-            .map(|(bonds, forces)| {
-                let mut sums = PassSums::default();
-                for (b, out) in bonds.iter_mut().zip(forces.iter_mut()) {
-                    if !b.intact {
-                        *out = PairForce::default();
-                        continue;
-                    }
-                    let (i, j) = (b.i as usize, b.j as usize);
-                    let g = pair_geometry(p, i, j, false, false);
-                    let o = b.update(
-                        g.kin.normal,
-                        g.kin.rel_vel,
-                        g.rel_spin,
-                        g.kin.twist_rate,
-                        dt,
-                        energy,
-                    );
-                    *out = PairForce {
-                        force: o.force,
-                        torque_i: g.arm_a.cross(&(-o.force)) - o.moment,
-                        torque_j: g.arm_b.cross(&o.force) + o.moment,
-                    };
-                    sums.strain += o.strain;
-                    sums.released += o.released;
-                    if let Some((kind, sigma, tau)) = o.crack {
-                        sums.cracks.push(Crack {
-                            kind,
-                            bond: BondType::Parallel,
-                            position: to_array(p.pos[i] + g.arm_a),
-                            time,
-                            step,
-                            particles: [p.id[i], p.id[j]],
-                            tensile: sigma,
-                            shear: tau,
-                        });
-                    }
-                }
-                sums
-            })
-            .collect();
-        PassSums::merge(parts)
+        let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
+        (PassSums::merge(contact), PassSums::merge(bond))
     }
 
     fn wall_pass<const ENERGY: bool>(&mut self, dt: f64) -> PassSums {
@@ -1129,8 +1171,6 @@ impl<L: ContactLaw> World<L> {
         let params = self.params;
         let contacts = &self.contacts;
         let walls = &self.wall_contacts;
-        let has_bonds = !self.bonds.is_empty();
-        let (bond_csr, bond_forces) = (&self.bond_csr, &self.bond_forces);
         let ref_pos = &self.ref_pos;
         let p = &mut self.particles;
         let (mass, im, ii, fixity, ext_f, ext_t) = (
@@ -1159,9 +1199,6 @@ impl<L: ContactLaw> World<L> {
                     let mut t = ext_t[q];
                     gather(&contacts.csr, &contacts.forces, q, &mut f, &mut t);
                     gather(&walls.csr, &walls.forces, q, &mut f, &mut t);
-                    if has_bonds {
-                        gather(bond_csr, bond_forces, q, &mut f, &mut t);
-                    }
                     force[k] = f;
                     torque[k] = t;
                     let fx = fixity[q];
