@@ -73,7 +73,7 @@ impl Csr {
 }
 
 /// Sums the force and moment that `forces` apply to particle `p` through its CSR entries.
-#[inline]
+#[inline(always)]
 pub fn gather(csr: &Csr, forces: &[PairForce], p: usize, f: &mut Vec3, t: &mut Vec3) {
     for &e in csr.of(p) {
         let c = &forces[(e >> 1) as usize];

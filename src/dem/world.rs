@@ -10,8 +10,9 @@ use super::bond::{BondType, Crack, to_array};
 use super::contacts::{ContactSet, PairForce, gather};
 use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
 use super::energy::{Energy, Work};
-use super::law::{ContactLaw, ContactState, Kinematics, update_contact};
+use super::law::{ContactLaw, ContactState, Kinematics, update_contact, update_contact_in_frame};
 use super::material::Material;
+use super::math::FrameRotation;
 use super::math::Vec3;
 use super::neighbors::{candidate_pairs, cell_order};
 use super::particles::ParticleSet;
@@ -163,7 +164,7 @@ fn old_rel_vel(p: &ParticleSet, i: usize, j: usize, n_old: Vec3, u_old: f64) -> 
     (p.vel[j] + p.spin[j].cross(&arm_b)) - (p.vel[i] + p.spin[i].cross(&arm_a))
 }
 
-#[inline]
+#[inline(always)]
 /// `need_radius`, `need_mass`: whether the effective radius and mass are wanted (each costs a
 /// division; the linear law without a dashpot needs neither).
 fn pair_geometry(
@@ -999,11 +1000,21 @@ impl<L: ContactLaw> World<L> {
                     let dashpot = L::damping_ratio(pair) > 0.0;
                     let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
                     let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+                    // The frame rotation from the contact's last normal, shared with the
+                    // bonds whose last normal is the same (the usual case).
+                    let old_normal = st.normal;
+                    let frame = FrameRotation::new(old_normal, g.kin.normal, g.kin.twist_rate * dt);
                     if touching {
                         if ENERGY {
                             g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
                         }
-                        let o = update_contact::<L, ENERGY>(pair, &g.kin, st, dt);
+                        let o = update_contact_in_frame::<L, ENERGY>(
+                            pair,
+                            &g.kin,
+                            st,
+                            dt,
+                            Some(&frame),
+                        );
                         force = o.force;
                         sums.strain += o.strain;
                         sums.slip += o.slip;
@@ -1027,11 +1038,22 @@ impl<L: ContactLaw> World<L> {
                             .take_while(|b| (b.i, b.j) == (st.i, st.j))
                             .filter(|b| b.intact)
                         {
-                            let o = b.update(
+                            let own;
+                            let f = if b.normal == old_normal {
+                                &frame
+                            } else {
+                                own = FrameRotation::new(
+                                    b.normal,
+                                    g.kin.normal,
+                                    g.kin.twist_rate * dt,
+                                );
+                                &own
+                            };
+                            let o = b.update_in_frame(
+                                f,
                                 g.kin.normal,
                                 g.kin.rel_vel,
                                 g.rel_spin,
-                                g.kin.twist_rate,
                                 dt,
                                 ENERGY,
                             );
@@ -1262,7 +1284,7 @@ impl<L: ContactLaw> World<L> {
 /// `f_ext` is external), inertia `m`, fixity bits `fx` (low three), local damping `alpha`.
 /// Returns (kinetic energy 1/2 m v-.v+, damping work midpoint and pending, external plus
 /// constraint work midpoint and pending).
-#[inline]
+#[inline(always)]
 fn advance(
     v: &mut Vec3,
     f: Vec3,

@@ -119,6 +119,28 @@ impl ParallelBond {
         (sigma, tau)
     }
 
+    /// The failure mode, if the peripheral stresses reach a strength (tensile checked first):
+    /// the comparisons of [`ParallelBond::peripheral_stresses`] rearranged so that a bond
+    /// that holds costs one division and no square root.
+    #[inline(always)]
+    fn failure(&self) -> Option<CrackKind> {
+        let inv_r = 1.0 / self.radius;
+        // 1/A = 1/(pi R^2) and R/I = 4/(pi R^3).
+        let inv_a = inv_r * inv_r * (1.0 / PI);
+        let r_over_i = 4.0 * inv_a * inv_r;
+        // sigma >= s  <=>  |M^s| R/I >= s + F^n/A.
+        let rhs = self.tensile_strength + self.normal_force * inv_a;
+        if rhs <= 0.0 || self.bending_moment.norm_squared() * (r_over_i * r_over_i) >= rhs * rhs {
+            return Some(CrackKind::Tensile);
+        }
+        // tau >= s  <=>  |F^s|/A >= s - |M^n| R/J.
+        let rhs = self.shear_strength - self.twist_moment.abs() * (0.5 * r_over_i);
+        if rhs <= 0.0 || self.shear_force.norm_squared() * (inv_a * inv_a) >= rhs * rhs {
+            return Some(CrackKind::Shear);
+        }
+        None
+    }
+
     /// Strain energy in J.
     pub fn strain_energy(&self) -> f64 {
         let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
@@ -150,10 +172,26 @@ impl ParallelBond {
         dt: f64,
         energy: bool,
     ) -> BondOutcome {
+        let frame = FrameRotation::new(self.normal, n, twist_rate * dt);
+        self.update_in_frame(&frame, n, rel_vel, rel_spin, dt, energy)
+    }
+
+    /// [`ParallelBond::update`] with the frame rotation of this step given: `frame` must
+    /// take `self.normal` to `n` and turn by the mean twist (the world shares it with the
+    /// contact of the same pair when their normals agree).
+    #[inline(always)]
+    pub fn update_in_frame(
+        &mut self,
+        frame: &FrameRotation,
+        n: Vec3,
+        rel_vel: Vec3,
+        rel_spin: Vec3,
+        dt: f64,
+        energy: bool,
+    ) -> BondOutcome {
         if !self.intact {
             return BondOutcome::default();
         }
-        let frame = FrameRotation::new(self.normal, n, twist_rate * dt);
         self.shear_force = frame.apply(self.shear_force);
         self.bending_moment = frame.apply(self.bending_moment);
         self.normal = n;
@@ -167,15 +205,8 @@ impl ParallelBond {
         self.shear_force -= du_s * (self.ks * a);
         self.twist_moment -= self.ks * j * dth_n;
         self.bending_moment -= dth_s * (self.kn * i);
-        let (sigma, tau) = self.peripheral_stresses();
-        let kind = if sigma >= self.tensile_strength {
-            Some(CrackKind::Tensile)
-        } else if tau >= self.shear_strength {
-            Some(CrackKind::Shear)
-        } else {
-            None
-        };
-        if let Some(kind) = kind {
+        if let Some(kind) = self.failure() {
+            let (sigma, tau) = self.peripheral_stresses();
             // The trial force is never applied: what the bond held is released, less the
             // half step of work the trial force would have done (trapezoid bookkeeping).
             let trial_power = (n * self.normal_force + self.shear_force).dot(&rel_vel)

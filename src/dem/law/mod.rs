@@ -119,12 +119,25 @@ pub struct Outcome {
 
 /// Advances one contact by one step `dt` (s): PFC 4.0 force-displacement law with slip,
 /// dashpot and contact bond. Updates `st` and returns the force on B and the energy terms.
-#[inline]
+#[inline(always)]
 pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
     p: &L::Pair,
     k: &Kinematics,
     st: &mut ContactState,
     dt: f64,
+) -> Outcome {
+    update_contact_in_frame::<L, ENERGY>(p, k, st, dt, None)
+}
+
+/// [`update_contact`] with the frame rotation of this step (from `st.normal` to
+/// `k.normal`, turned by the mean twist) given, when the caller already has it.
+#[inline(always)]
+pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
+    p: &L::Pair,
+    k: &Kinematics,
+    st: &mut ContactState,
+    dt: f64,
+    frame: Option<&FrameRotation>,
 ) -> Outcome {
     let n = k.normal;
     // Strain and the work rate of the force applied in the previous step, in its own frame and
@@ -154,7 +167,10 @@ pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
             ..Outcome::default()
         };
     }
-    let fs_old = FrameRotation::new(st.normal, n, k.twist_rate * dt).apply(st.shear);
+    let fs_old = match frame {
+        Some(f) => f.apply(st.shear),
+        None => FrameRotation::new(st.normal, n, k.twist_rate * dt).apply(st.shear),
+    };
     let ks = L::shear_stiffness(p, k.overlap.max(0.0), k.r_eff);
 
     let vn = k.rel_vel.dot(&n);
