@@ -887,7 +887,11 @@ impl<L: ContactLaw> World<L> {
             (false, true) => self.wall_pass::<true>(dt),
             (false, false) => self.wall_pass::<false>(dt),
         };
-        let motion = self.motion_pass(dt);
+        let motion = if energy {
+            self.motion_pass::<true>(dt)
+        } else {
+            self.motion_pass::<false>(dt)
+        };
         if !motion.bad.is_empty() {
             let ids: Vec<u32> = motion.bad.iter().map(|&q| self.particles.id[q]).collect();
             return Err(Error::Numerical {
@@ -1189,7 +1193,7 @@ impl<L: ContactLaw> World<L> {
         PassSums::merge(parts)
     }
 
-    fn motion_pass(&mut self, dt: f64) -> MotionSums {
+    fn motion_pass<const ENERGY: bool>(&mut self, dt: f64) -> MotionSums {
         let params = self.params;
         let contacts = &self.contacts;
         let walls = &self.wall_contacts;
@@ -1224,10 +1228,18 @@ impl<L: ContactLaw> World<L> {
                     force[k] = f;
                     torque[k] = t;
                     let fx = fixity[q];
-                    let lin = advance(&mut vel[k], f, f_ext, im[q], fx, params.local_damping, dt);
+                    let lin = advance::<ENERGY>(
+                        &mut vel[k],
+                        f,
+                        f_ext,
+                        im[q],
+                        fx,
+                        params.local_damping,
+                        dt,
+                    );
                     let mut sum = lin;
                     if params.rotation {
-                        let rot = advance(
+                        let rot = advance::<ENERGY>(
                             &mut spin[k],
                             t,
                             ext_t[q],
@@ -1248,13 +1260,9 @@ impl<L: ContactLaw> World<L> {
                     s.external_mid += sum.3;
                     s.external_pending += sum.4;
                     pos[k] += vel[k] * dt;
-                    if s.bad.len() < BAD_SHOWN
-                        && !(pos[k]
-                            .iter()
-                            .chain(vel[k].iter())
-                            .chain(spin[k].iter())
-                            .all(|x| x.is_finite()))
-                    {
+                    // A NaN or infinity anywhere makes the sum non-finite (so does an overflow
+                    // of the sum itself, which only a state near f64::MAX can cause).
+                    if s.bad.len() < BAD_SHOWN && !(pos[k] + vel[k] + spin[k]).sum().is_finite() {
                         s.bad.push(q);
                     }
                     let d2 = ref_pos
@@ -1283,9 +1291,9 @@ impl<L: ContactLaw> World<L> {
 /// Leapfrog update of one velocity-like vector `v` under unbalanced load `f` (of which
 /// `f_ext` is external), inertia `m`, fixity bits `fx` (low three), local damping `alpha`.
 /// Returns (kinetic energy 1/2 m v-.v+, damping work midpoint and pending, external plus
-/// constraint work midpoint and pending).
+/// constraint work midpoint and pending); the works are 0 unless `ENERGY`.
 #[inline(always)]
-fn advance(
+fn advance<const ENERGY: bool>(
     v: &mut Vec3,
     f: Vec3,
     f_ext: Vec3,
@@ -1312,6 +1320,9 @@ fn advance(
         }
     }
     *v = v_new;
+    if !ENERGY {
+        return (0.5 * m * v_old.dot(&v_new), 0.0, 0.0, 0.0, 0.0);
+    }
     let mean = (v_old + v_new) * (0.5 * dt);
     let half_new = v_new * (0.5 * dt);
     let supplied = f_ext + f_c;
