@@ -836,6 +836,17 @@ impl<L: ContactLaw> World<L> {
                 format!("bad particle pair ({i}, {j}) for {n} particles"),
             ));
         }
+        // A bond spans touching particles: a gap above 1 % of the smaller radius is a mistake.
+        let gap = self.gap(i as u32, j as u32);
+        let r_min = self.particles.radius[i].min(self.particles.radius[j]);
+        if gap > 0.01 * r_min {
+            return Err(Error::parameter(
+                "bonds",
+                format!(
+                    "particles {i} and {j} are {gap:e} m apart: a bond needs touching particles"
+                ),
+            ));
+        }
         Ok(())
     }
 

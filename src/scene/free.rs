@@ -428,7 +428,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         return Err(Error::parameter("particles", "the scene has no particles"));
     }
     for (k, w) in scene.walls.iter().enumerate() {
-        world.add_wall(wall(k, w)?);
+        world.add_wall(wall(k, w, &scene.law)?);
     }
     // Cell order for memory locality; listed indices (bonds, outputs) are original ids.
     world.sort_spatially();
@@ -530,7 +530,7 @@ fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
         .filter(|(_, w)| !w.is_empty())
 }
 
-fn wall(k: usize, w: &WallSpec) -> Result<Wall> {
+fn wall(k: usize, w: &WallSpec, law: &str) -> Result<Wall> {
     let field = |f: &str| format!("walls[{k}].{f}");
     let shape = match w.shape.as_str() {
         "plane" => WallShape::Plane {
@@ -555,7 +555,12 @@ fn wall(k: usize, w: &WallSpec) -> Result<Wall> {
             ));
         }
     };
-    crate::dem::material::non_negative(&field("kn"), w.kn)?;
+    if law == "linear" {
+        // A linear-law wall without stiffness would let balls pass straight through it.
+        crate::dem::material::positive(&field("kn"), w.kn)?;
+    } else {
+        crate::dem::material::non_negative(&field("kn"), w.kn)?;
+    }
     crate::dem::material::non_negative(&field("ks"), w.ks)?;
     crate::dem::material::non_negative(&field("friction"), w.friction)?;
     let surface = Surface {

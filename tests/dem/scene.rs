@@ -184,4 +184,25 @@ fn bad_scenes_fail_with_located_errors() {
         None,
     );
     assert!(e.contains("walls[0].normal"), "{e}");
+    // A linear-law wall needs a stiffness, or balls would pass through it.
+    let e = scene_error(
+        "wall_kn",
+        &format!(
+            "{HEAD}[[particles]]\nposition = [0,0,0.002]\nradius = 0.001\nmaterial = \"m\"\n[[walls]]\ntype = \"plane\"\npoint = [0,0,0]\nnormal = [0,0,1]\n"
+        ),
+        None,
+    );
+    assert!(e.contains("walls[0].kn") && e.contains("positive"), "{e}");
+    // A bond between particles half a metre apart is refused, naming them.
+    let e = scene_error(
+        "far_bond",
+        &format!(
+            "{HEAD}[[particles]]\nposition = [0,0,0]\nradius = 0.001\nmaterial = \"m\"\n[[particles]]\nposition = [0.5,0,0]\nradius = 0.001\nmaterial = \"m\"\n[[bonds]]\ntype = \"contact\"\npairs = [[0, 1]]\nnormal_strength = 1.0\nshear_strength = 1.0\n"
+        ),
+        None,
+    );
+    assert!(
+        e.contains("particles 0 and 1") && e.contains("apart"),
+        "{e}"
+    );
 }
