@@ -116,28 +116,14 @@ pub struct Surface {
     pub normal_damping: f64,
 }
 
-/// Fails unless `value` is finite and > 0.
+/// Fails unless `value` is finite and > 0 (the engine's use of [`crate::units::require_positive`]).
 pub fn positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::parameter(
-            name,
-            format!("must be a positive number, got {value}"),
-        ))
-    }
+    crate::units::require_positive(name, value).map(|_| ())
 }
 
-/// Fails unless `value` is finite and >= 0.
+/// Fails unless `value` is finite and >= 0 (see [`crate::units::require_non_negative`]).
 pub fn non_negative(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::parameter(
-            name,
-            format!("must be a non-negative number, got {value}"),
-        ))
-    }
+    crate::units::require_non_negative(name, value).map(|_| ())
 }
 
 /// Springs in series: `a b / (a + b)`; 0 if both are 0.

@@ -4,7 +4,9 @@
 //! Every field error names the field path (`specimen.radius_max`, `layers[1].thickness`).
 
 use crate::error::{Error, Result};
-use crate::units::{Dimension, QuantityValue};
+use crate::units::{
+    Dimension, QuantityValue, require_non_negative as non_negative, require_positive as positive,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -676,28 +678,6 @@ fn resolve_material(name: &str, m: &MaterialFile) -> Result<MaterialSpec> {
         density: positive(&field("density"), m.density)?,
         parallel_bond,
     })
-}
-
-fn positive(name: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::parameter(
-            name,
-            format!("{v} must be a positive finite number"),
-        ))
-    }
-}
-
-fn non_negative(name: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::parameter(
-            name,
-            format!("{v} must be a finite number >= 0"),
-        ))
-    }
 }
 
 fn in_unit_interval(name: &str, v: f64) -> Result<f64> {
