@@ -118,6 +118,14 @@ struct PassSums {
 }
 
 impl PassSums {
+    /// Adds one contact update's energy terms (its crack, if any, is recorded by the caller).
+    fn add_contact(&mut self, o: &super::law::Outcome) {
+        self.strain += o.strain;
+        self.slip += o.slip;
+        self.residual += o.residual;
+        self.viscous += o.viscous;
+    }
+
     fn merge(parts: Vec<PassSums>) -> PassSums {
         let mut total = PassSums::default();
         for p in parts {
@@ -1034,10 +1042,7 @@ impl<L: ContactLaw> World<L> {
                             Some(&frame),
                         );
                         force = o.force;
-                        sums.strain += o.strain;
-                        sums.slip += o.slip;
-                        sums.residual += o.residual;
-                        sums.viscous += o.viscous;
+                        sums.add_contact(&o);
                         if let Some((kind, tensile, shear)) = o.crack {
                             sums.cracks.push(Crack {
                                 kind,
@@ -1153,10 +1158,7 @@ impl<L: ContactLaw> World<L> {
                         torque_i: arm.cross(&(-o.force)),
                         torque_j: Vec3::zeros(),
                     };
-                    sums.strain += o.strain;
-                    sums.slip += o.slip;
-                    sums.residual += o.residual;
-                    sums.viscous += o.viscous;
+                    sums.add_contact(&o);
                     if let Some((kind, tensile, shear)) = o.crack {
                         sums.cracks.push(Crack {
                             kind,
