@@ -74,6 +74,7 @@ fn test_result(k: usize) -> TestResult {
             sigma1_pa: s1 * MPA,
             axial_strain: 0.01,
             index: 40,
+            at_record_end: false,
         },
         residual: Residual {
             deviator_stress_pa: None,

@@ -60,7 +60,13 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         sigma1_pa: qp + curve.confining_pressure_pa,
         axial_strain: ea[peak_idx],
         index: peak_idx,
+        at_record_end: peak_idx + 1 == q.len(),
     };
+    if peak.at_record_end {
+        warnings.push(
+            "the peak is the last sample: the record ends before failure, so the true peak may be higher".into(),
+        );
+    }
     let loops = find_loops(q, ea, peak_idx, qp);
     let loading = loading_branch(peak_idx, &loops);
     let branch = Branch {

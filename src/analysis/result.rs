@@ -78,6 +78,10 @@ pub struct Peak {
     pub axial_strain: f64,
     /// Index of the peak sample in the reduced curve.
     pub index: usize,
+    /// The peak is the record's last sample: the test ended before failure, so the true
+    /// peak may be higher (a lower bound, not a strength).
+    #[serde(default)]
+    pub at_record_end: bool,
 }
 
 /// Residual strength, or why there is none.

@@ -71,9 +71,9 @@ pub struct Outcome {
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
     /// Summed wall time of those runs (logged times for replayed ones), s.
-    pub wall_time_s: f64,
+    pub run_time_s: f64,
     /// Wall-clock time of this call (a resumed calibration counts only its own), s.
-    pub elapsed_s: f64,
+    pub wall_time_s: f64,
     /// Warnings (e.g. a dropped half-written run-log line).
     pub warnings: Vec<String>,
 }
@@ -110,15 +110,15 @@ pub fn calibrate(
         .min_by(|a, b| a.score.total_cmp(&b.score))
         .cloned()
         .ok_or_else(budget_too_small)?;
-    let (dem_runs, wall_time_s) = ev.usage();
+    let (dem_runs, run_time_s) = ev.usage();
     progress.finish(&format!("{stop:?}"));
     let outcome = Outcome {
         stop,
         best,
         history,
         dem_runs,
-        wall_time_s,
-        elapsed_s: start.elapsed().as_secs_f64(),
+        run_time_s,
+        wall_time_s: start.elapsed().as_secs_f64(),
         warnings,
     };
     outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;

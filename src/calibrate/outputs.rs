@@ -79,10 +79,11 @@ pub struct Summary {
     pub tolerance: f64,
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
-    /// Summed wall time of those runs (logged times for replayed ones), s.
+    /// Wall-clock time of the calibrate call that wrote this summary, s (a resumed call counts
+    /// only its own time).
     pub wall_time_s: f64,
-    /// Wall-clock time of the calibrate call that wrote this summary, s.
-    pub elapsed_s: f64,
+    /// Summed wall time of the DEM runs (logged times for replayed ones), s.
+    pub run_time_s: f64,
     /// Lab properties.
     pub lab: Properties,
     /// DEM properties at the calibrated values.
@@ -158,6 +159,12 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             }
         }
     }
+    for t in best.analysis.tests.iter().filter(|t| t.peak.at_record_end) {
+        warnings.push(format!(
+            "the DEM test at sigma3 = {:.3} MPa ended before failure (its peak is the last sample, a lower bound): raise loading.axial_strain_limit in the scene template",
+            t.confining_pressure_pa / 1e6
+        ));
+    }
     Summary {
         status: outcome.stop,
         status_note: status_note(outcome.stop).into(),
@@ -170,7 +177,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         tolerance: cal.tolerance,
         dem_runs: outcome.dem_runs,
         wall_time_s: outcome.wall_time_s,
-        elapsed_s: outcome.elapsed_s,
+        run_time_s: outcome.run_time_s,
         lab: lab_props,
         dem: dem_props,
         scatter: Scatter {

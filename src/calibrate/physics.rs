@@ -19,10 +19,12 @@ use super::targets::LabTargets;
 use crate::error::Result;
 use nalgebra::{DMatrix, DVector};
 
-/// Finite-difference step of a logarithmic coordinate (10 %).
-const FD_LOG_STEP: f64 = 0.1;
+/// Finite-difference step of a logarithmic coordinate (a factor 1.28): large enough that the
+/// response to a shape parameter stands out of the packing-to-packing roughness of a coarse
+/// DEM (peaks move by a few percent between neighbouring parameter sets).
+const FD_LOG_STEP: f64 = 0.25;
 /// Finite-difference step of a linear coordinate, fraction of its range.
-const FD_LINEAR_STEP: f64 = 0.05;
+const FD_LINEAR_STEP: f64 = 0.1;
 /// Largest step of any coordinate in one iteration (a log step of 0.5 is a factor 1.65).
 const MAX_STEP: f64 = 0.5;
 /// Marquardt damping (relative to the diagonal of J^T J): start, smallest, and the value
@@ -34,6 +36,8 @@ const DAMPING_MAX: f64 = 1e4;
 /// than [`STALL_IMPROVEMENT`] (relative).
 const STALL_EVALUATIONS: usize = 4;
 const STALL_IMPROVEMENT: f64 = 0.01;
+/// Peak error above which the loop rescales the strength level before any finite difference.
+const LEVEL_FIRST_ABOVE: f64 = 0.1;
 /// Factor the damping grows by after a worse step and shrinks by after a better one.
 const DAMPING_FACTOR: f64 = 10.0;
 
@@ -161,12 +165,7 @@ struct Rows<'a> {
 
 /// Sets the physics columns of the Jacobian from an evaluation.
 fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix<f64>) {
-    let slope = e
-        .analysis
-        .envelope
-        .mohr_coulomb
-        .as_ref()
-        .map_or(1.0, |mc| mc.n);
+    let slope = envelope_slope(e);
     for (c, coord) in layout.coords.iter().enumerate() {
         match coord {
             Coord::StrengthLevel => {
@@ -183,6 +182,34 @@ fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix
             Coord::StrengthRatio(_) | Coord::Shape(_) => {}
         }
     }
+}
+
+/// The change of ln(strength level) that best fits the lab peaks by homogeneity: with the
+/// simulated envelope's slope `n`, scaling the strengths by `lambda` moves each simulated
+/// peak to `lambda (sigma1 - n sigma3) + n sigma3`; `lambda` minimises the squared relative
+/// errors (a linear least-squares problem). Zero when the peaks give no usable answer.
+fn strength_level_step(lab_peaks: &[f64], sigma3: &[f64], peaks: &[f64], n: f64) -> f64 {
+    let (mut aa, mut ab) = (0.0, 0.0);
+    for ((&lab, &s3), &peak) in lab_peaks.iter().zip(sigma3).zip(peaks) {
+        let (a, b) = ((peak - n * s3) / lab, n * s3 / lab);
+        aa += a * a;
+        ab += a * (1.0 - b);
+    }
+    let lambda = ab / aa;
+    if aa > 0.0 && lambda > 0.0 && lambda.is_finite() {
+        lambda.ln()
+    } else {
+        0.0
+    }
+}
+
+/// The slope n of the simulated Mohr-Coulomb envelope (1 when there is none).
+fn envelope_slope(e: &Evaluation) -> f64 {
+    e.analysis
+        .envelope
+        .mohr_coulomb
+        .as_ref()
+        .map_or(1.0, |mc| mc.n)
 }
 
 /// The Levenberg-Marquardt step over the free coordinates (`frozen` ones stay), with no
@@ -254,6 +281,36 @@ pub fn run(
     let mut x = layout.to_coords(space, &best.values);
     if best.score <= tolerance {
         return Ok(Stop::Converged);
+    }
+    // The strength level first when the peaks are far off: homogeneity gives it in closed
+    // form, so the finite differences of the shape coordinates are taken near the right level
+    // instead of where the response is far from linear. Judged on the peaks alone: other
+    // targets (E, nu) may dominate the score.
+    let peak_error = |e: &Evaluation| {
+        e.residuals[..lab_peaks.len()]
+            .iter()
+            .fold(0.0f64, |m, r| m.max(r.abs()))
+    };
+    let level = layout
+        .coords
+        .iter()
+        .position(|c| *c == Coord::StrengthLevel);
+    if let Some(c) = level.filter(|_| peak_error(&best) > LEVEL_FIRST_ABOVE) {
+        let mut probe = x.clone();
+        let slope = envelope_slope(&best);
+        probe[c] += strength_level_step(&lab_peaks, &sigma3, &best.response.peaks_pa, slope);
+        let e = match ev.evaluate(&layout.to_values(space, &probe)) {
+            Ok(e) => e,
+            Err(Refusal::Budget) => return Ok(Stop::BudgetExhausted),
+            Err(Refusal::Failed(err)) => return Err(err),
+        };
+        if peak_error(&e) < peak_error(&best) {
+            x = layout.to_coords(space, &e.values);
+            best = e;
+        }
+        if best.score <= tolerance {
+            return Ok(Stop::Converged);
+        }
     }
     let m = layout.coords.len();
     let mut jac = DMatrix::zeros(best.residuals.len(), m);
@@ -370,6 +427,20 @@ mod tests {
         broyden(&mut j, &dx, &dr);
         let got = &j * DVector::from_column_slice(&dx);
         assert!((got[0] - dr[0]).abs() < 1e-12 && (got[1] - dr[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn strength_level_step_is_exact_for_a_linear_envelope() {
+        // Simulated peaks 30 MPa + 3 sigma3, lab peaks 45 MPa + 3 sigma3: scaling the strengths
+        // by 1.5 scales the intercept only, so the step is ln 1.5 to rounding.
+        let sigma3 = [2e6, 3.5e6, 5e6, 7e6];
+        let sim: Vec<f64> = sigma3.iter().map(|s| 30e6 + 3.0 * s).collect();
+        let lab: Vec<f64> = sigma3.iter().map(|s| 45e6 + 3.0 * s).collect();
+        let t = strength_level_step(&lab, &sigma3, &sim, 3.0);
+        assert!((t - 1.5f64.ln()).abs() < 1e-12, "{t}");
+        // No information (every simulated peak equal to n sigma3): no step.
+        let flat: Vec<f64> = sigma3.iter().map(|s| 3.0 * s).collect();
+        assert_eq!(strength_level_step(&lab, &sigma3, &flat, 3.0), 0.0);
     }
 
     #[test]

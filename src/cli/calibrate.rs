@@ -81,9 +81,10 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     }
     print!("{}", table_markdown(&s));
     println!(
-        "{} DEM runs, {:.3} s of run time; outputs in {}",
+        "{} DEM runs in {:.1} s of wall time ({:.1} s of run time); outputs in {}",
         s.dem_runs,
         s.wall_time_s,
+        s.run_time_s,
         args.out.display()
     );
     Ok(())
