@@ -1,8 +1,9 @@
 //! Integration tests of `triax::calibrate` on the closed-form surrogate (a test double that
 //! obeys the parallel-bond scaling relations): the physics-informed loop reaches every peak
 //! within 2 % in at most 30 runs and needs fewer runs than plain Nelder-Mead; a resumed run
-//! after a kill (log cut mid-line) ends where an uninterrupted one does; bounds that exclude
-//! the target give an honest status; config errors name the field.
+//! after a kill (log cut mid-line, and a real DEM calibration killed with SIGKILL) ends where an
+//! uninterrupted one does; bounds that exclude the target give an honest status; config errors
+//! name the field.
 
 use std::path::{Path, PathBuf};
 use triax::calibrate::config::{self, Calibration};
@@ -463,4 +464,71 @@ fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
     );
     let scene = std::fs::read_to_string(dir.join("out/calibrated.toml")).unwrap();
     assert!(scene.starts_with("# Calibrated") && scene.contains("NOT converged"));
+}
+
+#[test]
+fn a_real_dem_calibration_killed_with_sigkill_resumes_to_the_same_answer() {
+    // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength:
+    // a DEM calibration of a few seconds, killed (SIGKILL) after its first logged runs.
+    let dir = std::env::temp_dir().join(format!("triax-calibrate-kill-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    write_preset("hydrostone", &dir.join("lab")).unwrap();
+    for psi in [500, 700] {
+        std::fs::remove_file(dir.join(format!("lab/hydrostone_{psi}psi.txt"))).unwrap();
+    }
+    let scene = crate::triaxial::SMALL
+        .replace("strain_rate = 5.0", "strain_rate = 20.0")
+        .replace("vtk_every = 400", "vtk_every = 0");
+    std::fs::write(dir.join("scene.toml"), scene).unwrap();
+    let config = r#"
+scene = "scene.toml"
+[lab]
+paths = ["lab"]
+[free."hydrostone.parallel_bond.normal_strength"]
+lower = "5 MPa"
+upper = "400 MPa"
+scale = "log"
+[budget]
+dem_runs = 10
+"#;
+    std::fs::write(dir.join("calibration.toml"), config).unwrap();
+    let command = |out: &str, resume: bool| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_triax"));
+        c.arg("calibrate")
+            .arg(dir.join("calibration.toml"))
+            .args(["--out", dir.join(out).to_str().unwrap(), "--workers", "1"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        if resume {
+            c.arg("--resume");
+        }
+        c
+    };
+    assert!(command("whole", false).status().unwrap().success());
+    let whole = summary(&dir, "whole");
+
+    let log = dir.join("killed").join(RUN_LOG_FILE);
+    let mut child = command("killed", false).spawn().unwrap();
+    let logged = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
+    while logged(&log) < 2 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before it could be killed"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    let at_kill = logged(&log);
+    assert!(
+        at_kill < whole.dem_runs,
+        "killed after {at_kill} of {} runs",
+        whole.dem_runs
+    );
+    assert!(command("killed", true).status().unwrap().success());
+    let resumed = summary(&dir, "killed");
+    assert_eq!(resumed.parameters, whole.parameters);
+    assert_eq!(resumed.targets, whole.targets);
+    assert_eq!(resumed.dem_runs, whole.dem_runs);
+    assert_eq!(resumed.status, whole.status);
 }

@@ -31,6 +31,9 @@ pub struct CalibrationFile {
     /// Packings (random seeds) per evaluation; the seeds are the template's seed, +1, +2...
     #[serde(default = "one")]
     pub packings: usize,
+    /// Packings the calibrated point is run at afterwards to measure the packing scatter
+    /// (outside the run budget; default `packings`: no extra runs).
+    pub scatter_packings: Option<usize>,
     /// The optimiser.
     #[serde(default)]
     pub method: Method,
@@ -132,6 +135,8 @@ pub struct Calibration {
     pub poisson_ratio_weight: f64,
     /// Packing seeds per evaluation.
     pub seeds: Vec<u64>,
+    /// Packing seeds of the scatter check of the calibrated point (`seeds` first).
+    pub scatter_seeds: Vec<u64>,
     /// The optimiser.
     pub method: Method,
     /// Fidelity label.
@@ -270,6 +275,16 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         ..ImportOptions::default()
     };
     let seed0 = template.specimen.seed;
+    let scatter_packings = file.scatter_packings.unwrap_or(file.packings);
+    if scatter_packings < file.packings {
+        return Err(Error::parameter(
+            "scatter_packings",
+            format!(
+                "{scatter_packings} is fewer than packings = {}: the scatter check includes the calibration's packings",
+                file.packings
+            ),
+        ));
+    }
     Ok(Calibration {
         config_path: PathBuf::new(),
         scene_path: PathBuf::new(),
@@ -279,6 +294,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         youngs_modulus_weight: file.targets.youngs_modulus_weight,
         poisson_ratio_weight: file.targets.poisson_ratio_weight,
         seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
+        scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
         method: file.method,
         fidelity: file.fidelity.clone(),
         tolerance: file.tolerance,

@@ -96,8 +96,27 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluates one parameter set (SI values, config order, inside the bounds).
     pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, Refusal> {
-        let keys = self.keys(values);
-        {
+        self.run_set(values, &self.cal.seeds, true)
+    }
+
+    /// The same parameter set over other packings (`seeds`), outside the budget and the
+    /// history: the packing scatter of a calibrated point. Runs are logged (and replayed on
+    /// resume) like any other.
+    pub fn over_packings(&self, values: &[f64], seeds: &[u64]) -> Result<Evaluation> {
+        self.run_set(values, seeds, false).map_err(|r| match r {
+            Refusal::Failed(e) => e,
+            Refusal::Budget => unreachable!("an unbudgeted set is never refused"),
+        })
+    }
+
+    fn run_set(
+        &self,
+        values: &[f64],
+        seeds: &[u64],
+        budgeted: bool,
+    ) -> Result<Evaluation, Refusal> {
+        let keys = self.keys(values, seeds);
+        if budgeted {
             let st = self
                 .state
                 .lock()
@@ -129,6 +148,17 @@ impl<'a> Evaluator<'a> {
             .state
             .lock()
             .expect("no panics while holding the state");
+        if !budgeted {
+            return Ok(Evaluation {
+                values: values.to_vec(),
+                curves,
+                analysis,
+                response,
+                residuals,
+                score,
+                runs_after: st.used.len(),
+            });
+        }
         for (key, entry) in keys.iter().zip(&entries) {
             if st.used.insert(key.text()) {
                 st.wall_time_s += entry.wall_time_s;
@@ -172,7 +202,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The run keys of one evaluation: pressure-major, then packing seed.
-    fn keys(&self, values: &[f64]) -> Vec<RunKey> {
+    fn keys(&self, values: &[f64], seeds: &[u64]) -> Vec<RunKey> {
         let params: BTreeMap<String, f64> = self
             .cal
             .space
@@ -183,12 +213,7 @@ impl<'a> Evaluator<'a> {
         self.lab
             .points
             .iter()
-            .flat_map(|p| {
-                self.cal
-                    .seeds
-                    .iter()
-                    .map(move |&seed| (p.confining_pa, seed))
-            })
+            .flat_map(|p| seeds.iter().map(move |&seed| (p.confining_pa, seed)))
             .map(|(confining_pa, seed)| RunKey {
                 params: params.clone(),
                 confining_pa,

@@ -76,6 +76,8 @@ pub struct Outcome {
     pub wall_time_s: f64,
     /// Warnings (e.g. a dropped half-written run-log line).
     pub warnings: Vec<String>,
+    /// The best point rerun over `scatter_packings` packings (when more than `packings`).
+    pub scatter: Option<Evaluation>,
 }
 
 /// The simulator the CLI uses: the DEM triaxial runner.
@@ -111,6 +113,11 @@ pub fn calibrate(
         .cloned()
         .ok_or_else(budget_too_small)?;
     let (dem_runs, run_time_s) = ev.usage();
+    let scatter = if cal.scatter_seeds.len() > cal.seeds.len() {
+        Some(ev.over_packings(&best.values, &cal.scatter_seeds)?)
+    } else {
+        None
+    };
     progress.finish(&format!("{stop:?}"));
     let outcome = Outcome {
         stop,
@@ -120,6 +127,7 @@ pub fn calibrate(
         run_time_s,
         wall_time_s: start.elapsed().as_secs_f64(),
         warnings,
+        scatter,
     };
     outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;
     Ok(outcome)

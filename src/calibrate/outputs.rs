@@ -45,6 +45,8 @@ pub struct Properties {
 pub struct Scatter {
     /// Packings (seeds) per confining pressure.
     pub packings: usize,
+    /// DEM runs of the scatter check beyond the calibration's own (outside `dem_runs`).
+    pub extra_runs: usize,
     /// Relative sample standard deviation of the peak at each target pressure (0 with one packing).
     pub peak_relative_sd: Vec<f64>,
     /// The largest of them.
@@ -137,7 +139,10 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             relative_error: d / p.peak_sigma1_pa - 1.0,
         })
         .collect();
-    let spread = &best.response.peak_spread;
+    let (spread, packings) = match &outcome.scatter {
+        Some(s) => (&s.response.peak_spread, cal.scatter_seeds.len()),
+        None => (&best.response.peak_spread, cal.seeds.len()),
+    };
     let lab_props = properties(&lab.analysis, &lab.response);
     let dem_props = properties(&best.analysis, &best.response);
     let mut warnings = outcome.warnings.clone();
@@ -158,6 +163,14 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
                 ));
             }
         }
+    }
+    let max_sd = spread.iter().fold(0.0f64, |m, &s| m.max(s));
+    if packings > 1 && max_sd > cal.tolerance {
+        warnings.push(format!(
+            "the peaks scatter by up to {:.1} % (relative sd over {packings} packings), more than the {:.1} % tolerance: the match holds for the calibration's packing(s), not for any packing",
+            100.0 * max_sd,
+            100.0 * cal.tolerance
+        ));
     }
     for t in best.analysis.tests.iter().filter(|t| t.peak.at_record_end) {
         warnings.push(format!(
@@ -181,9 +194,10 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         lab: lab_props,
         dem: dem_props,
         scatter: Scatter {
-            packings: cal.seeds.len(),
+            packings,
+            extra_runs: (packings - cal.seeds.len()) * lab.points.len(),
             peak_relative_sd: spread.clone(),
-            max_peak_relative_sd: spread.iter().fold(0.0, |m, &s| f64::max(m, s)),
+            max_peak_relative_sd: max_sd,
         },
         parameters: cal
             .space

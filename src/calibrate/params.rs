@@ -44,6 +44,12 @@ const FIELDS: [(&str, Role); 10] = [
     ("parallel_bond.strength_sd_fraction", Role::Shape),
 ];
 
+/// The pseudo-material naming the `[interface]` table (contacts between two materials of a
+/// layered specimen): `interface.friction`.
+pub const INTERFACE: &str = "interface";
+/// The calibratable fields of `[interface]`.
+const INTERFACE_FIELDS: [(&str, Role); 1] = [("friction", Role::Shape)];
+
 /// A parameter path split into its material and field, with the field's role.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamPath {
@@ -66,12 +72,17 @@ impl ParamPath {
                 format!("`{name}` is not of the form MATERIAL.FIELD"),
             )
         })?;
-        let role = FIELDS
+        let fields: &[(&str, Role)] = if material == INTERFACE {
+            &INTERFACE_FIELDS
+        } else {
+            &FIELDS
+        };
+        let role = fields
             .iter()
             .find(|(f, _)| *f == field)
             .map(|(_, r)| *r)
             .ok_or_else(|| {
-                let known: Vec<&str> = FIELDS.iter().map(|(f, _)| *f).collect();
+                let known: Vec<&str> = fields.iter().map(|(f, _)| *f).collect();
                 Error::parameter(
                     context,
                     format!(
@@ -90,6 +101,16 @@ impl ParamPath {
 
     /// The value of this parameter in a scene file, SI.
     pub fn get(&self, scene: &TriaxialFile) -> Result<f64> {
+        if self.material == INTERFACE {
+            // Unset, the interface friction is the smaller of the materials' (as the scene does).
+            return Ok(scene.interface.friction.unwrap_or_else(|| {
+                scene
+                    .materials
+                    .values()
+                    .map(|m| m.friction)
+                    .fold(f64::INFINITY, f64::min)
+            }));
+        }
         let m = self.material_of(scene)?;
         let pb = || {
             m.parallel_bond.as_ref().ok_or_else(|| {
@@ -117,6 +138,10 @@ impl ParamPath {
 
     /// Writes `value` (SI) into the scene file.
     pub fn set(&self, scene: &mut TriaxialFile, value: f64) -> Result<()> {
+        if self.material == INTERFACE {
+            scene.interface.friction = Some(value);
+            return Ok(());
+        }
         let name = self.name.clone();
         let material = self.material.clone();
         let m = scene.materials.get_mut(&material).ok_or_else(|| {
@@ -324,6 +349,25 @@ confining = "300 psi"
             .unwrap_err()
             .to_string();
         assert!(err.contains("granite") && err.contains("rock"), "{err}");
+    }
+
+    #[test]
+    fn interface_friction_defaults_to_the_weaker_material_and_resolves() {
+        let mut scene: TriaxialFile = toml::from_str(SCENE).unwrap();
+        let p = ParamPath::parse("interface.friction", "free").unwrap();
+        assert_eq!(p.role, Role::Shape);
+        assert_eq!(
+            p.get(&scene).unwrap(),
+            0.56,
+            "unset: the smaller material friction"
+        );
+        p.set(&mut scene, 0.3).unwrap();
+        assert_eq!(p.get(&scene).unwrap(), 0.3);
+        assert_eq!(scene.resolve().unwrap().interface_friction, 0.3);
+        let err = ParamPath::parse("interface.kn", "free")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("kn") && err.contains("friction"), "{err}");
     }
 
     #[test]
