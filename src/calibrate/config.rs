@@ -25,6 +25,11 @@ pub struct CalibrationFile {
     /// Fixed micro-properties overriding the template, by `MATERIAL.FIELD` (SI or with unit).
     #[serde(default)]
     pub fixed: BTreeMap<String, QuantityValue>,
+    /// Materials taken whole from other scene files (e.g. an earlier calibration's
+    /// `calibrated.toml`), by material name; paths relative to the config. Applied before
+    /// `[fixed]`.
+    #[serde(default)]
+    pub materials_from: BTreeMap<String, String>,
     /// What to match besides the peaks.
     #[serde(default)]
     pub targets: TargetsFile,
@@ -156,7 +161,19 @@ pub fn load(path: &Path) -> Result<Calibration> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let scene_path = dir.join(&file.scene);
     let scene_text = std::fs::read_to_string(&scene_path).map_err(|e| Error::io(&scene_path, e))?;
-    let template: TriaxialFile = parse_toml(&scene_path, &scene_text)?;
+    let mut template: TriaxialFile = parse_toml(&scene_path, &scene_text)?;
+    for (name, source) in &file.materials_from {
+        let source = dir.join(source);
+        let text = std::fs::read_to_string(&source).map_err(|e| Error::io(&source, e))?;
+        let scene: TriaxialFile = parse_toml(&source, &text)?;
+        let material = scene.materials.get(name).ok_or_else(|| {
+            Error::parameter(
+                format!("materials_from.{name}"),
+                format!("{} defines no material `{name}`", source.display()),
+            )
+        })?;
+        template.materials.insert(name.clone(), material.clone());
+    }
     let mut cal = validate(&file, template)?;
     cal.config_path = path.to_path_buf();
     cal.scene_path = scene_path;
