@@ -28,7 +28,7 @@ use std::marker::PhantomData;
 /// therefore results, do not depend on the number of threads.
 const CHUNK: usize = 1024;
 
-/// How many offending particles a non-finite-state error names.
+/// How many offending particles an unstable-motion error names.
 const BAD_SHOWN: usize = 8;
 
 /// Global parameters of a world (PFC 4.0 defaults).
@@ -149,7 +149,7 @@ struct MotionSums {
     external_mid: f64,
     external_pending: f64,
     max_disp2: f64,
-    /// First few particles (indices) with a non-finite state.
+    /// First few particles (indices) whose motion is unstable (see [`runaway`]).
     bad: Vec<usize>,
 }
 
@@ -609,8 +609,8 @@ impl<L: ContactLaw> World<L> {
                     return Err(Error::parameter(
                         "timestep",
                         format!(
-                            "{dt:e} s exceeds the critical timestep {t:e} s (set by particle {q}) at step {}",
-                            self.step_count
+                            "{dt:e} s exceeds the critical timestep {t:e} s (set by particle {}) at step {}",
+                            self.particles.id[q], self.step_count
                         ),
                     ));
                 }
@@ -893,7 +893,8 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state.
+    /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state or a
+    /// particle that moved more than its radius in the step (an unstable timestep).
     pub fn step(&mut self) -> Result<()> {
         self.prepare()?;
         let dt = self.dt;
@@ -917,7 +918,7 @@ impl<L: ContactLaw> World<L> {
             let ids: Vec<u32> = motion.bad.iter().map(|&q| self.particles.id[q]).collect();
             return Err(Error::Numerical {
                 message: format!(
-                    "non-finite position or velocity at step {} (t = {:e} s, timestep {:e} s) of particles {ids:?} (ids; first {} shown)",
+                    "unstable motion (non-finite state, or a move longer than the radius in one step) at step {} (t = {:e} s, timestep {:e} s) of particles {ids:?} (ids; first {} shown)",
                     self.step_count,
                     self.time,
                     dt,
@@ -1217,8 +1218,9 @@ impl<L: ContactLaw> World<L> {
         let walls = &self.wall_contacts;
         let ref_pos = &self.ref_pos;
         let p = &mut self.particles;
-        let (mass, im, ii, fixity, ext_f, ext_t) = (
+        let (mass, radius, im, ii, fixity, ext_f, ext_t) = (
             &p.mass,
+            &p.radius,
             &p.inertial_mass,
             &p.inertial_inertia,
             &p.fixity,
@@ -1278,9 +1280,7 @@ impl<L: ContactLaw> World<L> {
                     s.external_mid += sum.3;
                     s.external_pending += sum.4;
                     pos[k] += vel[k] * dt;
-                    // A NaN or infinity anywhere makes the sum non-finite (so does an overflow
-                    // of the sum itself, which only a state near f64::MAX can cause).
-                    if s.bad.len() < BAD_SHOWN && !(pos[k] + vel[k] + spin[k]).sum().is_finite() {
+                    if s.bad.len() < BAD_SHOWN && runaway(pos[k], vel[k], spin[k], radius[q], dt) {
                         s.bad.push(q);
                     }
                     let d2 = ref_pos
@@ -1304,6 +1304,15 @@ impl<L: ContactLaw> World<L> {
         }
         total
     }
+}
+
+/// True if a particle's new state is unstable: a NaN or infinity anywhere makes the sum
+/// non-finite (so does an overflow of the sum itself, which only a state near f64::MAX can
+/// cause), and a move longer than the radius `r` (m) in one step `dt` (s) is no physical
+/// motion but a timestep beyond the stability limit (it would also skip contacts).
+#[inline(always)]
+fn runaway(pos: Vec3, vel: Vec3, spin: Vec3, r: f64, dt: f64) -> bool {
+    !(pos + vel + spin).sum().is_finite() || (vel * dt).norm_squared() > r * r
 }
 
 /// Leapfrog update of one velocity-like vector `v` under unbalanced load `f` (of which
