@@ -5,6 +5,7 @@ mod analysis;
 mod calibrate;
 mod cli;
 mod dem;
+mod extremes;
 mod labdata;
 mod report;
 mod triaxial;
