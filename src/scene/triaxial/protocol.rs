@@ -82,6 +82,11 @@ const ERROR_FROM_STRAIN: f64 = 1e-3;
 const RAMP_STRAIN: f64 = 2e-4;
 /// Servo speed limit per step as a fraction of the smallest radius.
 const SERVO_STEP_LIMIT: f64 = 5e-4;
+/// Deepest ball-wall overlap accepted, as a fraction of the ball's radius: beyond it the
+/// ball's centre is within half a radius of the wall, the walls no longer bound the specimen
+/// and the stresses and strains measured at them mean nothing (at the seed's W_stiff and
+/// 300-1000 psi the overlaps stay under 0.15 r).
+const WALL_OVERLAP_LIMIT: f64 = 0.5;
 /// Consecutive steps at the speed limit that mean the servo cannot reach its target.
 const SATURATION_STEPS: u64 = 4000;
 /// Consolidation: the stresses must be within this relative error, checked every
@@ -204,6 +209,33 @@ impl Test<'_> {
         Ok(())
     }
 
+    /// Fails naming `walls.kn` when a ball sinks deeper than [`WALL_OVERLAP_LIMIT`] of its
+    /// radius into a wall (walls too soft for the load), `when` saying at which stage.
+    fn check_wall_overlaps(&self, when: &str) -> Result<()> {
+        let p = &self.world.particles;
+        let deepest = self
+            .world
+            .wall_contacts
+            .states
+            .iter()
+            .map(|c| (c.overlap / p.radius[c.i as usize], c))
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        match deepest {
+            Some((depth, c)) if depth > WALL_OVERLAP_LIMIT => Err(Error::parameter(
+                "walls.kn",
+                format!(
+                    "{:e} N/m is too soft for the load: particle {} sinks {:.0} % of its radius into wall `{}` {when} (at most {:.0} % is accepted); raise walls.kn",
+                    self.spec.wall_kn,
+                    p.id[c.i as usize],
+                    100.0 * depth,
+                    self.world.walls[c.j as usize].name,
+                    100.0 * WALL_OVERLAP_LIMIT
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     fn check_saturation(&mut self, v: f64, wall: &str, measured: f64, target: f64) -> Result<()> {
         if v.abs() >= self.v_max {
             self.saturated += 1;
@@ -309,6 +341,7 @@ pub fn run(
         saturated: 0,
     };
     let consolidation_steps = test.consolidate()?;
+    test.check_wall_overlaps("after consolidation")?;
     let consolidation_cracks = test.world.cracks.len();
     test.saturated = 0;
     // Shearing starts from the consolidated state.
@@ -362,6 +395,7 @@ pub fn run(
         }
         let done = strain >= spec.axial_strain_limit;
         if step.is_multiple_of(spec.output.curve_every as u64) || done {
+            test.check_wall_overlaps(&format!("at {:.3} % axial strain", 100.0 * strain))?;
             let sigma1 = test.axial_stress();
             let r = test.radius();
             let h = height(&test.world);
