@@ -1,1 +1,114 @@
-//! placeholder
+//! Triaxial extremes on a coarse bonded specimen (300 balls; one genesis, cached in the
+//! process, serves every case): confinement from 0 (UCS) to 100 MPa and friction from 0 to 10
+//! give finite peaks that rise with both and a servo error under 0.5 %; walls too soft for
+//! 100 MPa and walls without stiffness are clear errors naming `walls.kn`. (A confinement the
+//! servo cannot reach is covered by `scene::triaxial::tests`.)
+
+use std::path::Path;
+use triax::scene::triaxial::{TriaxialSummary, read_scene, run_triaxial};
+
+/// A 1 in x 2 in cylinder of about 300 balls of radius 1.9-2.8 mm (the Table 4.2 hydrostone,
+/// bonded), 300 psi, servo, sheared at 5/s to 3 % axial strain or a 20 % post-peak drop.
+const SCENE: &str = r#"
+kind = "triaxial"
+[specimen]
+diameter = "1 in"
+height = "2 in"
+radius_min = "1900 um"
+radius_max = "2800 um"
+particles = 300
+seed = 4
+material = "rock"
+[materials.rock]
+kn = 2e7
+kn_over_ks = 3.5
+friction = 0.56
+[materials.rock.parallel_bond]
+kn = 6.56e12
+kn_over_ks = 3.5
+radius_multiplier = 0.85
+normal_strength = "40 MPa"
+shear_strength = "40 MPa"
+[loading]
+confining = "300 psi"
+strain_rate = 5.0
+axial_strain_limit = 0.03
+post_peak_drop = 0.2
+"#;
+
+fn run(text: &str) -> triax::Result<TriaxialSummary> {
+    let spec = read_scene(Path::new("extremes.toml"), text)?;
+    Ok(run_triaxial(&spec, false)?.summary)
+}
+
+/// Panics unless the run's numbers are finite and the servo held its target (RMS relative
+/// error under 0.5 %, the issue's bound; a UCS test has no target to hold).
+fn check(s: &TriaxialSummary, what: &str) {
+    let numbers = [
+        s.peak.deviator_stress_pa,
+        s.peak.sigma1_pa,
+        s.peak.axial_strain,
+        s.confining.mean_applied_pa,
+        s.inertial_number,
+        s.inertial_number_max,
+        s.unbalanced_force_ratio,
+        s.timestep_s,
+    ];
+    let moduli = s.youngs_modulus.iter().map(|m| m.value_pa);
+    let ratios = s.poisson_ratio.iter().map(|p| p.value);
+    for v in numbers.into_iter().chain(moduli).chain(ratios) {
+        assert!(v.is_finite(), "{what}: {v} in {s:?}");
+    }
+    assert!(s.peak.deviator_stress_pa > 0.0, "{what}: no load carried");
+    match s.confining.rms_relative_error {
+        Some(e) => assert!(e < 5e-3, "{what}: servo error {e}"),
+        None => assert_eq!(s.confining.target_pa, 0.0, "{what}"),
+    }
+}
+
+fn peak(text: &str, what: &str) -> f64 {
+    let s = run(text).unwrap_or_else(|e| panic!("{what}: {e}"));
+    check(&s, what);
+    s.peak.deviator_stress_pa
+}
+
+#[test]
+fn confining_stress_from_ucs_to_100_mpa() {
+    let confined = |p: &str| SCENE.replace("\"300 psi\"", p);
+    let ucs = peak(&confined("0"), "UCS");
+    let low = peak(SCENE, "300 psi");
+    // With the seed's soft walls (W_stiff 1e6 N/m) 100 MPa pushes balls through the wall:
+    // a clear error naming the stiffness, not a curve.
+    let err = run(&confined("\"100 MPa\"")).unwrap_err().to_string();
+    assert!(
+        err.contains("walls.kn") && err.contains("into wall `lateral`"),
+        "{err}"
+    );
+    // Walls 5 times stiffer than the balls carry it.
+    let stiff = confined("\"100 MPa\"") + "[walls]\nkn = 1e8\n";
+    let high = peak(&stiff, "100 MPa");
+    // Mohr-Coulomb behaviour: the peak deviator grows with the confinement.
+    assert!(
+        ucs < low && low < high,
+        "peaks {ucs:e}, {low:e}, {high:e} Pa"
+    );
+}
+
+#[test]
+fn friction_from_0_to_10() {
+    let with = |mu: &str| SCENE.replace("friction = 0.56", &format!("friction = {mu}"));
+    let peaks: Vec<f64> = ["0", "0.56", "10"]
+        .iter()
+        .map(|mu| peak(&with(mu), mu))
+        .collect();
+    // More friction never weakens the specimen (the bonds carry most of it, so the gain is
+    // modest: 10-20 % here).
+    assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
+}
+
+#[test]
+fn a_wall_without_stiffness_is_refused_by_name() {
+    let text = SCENE.to_string() + "[walls]\nkn = 0\n";
+    let err = run(&text).unwrap_err().to_string();
+    assert!(err.contains("walls.kn"), "{err}");
+}
