@@ -28,13 +28,17 @@ fn imported(spec: &SynthSpec, name: &str) -> Record {
     import_bytes(name.as_ref(), text.as_bytes(), &ImportOptions::default()).unwrap()
 }
 
-fn analysis(records: &[Record]) -> Analysis {
-    let (_, a) = analyze(
-        records,
-        &ReduceOptions::default(),
-        &PropertyOptions::default(),
-    )
-    .unwrap();
+/// The analysis with the default reduction, or with no zero offset if `raw`.
+fn analysis(records: &[Record], raw: bool) -> Analysis {
+    let reduce = ReduceOptions {
+        zero: if raw {
+            ZeroOffset::None
+        } else {
+            ZeroOffset::Auto
+        },
+        ..ReduceOptions::default()
+    };
+    let (_, a) = analyze(records, &reduce, &PropertyOptions::default()).unwrap();
     let json = serde_json::to_string(&a).unwrap();
     let back: Analysis = serde_json::from_str(&json).unwrap();
     assert_eq!(back, a, "the analysis holds a NaN or an infinity");
@@ -57,7 +61,7 @@ fn a_record_cut_at_its_peak_has_no_residual_and_says_why() {
     for v in r.channels.values_mut() {
         v.truncate(peak + 1);
     }
-    let a = analysis(&[r]);
+    let a = analysis(&[r], false);
     let t = &a.tests[0];
     assert!(t.residual.deviator_stress_pa.is_none());
     let why = t.residual.reason.as_deref().unwrap_or("");
@@ -69,16 +73,12 @@ fn a_record_cut_at_its_peak_has_no_residual_and_says_why() {
 
 #[test]
 fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
-    let clean = analysis(&[imported(&spec(300.0, 0.0, 1), "clean.txt")]);
+    let clean = analysis(&[imported(&spec(300.0, 0.0, 1), "clean.txt")], false);
     let (q0, e0) = (clean.tests[0].peak.deviator_stress_pa, linear_e(&clean, 0));
-    // The synthetic shear stage starts at q = 0, so the raw curve needs no zeroing.
-    let raw = ReduceOptions {
-        zero: ZeroOffset::None,
-        ..ReduceOptions::default()
-    };
     for seed in 1..=4 {
         let noisy = imported(&spec(300.0, 0.05, seed), "noisy.txt");
-        let (_, a) = analyze(&[noisy.clone()], &raw, &PropertyOptions::default()).unwrap();
+        // The synthetic shear stage starts at q = 0: the raw curve needs no zeroing.
+        let a = analysis(std::slice::from_ref(&noisy), true);
         let (q, e) = (a.tests[0].peak.deviator_stress_pa, linear_e(&a, 0));
         // The peak is the largest of ~300 samples within 5 % of the top, each with noise of
         // sigma = 5 % of it: the expected maximum is about 3 sigma (15 %); 20 % is 4 sigma.
@@ -92,7 +92,7 @@ fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
         // The default automatic zero subtracts the lowest sample before the rise, itself a
         // noise extreme (down to -4 sigma): the peak may sit up to 8 sigma (40 %) high. A
         // known weakness of zeroing on one sample, bounded here (docs/extremes.md).
-        let q_auto = analysis(&[noisy]).tests[0].peak.deviator_stress_pa;
+        let q_auto = analysis(&[noisy], false).tests[0].peak.deviator_stress_pa;
         assert!(
             (q_auto / q0 - 1.0).abs() < 0.4,
             "seed {seed}: {q_auto:e} vs {q0:e}"
@@ -113,7 +113,7 @@ fn a_million_rows_give_the_peak_of_a_decimated_copy() {
     for v in decimated.channels.values_mut() {
         *v = v.iter().step_by(100).copied().collect();
     }
-    let a = analysis(&[full, decimated]);
+    let a = analysis(&[full, decimated], false);
     eprintln!(
         "1 M rows: import and analysis in {:.1} s",
         start.elapsed().as_secs_f64()
@@ -134,7 +134,7 @@ fn one_confining_pressure_gives_no_envelope_and_a_warning() {
     let records: Vec<Record> = (1..=3)
         .map(|seed| synth_record(&spec(300.0, 5e-4, seed)))
         .collect();
-    let a = analysis(&records);
+    let a = analysis(&records, false);
     assert!(a.envelope.mohr_coulomb.is_none() && a.envelope.hoek_brown.is_none());
     let w = &a.envelope.warnings;
     assert!(
@@ -148,7 +148,7 @@ fn one_confining_pressure_gives_no_envelope_and_a_warning() {
 fn two_tests_at_one_confining_pressure_still_fit_with_a_warning() {
     let s3 = [300.0, 300.0, 600.0, 1000.0];
     let records: Vec<Record> = s3.iter().map(|&p| synth_record(&spec(p, 0.0, 1))).collect();
-    let a = analysis(&records);
+    let a = analysis(&records, false);
     let w = &a.envelope.warnings;
     assert!(w.iter().any(|w| w.contains("same sigma3")), "{w:?}");
     // Noise-free peaks lie on sigma1 = n sigma3 + UCS exactly: the fit recovers both.
