@@ -17,7 +17,7 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 /// About 560 particles of Table 4.2 hydrostone in the 1 in x 2 in cylinder, 300 psi, servo.
-const SMALL: &str = r#"
+pub const SMALL: &str = r#"
 kind = "triaxial"
 [specimen]
 diameter = "1 in"

@@ -7,34 +7,28 @@
 use std::path::Path;
 use triax::scene::triaxial::{TriaxialSummary, read_scene, run_triaxial};
 
-/// A 1 in x 2 in cylinder of about 300 balls of radius 1.9-2.8 mm (the Table 4.2 hydrostone,
-/// bonded), 300 psi, servo, sheared at 5/s to 3 % axial strain or a 20 % post-peak drop.
-const SCENE: &str = r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "1900 um"
-radius_max = "2800 um"
-particles = 300
-seed = 4
-material = "rock"
-[materials.rock]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.rock.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = "40 MPa"
-shear_strength = "40 MPa"
-[loading]
-confining = "300 psi"
-strain_rate = 5.0
-axial_strain_limit = 0.03
-post_peak_drop = 0.2
-"#;
+/// Replaces `from`, which must occur, by `to` in `text`.
+fn edit(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "`{from}` is not in the scene");
+    text.replace(from, to)
+}
+
+/// The Table 4.2 hydrostone specimen of `triaxial::SMALL` (1 in x 2 in, bonded, 300 psi,
+/// servo, 5/s) made coarser, 300 balls of radius 1.9-2.8 mm, and sheared to 3 % axial strain
+/// or a 20 % post-peak drop.
+fn scene() -> String {
+    let edits = [
+        ("radius_min = \"1500 um\"", "radius_min = \"1900 um\""),
+        ("radius_max = \"2250 um\"", "radius_max = \"2800 um\""),
+        ("particles = 560", "particles = 300"),
+        (
+            "axial_strain_limit = 0.004",
+            "axial_strain_limit = 0.03\npost_peak_drop = 0.2",
+        ),
+    ];
+    let small = crate::triaxial::SMALL.to_string();
+    edits.iter().fold(small, |s, (from, to)| edit(&s, from, to))
+}
 
 fn run(text: &str) -> triax::Result<TriaxialSummary> {
     let spec = read_scene(Path::new("extremes.toml"), text)?;
@@ -74,9 +68,9 @@ fn peak(text: &str, what: &str) -> f64 {
 
 #[test]
 fn confining_stress_from_ucs_to_100_mpa() {
-    let confined = |p: &str| SCENE.replace("\"300 psi\"", p);
+    let confined = |p: &str| edit(&scene(), "\"300 psi\"", p);
     let ucs = peak(&confined("0"), "UCS");
-    let low = peak(SCENE, "300 psi");
+    let low = peak(&scene(), "300 psi");
     // With the seed's soft walls (W_stiff 1e6 N/m) 100 MPa pushes balls through the wall:
     // a clear error naming the stiffness, not a curve.
     let err = run(&confined("\"100 MPa\"")).unwrap_err().to_string();
@@ -96,7 +90,7 @@ fn confining_stress_from_ucs_to_100_mpa() {
 
 #[test]
 fn friction_from_0_to_10() {
-    let with = |mu: &str| SCENE.replace("friction = 0.56", &format!("friction = {mu}"));
+    let with = |mu: &str| edit(&scene(), "friction = 0.56", &format!("friction = {mu}"));
     let peaks: Vec<f64> = ["0", "0.56", "10"]
         .iter()
         .map(|mu| peak(&with(mu), mu))
@@ -108,7 +102,7 @@ fn friction_from_0_to_10() {
 
 #[test]
 fn a_wall_without_stiffness_is_refused_by_name() {
-    let text = SCENE.to_string() + "[walls]\nkn = 0\n";
+    let text = scene() + "[walls]\nkn = 0\n";
     let err = run(&text).unwrap_err().to_string();
     assert!(err.contains("walls.kn"), "{err}");
 }
