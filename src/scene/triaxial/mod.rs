@@ -266,7 +266,12 @@ fn run_here(
             .filter(|u| u.is_finite())
             .sum::<f64>()
             / n_samples,
-        warnings: props.warnings.clone(),
+        warnings: props
+            .warnings
+            .iter()
+            .chain(&run.warnings)
+            .cloned()
+            .collect(),
     };
     Ok(TriaxialOutcome {
         record,

@@ -71,6 +71,8 @@ pub struct Run {
     pub membrane_effective_pa: Option<f64>,
     /// Specimen height at the start of shearing, m.
     pub initial_height_m: f64,
+    /// What the shear stage warns of (walls too soft for the peak load).
+    pub warnings: Vec<String>,
 }
 
 /// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
@@ -84,8 +86,9 @@ const RAMP_STRAIN: f64 = 2e-4;
 const SERVO_STEP_LIMIT: f64 = 5e-4;
 /// Deepest ball-wall overlap accepted, as a fraction of the ball's radius: beyond it the
 /// ball's centre is within half a radius of the wall, the walls no longer bound the specimen
-/// and the stresses and strains measured at them mean nothing (at the seed's W_stiff and
-/// 300-1000 psi the overlaps stay under 0.15 r).
+/// and the stresses and strains measured at them mean nothing (at the seed's W_stiff the
+/// consolidation overlaps are 0.03 r at 300 psi on a 300-ball specimen, so about 0.1 r at
+/// 1000 psi, and smaller with smaller balls).
 const WALL_OVERLAP_LIMIT: f64 = 0.5;
 /// Consecutive steps at the speed limit that mean the servo cannot reach its target.
 const SATURATION_STEPS: u64 = 4000;
@@ -209,9 +212,11 @@ impl Test<'_> {
         Ok(())
     }
 
-    /// Fails naming `walls.kn` when a ball sinks deeper than [`WALL_OVERLAP_LIMIT`] of its
-    /// radius into a wall (walls too soft for the load), `when` saying at which stage.
-    fn check_wall_overlaps(&self, when: &str) -> Result<()> {
+    /// Says so when a ball sinks deeper than [`WALL_OVERLAP_LIMIT`] of its radius into a wall
+    /// (walls too soft for the load), `when` naming the stage: an error after consolidation
+    /// (the confinement alone is too much), a warning during shearing (a calibration trial
+    /// with a high peak still gets its curve).
+    fn deep_wall_overlap(&self, when: &str) -> Option<String> {
         let p = &self.world.particles;
         let deepest = self
             .world
@@ -221,18 +226,15 @@ impl Test<'_> {
             .map(|c| (c.overlap / p.radius[c.i as usize], c))
             .max_by(|a, b| a.0.total_cmp(&b.0));
         match deepest {
-            Some((depth, c)) if depth > WALL_OVERLAP_LIMIT => Err(Error::parameter(
-                "walls.kn",
-                format!(
-                    "{:e} N/m is too soft for the load: particle {} sinks {:.0} % of its radius into wall `{}` {when} (at most {:.0} % is accepted); raise walls.kn",
-                    self.spec.wall_kn,
-                    p.id[c.i as usize],
-                    100.0 * depth,
-                    self.world.walls[c.j as usize].name,
-                    100.0 * WALL_OVERLAP_LIMIT
-                ),
+            Some((depth, c)) if depth > WALL_OVERLAP_LIMIT => Some(format!(
+                "{:e} N/m is too soft for the load: particle {} sinks {:.0} % of its radius into wall `{}` {when} (at most {:.0} % is accepted); raise walls.kn",
+                self.spec.wall_kn,
+                p.id[c.i as usize],
+                100.0 * depth,
+                self.world.walls[c.j as usize].name,
+                100.0 * WALL_OVERLAP_LIMIT
             )),
-            _ => Ok(()),
+            _ => None,
         }
     }
 
@@ -341,7 +343,10 @@ pub fn run(
         saturated: 0,
     };
     let consolidation_steps = test.consolidate()?;
-    test.check_wall_overlaps("after consolidation")?;
+    if let Some(deep) = test.deep_wall_overlap("after consolidation") {
+        return Err(Error::parameter("walls.kn", deep));
+    }
+    let mut wall_warning = None;
     let consolidation_cracks = test.world.cracks.len();
     test.saturated = 0;
     // Shearing starts from the consolidated state.
@@ -395,7 +400,11 @@ pub fn run(
         }
         let done = strain >= spec.axial_strain_limit;
         if step.is_multiple_of(spec.output.curve_every as u64) || done {
-            test.check_wall_overlaps(&format!("at {:.3} % axial strain", 100.0 * strain))?;
+            if wall_warning.is_none() {
+                wall_warning = test
+                    .deep_wall_overlap(&format!("at {:.3} % axial strain", 100.0 * strain))
+                    .map(|deep| format!("walls.kn: {deep}"));
+            }
             let sigma1 = test.axial_stress();
             let r = test.radius();
             let h = height(&test.world);
@@ -462,6 +471,7 @@ pub fn run(
         membrane_effective_pa,
         initial_height_m: l0,
         samples,
+        warnings: wall_warning.into_iter().collect(),
     };
     Ok((run, test.world))
 }
