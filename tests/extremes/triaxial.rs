@@ -1,7 +1,8 @@
 //! Triaxial extremes on a coarse bonded specimen (300 balls; one genesis, cached in the
 //! process, serves every case): confinement from 0 (UCS) to 100 MPa and friction from 0 to 10
 //! give finite peaks that rise with both and a servo error under 0.5 %; walls too soft for
-//! 100 MPa and walls without stiffness are clear errors naming `walls.kn`. (A confinement the
+//! 100 MPa and walls without stiffness are clear errors naming `walls.kn`, walls too soft
+//! for the peak only a warning. (A confinement the
 //! servo cannot reach is covered by `scene::triaxial::tests`.)
 
 use std::path::Path;
@@ -98,6 +99,21 @@ fn friction_from_0_to_10() {
     // More friction never weakens the specimen (the bonds carry most of it, so the gain is
     // modest: 10-20 % here).
     assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
+}
+
+#[test]
+fn walls_too_soft_for_the_peak_give_a_warning_and_the_curve() {
+    // 1e5 N/m carries the 300 psi consolidation (about 0.3 r deep) but not the peak, about
+    // eight times the confinement: the run finishes and says so (a calibration trial with a
+    // high peak keeps its curve).
+    let s = run(&(scene() + "[walls]\nkn = 1e5\n")).unwrap();
+    check(&s, "soft walls");
+    let w = &s.warnings;
+    assert!(
+        w.iter()
+            .any(|w| w.starts_with("walls.kn:") && w.contains("axial strain")),
+        "{w:?}"
+    );
 }
 
 #[test]
