@@ -20,6 +20,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod dem;
 pub mod error;
+pub mod fidelity;
 pub mod labdata;
 pub mod record;
 pub mod report;

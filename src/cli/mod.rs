@@ -3,6 +3,7 @@
 mod analyze;
 mod bench;
 mod calibrate;
+mod fidelity;
 mod fit;
 mod simulate;
 mod synth;
@@ -26,6 +27,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Calibrate DEM micro-properties against lab peaks.
     Calibrate(calibrate::CalibrateArgs),
+    /// Measure speed against accuracy: one triaxial scene at a ladder of numerical settings.
+    Fidelity(fidelity::FidelityArgs),
     /// Fit failure envelopes to a table of peak stresses.
     Fit(fit::FitArgs),
     /// Write synthetic load-frame files (a preset, or one explicit test).
@@ -41,6 +44,7 @@ pub fn run() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Calibrate(args) => calibrate::run(args),
+        Command::Fidelity(args) => fidelity::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
         Command::Simulate(args) => simulate::run(args),

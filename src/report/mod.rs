@@ -6,6 +6,7 @@ pub mod brittleness;
 pub mod calibration;
 pub mod chart;
 pub mod envelope;
+pub mod fidelity;
 pub mod mohr;
 pub mod palette;
 pub mod stress_strain;
