@@ -1,7 +1,10 @@
-//! `triax simulate SCENE.toml --out DIR [--threads N]`: runs a scene file.
+//! `triax simulate SCENE.toml --out DIR [--threads N] [--fidelity PRESET] [--check-rate]`:
+//! runs a scene file.
 
 use anyhow::Context;
 use std::path::PathBuf;
+use triax::scene::triaxial::RunOptions;
+use triax::scene::triaxial::fidelity::Preset;
 
 /// Arguments of `triax simulate`.
 #[derive(Debug, clap::Args)]
@@ -17,6 +20,14 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Triaxial scenes: override the numerics with a preset (`fast`, `balanced`, `accurate`;
+    /// docs/fidelity.md).
+    #[arg(long, value_name = "PRESET")]
+    pub fidelity: Option<Preset>,
+    /// Triaxial scenes: rerun at half the strain rate and report the peak change (warns
+    /// above 1 %).
+    #[arg(long)]
+    pub check_rate: bool,
 }
 
 /// Runs the scene and prints a one-line summary.
@@ -27,7 +38,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().context("cannot start the thread pool")?;
-    let outcome = pool.install(|| triax::scene::simulate(&args.scene, &args.out, !args.quiet))?;
+    let options = RunOptions {
+        progress: !args.quiet,
+        fidelity: args.fidelity.map(Preset::fidelity),
+        check_rate: args.check_rate,
+    };
+    let outcome = pool.install(|| triax::scene::simulate_with(&args.scene, &args.out, &options))?;
     match outcome {
         triax::scene::SceneOutcome::Free(summary) => println!(
             "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",
@@ -41,18 +57,31 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             summary.particle_steps_per_s,
             args.out.display()
         ),
-        triax::scene::SceneOutcome::Triaxial(s) => println!(
-            "{}: {} particles, confining {:e} Pa, peak deviator {:e} Pa at axial strain {:.4e}, {} steps in {:.1} s (genesis {:.1} s); outputs in {}",
-            args.scene.display(),
-            s.particles,
-            s.confining.target_pa,
-            s.peak.deviator_stress_pa,
-            s.peak.axial_strain,
-            s.steps,
-            s.wall_time_s,
-            s.genesis.wall_time_s,
-            args.out.display()
-        ),
+        triax::scene::SceneOutcome::Triaxial(s) => {
+            for w in &s.warnings {
+                eprintln!("warning: {w}");
+            }
+            let rate = s.rate_check.map_or(String::new(), |c| {
+                format!(
+                    ", peak change at {:e}/s {:+.2} %",
+                    c.half_strain_rate,
+                    100.0 * c.peak_change
+                )
+            });
+            println!(
+                "{}: {} particles, confining {:e} Pa, peak deviator {:e} Pa at axial strain {:.4e}, max inertial number {:.2e}{rate}, {} steps in {:.1} s (genesis {:.1} s); outputs in {}",
+                args.scene.display(),
+                s.particles,
+                s.confining.target_pa,
+                s.peak.deviator_stress_pa,
+                s.peak.axial_strain,
+                s.inertial_number_max,
+                s.steps,
+                s.wall_time_s,
+                s.genesis.wall_time_s,
+                args.out.display()
+            )
+        }
     }
     Ok(())
 }

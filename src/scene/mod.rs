@@ -25,11 +25,34 @@ pub enum SceneOutcome {
 /// Reads the scene at `path`, dispatches on its `kind` and writes its outputs into `out`
 /// (created if needed): `free` as [`run_scene_file`], `triaxial` as [`triaxial::run_file`].
 pub fn simulate(path: &Path, out: &Path, progress: bool) -> Result<SceneOutcome> {
+    let options = triaxial::RunOptions {
+        progress,
+        ..Default::default()
+    };
+    simulate_with(path, out, &options)
+}
+
+/// [`simulate`] with the triaxial options (fidelity override, rate check); a `free` scene
+/// refuses them.
+pub fn simulate_with(
+    path: &Path,
+    out: &Path,
+    options: &triaxial::RunOptions,
+) -> Result<SceneOutcome> {
     let (text, kind) = read_kind(path)?;
     match kind.as_str() {
-        "triaxial" => triaxial::run_file(path, &text, out, progress)
+        "triaxial" => triaxial::run_file(path, &text, out, options)
             .map(|s| SceneOutcome::Triaxial(Box::new(s))),
-        _ => run_free(path, &text, &kind, out, progress).map(|s| SceneOutcome::Free(Box::new(s))),
+        _ if options.fidelity.is_some() || options.check_rate => Err(Error::parse(
+            path,
+            None,
+            None,
+            format!(
+                "a `{kind}` scene has no fidelity settings or strain rate (they apply to triaxial scenes)"
+            ),
+        )),
+        _ => run_free(path, &text, &kind, out, options.progress)
+            .map(|s| SceneOutcome::Free(Box::new(s))),
     }
 }
 

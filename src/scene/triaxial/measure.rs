@@ -27,6 +27,20 @@ pub fn unbalanced_ratio<L: ContactLaw>(world: &World<L>) -> f64 {
     }
 }
 
+/// Largest inertial number of a quasi-static test: GDR MiDi (2004), "On dense granular flows",
+/// Eur. Phys. J. E 14, 341-365, place the quasi-static regime at I below about 1e-3.
+pub const QUASI_STATIC_INERTIAL_NUMBER: f64 = 1e-3;
+
+/// The warning for a test whose largest inertial number `i_max` exceeds the quasi-static
+/// criterion [`QUASI_STATIC_INERTIAL_NUMBER`]; `None` when it does not.
+pub fn quasi_static_warning(i_max: f64) -> Option<String> {
+    (i_max > QUASI_STATIC_INERTIAL_NUMBER).then(|| {
+        format!(
+            "not quasi-static: the inertial number reaches {i_max:.2e}, above {QUASI_STATIC_INERTIAL_NUMBER:e} (GDR MiDi 2004); lower the strain rate"
+        )
+    })
+}
+
 /// Inertial number `I = strain_rate d sqrt(rho / p)` (GDR MiDi 2004) for a strain rate (1/s),
 /// mean particle diameter `d` (m), particle (inertial) density `rho` (kg/m^3) and mean stress
 /// `p` (Pa); quasi-static for I below about 1e-3. Zero when `p` is not positive.
@@ -54,5 +68,13 @@ mod tests {
         assert!((i - 10.0 * 1.25e-3 * (2650.0f64 / 2.07e6).sqrt()).abs() < 1e-15);
         assert!((i - 4.47e-4).abs() < 1e-6);
         assert_eq!(inertial_number(10.0, 1e-3, 2650.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn the_quasi_static_warning_fires_only_above_1e_3() {
+        let w = quasi_static_warning(2.5e-3).unwrap();
+        assert!(w.contains("2.50e-3") && w.contains("1e-3"), "{w}");
+        assert_eq!(quasi_static_warning(1e-3), None);
+        assert_eq!(quasi_static_warning(4e-4), None);
     }
 }

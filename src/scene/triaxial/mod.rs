@@ -12,6 +12,7 @@
 
 pub mod assemble;
 pub mod boundary;
+pub mod fidelity;
 pub mod genesis;
 pub mod layers;
 pub mod measure;
@@ -109,8 +110,38 @@ pub struct TriaxialSummary {
     pub inertial_number_max: f64,
     /// Mean unbalanced-force ratio over the shear stage.
     pub unbalanced_force_ratio: f64,
-    /// Warnings of the lab analysis.
+    /// The rate-halving check (`triax simulate --check-rate`), when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_check: Option<RateCheck>,
+    /// Warnings: the lab analysis's, the quasi-static criterion's and the rate check's.
     pub warnings: Vec<String>,
+}
+
+/// The same test rerun at half the strain rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RateCheck {
+    /// The halved strain rate, 1/s.
+    pub half_strain_rate: f64,
+    /// Peak deviator stress at the halved rate, Pa.
+    pub half_rate_peak_deviator_pa: f64,
+    /// Relative change of the peak deviator, (half-rate peak - peak) / peak.
+    pub peak_change: f64,
+    /// Wall-clock time of the rerun, s.
+    pub wall_time_s: f64,
+}
+
+/// Largest relative peak change on halving the rate that counts as rate-independent.
+pub const RATE_CHECK_TOLERANCE: f64 = 0.01;
+
+/// How [`run_file`] runs a scene.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunOptions {
+    /// Draw a progress bar.
+    pub progress: bool,
+    /// Numerical settings overriding the scene's (a preset's, see [`fidelity`]).
+    pub fidelity: Option<fidelity::Fidelity>,
+    /// Rerun at half the strain rate and report the peak change ([`RateCheck`]).
+    pub check_rate: bool,
 }
 
 /// What [`run_triaxial`] returns: the simulated record and its summary.
@@ -224,6 +255,13 @@ fn run_here(
     }
     let count = |k: crate::dem::CrackKind| world.cracks.iter().filter(|c| c.kind == k).count();
     let n_samples = run.samples.len().max(1) as f64;
+    let inertial_number_max = run
+        .samples
+        .iter()
+        .map(|s| s.inertial_number)
+        .fold(0.0, f64::max);
+    let mut warnings = props.warnings.clone();
+    warnings.extend(measure::quasi_static_warning(inertial_number_max));
     let summary = TriaxialSummary {
         kind: "triaxial".into(),
         lateral: spec.lateral,
@@ -254,11 +292,7 @@ fn run_here(
             intact: world.bonds.iter().filter(|b| b.intact).count(),
         },
         inertial_number: peak_sample.map_or(0.0, |s| s.inertial_number),
-        inertial_number_max: run
-            .samples
-            .iter()
-            .map(|s| s.inertial_number)
-            .fold(0.0, f64::max),
+        inertial_number_max,
         unbalanced_force_ratio: run
             .samples
             .iter()
@@ -266,7 +300,8 @@ fn run_here(
             .filter(|u| u.is_finite())
             .sum::<f64>()
             / n_samples,
-        warnings: props.warnings.clone(),
+        rate_check: None,
+        warnings,
     };
     Ok(TriaxialOutcome {
         record,
@@ -298,11 +333,51 @@ pub fn read_scene(path: &Path, text: &str) -> Result<TriaxialSpec> {
     Ok(spec)
 }
 
-/// Runs the scene in `path` (its text already read) and writes into `out` (created):
-/// `curve.csv` (canonical channels, what `triax analyze` reads), `summary.json`,
+/// Reruns `spec` at half its strain rate (genesis is reused) and compares the peak deviator
+/// with `summary`'s; warns in `summary.warnings` when it changes by more than
+/// [`RATE_CHECK_TOLERANCE`].
+pub fn check_rate(spec: &TriaxialSpec, summary: &mut TriaxialSummary) -> Result<()> {
+    let mut half = spec.clone();
+    half.strain_rate = 0.5 * spec.strain_rate;
+    let rerun = run_with_snapshots(&half, false, &mut |_, _, _| Ok(()))?.summary;
+    let peak = summary.peak.deviator_stress_pa;
+    let half_peak = rerun.peak.deviator_stress_pa;
+    let peak_change = if peak != 0.0 {
+        (half_peak - peak) / peak
+    } else {
+        0.0
+    };
+    if peak_change.abs() > RATE_CHECK_TOLERANCE {
+        summary.warnings.push(format!(
+            "rate-dependent: halving the strain rate to {:e}/s changes the peak deviator by {:+.2} % (more than {} %)",
+            half.strain_rate,
+            100.0 * peak_change,
+            100.0 * RATE_CHECK_TOLERANCE
+        ));
+    }
+    summary.rate_check = Some(RateCheck {
+        half_strain_rate: half.strain_rate,
+        half_rate_peak_deviator_pa: half_peak,
+        peak_change,
+        wall_time_s: rerun.wall_time_s,
+    });
+    Ok(())
+}
+
+/// Runs the scene in `path` (its text already read) with `options` and writes into `out`
+/// (created): `curve.csv` (canonical channels, what `triax analyze` reads), `summary.json`,
 /// `monitor.csv`, `packing.txt` and, with `output.vtk_every`, `vtk/step_NNNNNNNN.vtk`.
-pub fn run_file(path: &Path, text: &str, out: &Path, progress: bool) -> Result<TriaxialSummary> {
-    let spec = read_scene(path, text)?;
+pub fn run_file(
+    path: &Path,
+    text: &str,
+    out: &Path,
+    options: &RunOptions,
+) -> Result<TriaxialSummary> {
+    let scene = read_scene(path, text)?;
+    let spec = match &options.fidelity {
+        Some(f) => f.apply(&scene)?,
+        None => scene,
+    };
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let vtk_dir = out.join("vtk");
     if spec.output.vtk_every > 0 {
@@ -321,7 +396,10 @@ pub fn run_file(path: &Path, text: &str, out: &Path, progress: bool) -> Result<T
             &output::vtk(world, start),
         )
     };
-    let outcome = run_with_snapshots(&spec, progress, &mut snapshot)?;
+    let mut outcome = run_with_snapshots(&spec, options.progress, &mut snapshot)?;
+    if options.check_rate {
+        check_rate(&spec, &mut outcome.summary)?;
+    }
     output::write(&out.join("curve.csv"), &outcome.record.to_canonical_csv())?;
     output::write(&out.join("monitor.csv"), &output::monitor_csv(&outcome.run))?;
     output::write(

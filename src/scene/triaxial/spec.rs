@@ -386,17 +386,20 @@ pub struct TriaxialSpec {
     pub output: OutputFile,
 }
 
-/// Mean porosity of a random packing that [`TriaxialFile`] assumes when `porosity` sets the count.
-fn particle_count_from_porosity(volume: f64, porosity: f64, r_min: f64, r_max: f64) -> usize {
-    // Mean sphere volume for radii uniform in [r_min, r_max]: (4/3) pi E[r^3],
-    // E[r^3] = (r_max^4 - r_min^4) / (4 (r_max - r_min)), or r^3 when equal.
+/// Mean sphere volume, m^3, for radii (m) drawn uniformly in [r_min, r_max]: (4/3) pi E[r^3]
+/// with E[r^3] = (r_max^4 - r_min^4) / (4 (r_max - r_min)), or r^3 when equal.
+pub fn mean_sphere_volume(r_min: f64, r_max: f64) -> f64 {
     let mean_r3 = if r_max > r_min {
         (r_max.powi(4) - r_min.powi(4)) / (4.0 * (r_max - r_min))
     } else {
         r_min.powi(3)
     };
-    let mean_volume = 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
-    ((1.0 - porosity) * volume / mean_volume).round() as usize
+    4.0 / 3.0 * std::f64::consts::PI * mean_r3
+}
+
+/// Mean porosity of a random packing that [`TriaxialFile`] assumes when `porosity` sets the count.
+fn particle_count_from_porosity(volume: f64, porosity: f64, r_min: f64, r_max: f64) -> usize {
+    ((1.0 - porosity) * volume / mean_sphere_volume(r_min, r_max)).round() as usize
 }
 
 impl TriaxialFile {
