@@ -303,6 +303,10 @@ fn config_errors_name_the_field() {
         ),
         (CONFIG.replace("packings = 1", "packings = 0"), "packings"),
         (
+            CONFIG.replace("packings = 1", "packings = 1\nfidelity = \"fastest\""),
+            "unknown preset `fastest` (valid: fast, balanced, accurate)",
+        ),
+        (
             CONFIG.replace("lower = \"5 MPa\"", "lower = \"5 in\""),
             "free.\"hydrostone.parallel_bond.normal_strength\".lower",
         ),
@@ -396,6 +400,18 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     assert!(
         log.lines().all(|l| l.contains("\"model\":\"surrogate\"")),
         "{log}"
+    );
+    // The default fidelity preset is stored with every run; another preset is not replayed.
+    assert!(log.lines().all(|l| l.contains("\"fidelity\":\"balanced\"")));
+    let fast = triax(&["--model", "surrogate", "--resume", "--fidelity", "fast"]);
+    assert!(fast.status.success());
+    let relog = std::fs::read_to_string(out.join("runs.jsonl")).unwrap();
+    assert!(relog.lines().any(|l| l.contains("\"fidelity\":\"fast\"")));
+    let bad = triax(&["--model", "surrogate", "--fidelity", "fastest"]);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && stderr.contains("fastest"),
+        "{stderr}"
     );
 }
 

@@ -6,6 +6,7 @@
 use super::params::{FreeParam, ParamPath, ParamSpace, Role, Scale};
 use crate::error::{Error, Result};
 use crate::labdata::ImportOptions;
+use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialFile;
 use crate::units::{Dimension, QuantityValue};
 use serde::{Deserialize, Serialize};
@@ -34,7 +35,8 @@ pub struct CalibrationFile {
     /// The optimiser.
     #[serde(default)]
     pub method: Method,
-    /// Fidelity label passed to the model and recorded in the run log (default `full`).
+    /// Fidelity preset the DEM runs use (`fast`, `balanced`, `accurate`; default `balanced`),
+    /// recorded with every run in the run log.
     #[serde(default = "default_fidelity")]
     pub fidelity: String,
     /// Largest acceptable relative error of every target (default 0.02).
@@ -107,7 +109,7 @@ fn one() -> usize {
     1
 }
 fn default_fidelity() -> String {
-    "full".into()
+    Preset::Balanced.name().into()
 }
 fn default_tolerance() -> f64 {
     0.02
@@ -134,7 +136,7 @@ pub struct Calibration {
     pub seeds: Vec<u64>,
     /// The optimiser.
     pub method: Method,
-    /// Fidelity label.
+    /// Fidelity preset name (validated: a [`Preset`]).
     pub fidelity: String,
     /// Relative tolerance of every target.
     pub tolerance: f64,
@@ -227,6 +229,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
             "name at least one file or folder",
         ));
     }
+    let fidelity: Preset = file.fidelity.parse()?;
     if file.packings == 0 {
         return Err(Error::parameter("packings", "must be at least 1"));
     }
@@ -280,7 +283,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         poisson_ratio_weight: file.targets.poisson_ratio_weight,
         seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
         method: file.method,
-        fidelity: file.fidelity.clone(),
+        fidelity: fidelity.name().into(),
         tolerance: file.tolerance,
         max_runs: file.budget.dem_runs,
         max_wall_time_s,

@@ -78,9 +78,9 @@ pub struct Outcome {
     pub warnings: Vec<String>,
 }
 
-/// The simulator the CLI uses: the DEM triaxial runner.
-pub fn default_model(_config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
-    Ok(Box::new(model::DemModel))
+/// The simulator the CLI uses: the DEM triaxial runner at the config's fidelity preset.
+pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
+    Ok(Box::new(model::DemModel::new(&config.fidelity)?))
 }
 
 /// Runs a calibration with `model` and writes its outputs into `opts.out_dir`.

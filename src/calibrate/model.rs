@@ -2,6 +2,7 @@
 
 use crate::analysis::result::Curve;
 use crate::error::Result;
+use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialSpec;
 
 /// One simulated triaxial test's outcome.
@@ -24,11 +25,24 @@ pub trait TriaxialModel: Sync {
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun>;
 }
 
-/// The DEM triaxial runner: one [`crate::scene::triaxial::run_triaxial`] per call (genesis is
-/// cached per geometry and seed, so it runs once per packing), reduced by the lab pipeline's own
-/// [`crate::analysis::reduce::reduce`] so lab and simulated curves share one code path.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct DemModel;
+/// The DEM triaxial runner: one [`crate::scene::triaxial::run_triaxial`] per call on the spec
+/// with the fidelity preset applied (genesis is cached per geometry and seed, so it runs once
+/// per packing), reduced by the lab pipeline's own [`crate::analysis::reduce::reduce`] so lab
+/// and simulated curves share one code path.
+#[derive(Debug, Clone, Copy)]
+pub struct DemModel {
+    /// The preset applied to every spec before it runs.
+    pub fidelity: Preset,
+}
+
+impl DemModel {
+    /// The runner for the preset named `fidelity` (an unknown name is an error naming it).
+    pub fn new(fidelity: &str) -> Result<Self> {
+        Ok(DemModel {
+            fidelity: fidelity.parse()?,
+        })
+    }
+}
 
 impl TriaxialModel for DemModel {
     fn name(&self) -> &'static str {
@@ -36,7 +50,7 @@ impl TriaxialModel for DemModel {
     }
 
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
-        let mut spec = spec.clone();
+        let mut spec = self.fidelity.apply(spec)?;
         spec.confining_pa = confining_pa;
         spec.seed = seed;
         // The calibration runs its tests side by side; each test takes one worker.

@@ -7,6 +7,7 @@ use triax::calibrate::outputs::{summary, table_markdown};
 use triax::calibrate::surrogate::Surrogate;
 use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{Method, Options, TriaxialModel, calibrate, config, default_model};
+use triax::scene::triaxial::fidelity::Preset;
 
 /// Calibrate DEM micro-properties against lab peak stresses (and optionally E and nu).
 #[derive(Debug, Args)]
@@ -20,9 +21,10 @@ pub struct CalibrateArgs {
     /// Continue from the run log in DIR: logged runs are not run again.
     #[arg(long)]
     resume: bool,
-    /// Fidelity label passed to the model and recorded per run (overrides the config).
-    #[arg(long, value_name = "NAME")]
-    fidelity: Option<String>,
+    /// Fidelity preset of the DEM runs: fast, balanced or accurate (overrides the config's
+    /// `fidelity`; recorded per run, so a resumed run with another preset is not replayed).
+    #[arg(long, value_name = "PRESET")]
+    fidelity: Option<Preset>,
     /// Worker threads for the runs of one evaluation (0: all cores).
     #[arg(long, default_value_t = 0, value_name = "N")]
     workers: usize,
@@ -45,7 +47,7 @@ enum ModelArg {
 pub fn run(args: CalibrateArgs) -> Result<()> {
     let mut cal = config::load(&args.config)?;
     if let Some(f) = args.fidelity {
-        cal.fidelity = f;
+        cal.fidelity = f.name().into();
     }
     if let Some(m) = args.method {
         cal.method = m;

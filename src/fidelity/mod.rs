@@ -129,7 +129,7 @@ impl Ladder {
     }
 
     /// The standard ladder: base `balanced`, reference `accurate`, and along each of `axes`:
-    /// D/d 8, 12, 14; the base rate x2, /2, /4, /8; density scale 10, 100; damping 0.3, 0.5;
+    /// D/d 8, 12; the base rate x2, /2, /4; density scale 10, 100; damping 0.3, 0.5;
     /// timestep safety 0.5, 0.95; servo and membrane; the three presets.
     pub fn standard(axes: &[Axis]) -> Self {
         let base = Preset::Balanced.fidelity();
@@ -139,7 +139,7 @@ impl Ladder {
             let mut add = |label: String, f: Fidelity| steps.push((axis, label, f));
             match axis {
                 Axis::Resolution => {
-                    for r in [8.0, 12.0, 14.0] {
+                    for r in [8.0, 12.0] {
                         add(
                             format!("D/d {r}"),
                             Fidelity {
@@ -150,7 +150,7 @@ impl Ladder {
                     }
                 }
                 Axis::Rate => {
-                    for f in [2.0, 0.5, 0.25, 0.125] {
+                    for f in [2.0, 0.5, 0.25] {
                         add(
                             format!("rate {}/s", rate * f),
                             Fidelity {
@@ -409,38 +409,9 @@ mod tests {
     use super::table::{Stat, csv, markdown, table};
     use super::*;
 
-    /// About 250 Table 4.2 hydrostone balls (D/d 5) in the 1 in x 2 in cylinder, 300 psi,
-    /// sheared to 0.4 % strain: seconds in release.
-    const TINY: &str = r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "2032 um"
-radius_max = "3048 um"
-particles = 250
-seed = 3
-material = "hydrostone"
-[materials.hydrostone]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.hydrostone.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = "40 MPa"
-shear_strength = "40 MPa"
-[loading]
-confining = "300 psi"
-strain_rate = 20.0
-axial_strain_limit = 0.004
-[output]
-curve_every = 20
-"#;
-
     fn tiny() -> TriaxialSpec {
-        crate::scene::triaxial::read_scene(std::path::Path::new("tiny.toml"), TINY).unwrap()
+        let text = crate::scene::triaxial::tests::TINY;
+        crate::scene::triaxial::read_scene(std::path::Path::new("tiny.toml"), text).unwrap()
     }
 
     #[test]
@@ -539,14 +510,7 @@ curve_every = 20
         let labels: Vec<&str> = ladder.settings.iter().map(|s| s.label.as_str()).collect();
         assert_eq!(
             labels,
-            [
-                "base",
-                "reference",
-                "rate 20/s",
-                "rate 5/s",
-                "rate 2.5/s",
-                "rate 1.25/s"
-            ]
+            ["base", "reference", "rate 20/s", "rate 5/s", "rate 2.5/s"]
         );
     }
 }

@@ -22,7 +22,10 @@ pub struct CostPoint {
 
 /// The chart of `points`.
 pub fn fidelity_chart(points: &[CostPoint]) -> Result<Chart> {
-    if let Some(p) = points.iter().find(|p| !(p.wall_time_s > 0.0)) {
+    if let Some(p) = points
+        .iter()
+        .find(|p| !p.wall_time_s.is_finite() || p.wall_time_s <= 0.0)
+    {
         return Err(Error::analysis(
             "figure `fidelity`",
             format!(

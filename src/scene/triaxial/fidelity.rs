@@ -121,7 +121,8 @@ pub enum Preset {
     Fast,
     /// The calibration default: about 1800 balls, 10/s (one hydrostone run ~13 s of one core).
     Balanced,
-    /// The seed's Table 4.1 resolution (15102 balls) at 5/s: the fidelity reference.
+    /// The seed's Table 4.1 resolution (15102 balls) at 10/s: the fidelity reference (the
+    /// finest setting the ladder can afford; not rate-converged, see docs/fidelity.md).
     Accurate,
 }
 
@@ -140,7 +141,7 @@ struct PresetRow {
 
 /// The presets. Resolution 20.32 is Table 4.1's mean diameter 1.25 mm on the 1 in specimen;
 /// each rate keeps the inertial number I = rate d sqrt(rho / p) below 1e-3 at 300 psi
-/// (fast and balanced about 8e-4, accurate about 2e-4). Damping, safety and density scale are
+/// (fast and balanced about 8e-4, accurate about 4e-4). Damping, safety and density scale are
 /// PFC's defaults: the fidelity ladder (reports/fidelity_hydrostone_300psi.md) shows what
 /// changing them does.
 const PRESETS: [PresetRow; 3] = [
@@ -166,7 +167,7 @@ const PRESETS: [PresetRow; 3] = [
         preset: Preset::Accurate,
         name: "accurate",
         resolution: 20.32,
-        strain_rate: 5.0,
+        strain_rate: 10.0,
         density_scale: 1.0,
         damping: 0.7,
         timestep_safety: 0.8,
@@ -242,16 +243,16 @@ mod tests {
     }
 
     #[test]
-    fn accurate_on_the_table_4_1_scene_changes_only_the_rate() {
+    fn accurate_on_the_table_4_1_scene_is_the_scene() {
         let spec = hydrostone();
         let acc = Preset::Accurate.apply(&spec).unwrap();
-        // 20.32 = 25.4 mm / 1.25 mm exactly, so radii and count are the scene's.
+        // 20.32 = 25.4 mm / 1.25 mm exactly, so radii and count are the scene's; its rate and
+        // numerics are the preset's already.
         assert_eq!(acc.particles, 15102);
-        assert_eq!(acc.radius_range_m, spec.radius_range_m);
-        assert_eq!(acc.strain_rate, 5.0);
-        let mut back = acc.clone();
-        back.strain_rate = spec.strain_rate;
-        assert_eq!(back, spec);
+        assert_eq!(acc, spec);
+        let fast = Preset::Fast.apply(&spec).unwrap();
+        assert_eq!(fast.strain_rate, 8.0);
+        assert!(fast.particles < 1000);
     }
 
     #[test]

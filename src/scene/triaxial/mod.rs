@@ -21,7 +21,7 @@ pub mod protocol;
 pub mod spec;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use crate::analysis::properties::{PropertyOptions, test_properties};
 use crate::analysis::reduce::{ReduceOptions, reduce};

@@ -1,5 +1,35 @@
 use super::spec::*;
 
+/// About 250 Table 4.2 hydrostone balls (D/d 5) in the 1 in x 2 in cylinder, 300 psi,
+/// sheared to 0.4 % strain at 20/s: about a second in release.
+pub(crate) const TINY: &str = r#"
+kind = "triaxial"
+[specimen]
+diameter = "1 in"
+height = "2 in"
+radius_min = "2032 um"
+radius_max = "3048 um"
+particles = 250
+seed = 3
+material = "hydrostone"
+[materials.hydrostone]
+kn = 2e7
+kn_over_ks = 3.5
+friction = 0.56
+[materials.hydrostone.parallel_bond]
+kn = 6.56e12
+kn_over_ks = 3.5
+radius_multiplier = 0.85
+normal_strength = "40 MPa"
+shear_strength = "40 MPa"
+[loading]
+confining = "300 psi"
+strain_rate = 20.0
+axial_strain_limit = 0.004
+[output]
+curve_every = 20
+"#;
+
 const HYDROSTONE: &str = r#"
 kind = "triaxial"
 [specimen]
@@ -303,4 +333,121 @@ fn unreachable_confinement_is_a_numerical_error_naming_the_wall() {
     let msg = err.to_string();
     assert!(matches!(err, crate::Error::Numerical { .. }), "{msg}");
     assert!(msg.contains("lateral") && msg.contains("1e13"), "{msg}");
+}
+
+fn tiny_at_rate(rate: f64) -> TriaxialSpec {
+    let text = TINY.replace("strain_rate = 20.0", &format!("strain_rate = {rate}"));
+    super::read_scene(std::path::Path::new("tiny.toml"), &text).unwrap()
+}
+
+#[test]
+fn the_inertial_number_warning_fires_on_a_fast_run_only() {
+    // I = rate d sqrt(rho / p), d = 5.08 mm, rho = 2650, p ~ 2.5 MPa (300 psi + q / 3):
+    // about 0.033 at 200/s and 3.3e-4 at 2/s, on either side of 1e-3 by a factor of 3 or more.
+    let fast = super::run_triaxial(&tiny_at_rate(200.0), false)
+        .unwrap()
+        .summary;
+    assert!(
+        fast.inertial_number_max > 1e-2,
+        "{}",
+        fast.inertial_number_max
+    );
+    assert!(
+        fast.warnings.iter().any(|w| w.contains("not quasi-static")),
+        "{:?}",
+        fast.warnings
+    );
+    let slow = super::run_triaxial(&tiny_at_rate(2.0), false)
+        .unwrap()
+        .summary;
+    assert!(
+        slow.inertial_number_max < 1e-3,
+        "{}",
+        slow.inertial_number_max
+    );
+    assert!(!slow.warnings.iter().any(|w| w.contains("quasi-static")));
+}
+
+#[test]
+fn check_rate_reruns_at_half_the_rate_and_compares_the_peaks() {
+    let dir = std::env::temp_dir().join(format!("triax-check-rate-{}", std::process::id()));
+    let text = TINY.replace("strain_rate = 20.0", "strain_rate = 4.0");
+    let path = dir.join("tiny.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&path, &text).unwrap();
+    let options = super::RunOptions {
+        check_rate: true,
+        ..Default::default()
+    };
+    let s = super::run_file(&path, &text, &dir.join("out"), &options).unwrap();
+    let check = s.rate_check.unwrap();
+    assert_eq!(check.half_strain_rate, 2.0);
+    // The rerun is the same test at 2/s: its peak is that of a direct run at 2/s.
+    let direct = super::run_triaxial(&tiny_at_rate(2.0), false)
+        .unwrap()
+        .summary;
+    assert_eq!(
+        check.half_rate_peak_deviator_pa,
+        direct.peak.deviator_stress_pa
+    );
+    let expected =
+        (direct.peak.deviator_stress_pa - s.peak.deviator_stress_pa) / s.peak.deviator_stress_pa;
+    assert_eq!(check.peak_change, expected);
+    let warned = s.warnings.iter().any(|w| w.contains("rate-dependent"));
+    assert_eq!(warned, expected.abs() > super::RATE_CHECK_TOLERANCE);
+    let json = std::fs::read_to_string(dir.join("out/summary.json")).unwrap();
+    assert!(json.contains("\"rate_check\"") && json.contains("\"inertial_number_max\""));
+}
+
+#[test]
+fn a_fidelity_override_reaches_the_run() {
+    let dir = std::env::temp_dir().join(format!("triax-fidelity-run-{}", std::process::id()));
+    let path = dir.join("tiny.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&path, TINY).unwrap();
+    let options = super::RunOptions {
+        fidelity: Some(super::fidelity::Fidelity {
+            resolution: Some(4.0),
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let s = super::run_file(&path, TINY, &dir.join("out"), &options).unwrap();
+    // D/d 5 -> 4 at the same solid volume: 250 (4/5)^3 = 128 balls.
+    assert_eq!(s.particles, 128);
+}
+
+#[test]
+fn a_scene_models_only_what_it_requires() {
+    // Sand (no parallel_bond table): no bond is installed and none is carried through the run;
+    // the servo scene has no membrane particles, the membrane scene no lateral wall.
+    let start = TINY.find("[materials.hydrostone.parallel_bond]").unwrap();
+    let end = TINY.find("[loading]").unwrap();
+    let sand_text = format!("{}{}", &TINY[..start], &TINY[end..]);
+    let path = std::path::Path::new("sand.toml");
+    let sand = super::read_scene(path, &sand_text).unwrap();
+    assert!(sand.materials[0].parallel_bond.is_none());
+    let packing = super::genesis::generate_cached(&super::genesis_input(&sand)).unwrap();
+    let servo = super::assemble::assemble(&sand, &packing.0).unwrap();
+    assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
+    assert!(servo.ring.is_empty());
+    assert_eq!(servo.world.walls.len(), 3);
+    let mut membrane_spec = sand.clone();
+    membrane_spec.lateral = LateralBoundary::Membrane;
+    let membrane = super::assemble::assemble(&membrane_spec, &packing.0).unwrap();
+    assert!(!membrane.ring.is_empty());
+    assert_eq!(membrane.world.walls.len(), 2);
+    let run = super::run_triaxial(&sand, false).unwrap().summary;
+    assert_eq!(
+        (run.bonds.installed, run.cracks.tensile + run.cracks.shear),
+        (0, 0)
+    );
+    // The bonded scene on the same packing does install bonds (the check above can fail).
+    let bonded = super::read_scene(path, TINY).unwrap();
+    assert!(
+        super::assemble::assemble(&bonded, &packing.0)
+            .unwrap()
+            .bonds_installed
+            > 0
+    );
 }
