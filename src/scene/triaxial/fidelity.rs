@@ -119,7 +119,8 @@ fn rescale(spec: &mut TriaxialSpec, res: f64) -> Result<()> {
 pub enum Preset {
     /// Coarse and quick: about 900 balls on the 1 in x 2 in specimen.
     Fast,
-    /// The calibration default: about 1800 balls, 10/s (one hydrostone run ~13 s of one core).
+    /// The calibration default: about 1800 balls at 10/s (one hydrostone run at 300 psi: 18 s
+    /// of one core measured at a load of 5-8, about 13 s unloaded).
     Balanced,
     /// The seed's Table 4.1 resolution (15102 balls) at 10/s: the fidelity reference (the
     /// finest setting the ladder can afford; not rate-converged, see docs/fidelity.md).
