@@ -63,7 +63,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             }
             let rate = s.rate_check.map_or(String::new(), |c| {
                 format!(
-                    ", peak change at {:e}/s {:+.2} %",
+                    ", peak change at {}/s {:+.2} %",
                     c.half_strain_rate,
                     100.0 * c.peak_change
                 )

@@ -349,7 +349,7 @@ pub fn check_rate(spec: &TriaxialSpec, summary: &mut TriaxialSummary) -> Result<
     };
     if peak_change.abs() > RATE_CHECK_TOLERANCE {
         summary.warnings.push(format!(
-            "rate-dependent: halving the strain rate to {:e}/s changes the peak deviator by {:+.2} % (more than {} %)",
+            "rate-dependent: halving the strain rate to {}/s changes the peak deviator by {:+.2} % (more than {} %)",
             half.strain_rate,
             100.0 * peak_change,
             100.0 * RATE_CHECK_TOLERANCE
