@@ -164,6 +164,18 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             }
         }
     }
+    let unbonded = cal
+        .space
+        .template
+        .materials
+        .values()
+        .all(|m| m.parallel_bond.is_none());
+    if let (true, Some(ucs)) = (unbonded, lab_props.ucs_pa.filter(|u| *u > 0.0)) {
+        warnings.push(format!(
+            "the lab envelope has an intercept (UCS {:.3} MPa) but the scene has no bonds: an unbonded packing is cohesionless, its envelope passes through the origin, so peaks over a range of sigma3 cannot all match (this contact model's limit)",
+            ucs / 1e6
+        ));
+    }
     let max_sd = spread.iter().fold(0.0f64, |m, &s| m.max(s));
     if packings > 1 && max_sd > cal.tolerance {
         warnings.push(format!(
