@@ -1,102 +1,82 @@
 //! Flat contact storage: contact states sorted by their key (i, j), one force record per
-//! contact, and a CSR adjacency through which each particle gathers its contacts' forces in
-//! a fixed order (deterministic whatever the thread count: no atomics, no racing sums).
+//! contact, the slot range of each particle as A (the states are sorted by i) and a CSR
+//! adjacency listing each particle's slots as B. The force pass sums the A ends of a
+//! particle's slots as it goes; the B ends are gathered afterwards through the CSR, in slot
+//! order: fixed orders whatever the thread count (no atomics, no racing sums).
 
 use super::law::ContactState;
 use super::math::Vec3;
 use std::cmp::Ordering;
 
-/// Force and moments one interaction (contact or bond) applies, written by the force pass.
+/// What the force pass leaves for the particle that gathers a contact afterwards: B of a
+/// ball-ball contact (A's share is summed in the pass), the ball of a ball-wall contact.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairForce {
-    /// Force on B in N (A receives the opposite).
+    /// Force on B in N (A receives the opposite; for a ball-wall contact B is the wall).
     pub force: Vec3,
-    /// Moment on A in N m.
-    pub torque_i: Vec3,
-    /// Moment on B in N m.
-    pub torque_j: Vec3,
+    /// Moment in N m on the gathering particle: on B of a ball-ball contact, on the ball
+    /// (A) of a ball-wall contact.
+    pub torque: Vec3,
 }
 
-/// Compressed adjacency: for particle p, `entries[offsets[p]..offsets[p+1]]` lists
-/// `slot << 1 | side` (side 0: the particle is A, 1: it is B), in slot order.
+/// Compressed adjacency: for particle p, `entries[offsets[p]..offsets[p+1]]` lists the
+/// slots where p is B, in slot order.
 #[derive(Debug, Clone, Default)]
 pub struct Csr {
     /// Start of each particle's entries (length n + 1).
     pub offsets: Vec<u32>,
-    /// Slot and side of each entry.
+    /// Slot of each entry.
     pub entries: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl Csr {
-    /// Builds the adjacency of `n` particles from slot keys; `two_sided` false lists only A.
-    pub fn build(
-        &mut self,
-        n: usize,
-        keys: impl Iterator<Item = (u32, u32)> + Clone,
-        two_sided: bool,
-    ) {
+    /// Builds the B-end adjacency of `n` particles from the slot keys (i, j), listing j.
+    pub fn build(&mut self, n: usize, keys: impl Iterator<Item = (u32, u32)> + Clone) {
         self.offsets.clear();
         self.offsets.resize(n + 1, 0);
-        for (i, j) in keys.clone() {
-            self.offsets[i as usize + 1] += 1;
-            if two_sided {
-                self.offsets[j as usize + 1] += 1;
-            }
+        for (_, j) in keys.clone() {
+            self.offsets[j as usize + 1] += 1;
         }
         for p in 0..n {
             self.offsets[p + 1] += self.offsets[p];
         }
         self.entries.clear();
         self.entries.resize(self.offsets[n] as usize, 0);
-        let mut fill: Vec<u32> = self.offsets[..n].to_vec();
-        for (slot, (i, j)) in keys.enumerate() {
-            let s = slot as u32;
-            self.entries[fill[i as usize] as usize] = s << 1;
-            fill[i as usize] += 1;
-            if two_sided {
-                self.entries[fill[j as usize] as usize] = (s << 1) | 1;
-                fill[j as usize] += 1;
-            }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.offsets[..n]);
+        for (slot, (_, j)) in keys.enumerate() {
+            let at = &mut self.fill[j as usize];
+            self.entries[*at as usize] = slot as u32;
+            *at += 1;
         }
     }
 
-    /// The entries of particle `p`.
+    /// The slots where particle `p` is B.
     #[inline]
     pub fn of(&self, p: usize) -> &[u32] {
         &self.entries[self.offsets[p] as usize..self.offsets[p + 1] as usize]
     }
 
-    /// Bytes held.
+    /// Bytes held (lengths).
     pub fn memory_bytes(&self) -> usize {
         4 * (self.offsets.len() + self.entries.len())
     }
 }
 
-/// Sums the force and moment that `forces` apply to particle `p` through its CSR entries.
-#[inline(always)]
-pub fn gather(csr: &Csr, forces: &[PairForce], p: usize, f: &mut Vec3, t: &mut Vec3) {
-    for &e in csr.of(p) {
-        let c = &forces[(e >> 1) as usize];
-        if e & 1 == 0 {
-            *f -= c.force;
-            *t += c.torque_i;
-        } else {
-            *f += c.force;
-            *t += c.torque_j;
-        }
-    }
-}
-
 /// Candidate contacts (neighbour pairs within the skin, or ball-wall pairs) with their
-/// history, sorted by key, plus their forces and the adjacency.
+/// history, sorted by key, plus their force records and adjacency.
 #[derive(Debug, Clone, Default)]
 pub struct ContactSet {
     /// Contact states, sorted by (i, j).
     pub states: Vec<ContactState>,
-    /// Force record of each contact from the last step.
+    /// Force record of each contact from the last step (see [`PairForce`]).
     pub forces: Vec<PairForce>,
-    /// Adjacency for the gather.
+    /// Slots of particle p as A: `starts[p]..starts[p + 1]` (length n + 1).
+    pub starts: Vec<u32>,
+    /// Slots of each particle as B (ball-ball sets only; empty for ball-wall sets).
     pub csr: Csr,
+    spare: Vec<ContactState>,
 }
 
 impl ContactSet {
@@ -115,12 +95,21 @@ impl ContactSet {
         self.states.iter().filter(|c| c.is_active()).count()
     }
 
+    /// The slots where particle `p` is A.
+    #[inline]
+    pub fn slots_of(&self, p: usize) -> std::ops::Range<usize> {
+        self.starts[p] as usize..self.starts[p + 1] as usize
+    }
+
     /// Replaces the candidate list by `keys` (sorted, unique), carrying over the history of
     /// contacts that stay and keeping every bonded contact even if it left the list. One
-    /// sorted merge, no hashing. `two_sided` as in [`Csr::build`].
-    pub fn rebuild(&mut self, keys: &[(u32, u32)], n_particles: usize, two_sided: bool) {
+    /// sorted merge, no hashing, into reused buffers. `index_b`: also list the B ends in
+    /// [`ContactSet::csr`] (ball-ball sets).
+    pub fn rebuild(&mut self, keys: &[(u32, u32)], n_particles: usize, index_b: bool) {
         let old = std::mem::take(&mut self.states);
-        let mut merged = Vec::with_capacity(keys.len() + 16);
+        let mut merged = std::mem::take(&mut self.spare);
+        merged.clear();
+        merged.reserve(keys.len() + 16);
         let (mut a, mut b) = (0, 0);
         loop {
             let order = match (old.get(a), keys.get(b)) {
@@ -148,19 +137,30 @@ impl ContactSet {
             }
         }
         self.states = merged;
+        self.spare = old;
         self.forces.clear();
         self.forces.resize(self.states.len(), PairForce::default());
-        self.csr.build(
-            n_particles,
-            self.states.iter().map(|c| (c.i, c.j)),
-            two_sided,
-        );
+        self.starts.clear();
+        self.starts.resize(n_particles + 1, 0);
+        for c in &self.states {
+            self.starts[c.i as usize + 1] += 1;
+        }
+        for p in 0..n_particles {
+            self.starts[p + 1] += self.starts[p];
+        }
+        if index_b {
+            self.csr
+                .build(n_particles, self.states.iter().map(|c| (c.i, c.j)));
+        } else {
+            self.csr = Csr::default();
+        }
     }
 
-    /// Bytes held.
+    /// Bytes held (lengths; the rebuild's spare buffer not counted).
     pub fn memory_bytes(&self) -> usize {
         self.states.len() * std::mem::size_of::<ContactState>()
             + self.forces.len() * std::mem::size_of::<PairForce>()
+            + 4 * self.starts.len()
             + self.csr.memory_bytes()
     }
 }
@@ -184,8 +184,10 @@ mod tests {
         assert_eq!(keys, vec![(0, 1), (1, 2), (2, 3)]);
         assert_eq!(set.states[0].shear.x, 1.0);
         assert!(set.states[1].bond.is_some());
-        // Particle 1 is B of slot 0 and A of slot 1.
-        assert_eq!(set.csr.of(1), &[1, 2]);
-        assert_eq!(set.csr.of(3), &[5]);
+        // Particle 1 is B of slot 0 and A of slot 1; particle 3 is B of slot 2.
+        assert_eq!(set.csr.of(1), &[0]);
+        assert_eq!(set.slots_of(1), 1..2);
+        assert_eq!(set.csr.of(3), &[2]);
+        assert_eq!(set.slots_of(3), 3..3);
     }
 }

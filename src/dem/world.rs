@@ -7,7 +7,7 @@
 use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{ParallelBond, ParallelBondParams};
 use super::bond::{BondType, Crack, to_array};
-use super::contacts::{ContactSet, PairForce, gather};
+use super::contacts::{ContactSet, PairForce};
 use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
 use super::energy::{Energy, Work};
 use super::law::{ContactLaw, ContactState, Kinematics, update_contact, update_contact_in_frame};
@@ -26,7 +26,7 @@ use std::marker::PhantomData;
 
 /// Interactions (or particles) per parallel work item; fixed so that partial sums, and
 /// therefore results, do not depend on the number of threads.
-const CHUNK: usize = 1024;
+const CHUNK: usize = 512;
 
 /// How many offending particles a non-finite-state error names.
 const BAD_SHOWN: usize = 8;
@@ -965,51 +965,59 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    /// Contacts and the parallel bonds of their pairs, in one pass over the contact slots:
-    /// the pair geometry is computed once and the slot's force record holds both. Returns the
-    /// contact and the bond sums apart.
+    /// Contacts and the parallel bonds of their pairs, in one pass over the contact slots
+    /// in chunks of whole particles (as A): the pair geometry is computed once and the
+    /// slot's force record holds both; A's share is summed into `particles.force` and
+    /// `torque` as the pass goes (slot order), B's is left in the record. Returns the contact
+    /// and the bond sums apart.
     fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> (PassSums, PassSums) {
+        let n = self.particles.len();
+        let mut acc_f = std::mem::take(&mut self.particles.force);
+        let mut acc_t = std::mem::take(&mut self.particles.torque);
         let p = &self.particles;
         let pairs = &self.pairs;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
         let bond_start = &self.bond_start;
-        let n_slots = self.contacts.states.len();
-        // The bonds of each chunk of slots: a contiguous, disjoint range (both sorted by key).
-        let mut bond_chunks: Vec<(usize, &mut [ParallelBond])> = Vec::new();
-        let mut rest: &mut [ParallelBond] = &mut self.bonds;
-        let mut taken = 0;
-        for c in 0..n_slots.div_ceil(CHUNK) {
-            if bond_start.is_empty() {
-                bond_chunks.push((0, &mut []));
-                continue;
-            }
-            let (lo, hi) = (
-                bond_start[c * CHUNK] as usize,
-                bond_start[((c + 1) * CHUNK).min(n_slots)] as usize,
-            );
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - taken);
-            let (mine, tail) = tail.split_at_mut(hi - lo);
-            rest = tail;
-            taken = hi;
-            bond_chunks.push((lo, mine));
-        }
-        let parts: Vec<(PassSums, PassSums)> = self
-            .contacts
-            .states
-            .par_chunks_mut(CHUNK)
-            .zip(self.contacts.forces.par_chunks_mut(CHUNK))
-            .zip(bond_chunks.into_par_iter())
+        let starts = &self.contacts.starts;
+        let n_chunks = n.div_ceil(CHUNK);
+        // Slot (and bond) ranges of the particle chunks: contiguous and disjoint.
+        let slot_end = |c: usize| starts[((c + 1) * CHUNK).min(n)] as usize;
+        let slot_ends = (0..n_chunks).map(slot_end);
+        let states = split_at_ends(&mut self.contacts.states, slot_ends.clone());
+        let forces = split_at_ends(&mut self.contacts.forces, slot_ends.clone());
+        let bonds = if bond_start.is_empty() {
+            (0..n_chunks)
+                .map(|_| <&mut [ParallelBond]>::default())
+                .collect()
+        } else {
+            split_at_ends(&mut self.bonds, slot_ends.map(|e| bond_start[e] as usize))
+        };
+        let parts: Vec<(PassSums, PassSums)> = states
+            .into_par_iter()
+            .zip(forces)
+            .zip(bonds)
+            .zip(acc_f.par_chunks_mut(CHUNK))
+            .zip(acc_t.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((states, forces), (bond_base, bonds)))| {
+            .map(|(c, ((((states, forces), bonds), fa), ta))| {
                 let mut sums = PassSums::default();
                 let mut bond_sums = PassSums::default();
+                let p0 = c * CHUNK;
+                let slot0 = starts[p0] as usize;
+                let bond_base = match c {
+                    0 => 0,
+                    _ if bond_start.is_empty() => 0,
+                    _ => bond_start[slot0] as usize,
+                };
+                fa.fill(Vec3::zeros());
+                ta.fill(Vec3::zeros());
                 for (k, (st, out)) in states.iter_mut().zip(forces.iter_mut()).enumerate() {
                     let (i, j) = (st.i as usize, st.j as usize);
                     let first_bond = if bonds.is_empty() {
-                        bonds.len()
+                        0
                     } else {
-                        bond_start[c * CHUNK + k] as usize - bond_base
+                        bond_start[slot0 + k] as usize - bond_base
                     };
                     let bonded = bonds
                         .get(first_bond)
@@ -1019,7 +1027,8 @@ impl<L: ContactLaw> World<L> {
                         || st.overlap > 0.0
                         || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
                     if !touching && !bonded {
-                        *out = PairForce::default();
+                        // Apart now and at the last update: the record is already zero
+                        // (written so by that update, or by the rebuild).
                         continue;
                     }
                     let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
@@ -1099,15 +1108,18 @@ impl<L: ContactLaw> World<L> {
                             }
                         }
                     }
+                    fa[i - p0] -= force;
+                    ta[i - p0] += g.arm_a.cross(&(-force)) - moment;
                     *out = PairForce {
                         force,
-                        torque_i: g.arm_a.cross(&(-force)) - moment,
-                        torque_j: g.arm_b.cross(&force) + moment,
+                        torque: g.arm_b.cross(&force) + moment,
                     };
                 }
                 (sums, bond_sums)
             })
             .collect();
+        self.particles.force = acc_f;
+        self.particles.torque = acc_t;
         let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
         (PassSums::merge(contact), PassSums::merge(bond))
     }
@@ -1132,7 +1144,7 @@ impl<L: ContactLaw> World<L> {
                     let r = p.radius[i];
                     let overlap = r - dist;
                     if overlap <= 0.0 && st.bond.is_none() && st.overlap <= 0.0 {
-                        *out = PairForce::default();
+                        // Apart now and at the last update: the record is already zero.
                         continue;
                     }
                     let arm = n * (r - 0.5 * overlap);
@@ -1155,8 +1167,7 @@ impl<L: ContactLaw> World<L> {
                     let o = update_contact::<L, ENERGY>(pair, &kin, st, dt);
                     *out = PairForce {
                         force: o.force,
-                        torque_i: arm.cross(&(-o.force)),
-                        torque_j: Vec3::zeros(),
+                        torque: arm.cross(&(-o.force)),
                     };
                     sums.add_contact(&o);
                     if let Some((kind, tensile, shear)) = o.crack {
@@ -1239,10 +1250,18 @@ impl<L: ContactLaw> World<L> {
                 for k in 0..pos.len() {
                     let q = c * CHUNK + k;
                     let f_ext = ext_f[q] + params.gravity * mass[q];
-                    let mut f = f_ext;
-                    let mut t = ext_t[q];
-                    gather(&contacts.csr, &contacts.forces, q, &mut f, &mut t);
-                    gather(&walls.csr, &walls.forces, q, &mut f, &mut t);
+                    // A's share of the ball-ball contacts was summed by the contact pass.
+                    let mut f = force[k] + f_ext;
+                    let mut t = torque[k] + ext_t[q];
+                    for c in &walls.forces[walls.slots_of(q)] {
+                        f -= c.force;
+                        t += c.torque;
+                    }
+                    for &s in contacts.csr.of(q) {
+                        let c = &contacts.forces[s as usize];
+                        f += c.force;
+                        t += c.torque;
+                    }
                     force[k] = f;
                     torque[k] = t;
                     let fx = fixity[q];
@@ -1351,6 +1370,19 @@ fn advance<const ENERGY: bool>(
         supplied.dot(&mean),
         supplied.dot(&half_new),
     )
+}
+
+/// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).
+fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut pieces = Vec::new();
+    let mut at = 0;
+    for end in ends {
+        let (piece, rest) = std::mem::take(&mut s).split_at_mut(end - at);
+        pieces.push(piece);
+        s = rest;
+        at = end;
+    }
+    pieces
 }
 
 fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
