@@ -140,6 +140,20 @@ impl PassSums {
     }
 }
 
+/// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
+const BATCH: usize = 8;
+
+/// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force.
+#[derive(Clone, Copy)]
+struct Prepared {
+    g: PairGeometry,
+    frame: FrameRotation,
+    /// Index of the slot's first bond in the chunk's bonds.
+    first_bond: usize,
+    bonded: bool,
+    touching: bool,
+}
+
 /// Per-chunk partial sums of the particle pass.
 #[derive(Debug, Default, Clone)]
 struct MotionSums {
@@ -154,6 +168,7 @@ struct MotionSums {
 }
 
 /// Geometry of a ball-ball pair at the current positions.
+#[derive(Clone, Copy)]
 struct PairGeometry {
     kin: Kinematics,
     /// Contact point minus centre of A, and minus centre of B (m).
@@ -1012,108 +1027,138 @@ impl<L: ContactLaw> World<L> {
                 };
                 fa.fill(Vec3::zeros());
                 ta.fill(Vec3::zeros());
-                for (k, (st, out)) in states.iter_mut().zip(forces.iter_mut()).enumerate() {
-                    let (i, j) = (st.i as usize, st.j as usize);
-                    let first_bond = if bonds.is_empty() {
-                        0
-                    } else {
-                        bond_start[slot0 + k] as usize - bond_base
-                    };
-                    let bonded = bonds
-                        .get(first_bond)
-                        .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
-                    let reach = p.radius[i] + p.radius[j];
-                    let touching = st.bond.is_some()
-                        || st.overlap > 0.0
-                        || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
-                    if !touching && !bonded {
-                        // Apart now and at the last update: the record is already zero
-                        // (written so by that update, or by the rebuild).
-                        continue;
-                    }
-                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
-                    let dashpot = L::damping_ratio(pair) > 0.0;
-                    let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
-                    let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
-                    // The frame rotation from the contact's last normal, shared with the
-                    // bonds whose last normal is the same (the usual case).
-                    let old_normal = st.normal;
-                    let frame = FrameRotation::new(old_normal, g.kin.normal, g.kin.twist_rate * dt);
-                    if touching {
-                        if ENERGY {
-                            g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                for base in (0..states.len()).step_by(BATCH) {
+                    let end = (base + BATCH).min(states.len());
+                    // Phase 1: geometry and frame rotation of a few slots at once; they do
+                    // not depend on each other, so their square roots and divisions overlap.
+                    let mut prepared = [None; BATCH];
+                    for (k, (st, prep)) in states[base..end].iter().zip(&mut prepared).enumerate() {
+                        let (i, j) = (st.i as usize, st.j as usize);
+                        let first_bond = if bonds.is_empty() {
+                            0
+                        } else {
+                            bond_start[slot0 + base + k] as usize - bond_base
+                        };
+                        let bonded = bonds
+                            .get(first_bond)
+                            .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
+                        let reach = p.radius[i] + p.radius[j];
+                        let touching = st.bond.is_some()
+                            || st.overlap > 0.0
+                            || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
+                        if !touching && !bonded {
+                            // Apart now and at the last update: the record is already zero
+                            // (written so by that update, or by the rebuild).
+                            continue;
                         }
-                        let o = update_contact_in_frame::<L, ENERGY>(
-                            pair,
-                            &g.kin,
-                            st,
-                            dt,
-                            Some(&frame),
-                        );
-                        force = o.force;
-                        sums.add_contact(&o);
-                        if let Some((kind, tensile, shear)) = o.crack {
-                            sums.cracks.push(Crack {
-                                kind,
-                                bond: BondType::Contact,
-                                position: to_array(p.pos[i] + g.arm_a),
-                                time,
-                                step,
-                                particles: [p.id[i], p.id[j]],
-                                tensile,
-                                shear,
-                            });
-                        }
+                        let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                        let dashpot = L::damping_ratio(pair) > 0.0;
+                        let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
+                        // The frame rotation from the contact's last normal, shared with the
+                        // bonds whose last normal is the same (the usual case).
+                        let frame =
+                            FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * dt);
+                        *prep = Some(Prepared {
+                            g,
+                            frame,
+                            first_bond,
+                            bonded,
+                            touching,
+                        });
                     }
-                    if bonded {
-                        for b in bonds[first_bond..]
-                            .iter_mut()
-                            .take_while(|b| (b.i, b.j) == (st.i, st.j))
-                            .filter(|b| b.intact)
-                        {
-                            let own;
-                            let f = if b.normal == old_normal {
-                                &frame
-                            } else {
-                                own = FrameRotation::new(
-                                    b.normal,
-                                    g.kin.normal,
-                                    g.kin.twist_rate * dt,
-                                );
-                                &own
-                            };
-                            let o = b.update_in_frame(
-                                f,
-                                g.kin.normal,
-                                g.kin.rel_vel,
-                                g.rel_spin,
+                    // Phase 2: the force updates.
+                    for (k, prep) in prepared[..end - base].iter().enumerate() {
+                        let Some(Prepared {
+                            mut g,
+                            frame,
+                            first_bond,
+                            bonded,
+                            touching,
+                        }) = *prep
+                        else {
+                            continue;
+                        };
+                        let (st, out) = (&mut states[base + k], &mut forces[base + k]);
+                        let (i, j) = (st.i as usize, st.j as usize);
+                        let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                        let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+                        let old_normal = st.normal;
+                        if touching {
+                            if ENERGY {
+                                g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                            }
+                            let o = update_contact_in_frame::<L, ENERGY>(
+                                pair,
+                                &g.kin,
+                                st,
                                 dt,
-                                ENERGY,
+                                Some(&frame),
                             );
-                            force += o.force;
-                            moment += o.moment;
-                            bond_sums.strain += o.strain;
-                            bond_sums.released += o.released;
-                            if let Some((kind, sigma, tau)) = o.crack {
-                                bond_sums.cracks.push(Crack {
+                            force = o.force;
+                            sums.add_contact(&o);
+                            if let Some((kind, tensile, shear)) = o.crack {
+                                sums.cracks.push(Crack {
                                     kind,
-                                    bond: BondType::Parallel,
+                                    bond: BondType::Contact,
                                     position: to_array(p.pos[i] + g.arm_a),
                                     time,
                                     step,
                                     particles: [p.id[i], p.id[j]],
-                                    tensile: sigma,
-                                    shear: tau,
+                                    tensile,
+                                    shear,
                                 });
                             }
                         }
+                        if bonded {
+                            for b in bonds[first_bond..]
+                                .iter_mut()
+                                .take_while(|b| (b.i, b.j) == (st.i, st.j))
+                                .filter(|b| b.intact)
+                            {
+                                let own;
+                                let f = if b.normal == old_normal {
+                                    &frame
+                                } else {
+                                    own = FrameRotation::new(
+                                        b.normal,
+                                        g.kin.normal,
+                                        g.kin.twist_rate * dt,
+                                    );
+                                    &own
+                                };
+                                let o = b.update_in_frame(
+                                    f,
+                                    g.kin.normal,
+                                    g.kin.rel_vel,
+                                    g.rel_spin,
+                                    dt,
+                                    ENERGY,
+                                );
+                                force += o.force;
+                                moment += o.moment;
+                                bond_sums.strain += o.strain;
+                                bond_sums.released += o.released;
+                                if let Some((kind, sigma, tau)) = o.crack {
+                                    bond_sums.cracks.push(Crack {
+                                        kind,
+                                        bond: BondType::Parallel,
+                                        position: to_array(p.pos[i] + g.arm_a),
+                                        time,
+                                        step,
+                                        particles: [p.id[i], p.id[j]],
+                                        tensile: sigma,
+                                        shear: tau,
+                                    });
+                                }
+                            }
+                        }
+                        fa[i - p0] -= force;
+                        ta[i - p0] += g.arm_a.cross(&(-force)) - moment;
+                        *out = PairForce {
+                            force,
+                            torque: g.arm_b.cross(&force) + moment,
+                        };
                     }
-                    fa[i - p0] -= force;
-                    ta[i - p0] += g.arm_a.cross(&(-force)) - moment;
-                    *out = PairForce {
-                        force,
-                        torque: g.arm_b.cross(&force) + moment,
-                    };
                 }
                 (sums, bond_sums)
             })
