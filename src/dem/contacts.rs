@@ -174,10 +174,7 @@ mod tests {
         let mut set = ContactSet::default();
         set.rebuild(&[(0, 1), (1, 2)], 4, true);
         set.states[0].shear = Vec3::new(1.0, 0.0, 0.0);
-        set.states[1].bond = Some(crate::dem::bond::contact_bond::ContactBond {
-            normal_strength: 1.0,
-            shear_strength: 1.0,
-        });
+        set.states[1].bond = Some(0);
         // (1,2) leaves the candidate list but is bonded; (2,3) is new.
         set.rebuild(&[(0, 1), (2, 3)], 4, true);
         let keys: Vec<_> = set.states.iter().map(|c| (c.i, c.j)).collect();

@@ -5,7 +5,7 @@
 //! (5) energies are booked. Results are bitwise identical for any thread count.
 
 use super::bond::contact_bond::ContactBond;
-use super::bond::parallel_bond::{ParallelBond, ParallelBondParams};
+use super::bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
 use super::bond::{BondType, Crack, to_array};
 use super::contacts::{ContactSet, PairForce};
 use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
@@ -79,6 +79,11 @@ pub struct World<L: ContactLaw> {
     /// Parallel bonds sorted by (i, j) (broken ones stay, marked); each intact bond is
     /// updated in its pair's contact slot, with the geometry computed once.
     pub bonds: Vec<ParallelBond>,
+    /// Stiffnesses of the parallel bonds, one entry per distinct set installed
+    /// ([`ParallelBond::stiffness_index`]).
+    pub bond_stiffness: Vec<BondStiffness>,
+    /// Contact bonds, indexed by [`ContactState::bond`] (a broken one stays, unreferenced).
+    pub contact_bonds: Vec<ContactBond>,
     /// Global parameters.
     pub params: Params,
     /// Crack log, in order of occurrence.
@@ -271,6 +276,8 @@ impl<L: ContactLaw> World<L> {
             contacts: ContactSet::default(),
             wall_contacts: ContactSet::default(),
             bonds: Vec::new(),
+            bond_stiffness: Vec::new(),
+            contact_bonds: Vec::new(),
             params,
             cracks: Vec::new(),
             time: 0.0,
@@ -434,6 +441,8 @@ impl<L: ContactLaw> World<L> {
             + self.contacts.memory_bytes()
             + self.wall_contacts.memory_bytes()
             + self.bonds.len() * std::mem::size_of::<ParallelBond>()
+            + self.bond_stiffness.len() * std::mem::size_of::<BondStiffness>()
+            + self.contact_bonds.len() * std::mem::size_of::<ContactBond>()
             + self.bond_start.len() * std::mem::size_of::<u32>()
             + self.ref_pos.len() * std::mem::size_of::<Vec3>()
     }
@@ -557,7 +566,7 @@ impl<L: ContactLaw> World<L> {
             k[i].1 += ks * (p.radius[i] - 0.5 * u).powi(2);
         }
         for b in self.bonds.iter().filter(|b| b.intact) {
-            let (t, r) = b.stiffness();
+            let (t, r) = b.stiffness(&self.bond_stiffness[b.stiffness_index as usize]);
             for q in [b.i as usize, b.j as usize] {
                 k[q].0 += t;
                 k[q].1 += r;
@@ -688,7 +697,6 @@ impl<L: ContactLaw> World<L> {
             let (x, y) = (new_of_old[b.i as usize], new_of_old[b.j as usize]);
             (b.i, b.j) = (x.min(y), x.max(y));
             if x > y {
-                b.normal = -b.normal;
                 b.shear_force = -b.shear_force;
                 b.bending_moment = -b.bending_moment;
             }
@@ -719,7 +727,8 @@ impl<L: ContactLaw> World<L> {
         for idx in 0..self.contacts.states.len() {
             let c = self.contacts.states[idx];
             if self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap {
-                self.contacts.states[idx].bond = Some(bond);
+                self.contacts.states[idx].bond = Some(self.contact_bonds.len() as u32);
+                self.contact_bonds.push(bond);
                 count += 1;
             }
         }
@@ -740,15 +749,17 @@ impl<L: ContactLaw> World<L> {
         self.check_pair(i, j)?;
         self.prepare()?;
         let key = (i.min(j) as u32, i.max(j) as u32);
+        let index = Some(self.contact_bonds.len() as u32);
+        self.contact_bonds.push(bond);
         match self
             .contacts
             .states
             .binary_search_by(|c| (c.i, c.j).cmp(&key))
         {
-            Ok(idx) => self.contacts.states[idx].bond = Some(bond),
+            Ok(idx) => self.contacts.states[idx].bond = index,
             Err(idx) => {
                 let mut c = ContactState::new(key.0, key.1);
-                c.bond = Some(bond);
+                c.bond = index;
                 self.contacts.states.insert(idx, c);
                 let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
                 self.contacts.rebuild(&keys, self.particles.len(), true);
@@ -772,6 +783,7 @@ impl<L: ContactLaw> World<L> {
         validate_bond_params(params)?;
         self.prepare()?;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let stiffness = self.stiffness_index(params);
         let pairs: Vec<(u32, u32)> = self
             .contacts
             .states
@@ -789,6 +801,7 @@ impl<L: ContactLaw> World<L> {
                 p.radius[i as usize],
                 p.radius[j as usize],
                 params,
+                stiffness,
                 tensile,
                 shear,
             ));
@@ -807,6 +820,7 @@ impl<L: ContactLaw> World<L> {
     ) -> Result<usize> {
         validate_bond_params(params)?;
         self.check_pair(i, j)?;
+        let stiffness = self.stiffness_index(params);
         let p = &self.particles;
         let (a, b) = (i.min(j), i.max(j));
         let key = (a as u32, b as u32);
@@ -820,12 +834,28 @@ impl<L: ContactLaw> World<L> {
                 p.radius[a],
                 p.radius[b],
                 params,
+                stiffness,
                 params.tensile_strength,
                 params.shear_strength,
             ),
         );
         self.rebuild_due = true;
         Ok(at)
+    }
+
+    /// Index of `params`' stiffnesses in [`World::bond_stiffness`], added if new.
+    fn stiffness_index(&mut self, params: &ParallelBondParams) -> u32 {
+        let k = BondStiffness {
+            kn: params.kn,
+            ks: params.ks,
+        };
+        match self.bond_stiffness.iter().position(|s| *s == k) {
+            Some(at) => at as u32,
+            None => {
+                self.bond_stiffness.push(k);
+                self.bond_stiffness.len() as u32 - 1
+            }
+        }
     }
 
     /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
@@ -994,6 +1024,8 @@ impl<L: ContactLaw> World<L> {
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
         let bond_start = &self.bond_start;
+        let bond_stiffness = &self.bond_stiffness;
+        let contact_bonds = &self.contact_bonds;
         let starts = &self.contacts.starts;
         let n_chunks = n.div_ceil(CHUNK);
         // Slot (and bond) ranges of the particle chunks: contiguous and disjoint.
@@ -1082,7 +1114,6 @@ impl<L: ContactLaw> World<L> {
                         let (i, j) = (st.i as usize, st.j as usize);
                         let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                         let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
-                        let old_normal = st.normal;
                         if touching {
                             if ENERGY {
                                 g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
@@ -1091,6 +1122,7 @@ impl<L: ContactLaw> World<L> {
                                 pair,
                                 &g.kin,
                                 st,
+                                contact_bonds,
                                 dt,
                                 Some(&frame),
                             );
@@ -1110,24 +1142,16 @@ impl<L: ContactLaw> World<L> {
                             }
                         }
                         if bonded {
+                            // The bond's frame is the slot's: keep its normal current.
+                            st.normal = g.kin.normal;
                             for b in bonds[first_bond..]
                                 .iter_mut()
                                 .take_while(|b| (b.i, b.j) == (st.i, st.j))
                                 .filter(|b| b.intact)
                             {
-                                let own;
-                                let f = if b.normal == old_normal {
-                                    &frame
-                                } else {
-                                    own = FrameRotation::new(
-                                        b.normal,
-                                        g.kin.normal,
-                                        g.kin.twist_rate * dt,
-                                    );
-                                    &own
-                                };
                                 let o = b.update_in_frame(
-                                    f,
+                                    &bond_stiffness[b.stiffness_index as usize],
+                                    &frame,
                                     g.kin.normal,
                                     g.kin.rel_vel,
                                     g.rel_spin,
@@ -1173,6 +1197,7 @@ impl<L: ContactLaw> World<L> {
         let p = &self.particles;
         let walls = &self.walls;
         let wall_pairs = &self.wall_pairs;
+        let contact_bonds = &self.contact_bonds;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
         let parts: Vec<PassSums> = self
@@ -1209,7 +1234,7 @@ impl<L: ContactLaw> World<L> {
                         m_eff: p.inertial_mass[i],
                     };
                     let pair = &wall_pairs[w * nm + p.material[i] as usize];
-                    let o = update_contact::<L, ENERGY>(pair, &kin, st, dt);
+                    let o = update_contact::<L, ENERGY>(pair, &kin, st, contact_bonds, dt);
                     *out = PairForce {
                         force: o.force,
                         torque: arm.cross(&(-o.force)),

@@ -221,7 +221,8 @@ fn rigid_turn_error(v: Vec3, spin: Vec3, steps: u64) -> f64 {
     w.particles.vel[1] = Vec3::zeros();
     w.particles.spin[1] = Vec3::zeros();
     w.step().unwrap();
-    let b0 = w.bonds[0];
+    // The bond turns with its pair's contact slot (the only one).
+    let (b0, n0) = (w.bonds[0], w.contacts.states[0].normal);
     let turn = Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2 / (DT * steps as f64));
     for _ in 0..steps {
         let c = 0.5 * (w.particles.pos[0] + w.particles.pos[1]);
@@ -231,12 +232,8 @@ fn rigid_turn_error(v: Vec3, spin: Vec3, steps: u64) -> f64 {
         }
         w.step().unwrap();
     }
-    let b1 = w.bonds[0];
-    let phi = b0
-        .normal
-        .xy()
-        .perp(&b1.normal.xy())
-        .atan2(b0.normal.xy().dot(&b1.normal.xy()));
+    let (b1, n1) = (w.bonds[0], w.contacts.states[0].normal);
+    let phi = n0.xy().perp(&n1.xy()).atan2(n0.xy().dot(&n1.xy()));
     assert!(
         (phi - std::f64::consts::FRAC_PI_2).abs() < 1e-3,
         "turned {phi}"

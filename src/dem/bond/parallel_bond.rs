@@ -27,15 +27,27 @@ pub struct ParallelBondParams {
     pub shear_std: f64,
 }
 
-/// One parallel bond and its state.
+/// Stiffnesses of a group of parallel bonds (shared: one entry per installing call).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondStiffness {
+    /// Normal stiffness per unit area in N/m^3.
+    pub kn: f64,
+    /// Shear stiffness per unit area in N/m^3.
+    pub ks: f64,
+}
+
+/// One parallel bond and its state (104 B: the area and moments of inertia follow from the
+/// radius, the stiffnesses sit in a shared table, the normal is the contact slot's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParallelBond {
     /// First particle (A).
     pub i: u32,
     /// Second particle (B).
     pub j: u32,
-    /// Unit normal A to B at the last update (zero before the first).
-    pub normal: Vec3,
+    /// Index of the bond's stiffnesses in [`World::bond_stiffness`](crate::dem::World).
+    pub stiffness_index: u32,
+    /// False once broken (then it carries nothing).
+    pub intact: bool,
     /// Normal force on B in N, compression positive.
     pub normal_force: f64,
     /// Shear force on B in N (in the bond plane).
@@ -46,20 +58,10 @@ pub struct ParallelBond {
     pub bending_moment: Vec3,
     /// Bond radius in m.
     pub radius: f64,
-    /// Cross-section area A = pi R^2 in m^2.
-    pub area: f64,
-    /// Bending moment of inertia I = pi R^4 / 4 in m^4 (the polar one is J = 2 I).
-    pub inertia: f64,
-    /// Normal stiffness per unit area in N/m^3.
-    pub kn: f64,
-    /// Shear stiffness per unit area in N/m^3.
-    pub ks: f64,
     /// Tensile strength of this bond in Pa.
     pub tensile_strength: f64,
     /// Shear strength of this bond in Pa.
     pub shear_strength: f64,
-    /// False once broken (then it carries nothing).
-    pub intact: bool,
 }
 
 /// The result of one bond update.
@@ -78,42 +80,53 @@ pub struct BondOutcome {
 }
 
 impl ParallelBond {
-    /// A new bond with zero force and moment between `i` and `j` (radii `ri`, `rj` in m).
+    /// A new bond with zero force and moment between `i` and `j` (radii `ri`, `rj` in m),
+    /// radius multiplier from `p`, stiffnesses at `stiffness_index` of the world's table.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         i: u32,
         j: u32,
         ri: f64,
         rj: f64,
         p: &ParallelBondParams,
+        stiffness_index: u32,
         tensile: f64,
         shear: f64,
     ) -> Self {
-        let radius = p.radius_multiplier * ri.min(rj);
         ParallelBond {
             i,
             j,
-            normal: Vec3::zeros(),
+            stiffness_index,
+            intact: true,
             normal_force: 0.0,
             shear_force: Vec3::zeros(),
             twist_moment: 0.0,
             bending_moment: Vec3::zeros(),
-            radius,
-            area: PI * radius * radius,
-            inertia: 0.25 * PI * radius.powi(4),
-            kn: p.kn,
-            ks: p.ks,
+            radius: p.radius_multiplier * ri.min(rj),
             tensile_strength: tensile,
             shear_strength: shear,
-            intact: true,
         }
+    }
+
+    /// Cross-section area A = pi R^2 in m^2.
+    #[inline]
+    pub fn area(&self) -> f64 {
+        PI * self.radius * self.radius
+    }
+
+    /// Bending moment of inertia I = pi R^4 / 4 in m^4 (the polar one is J = 2 I).
+    #[inline]
+    pub fn inertia(&self) -> f64 {
+        let r2 = self.radius * self.radius;
+        0.25 * PI * r2 * r2
     }
 
     /// Maximum tensile and shear stresses at the periphery in Pa:
     /// sigma = -F^n/A + |M^s| R / I, tau = |F^s|/A + |M^n| R / J.
     #[inline]
     pub fn peripheral_stresses(&self) -> (f64, f64) {
-        let inv_a = 1.0 / self.area;
-        let r_over_i = self.radius / self.inertia;
+        let inv_a = 1.0 / self.area();
+        let r_over_i = self.radius / self.inertia();
         let sigma = -self.normal_force * inv_a + self.bending_moment.norm() * r_over_i;
         let tau = self.shear_force.norm() * inv_a + self.twist_moment.abs() * (0.5 * r_over_i);
         (sigma, tau)
@@ -141,47 +154,33 @@ impl ParallelBond {
         None
     }
 
-    /// Strain energy in J.
-    pub fn strain_energy(&self) -> f64 {
-        let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
-        0.5 * (self.normal_force.powi(2) / (self.kn * a)
-            + self.shear_force.norm_squared() / (self.ks * a)
-            + self.twist_moment.powi(2) / (self.ks * j)
-            + self.bending_moment.norm_squared() / (self.kn * i))
+    /// Strain energy in J with stiffnesses `k`.
+    pub fn strain_energy(&self, k: &BondStiffness) -> f64 {
+        let (a, i) = (self.area(), self.inertia());
+        let j = 2.0 * i;
+        0.5 * (self.normal_force.powi(2) / (k.kn * a)
+            + self.shear_force.norm_squared() / (k.ks * a)
+            + self.twist_moment.powi(2) / (k.ks * j)
+            + self.bending_moment.norm_squared() / (k.kn * i))
     }
 
-    /// Translational and rotational stiffness the bond adds to each of its balls (N/m, N m/rad).
-    pub fn stiffness(&self) -> (f64, f64) {
-        let (a, i) = (self.area, self.inertia);
-        (
-            (self.kn * a).max(self.ks * a),
-            (self.kn * i).max(self.ks * 2.0 * i),
-        )
+    /// Translational and rotational stiffness the bond adds to each of its balls (N/m,
+    /// N m/rad) with stiffnesses `k`.
+    pub fn stiffness(&self, k: &BondStiffness) -> (f64, f64) {
+        let (a, i) = (self.area(), self.inertia());
+        ((k.kn * a).max(k.ks * a), (k.kn * i).max(k.ks * 2.0 * i))
     }
 
-    /// Advances the bond by `dt` (s) given the unit normal `n`, the velocity of B relative to
-    /// A at the contact point (m/s), the relative spin omega_B - omega_A (rad/s) and the mean
-    /// spin about the normal (rad/s). The strain energy is evaluated only if `energy`.
-    #[inline]
-    pub fn update(
-        &mut self,
-        n: Vec3,
-        rel_vel: Vec3,
-        rel_spin: Vec3,
-        twist_rate: f64,
-        dt: f64,
-        energy: bool,
-    ) -> BondOutcome {
-        let frame = FrameRotation::new(self.normal, n, twist_rate * dt);
-        self.update_in_frame(&frame, n, rel_vel, rel_spin, dt, energy)
-    }
-
-    /// [`ParallelBond::update`] with the frame rotation of this step given: `frame` must
-    /// take `self.normal` to `n` and turn by the mean twist (the world shares it with the
-    /// contact of the same pair when their normals agree).
+    /// Advances the bond by `dt` (s) with stiffnesses `k`, given the frame rotation of this
+    /// step (from the pair's last unit normal to the new one `n`, turned by the mean twist:
+    /// the world shares it with the contact of the same pair), the velocity of B relative to
+    /// A at the contact point (m/s) and the relative spin omega_B - omega_A (rad/s). The
+    /// strain energy is evaluated only if `energy`.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn update_in_frame(
         &mut self,
+        k: &BondStiffness,
         frame: &FrameRotation,
         n: Vec3,
         rel_vel: Vec3,
@@ -194,24 +193,24 @@ impl ParallelBond {
         }
         self.shear_force = frame.apply(self.shear_force);
         self.bending_moment = frame.apply(self.bending_moment);
-        self.normal = n;
-        let (a, i, j) = (self.area, self.inertia, 2.0 * self.inertia);
+        let (a, i) = (self.area(), self.inertia());
+        let j = 2.0 * i;
         let du_n = rel_vel.dot(&n) * dt;
         let du_s = (rel_vel - n * rel_vel.dot(&n)) * dt;
         let dth = rel_spin * dt;
         let dth_n = dth.dot(&n);
         let dth_s = dth - n * dth_n;
-        self.normal_force -= self.kn * a * du_n;
-        self.shear_force -= du_s * (self.ks * a);
-        self.twist_moment -= self.ks * j * dth_n;
-        self.bending_moment -= dth_s * (self.kn * i);
+        self.normal_force -= k.kn * a * du_n;
+        self.shear_force -= du_s * (k.ks * a);
+        self.twist_moment -= k.ks * j * dth_n;
+        self.bending_moment -= dth_s * (k.kn * i);
         if let Some(kind) = self.failure() {
             let (sigma, tau) = self.peripheral_stresses();
             // The trial force is never applied: what the bond held is released, less the
             // half step of work the trial force would have done (trapezoid bookkeeping).
             let trial_power = (n * self.normal_force + self.shear_force).dot(&rel_vel)
                 + (n * self.twist_moment + self.bending_moment).dot(&rel_spin);
-            let released = self.strain_energy() + 0.5 * trial_power * dt;
+            let released = self.strain_energy(k) + 0.5 * trial_power * dt;
             self.intact = false;
             self.normal_force = 0.0;
             self.shear_force = Vec3::zeros();
@@ -226,7 +225,7 @@ impl ParallelBond {
         BondOutcome {
             force: n * self.normal_force + self.shear_force,
             moment: n * self.twist_moment + self.bending_moment,
-            strain: if energy { self.strain_energy() } else { 0.0 },
+            strain: if energy { self.strain_energy(k) } else { 0.0 },
             released: 0.0,
             crack: None,
         }

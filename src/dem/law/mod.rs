@@ -57,8 +57,9 @@ pub struct ContactState {
     pub normal_force: f64,
     /// Overlap in m at the last update (negative: a gap).
     pub overlap: f64,
-    /// The contact bond, if any.
-    pub bond: Option<ContactBond>,
+    /// The contact bond, if any: its index in the world's table of contact bonds
+    /// ([`World::contact_bonds`](crate::dem::World)), so that the state stays 80 B.
+    pub bond: Option<u32>,
 }
 
 impl ContactState {
@@ -124,15 +125,17 @@ pub struct Outcome {
 }
 
 /// Advances one contact by one step `dt` (s): PFC 4.0 force-displacement law with slip,
-/// dashpot and contact bond. Updates `st` and returns the force on B and the energy terms.
+/// dashpot and contact bond (`st.bond` indexes `contact_bonds`). Updates `st` and returns
+/// the force on B and the energy terms.
 #[inline(always)]
 pub fn update_contact<L: ContactLaw, const ENERGY: bool>(
     p: &L::Pair,
     k: &Kinematics,
     st: &mut ContactState,
+    contact_bonds: &[ContactBond],
     dt: f64,
 ) -> Outcome {
-    update_contact_in_frame::<L, ENERGY>(p, k, st, dt, None)
+    update_contact_in_frame::<L, ENERGY>(p, k, st, contact_bonds, dt, None)
 }
 
 /// [`update_contact`] with the frame rotation of this step (from `st.normal` to
@@ -142,6 +145,7 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
     p: &L::Pair,
     k: &Kinematics,
     st: &mut ContactState,
+    contact_bonds: &[ContactBond],
     dt: f64,
     frame: Option<&FrameRotation>,
 ) -> Outcome {
@@ -193,7 +197,7 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
     let mut crack = None;
     let mut slip = 0.0;
     if let Some(b) = st.bond {
-        crack = b
+        crack = contact_bonds[b as usize]
             .check(fn_el + f_visc, fs.norm())
             .map(|kind| (kind, -(fn_el + f_visc), fs.norm()));
         if crack.is_some() {
