@@ -1,8 +1,9 @@
 //! The world: particles, contacts, bonds and walls, and one calculation cycle per
-//! [`World::step`]: (1) rebuild the neighbour list if needed, (2) contact, bond and
-//! ball-wall forces in parallel into flat per-interaction records, (3) each particle gathers
-//! its forces in a fixed order, adds damping and moves (leapfrog), (4) walls move,
-//! (5) energies are booked. Results are bitwise identical for any thread count.
+//! [`World::step`]: (1) rebuild the neighbour list if needed, (2) contact and bond forces in
+//! parallel over chunks of whole particles, A's share summed as the pass goes, B's left in a
+//! flat per-contact record, then the ball-wall forces, (3) each particle gathers the rest in
+//! a fixed order, adds damping and moves (leapfrog), (4) walls move, (5) energies are
+//! booked. Results are bitwise identical for any thread count.
 
 use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
@@ -93,9 +94,6 @@ pub struct World<L: ContactLaw> {
     /// Steps taken.
     pub step_count: u64,
     dt: f64,
-    /// For contact slot s, the index of the first bond whose key is >= the slot's key
-    /// (length slots + 1; empty without bonds).
-    bond_start: Vec<u32>,
     pairs: Vec<L::Pair>,
     wall_pairs: Vec<L::Pair>,
     friction_overrides: Vec<(u32, u32, f64)>,
@@ -283,7 +281,6 @@ impl<L: ContactLaw> World<L> {
             time: 0.0,
             step_count: 0,
             dt: 0.0,
-            bond_start: Vec::new(),
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
             friction_overrides: Vec::new(),
@@ -443,7 +440,6 @@ impl<L: ContactLaw> World<L> {
             + self.bonds.len() * std::mem::size_of::<ParallelBond>()
             + self.bond_stiffness.len() * std::mem::size_of::<BondStiffness>()
             + self.contact_bonds.len() * std::mem::size_of::<ContactBond>()
-            + self.bond_start.len() * std::mem::size_of::<u32>()
             + self.ref_pos.len() * std::mem::size_of::<Vec3>()
     }
 
@@ -522,7 +518,6 @@ impl<L: ContactLaw> World<L> {
             .collect::<Vec<_>>()
             .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
-        self.index_bonds();
         self.ref_pos.clone_from(&self.particles.pos);
         self.wall_travel = 0.0;
         self.rebuild_due = false;
@@ -763,7 +758,6 @@ impl<L: ContactLaw> World<L> {
                 self.contacts.states.insert(idx, c);
                 let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
                 self.contacts.rebuild(&keys, self.particles.len(), true);
-                self.index_bonds();
             }
         }
         Ok(())
@@ -863,22 +857,6 @@ impl<L: ContactLaw> World<L> {
     fn bonds_changed(&mut self) {
         self.bonds.sort_by_key(|b| (b.i, b.j));
         self.rebuild_due = true;
-    }
-
-    /// Recomputes `bond_start` after the contact list changed.
-    fn index_bonds(&mut self) {
-        self.bond_start.clear();
-        if self.bonds.is_empty() {
-            return;
-        }
-        let mut k = 0;
-        for c in &self.contacts.states {
-            while k < self.bonds.len() && (self.bonds[k].i, self.bonds[k].j) < (c.i, c.j) {
-                k += 1;
-            }
-            self.bond_start.push(k as u32);
-        }
-        self.bond_start.push(self.bonds.len() as u32);
     }
 
     fn check_pair(&self, i: usize, j: usize) -> Result<()> {
@@ -1023,7 +1001,6 @@ impl<L: ContactLaw> World<L> {
         let pairs = &self.pairs;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
-        let bond_start = &self.bond_start;
         let bond_stiffness = &self.bond_stiffness;
         let contact_bonds = &self.contact_bonds;
         let starts = &self.contacts.starts;
@@ -1033,13 +1010,14 @@ impl<L: ContactLaw> World<L> {
         let slot_ends = (0..n_chunks).map(slot_end);
         let states = split_at_ends(&mut self.contacts.states, slot_ends.clone());
         let forces = split_at_ends(&mut self.contacts.forces, slot_ends.clone());
-        let bonds = if bond_start.is_empty() {
-            (0..n_chunks)
-                .map(|_| <&mut [ParallelBond]>::default())
-                .collect()
-        } else {
-            split_at_ends(&mut self.bonds, slot_ends.map(|e| bond_start[e] as usize))
-        };
+        // The bonds of a chunk: those whose A is in it (both lists are sorted by key).
+        let bond_ends: Vec<usize> = (0..n_chunks)
+            .map(|c| {
+                let p_end = ((c + 1) * CHUNK).min(n);
+                self.bonds.partition_point(|b| (b.i as usize) < p_end)
+            })
+            .collect();
+        let bonds = split_at_ends(&mut self.bonds, bond_ends.into_iter());
         let parts: Vec<(PassSums, PassSums)> = states
             .into_par_iter()
             .zip(forces)
@@ -1051,12 +1029,8 @@ impl<L: ContactLaw> World<L> {
                 let mut sums = PassSums::default();
                 let mut bond_sums = PassSums::default();
                 let p0 = c * CHUNK;
-                let slot0 = starts[p0] as usize;
-                let bond_base = match c {
-                    0 => 0,
-                    _ if bond_start.is_empty() => 0,
-                    _ => bond_start[slot0] as usize,
-                };
+                // The chunk's first bond whose key is not below the slot's.
+                let mut next_bond = 0;
                 fa.fill(Vec3::zeros());
                 ta.fill(Vec3::zeros());
                 for base in (0..states.len()).step_by(BATCH) {
@@ -1064,13 +1038,15 @@ impl<L: ContactLaw> World<L> {
                     // Phase 1: geometry and frame rotation of a few slots at once; they do
                     // not depend on each other, so their square roots and divisions overlap.
                     let mut prepared = [None; BATCH];
-                    for (k, (st, prep)) in states[base..end].iter().zip(&mut prepared).enumerate() {
+                    for (st, prep) in states[base..end].iter().zip(&mut prepared) {
                         let (i, j) = (st.i as usize, st.j as usize);
-                        let first_bond = if bonds.is_empty() {
-                            0
-                        } else {
-                            bond_start[slot0 + base + k] as usize - bond_base
-                        };
+                        while bonds
+                            .get(next_bond)
+                            .is_some_and(|b| (b.i, b.j) < (st.i, st.j))
+                        {
+                            next_bond += 1;
+                        }
+                        let first_bond = next_bond;
                         let bonded = bonds
                             .get(first_bond)
                             .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
