@@ -1090,10 +1090,21 @@ impl<L: ContactLaw> World<L> {
                         let (i, j) = (st.i as usize, st.j as usize);
                         let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
                         let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+                        if touching && ENERGY {
+                            g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+                        }
+                        // A crack log entry at this pair's contact point.
+                        let crack = |kind, bond, tensile, shear| Crack {
+                            kind,
+                            bond,
+                            position: to_array(p.pos[i] + g.arm_a),
+                            time,
+                            step,
+                            particles: [p.id[i], p.id[j]],
+                            tensile,
+                            shear,
+                        };
                         if touching {
-                            if ENERGY {
-                                g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
-                            }
                             let o = update_contact_in_frame::<L, ENERGY>(
                                 pair,
                                 &g.kin,
@@ -1105,16 +1116,8 @@ impl<L: ContactLaw> World<L> {
                             force = o.force;
                             sums.add_contact(&o);
                             if let Some((kind, tensile, shear)) = o.crack {
-                                sums.cracks.push(Crack {
-                                    kind,
-                                    bond: BondType::Contact,
-                                    position: to_array(p.pos[i] + g.arm_a),
-                                    time,
-                                    step,
-                                    particles: [p.id[i], p.id[j]],
-                                    tensile,
-                                    shear,
-                                });
+                                sums.cracks
+                                    .push(crack(kind, BondType::Contact, tensile, shear));
                             }
                         }
                         if bonded {
@@ -1139,16 +1142,12 @@ impl<L: ContactLaw> World<L> {
                                 bond_sums.strain += o.strain;
                                 bond_sums.released += o.released;
                                 if let Some((kind, sigma, tau)) = o.crack {
-                                    bond_sums.cracks.push(Crack {
+                                    bond_sums.cracks.push(crack(
                                         kind,
-                                        bond: BondType::Parallel,
-                                        position: to_array(p.pos[i] + g.arm_a),
-                                        time,
-                                        step,
-                                        particles: [p.id[i], p.id[j]],
-                                        tensile: sigma,
-                                        shear: tau,
-                                    });
+                                        BondType::Parallel,
+                                        sigma,
+                                        tau,
+                                    ));
                                 }
                             }
                         }
