@@ -1,13 +1,14 @@
 //! The world: particles, contacts, bonds and walls, and one calculation cycle per
-//! [`World::step`]: (1) rebuild the neighbour list if needed, (2) contact, bond and
-//! ball-wall forces in parallel into flat per-interaction records, (3) each particle gathers
-//! its forces in a fixed order, adds damping and moves (leapfrog), (4) walls move,
-//! (5) energies are booked. Results are bitwise identical for any thread count.
+//! [`World::step`]: (1) rebuild the neighbour list if needed, (2) contact and bond forces in
+//! parallel over chunks of whole particles, A's share summed as the pass goes, B's left in a
+//! flat per-contact record, then the ball-wall forces, (3) each particle gathers the rest in
+//! a fixed order, adds damping and moves (leapfrog), (4) walls move, (5) energies are
+//! booked. Results are bitwise identical for any thread count.
 
 use super::bond::contact_bond::ContactBond;
-use super::bond::parallel_bond::{ParallelBond, ParallelBondParams};
+use super::bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
 use super::bond::{BondType, Crack, to_array};
-use super::contacts::{ContactSet, PairForce, gather};
+use super::contacts::{ContactSet, PairForce};
 use super::damping::{DEFAULT_LOCAL_DAMPING, local_damping};
 use super::energy::{Energy, Work};
 use super::law::{ContactLaw, ContactState, Kinematics, update_contact, update_contact_in_frame};
@@ -26,7 +27,7 @@ use std::marker::PhantomData;
 
 /// Interactions (or particles) per parallel work item; fixed so that partial sums, and
 /// therefore results, do not depend on the number of threads.
-const CHUNK: usize = 1024;
+const CHUNK: usize = 512;
 
 /// How many offending particles an unstable-motion error names.
 const BAD_SHOWN: usize = 8;
@@ -79,6 +80,11 @@ pub struct World<L: ContactLaw> {
     /// Parallel bonds sorted by (i, j) (broken ones stay, marked); each intact bond is
     /// updated in its pair's contact slot, with the geometry computed once.
     pub bonds: Vec<ParallelBond>,
+    /// Stiffnesses of the parallel bonds, one entry per distinct set installed
+    /// ([`ParallelBond::stiffness_index`]).
+    pub bond_stiffness: Vec<BondStiffness>,
+    /// Contact bonds, indexed by [`ContactState::bond`] (a broken one stays, unreferenced).
+    pub contact_bonds: Vec<ContactBond>,
     /// Global parameters.
     pub params: Params,
     /// Crack log, in order of occurrence.
@@ -88,9 +94,6 @@ pub struct World<L: ContactLaw> {
     /// Steps taken.
     pub step_count: u64,
     dt: f64,
-    /// For contact slot s, the index of the first bond whose key is >= the slot's key
-    /// (length slots + 1; empty without bonds).
-    bond_start: Vec<u32>,
     pairs: Vec<L::Pair>,
     wall_pairs: Vec<L::Pair>,
     friction_overrides: Vec<(u32, u32, f64)>,
@@ -140,6 +143,20 @@ impl PassSums {
     }
 }
 
+/// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
+const BATCH: usize = 8;
+
+/// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force.
+#[derive(Clone, Copy)]
+struct Prepared {
+    g: PairGeometry,
+    frame: FrameRotation,
+    /// Index of the slot's first bond in the chunk's bonds.
+    first_bond: usize,
+    bonded: bool,
+    touching: bool,
+}
+
 /// Per-chunk partial sums of the particle pass.
 #[derive(Debug, Default, Clone)]
 struct MotionSums {
@@ -154,6 +171,7 @@ struct MotionSums {
 }
 
 /// Geometry of a ball-ball pair at the current positions.
+#[derive(Clone, Copy)]
 struct PairGeometry {
     kin: Kinematics,
     /// Contact point minus centre of A, and minus centre of B (m).
@@ -256,12 +274,13 @@ impl<L: ContactLaw> World<L> {
             contacts: ContactSet::default(),
             wall_contacts: ContactSet::default(),
             bonds: Vec::new(),
+            bond_stiffness: Vec::new(),
+            contact_bonds: Vec::new(),
             params,
             cracks: Vec::new(),
             time: 0.0,
             step_count: 0,
             dt: 0.0,
-            bond_start: Vec::new(),
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
             friction_overrides: Vec::new(),
@@ -419,7 +438,8 @@ impl<L: ContactLaw> World<L> {
             + self.contacts.memory_bytes()
             + self.wall_contacts.memory_bytes()
             + self.bonds.len() * std::mem::size_of::<ParallelBond>()
-            + self.bond_start.len() * std::mem::size_of::<u32>()
+            + self.bond_stiffness.len() * std::mem::size_of::<BondStiffness>()
+            + self.contact_bonds.len() * std::mem::size_of::<ContactBond>()
             + self.ref_pos.len() * std::mem::size_of::<Vec3>()
     }
 
@@ -498,7 +518,6 @@ impl<L: ContactLaw> World<L> {
             .collect::<Vec<_>>()
             .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
-        self.index_bonds();
         self.ref_pos.clone_from(&self.particles.pos);
         self.wall_travel = 0.0;
         self.rebuild_due = false;
@@ -542,7 +561,7 @@ impl<L: ContactLaw> World<L> {
             k[i].1 += ks * (p.radius[i] - 0.5 * u).powi(2);
         }
         for b in self.bonds.iter().filter(|b| b.intact) {
-            let (t, r) = b.stiffness();
+            let (t, r) = b.stiffness(&self.bond_stiffness[b.stiffness_index as usize]);
             for q in [b.i as usize, b.j as usize] {
                 k[q].0 += t;
                 k[q].1 += r;
@@ -673,7 +692,6 @@ impl<L: ContactLaw> World<L> {
             let (x, y) = (new_of_old[b.i as usize], new_of_old[b.j as usize]);
             (b.i, b.j) = (x.min(y), x.max(y));
             if x > y {
-                b.normal = -b.normal;
                 b.shear_force = -b.shear_force;
                 b.bending_moment = -b.bending_moment;
             }
@@ -704,7 +722,8 @@ impl<L: ContactLaw> World<L> {
         for idx in 0..self.contacts.states.len() {
             let c = self.contacts.states[idx];
             if self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap {
-                self.contacts.states[idx].bond = Some(bond);
+                self.contacts.states[idx].bond = Some(self.contact_bonds.len() as u32);
+                self.contact_bonds.push(bond);
                 count += 1;
             }
         }
@@ -725,19 +744,20 @@ impl<L: ContactLaw> World<L> {
         self.check_pair(i, j)?;
         self.prepare()?;
         let key = (i.min(j) as u32, i.max(j) as u32);
+        let index = Some(self.contact_bonds.len() as u32);
+        self.contact_bonds.push(bond);
         match self
             .contacts
             .states
             .binary_search_by(|c| (c.i, c.j).cmp(&key))
         {
-            Ok(idx) => self.contacts.states[idx].bond = Some(bond),
+            Ok(idx) => self.contacts.states[idx].bond = index,
             Err(idx) => {
                 let mut c = ContactState::new(key.0, key.1);
-                c.bond = Some(bond);
+                c.bond = index;
                 self.contacts.states.insert(idx, c);
                 let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
                 self.contacts.rebuild(&keys, self.particles.len(), true);
-                self.index_bonds();
             }
         }
         Ok(())
@@ -757,6 +777,7 @@ impl<L: ContactLaw> World<L> {
         validate_bond_params(params)?;
         self.prepare()?;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let stiffness = self.stiffness_index(params);
         let pairs: Vec<(u32, u32)> = self
             .contacts
             .states
@@ -774,6 +795,7 @@ impl<L: ContactLaw> World<L> {
                 p.radius[i as usize],
                 p.radius[j as usize],
                 params,
+                stiffness,
                 tensile,
                 shear,
             ));
@@ -792,6 +814,7 @@ impl<L: ContactLaw> World<L> {
     ) -> Result<usize> {
         validate_bond_params(params)?;
         self.check_pair(i, j)?;
+        let stiffness = self.stiffness_index(params);
         let p = &self.particles;
         let (a, b) = (i.min(j), i.max(j));
         let key = (a as u32, b as u32);
@@ -805,6 +828,7 @@ impl<L: ContactLaw> World<L> {
                 p.radius[a],
                 p.radius[b],
                 params,
+                stiffness,
                 params.tensile_strength,
                 params.shear_strength,
             ),
@@ -813,27 +837,26 @@ impl<L: ContactLaw> World<L> {
         Ok(at)
     }
 
+    /// Index of `params`' stiffnesses in [`World::bond_stiffness`], added if new.
+    fn stiffness_index(&mut self, params: &ParallelBondParams) -> u32 {
+        let k = BondStiffness {
+            kn: params.kn,
+            ks: params.ks,
+        };
+        match self.bond_stiffness.iter().position(|s| *s == k) {
+            Some(at) => at as u32,
+            None => {
+                self.bond_stiffness.push(k);
+                self.bond_stiffness.len() as u32 - 1
+            }
+        }
+    }
+
     /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
     /// every intact bond a contact slot.
     fn bonds_changed(&mut self) {
         self.bonds.sort_by_key(|b| (b.i, b.j));
         self.rebuild_due = true;
-    }
-
-    /// Recomputes `bond_start` after the contact list changed.
-    fn index_bonds(&mut self) {
-        self.bond_start.clear();
-        if self.bonds.is_empty() {
-            return;
-        }
-        let mut k = 0;
-        for c in &self.contacts.states {
-            while k < self.bonds.len() && (self.bonds[k].i, self.bonds[k].j) < (c.i, c.j) {
-                k += 1;
-            }
-            self.bond_start.push(k as u32);
-        }
-        self.bond_start.push(self.bonds.len() as u32);
     }
 
     fn check_pair(&self, i: usize, j: usize) -> Result<()> {
@@ -966,149 +989,182 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    /// Contacts and the parallel bonds of their pairs, in one pass over the contact slots:
-    /// the pair geometry is computed once and the slot's force record holds both. Returns the
-    /// contact and the bond sums apart.
+    /// Contacts and the parallel bonds of their pairs, in one pass over the contact slots
+    /// in chunks of whole particles (as A): the pair geometry is computed once and the
+    /// slot's force record holds both; A's share is summed into `particles.force` and
+    /// `torque` as the pass goes (slot order), B's is left in the record. Returns the contact
+    /// and the bond sums apart.
     fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> (PassSums, PassSums) {
+        let n = self.particles.len();
+        let mut acc_f = std::mem::take(&mut self.particles.force);
+        let mut acc_t = std::mem::take(&mut self.particles.torque);
         let p = &self.particles;
         let pairs = &self.pairs;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
-        let bond_start = &self.bond_start;
-        let n_slots = self.contacts.states.len();
-        // The bonds of each chunk of slots: a contiguous, disjoint range (both sorted by key).
-        let mut bond_chunks: Vec<(usize, &mut [ParallelBond])> = Vec::new();
-        let mut rest: &mut [ParallelBond] = &mut self.bonds;
-        let mut taken = 0;
-        for c in 0..n_slots.div_ceil(CHUNK) {
-            if bond_start.is_empty() {
-                bond_chunks.push((0, &mut []));
-                continue;
-            }
-            let (lo, hi) = (
-                bond_start[c * CHUNK] as usize,
-                bond_start[((c + 1) * CHUNK).min(n_slots)] as usize,
-            );
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - taken);
-            let (mine, tail) = tail.split_at_mut(hi - lo);
-            rest = tail;
-            taken = hi;
-            bond_chunks.push((lo, mine));
-        }
-        let parts: Vec<(PassSums, PassSums)> = self
-            .contacts
-            .states
-            .par_chunks_mut(CHUNK)
-            .zip(self.contacts.forces.par_chunks_mut(CHUNK))
-            .zip(bond_chunks.into_par_iter())
+        let bond_stiffness = &self.bond_stiffness;
+        let contact_bonds = &self.contact_bonds;
+        let starts = &self.contacts.starts;
+        let n_chunks = n.div_ceil(CHUNK);
+        // Slot (and bond) ranges of the particle chunks: contiguous and disjoint.
+        let slot_end = |c: usize| starts[((c + 1) * CHUNK).min(n)] as usize;
+        let slot_ends = (0..n_chunks).map(slot_end);
+        let states = split_at_ends(&mut self.contacts.states, slot_ends.clone());
+        let forces = split_at_ends(&mut self.contacts.forces, slot_ends.clone());
+        // The bonds of a chunk: those whose A is in it (both lists are sorted by key).
+        let bond_ends: Vec<usize> = (0..n_chunks)
+            .map(|c| {
+                let p_end = ((c + 1) * CHUNK).min(n);
+                self.bonds.partition_point(|b| (b.i as usize) < p_end)
+            })
+            .collect();
+        let bonds = split_at_ends(&mut self.bonds, bond_ends.into_iter());
+        let parts: Vec<(PassSums, PassSums)> = states
+            .into_par_iter()
+            .zip(forces)
+            .zip(bonds)
+            .zip(acc_f.par_chunks_mut(CHUNK))
+            .zip(acc_t.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((states, forces), (bond_base, bonds)))| {
+            .map(|(c, ((((states, forces), bonds), fa), ta))| {
                 let mut sums = PassSums::default();
                 let mut bond_sums = PassSums::default();
-                for (k, (st, out)) in states.iter_mut().zip(forces.iter_mut()).enumerate() {
-                    let (i, j) = (st.i as usize, st.j as usize);
-                    let first_bond = if bonds.is_empty() {
-                        bonds.len()
-                    } else {
-                        bond_start[c * CHUNK + k] as usize - bond_base
-                    };
-                    let bonded = bonds
-                        .get(first_bond)
-                        .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
-                    let reach = p.radius[i] + p.radius[j];
-                    let touching = st.bond.is_some()
-                        || st.overlap > 0.0
-                        || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
-                    if !touching && !bonded {
-                        *out = PairForce::default();
-                        continue;
+                let p0 = c * CHUNK;
+                // The chunk's first bond whose key is not below the slot's.
+                let mut next_bond = 0;
+                fa.fill(Vec3::zeros());
+                ta.fill(Vec3::zeros());
+                for base in (0..states.len()).step_by(BATCH) {
+                    let end = (base + BATCH).min(states.len());
+                    // Phase 1: geometry and frame rotation of a few slots at once; they do
+                    // not depend on each other, so their square roots and divisions overlap.
+                    let mut prepared = [None; BATCH];
+                    for (st, prep) in states[base..end].iter().zip(&mut prepared) {
+                        let (i, j) = (st.i as usize, st.j as usize);
+                        while bonds
+                            .get(next_bond)
+                            .is_some_and(|b| (b.i, b.j) < (st.i, st.j))
+                        {
+                            next_bond += 1;
+                        }
+                        let first_bond = next_bond;
+                        let bonded = bonds
+                            .get(first_bond)
+                            .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
+                        let reach = p.radius[i] + p.radius[j];
+                        let touching = st.bond.is_some()
+                            || st.overlap > 0.0
+                            || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
+                        if !touching && !bonded {
+                            // Apart now and at the last update: the record is already zero
+                            // (written so by that update, or by the rebuild).
+                            continue;
+                        }
+                        let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                        let dashpot = L::damping_ratio(pair) > 0.0;
+                        let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
+                        // The frame rotation from the contact's last normal, shared with the
+                        // bonds whose last normal is the same (the usual case).
+                        let frame =
+                            FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * dt);
+                        *prep = Some(Prepared {
+                            g,
+                            frame,
+                            first_bond,
+                            bonded,
+                            touching,
+                        });
                     }
-                    let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
-                    let dashpot = L::damping_ratio(pair) > 0.0;
-                    let mut g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
-                    let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
-                    // The frame rotation from the contact's last normal, shared with the
-                    // bonds whose last normal is the same (the usual case).
-                    let old_normal = st.normal;
-                    let frame = FrameRotation::new(old_normal, g.kin.normal, g.kin.twist_rate * dt);
-                    if touching {
-                        if ENERGY {
+                    // Phase 2: the force updates.
+                    for (k, prep) in prepared[..end - base].iter().enumerate() {
+                        let Some(Prepared {
+                            mut g,
+                            frame,
+                            first_bond,
+                            bonded,
+                            touching,
+                        }) = *prep
+                        else {
+                            continue;
+                        };
+                        let (st, out) = (&mut states[base + k], &mut forces[base + k]);
+                        let (i, j) = (st.i as usize, st.j as usize);
+                        let pair = &pairs[p.material[i] as usize * nm + p.material[j] as usize];
+                        let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+                        if touching && ENERGY {
                             g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
                         }
-                        let o = update_contact_in_frame::<L, ENERGY>(
-                            pair,
-                            &g.kin,
-                            st,
-                            dt,
-                            Some(&frame),
-                        );
-                        force = o.force;
-                        sums.add_contact(&o);
-                        if let Some((kind, tensile, shear)) = o.crack {
-                            sums.cracks.push(Crack {
-                                kind,
-                                bond: BondType::Contact,
-                                position: to_array(p.pos[i] + g.arm_a),
-                                time,
-                                step,
-                                particles: [p.id[i], p.id[j]],
-                                tensile,
-                                shear,
-                            });
-                        }
-                    }
-                    if bonded {
-                        for b in bonds[first_bond..]
-                            .iter_mut()
-                            .take_while(|b| (b.i, b.j) == (st.i, st.j))
-                            .filter(|b| b.intact)
-                        {
-                            let own;
-                            let f = if b.normal == old_normal {
-                                &frame
-                            } else {
-                                own = FrameRotation::new(
-                                    b.normal,
-                                    g.kin.normal,
-                                    g.kin.twist_rate * dt,
-                                );
-                                &own
-                            };
-                            let o = b.update_in_frame(
-                                f,
-                                g.kin.normal,
-                                g.kin.rel_vel,
-                                g.rel_spin,
+                        // A crack log entry at this pair's contact point.
+                        let crack = |kind, bond, tensile, shear| Crack {
+                            kind,
+                            bond,
+                            position: to_array(p.pos[i] + g.arm_a),
+                            time,
+                            step,
+                            particles: [p.id[i], p.id[j]],
+                            tensile,
+                            shear,
+                        };
+                        if touching {
+                            let o = update_contact_in_frame::<L, ENERGY>(
+                                pair,
+                                &g.kin,
+                                st,
+                                contact_bonds,
                                 dt,
-                                ENERGY,
+                                Some(&frame),
                             );
-                            force += o.force;
-                            moment += o.moment;
-                            bond_sums.strain += o.strain;
-                            bond_sums.released += o.released;
-                            if let Some((kind, sigma, tau)) = o.crack {
-                                bond_sums.cracks.push(Crack {
-                                    kind,
-                                    bond: BondType::Parallel,
-                                    position: to_array(p.pos[i] + g.arm_a),
-                                    time,
-                                    step,
-                                    particles: [p.id[i], p.id[j]],
-                                    tensile: sigma,
-                                    shear: tau,
-                                });
+                            force = o.force;
+                            sums.add_contact(&o);
+                            if let Some((kind, tensile, shear)) = o.crack {
+                                sums.cracks
+                                    .push(crack(kind, BondType::Contact, tensile, shear));
                             }
                         }
+                        if bonded {
+                            // The bond's frame is the slot's: keep its normal current.
+                            st.normal = g.kin.normal;
+                            for b in bonds[first_bond..]
+                                .iter_mut()
+                                .take_while(|b| (b.i, b.j) == (st.i, st.j))
+                                .filter(|b| b.intact)
+                            {
+                                let o = b.update_in_frame(
+                                    &bond_stiffness[b.stiffness_index as usize],
+                                    &frame,
+                                    g.kin.normal,
+                                    g.kin.rel_vel,
+                                    g.rel_spin,
+                                    dt,
+                                    ENERGY,
+                                );
+                                force += o.force;
+                                moment += o.moment;
+                                bond_sums.strain += o.strain;
+                                bond_sums.released += o.released;
+                                if let Some((kind, sigma, tau)) = o.crack {
+                                    bond_sums.cracks.push(crack(
+                                        kind,
+                                        BondType::Parallel,
+                                        sigma,
+                                        tau,
+                                    ));
+                                }
+                            }
+                        }
+                        fa[i - p0] -= force;
+                        ta[i - p0] += g.arm_a.cross(&(-force)) - moment;
+                        *out = PairForce {
+                            force,
+                            torque: g.arm_b.cross(&force) + moment,
+                        };
                     }
-                    *out = PairForce {
-                        force,
-                        torque_i: g.arm_a.cross(&(-force)) - moment,
-                        torque_j: g.arm_b.cross(&force) + moment,
-                    };
                 }
                 (sums, bond_sums)
             })
             .collect();
+        self.particles.force = acc_f;
+        self.particles.torque = acc_t;
         let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
         (PassSums::merge(contact), PassSums::merge(bond))
     }
@@ -1117,6 +1173,7 @@ impl<L: ContactLaw> World<L> {
         let p = &self.particles;
         let walls = &self.walls;
         let wall_pairs = &self.wall_pairs;
+        let contact_bonds = &self.contact_bonds;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
         let parts: Vec<PassSums> = self
@@ -1133,7 +1190,7 @@ impl<L: ContactLaw> World<L> {
                     let r = p.radius[i];
                     let overlap = r - dist;
                     if overlap <= 0.0 && st.bond.is_none() && st.overlap <= 0.0 {
-                        *out = PairForce::default();
+                        // Apart now and at the last update: the record is already zero.
                         continue;
                     }
                     let arm = n * (r - 0.5 * overlap);
@@ -1153,11 +1210,10 @@ impl<L: ContactLaw> World<L> {
                         m_eff: p.inertial_mass[i],
                     };
                     let pair = &wall_pairs[w * nm + p.material[i] as usize];
-                    let o = update_contact::<L, ENERGY>(pair, &kin, st, dt);
+                    let o = update_contact::<L, ENERGY>(pair, &kin, st, contact_bonds, dt);
                     *out = PairForce {
                         force: o.force,
-                        torque_i: arm.cross(&(-o.force)),
-                        torque_j: Vec3::zeros(),
+                        torque: arm.cross(&(-o.force)),
                     };
                     sums.add_contact(&o);
                     if let Some((kind, tensile, shear)) = o.crack {
@@ -1241,10 +1297,18 @@ impl<L: ContactLaw> World<L> {
                 for k in 0..pos.len() {
                     let q = c * CHUNK + k;
                     let f_ext = ext_f[q] + params.gravity * mass[q];
-                    let mut f = f_ext;
-                    let mut t = ext_t[q];
-                    gather(&contacts.csr, &contacts.forces, q, &mut f, &mut t);
-                    gather(&walls.csr, &walls.forces, q, &mut f, &mut t);
+                    // A's share of the ball-ball contacts was summed by the contact pass.
+                    let mut f = force[k] + f_ext;
+                    let mut t = torque[k] + ext_t[q];
+                    for c in &walls.forces[walls.slots_of(q)] {
+                        f -= c.force;
+                        t += c.torque;
+                    }
+                    for &s in contacts.csr.of(q) {
+                        let c = &contacts.forces[s as usize];
+                        f += c.force;
+                        t += c.torque;
+                    }
                     force[k] = f;
                     torque[k] = t;
                     let fx = fixity[q];
@@ -1360,6 +1424,19 @@ fn advance<const ENERGY: bool>(
         supplied.dot(&mean),
         supplied.dot(&half_new),
     )
+}
+
+/// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).
+fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut pieces = Vec::new();
+    let mut at = 0;
+    for end in ends {
+        let (piece, rest) = std::mem::take(&mut s).split_at_mut(end - at);
+        pieces.push(piece);
+        s = rest;
+        at = end;
+    }
+    pieces
 }
 
 fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
