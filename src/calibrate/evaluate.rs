@@ -148,20 +148,11 @@ impl<'a> Evaluator<'a> {
             .state
             .lock()
             .expect("no panics while holding the state");
-        if !budgeted {
-            return Ok(Evaluation {
-                values: values.to_vec(),
-                curves,
-                analysis,
-                response,
-                residuals,
-                score,
-                runs_after: st.used.len(),
-            });
-        }
-        for (key, entry) in keys.iter().zip(&entries) {
-            if st.used.insert(key.text()) {
-                st.wall_time_s += entry.wall_time_s;
+        if budgeted {
+            for (key, entry) in keys.iter().zip(&entries) {
+                if st.used.insert(key.text()) {
+                    st.wall_time_s += entry.wall_time_s;
+                }
             }
         }
         let evaluation = Evaluation {
@@ -173,6 +164,9 @@ impl<'a> Evaluator<'a> {
             score,
             runs_after: st.used.len(),
         };
+        if !budgeted {
+            return Ok(evaluation);
+        }
         st.history.push(evaluation.clone());
         let best = st
             .history
