@@ -163,13 +163,20 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
                 LOADING_START_FRACTION * 100.0
             ),
         });
-        for v in [Some(&mut q), Some(&mut ea), er.as_mut(), ev.as_mut()]
+        // The deviator's zero is the median before loading, not the start sample alone:
+        // that sample is the last minimum, so on a noisy record it is a noise extreme.
+        let shift = |v: &mut Vec<f64>, v0: f64| {
+            v.drain(..start);
+            v.iter_mut().for_each(|x| *x -= v0);
+        };
+        let q0 = median(&q[..=start]);
+        shift(&mut q, q0);
+        for v in [Some(&mut ea), er.as_mut(), ev.as_mut()]
             .into_iter()
             .flatten()
         {
             let v0 = v[start];
-            v.drain(..start);
-            v.iter_mut().for_each(|x| *x -= v0);
+            shift(v, v0);
         }
     }
 
@@ -335,6 +342,18 @@ fn confining(
         ));
     }
     sigma3
+}
+
+/// The median of a non-empty slice.
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
 }
 
 /// The index where deviatoric loading starts, or `None` for no zeroing.

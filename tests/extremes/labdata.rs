@@ -89,12 +89,14 @@ fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
         // A least-squares slope over the ~600-row linear portion: its standard error is about
         // 2 % of E; 10 % is 5 of them.
         assert!((e / e0 - 1.0).abs() < 0.1, "seed {seed}: E {e:e} vs {e0:e}");
-        // The default automatic zero subtracts the lowest sample before the rise, itself a
-        // noise extreme (down to -4 sigma): the peak may sit up to 8 sigma (40 %) high. A
-        // known weakness of zeroing on one sample, bounded here (docs/extremes.md).
+        // The default automatic zero references q to the median of the samples up to the
+        // start of loading. The start is the last minimum before the rise, so that median is
+        // still biased low by noise (about 1 sigma): measured +13 to +22 % on these seeds
+        // against +11 to +16 % without zeroing (referencing to the start sample alone gave up
+        // to +37 %); 30 % is 6 sigma.
         let q_auto = analysis(&[noisy], false).tests[0].peak.deviator_stress_pa;
         assert!(
-            (q_auto / q0 - 1.0).abs() < 0.4,
+            (q_auto / q0 - 1.0).abs() < 0.3,
             "seed {seed}: {q_auto:e} vs {q0:e}"
         );
     }
