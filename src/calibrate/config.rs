@@ -146,8 +146,8 @@ pub struct Calibration {
     pub scatter_seeds: Vec<u64>,
     /// The optimiser.
     pub method: Method,
-    /// Fidelity preset name (validated: a [`Preset`]).
-    pub fidelity: String,
+    /// Fidelity preset of the DEM runs.
+    pub fidelity: Preset,
     /// Relative tolerance of every target.
     pub tolerance: f64,
     /// Most DEM runs.
@@ -316,7 +316,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
         scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
         method: file.method,
-        fidelity: fidelity.name().into(),
+        fidelity,
         tolerance: file.tolerance,
         max_runs: file.budget.dem_runs,
         max_wall_time_s,

@@ -96,31 +96,9 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluates one parameter set (SI values, config order, inside the bounds).
     pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, Refusal> {
-        self.run_set(values, &self.cal.seeds, true)
-    }
-
-    /// The same parameter set over other packings (`seeds`), outside the budget and the
-    /// history: the packing scatter of a calibrated point. Runs are logged (and replayed on
-    /// resume) like any other.
-    pub fn over_packings(&self, values: &[f64], seeds: &[u64]) -> Result<Evaluation> {
-        self.run_set(values, seeds, false).map_err(|r| match r {
-            Refusal::Failed(e) => e,
-            Refusal::Budget => unreachable!("an unbudgeted set is never refused"),
-        })
-    }
-
-    fn run_set(
-        &self,
-        values: &[f64],
-        seeds: &[u64],
-        budgeted: bool,
-    ) -> Result<Evaluation, Refusal> {
-        let keys = self.keys(values, seeds);
-        if budgeted {
-            let st = self
-                .state
-                .lock()
-                .expect("no panics while holding the state");
+        let keys = self.keys(values, &self.cal.seeds);
+        {
+            let st = self.state();
             let new = keys.iter().filter(|k| !st.used.contains(&k.text())).count();
             let over_time = self
                 .cal
@@ -130,6 +108,41 @@ impl<'a> Evaluator<'a> {
                 return Err(Refusal::Budget);
             }
         }
+        let (mut evaluation, entries, simulated) = self.run_keys(values, &keys)?;
+        let mut st = self.state();
+        for (key, entry) in keys.iter().zip(&entries) {
+            if st.used.insert(key.text()) {
+                st.wall_time_s += entry.wall_time_s;
+            }
+        }
+        evaluation.runs_after = st.used.len();
+        st.history.push(evaluation.clone());
+        let best = st
+            .history
+            .iter()
+            .map(|e| e.score)
+            .fold(f64::INFINITY, f64::min);
+        self.progress.update(st.used.len(), best, simulated);
+        Ok(evaluation)
+    }
+
+    /// The same parameter set over other packings (`seeds`), outside the budget and the
+    /// history: the packing scatter of a calibrated point. Runs are logged (and replayed on
+    /// resume) like any other.
+    pub fn over_packings(&self, values: &[f64], seeds: &[u64]) -> Result<Evaluation> {
+        let (mut evaluation, _, _) = self.run_keys(values, &self.keys(values, seeds))?;
+        evaluation.runs_after = self.state().used.len();
+        Ok(evaluation)
+    }
+
+    /// Runs (or replays) every key of one parameter set in parallel and analyses the curves:
+    /// the evaluation (`runs_after` left for the caller), the log entries, and how many runs
+    /// were fresh.
+    fn run_keys(
+        &self,
+        values: &[f64],
+        keys: &[RunKey],
+    ) -> Result<(Evaluation, Vec<RunEntry>, usize)> {
         let scene = self.cal.space.scene(values)?;
         let spec = scene.resolve()?;
         let runs: Vec<(RunEntry, bool)> = self.pool.install(|| {
@@ -144,17 +157,6 @@ impl<'a> Evaluator<'a> {
         let response = response_at(&analysis, &self.lab.points);
         let residuals = self.residuals(&response)?;
         let score = residuals.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-        let mut st = self
-            .state
-            .lock()
-            .expect("no panics while holding the state");
-        if budgeted {
-            for (key, entry) in keys.iter().zip(&entries) {
-                if st.used.insert(key.text()) {
-                    st.wall_time_s += entry.wall_time_s;
-                }
-            }
-        }
         let evaluation = Evaluation {
             values: values.to_vec(),
             curves,
@@ -162,36 +164,25 @@ impl<'a> Evaluator<'a> {
             response,
             residuals,
             score,
-            runs_after: st.used.len(),
+            runs_after: 0,
         };
-        if !budgeted {
-            return Ok(evaluation);
-        }
-        st.history.push(evaluation.clone());
-        let best = st
-            .history
-            .iter()
-            .map(|e| e.score)
-            .fold(f64::INFINITY, f64::min);
-        self.progress.update(st.used.len(), best, simulated);
-        Ok(evaluation)
+        Ok((evaluation, entries, simulated))
+    }
+
+    fn state(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state
+            .lock()
+            .expect("no panics while holding the state")
     }
 
     /// Every evaluation so far, in order.
     pub fn history(&self) -> Vec<Evaluation> {
-        self.state
-            .lock()
-            .expect("no panics while holding the state")
-            .history
-            .clone()
+        self.state().history.clone()
     }
 
     /// Distinct DEM runs used so far, and their summed wall time (s).
     pub fn usage(&self) -> (usize, f64) {
-        let st = self
-            .state
-            .lock()
-            .expect("no panics while holding the state");
+        let st = self.state();
         (st.used.len(), st.wall_time_s)
     }
 
@@ -212,7 +203,7 @@ impl<'a> Evaluator<'a> {
                 params: params.clone(),
                 confining_pa,
                 seed,
-                fidelity: self.cal.fidelity.clone(),
+                fidelity: self.cal.fidelity.name().into(),
                 model: self.model.name().to_string(),
             })
             .collect()

@@ -82,7 +82,9 @@ pub struct Outcome {
 
 /// The simulator the CLI uses: the DEM triaxial runner at the config's fidelity preset.
 pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
-    Ok(Box::new(model::DemModel::new(&config.fidelity)?))
+    Ok(Box::new(model::DemModel {
+        fidelity: config.fidelity,
+    }))
 }
 
 /// Runs a calibration with `model` and writes its outputs into `opts.out_dir`.

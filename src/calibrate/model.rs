@@ -35,15 +35,6 @@ pub struct DemModel {
     pub fidelity: Preset,
 }
 
-impl DemModel {
-    /// The runner for the preset named `fidelity` (an unknown name is an error naming it).
-    pub fn new(fidelity: &str) -> Result<Self> {
-        Ok(DemModel {
-            fidelity: fidelity.parse()?,
-        })
-    }
-}
-
 impl TriaxialModel for DemModel {
     fn name(&self) -> &'static str {
         "dem"

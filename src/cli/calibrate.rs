@@ -47,7 +47,7 @@ enum ModelArg {
 pub fn run(args: CalibrateArgs) -> Result<()> {
     let mut cal = config::load(&args.config)?;
     if let Some(f) = args.fidelity {
-        cal.fidelity = f.name().into();
+        cal.fidelity = f;
     }
     if let Some(m) = args.method {
         cal.method = m;
