@@ -129,11 +129,22 @@ impl Ladder {
     }
 
     /// The standard ladder: base `balanced`, reference `accurate`, and along each of `axes`:
-    /// D/d 8, 12; the base rate x2, /2, /4; density scale 10, 100; damping 0.3, 0.5;
-    /// timestep safety 0.5, 0.95; servo and membrane; the three presets.
+    /// D/d 8, 12; the base rate x2, /2, /4 and the reference's x2, /2 (its own rate check);
+    /// density scale 10, 100; damping 0.3, 0.5; timestep safety 0.5, 0.95; servo and membrane;
+    /// the three presets.
     pub fn standard(axes: &[Axis]) -> Self {
         let base = Preset::Balanced.fidelity();
-        let rate = base.strain_rate.unwrap_or(1.0);
+        let reference = Preset::Accurate.fidelity();
+        let at_rate = |f: Fidelity, factor: f64| {
+            let rate = f.strain_rate.unwrap_or(1.0) * factor;
+            (
+                rate,
+                Fidelity {
+                    strain_rate: Some(rate),
+                    ..f
+                },
+            )
+        };
         let mut steps = Vec::new();
         for &axis in axes {
             let mut add = |label: String, f: Fidelity| steps.push((axis, label, f));
@@ -151,13 +162,12 @@ impl Ladder {
                 }
                 Axis::Rate => {
                     for f in [2.0, 0.5, 0.25] {
-                        add(
-                            format!("rate {}/s", rate * f),
-                            Fidelity {
-                                strain_rate: Some(rate * f),
-                                ..base
-                            },
-                        );
+                        let (rate, setting) = at_rate(base, f);
+                        add(format!("rate {rate}/s"), setting);
+                    }
+                    for f in [2.0, 0.5] {
+                        let (rate, setting) = at_rate(reference, f);
+                        add(format!("reference at {rate}/s"), setting);
                     }
                 }
                 Axis::Density => {
@@ -214,7 +224,7 @@ impl Ladder {
                 }
             }
         }
-        Ladder::new(base, Preset::Accurate.fidelity(), steps)
+        Ladder::new(base, reference, steps)
     }
 }
 
@@ -510,7 +520,15 @@ mod tests {
         let labels: Vec<&str> = ladder.settings.iter().map(|s| s.label.as_str()).collect();
         assert_eq!(
             labels,
-            ["base", "reference", "rate 20/s", "rate 5/s", "rate 2.5/s"]
+            [
+                "base",
+                "reference",
+                "rate 20/s",
+                "rate 5/s",
+                "rate 2.5/s",
+                "reference at 10/s",
+                "reference at 2.5/s"
+            ]
         );
     }
 }
