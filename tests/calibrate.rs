@@ -16,28 +16,7 @@ use triax::labdata::synth::write_preset;
 use triax::scene::triaxial::spec::TriaxialFile;
 
 /// Table 4.2 hydrostone micro-properties: the starting point of every calibration here.
-const SCENE: &str = r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "500 um"
-radius_max = "750 um"
-particles = 15102
-material = "hydrostone"
-[materials.hydrostone]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.hydrostone.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = "40 MPa"
-shear_strength = 4e7
-[loading]
-confining = "300 psi"
-"#;
+const SCENE: &str = include_str!("fixtures/table_4_2_hydrostone.toml");
 
 /// Strengths, friction and both stiffnesses free; peaks and E are targets.
 const CONFIG: &str = r#"

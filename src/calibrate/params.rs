@@ -275,34 +275,13 @@ impl ParamSpace {
 mod tests {
     use super::*;
 
-    const SCENE: &str = r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "500 um"
-radius_max = "750 um"
-particles = 1000
-material = "rock"
-[materials.rock]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.rock.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = "40 MPa"
-shear_strength = 4e7
-[loading]
-confining = "300 psi"
-"#;
+    const SCENE: &str = include_str!("../../tests/fixtures/table_4_2_hydrostone.toml");
 
     #[test]
     fn every_field_reads_back_what_was_written() {
         let mut scene: TriaxialFile = toml::from_str(SCENE).unwrap();
         for (k, (field, _)) in FIELDS.iter().enumerate() {
-            let path = ParamPath::parse(&format!("rock.{field}"), "free").unwrap();
+            let path = ParamPath::parse(&format!("hydrostone.{field}"), "free").unwrap();
             let value = 0.1 + k as f64 * 0.01;
             path.set(&mut scene, value).unwrap();
             assert_eq!(path.get(&scene).unwrap(), value, "{field}");
@@ -316,29 +295,29 @@ confining = "300 psi"
     #[test]
     fn strength_with_a_unit_reads_in_pa_and_roles_follow_the_field() {
         let scene: TriaxialFile = toml::from_str(SCENE).unwrap();
-        let p = ParamPath::parse("rock.parallel_bond.normal_strength", "free").unwrap();
+        let p = ParamPath::parse("hydrostone.parallel_bond.normal_strength", "free").unwrap();
         assert_eq!(p.get(&scene).unwrap(), 40e6);
         assert_eq!(p.role, Role::Strength);
         assert_eq!(
-            ParamPath::parse("rock.kn", "f").unwrap().role,
+            ParamPath::parse("hydrostone.kn", "f").unwrap().role,
             Role::Stiffness
         );
         assert_eq!(
-            ParamPath::parse("rock.friction", "f").unwrap().role,
+            ParamPath::parse("hydrostone.friction", "f").unwrap().role,
             Role::Shape
         );
     }
 
     #[test]
     fn bad_paths_name_the_context() {
-        let err = ParamPath::parse("rock", "free.\"rock\"")
+        let err = ParamPath::parse("hydrostone", "free.\"hydrostone\"")
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("free.\"rock\"") && err.contains("MATERIAL.FIELD"),
+            err.contains("free.\"hydrostone\"") && err.contains("MATERIAL.FIELD"),
             "{err}"
         );
-        let err = ParamPath::parse("rock.colour", "fixed.x")
+        let err = ParamPath::parse("hydrostone.colour", "fixed.x")
             .unwrap_err()
             .to_string();
         assert!(err.contains("fixed.x") && err.contains("colour"), "{err}");
@@ -348,7 +327,10 @@ confining = "300 psi"
             .get(&scene)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("granite") && err.contains("rock"), "{err}");
+        assert!(
+            err.contains("granite") && err.contains("hydrostone"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -374,7 +356,7 @@ confining = "300 psi"
     fn unit_coordinates_invert_on_both_scales() {
         for scale in [Scale::Linear, Scale::Log] {
             let p = FreeParam {
-                path: ParamPath::parse("rock.kn", "f").unwrap(),
+                path: ParamPath::parse("hydrostone.kn", "f").unwrap(),
                 lower: 1e6,
                 upper: 1e9,
                 scale,
@@ -386,7 +368,7 @@ confining = "300 psi"
             assert_eq!(p.from_unit(1.5), 1e9, "clamped into the bounds");
         }
         let log = FreeParam {
-            path: ParamPath::parse("rock.kn", "f").unwrap(),
+            path: ParamPath::parse("hydrostone.kn", "f").unwrap(),
             lower: 1e6,
             upper: 1e9,
             scale: Scale::Log,

@@ -463,28 +463,8 @@ mod tests {
     #[test]
     fn coordinates_round_trip_and_stiffnesses_keep_their_ratio() {
         let scene: TriaxialFile = toml::from_str(
-            r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "500 um"
-radius_max = "750 um"
-particles = 1000
-material = "rock"
-[materials.rock]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.rock.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = 4e7
-shear_strength = 2e7
-[loading]
-confining = 0
-"#,
+            &include_str!("../../tests/fixtures/table_4_2_hydrostone.toml")
+                .replace("shear_strength = 4e7", "shear_strength = 2e7"),
         )
         .unwrap();
         let free = |name: &str, lower: f64, upper: f64, scale| FreeParam {
@@ -496,11 +476,21 @@ confining = 0
         let space = ParamSpace {
             template: scene,
             free: vec![
-                free("rock.friction", 0.1, 2.0, Scale::Linear),
-                free("rock.kn", 1e6, 1e9, Scale::Log),
-                free("rock.parallel_bond.kn", 1e11, 1e14, Scale::Log),
-                free("rock.parallel_bond.normal_strength", 1e6, 1e9, Scale::Log),
-                free("rock.parallel_bond.shear_strength", 1e6, 1e9, Scale::Log),
+                free("hydrostone.friction", 0.1, 2.0, Scale::Linear),
+                free("hydrostone.kn", 1e6, 1e9, Scale::Log),
+                free("hydrostone.parallel_bond.kn", 1e11, 1e14, Scale::Log),
+                free(
+                    "hydrostone.parallel_bond.normal_strength",
+                    1e6,
+                    1e9,
+                    Scale::Log,
+                ),
+                free(
+                    "hydrostone.parallel_bond.shear_strength",
+                    1e6,
+                    1e9,
+                    Scale::Log,
+                ),
             ],
         };
         let v0 = space.initial().unwrap();

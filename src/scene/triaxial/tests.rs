@@ -30,30 +30,8 @@ axial_strain_limit = 0.004
 curve_every = 20
 "#;
 
-const HYDROSTONE: &str = r#"
-kind = "triaxial"
-[specimen]
-diameter = "1 in"
-height = "2 in"
-radius_min = "500 um"
-radius_max = "750 um"
-particles = 15102
-material = "hydrostone"
-[materials.hydrostone]
-kn = 2e7
-kn_over_ks = 3.5
-friction = 0.56
-[materials.hydrostone.parallel_bond]
-kn = 6.56e12
-kn_over_ks = 3.5
-radius_multiplier = 0.85
-normal_strength = "40 MPa"
-shear_strength = 4e7
-[walls]
-kn = 1e6
-[loading]
-confining = "300 psi"
-"#;
+/// The seed's Table 4.1 specimen of Table 4.2 hydrostone at 300 psi (15102 balls).
+const HYDROSTONE: &str = include_str!("../../../tests/fixtures/table_4_2_hydrostone.toml");
 
 fn parse(text: &str) -> TriaxialFile {
     toml::from_str(text).unwrap()
