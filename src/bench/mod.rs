@@ -81,6 +81,14 @@ pub struct BenchReport {
     pub engine_bytes_per_particle: f64,
     /// Peak resident set size of the process (VmHWM) in B; 0 where /proc is missing.
     pub peak_rss_bytes: u64,
+    /// The engine's array bytes times timed steps per second (B/s): the traffic if every
+    /// array were touched once per step (the passes touch the contact arrays at least once).
+    pub engine_bytes_per_s: f64,
+    /// What this machine streams on the same threads through a buffer as large as the
+    /// engine's arrays (B/s, read plus write, measured right after the timed steps; see
+    /// [`stream_bytes_per_s`]). Where the engine's rate falls as the scene grows while
+    /// `engine_bytes_per_s` nears this, the passes are bound by memory traffic.
+    pub stream_bytes_per_s: f64,
     /// Axial strain reached at the end of shearing (dimensionless, compression positive).
     pub axial_strain: f64,
     /// Lateral (cylinder) stress at the end in Pa.
@@ -279,6 +287,27 @@ pub fn process_cpu_s() -> f64 {
     (tick(11) + tick(12)) / 100.0
 }
 
+/// Bytes per second (read plus write) that the current rayon pool moves through a buffer of
+/// `bytes` (at least 8 KiB) when each f64 is read, scaled and written back once per sweep, as
+/// STREAM's scale kernel: the memory (or cache) bandwidth at that size. At least 3 sweeps
+/// and 0.3 s after one untimed sweep (page faults).
+pub fn stream_bytes_per_s(bytes: usize) -> f64 {
+    use rayon::prelude::*;
+    let mut buf = vec![1.0f64; (bytes / 8).max(1024)];
+    let sweep = |buf: &mut [f64]| {
+        buf.par_chunks_mut(1 << 14)
+            .for_each(|c| c.iter_mut().for_each(|x| *x = *x * 0.999_999 + 1e-9));
+    };
+    sweep(&mut buf);
+    let t0 = Instant::now();
+    let mut sweeps = 0u32;
+    while sweeps < 3 || t0.elapsed().as_secs_f64() < 0.3 {
+        sweep(std::hint::black_box(&mut buf));
+        sweeps += 1;
+    }
+    16.0 * buf.len() as f64 * f64::from(sweeps) / t0.elapsed().as_secs_f64()
+}
+
 /// Builds the scene on `threads` threads, then times `steps` shearing steps.
 pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<BenchReport> {
     if threads == 0 {
@@ -327,6 +356,8 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
             bonds: w.intact_bond_count(),
             engine_bytes_per_particle: w.memory_bytes() as f64 / n as f64,
             peak_rss_bytes: peak_rss_bytes(),
+            engine_bytes_per_s: w.memory_bytes() as f64 * steps as f64 / run_s,
+            stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes()),
             axial_strain: 1.0 - platen_gap(&w) / h0,
             lateral_stress: lateral_stress(&w),
         })
@@ -355,5 +386,17 @@ mod tests {
         assert!("clay".parse::<BenchScene>().is_err());
         assert!(run(BenchScene::Sand, 10, 1, 1).is_err());
         assert!(run(BenchScene::Sand, 100, 1, 0).is_err());
+    }
+
+    #[test]
+    fn streaming_rate_is_finite_and_positive_at_cache_and_memory_sizes() {
+        for bytes in [0, 1 << 20, 64 << 20] {
+            let rate = stream_bytes_per_s(bytes);
+            // Any machine moves between 100 MB/s and 10 TB/s.
+            assert!(
+                rate.is_finite() && (1e8..1e13).contains(&rate),
+                "{bytes} B: {rate}"
+            );
+        }
     }
 }

@@ -46,6 +46,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         r.peak_rss_bytes as f64 / 1048576.0
     );
     println!(
+        "engine arrays x steps/s {:.2} GB/s, streaming rate at that size {:.2} GB/s",
+        r.engine_bytes_per_s / 1e9,
+        r.stream_bytes_per_s / 1e9
+    );
+    println!(
         "axial strain {:.3e}, lateral stress {:.4} MPa",
         r.axial_strain,
         r.lateral_stress / 1e6

@@ -1,0 +1,27 @@
+#!/bin/bash
+# Cost per particle-step against size and threads: runs `triax bench` on one scene at each
+# particle count, on 1 and 2 threads, one run after the other, and prints M particle-steps/s,
+# the engine's working set (engine bytes per particle x N) and the 2-thread speed-up.
+#   bash benches/scaling.sh [sand|hydrostone] [N ...]     (default: sand 1000 2000 ... 100000)
+# Each run times about 2e7 particle-steps (at least 200 steps). Where the rate falls as the
+# working set outgrows the 2 MiB L2 of a core, the cost is the arrays' streaming (docs/bench.md).
+set -u
+SCENE=${1:-sand}
+shift || true
+SIZES=${*:-1000 2000 3000 4000 6000 10000 15000 30000 100000}
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+TRIAX="$ROOT/target/release/triax"
+[ -x "$TRIAX" ] || (cd "$ROOT" && cargo build --release --bin triax) || exit 1
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+printf '%-8s %8s %12s %12s %10s\n' N "set MB" "1 thread" "2 threads" speed-up
+for n in $SIZES; do
+  steps=$(( 20000000 / n )); [ "$steps" -lt 200 ] && steps=200
+  line=$(for t in 1 2; do
+    "$TRIAX" bench --scene "$SCENE" --particles "$n" --steps "$steps" --threads "$t" --json
+  done | python3 -c 'import json,sys
+runs=[json.loads(l) for l in sys.stdin if l.startswith("{")]
+one,two=runs[0]["particle_steps_per_s"],runs[1]["particle_steps_per_s"]
+mb=runs[0]["engine_bytes_per_particle"]*runs[0]["particles"]/1e6
+print(f"{mb:8.1f} {one/1e6:12.2f} {two/1e6:12.2f} {two/one:10.2f}")')
+  printf '%-8s %s\n' "$n" "$line"
+done
