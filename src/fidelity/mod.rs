@@ -526,8 +526,8 @@ mod tests {
                 "rate 20/s",
                 "rate 5/s",
                 "rate 2.5/s",
-                "reference at 10/s",
-                "reference at 2.5/s"
+                "reference at 5/s",
+                "reference at 1.25/s"
             ]
         );
     }

@@ -119,11 +119,11 @@ fn rescale(spec: &mut TriaxialSpec, res: f64) -> Result<()> {
 pub enum Preset {
     /// Coarse and quick: about 900 balls on the 1 in x 2 in specimen.
     Fast,
-    /// The calibration default: about 1800 balls at 10/s (one hydrostone run at 300 psi: 18 s
-    /// of one core measured at a load of 5-8, about 13 s unloaded).
+    /// The calibration default: about 1800 balls at 10/s (one hydrostone run at 300 psi: about
+    /// 5 s of one core, docs/fidelity.md).
     Balanced,
-    /// The seed's Table 4.1 resolution (15102 balls) at 5/s: the fidelity reference (halving
-    /// its rate moves the hydrostone peak by under 1 %, see docs/fidelity.md).
+    /// The seed's Table 4.1 resolution (15102 balls) at 2.5/s: the fidelity reference (the rate
+    /// halvings of the hydrostone peak are in docs/fidelity.md).
     Accurate,
 }
 
@@ -142,7 +142,7 @@ struct PresetRow {
 
 /// The presets. Resolution 20.32 is Table 4.1's mean diameter 1.25 mm on the 1 in specimen;
 /// each rate keeps the inertial number I = rate d sqrt(rho / p) below 1e-3 at 300 psi
-/// (fast and balanced about 8e-4, accurate about 2e-4). Damping, safety and density scale are
+/// (fast and balanced about 8e-4, accurate about 1e-4). Damping, safety and density scale are
 /// PFC's defaults: the fidelity ladder (reports/fidelity_hydrostone_300psi.md) shows what
 /// changing them does.
 const PRESETS: [PresetRow; 3] = [
@@ -168,7 +168,7 @@ const PRESETS: [PresetRow; 3] = [
         preset: Preset::Accurate,
         name: "accurate",
         resolution: 20.32,
-        strain_rate: 5.0,
+        strain_rate: 2.5,
         density_scale: 1.0,
         damping: 0.7,
         timestep_safety: 0.8,
@@ -248,9 +248,9 @@ mod tests {
         let spec = hydrostone();
         let acc = Preset::Accurate.apply(&spec).unwrap();
         // 20.32 = 25.4 mm / 1.25 mm exactly, so radii and count are the scene's; its numerics
-        // are the preset's already, and only the rate (10/s in the scene) is halved.
+        // are the preset's already, and only the rate differs (10/s in the scene).
         assert_eq!(acc.particles, 15102);
-        assert_eq!(acc.strain_rate, 5.0);
+        assert_eq!(acc.strain_rate, 2.5);
         assert_eq!(
             TriaxialSpec {
                 strain_rate: spec.strain_rate,
