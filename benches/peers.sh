@@ -10,10 +10,11 @@
 set -u
 N=${1:-15000}; T=${2:-1}; SCENE=${3:-sand}
 case $SCENE in sand|hydrostone) ;; *) echo "SCENE must be sand or hydrostone, not $SCENE" >&2; exit 2;; esac
+case "$N$T" in ''|*[!0-9]*) echo "N and THREADS must be whole numbers, not $N and $T" >&2; exit 2;; esac
 PEERS=${PEERS_DIR:-/work/shared/peers}
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 TRIAX="$ROOT/target/release/triax"
-[ -x "$TRIAX" ] || (cd "$ROOT" && cargo build --release --bin triax) || exit 1
+(cd "$ROOT" && cargo build --release --quiet --bin triax) || exit 1
 rate() { python3 -c 'import json,sys
 for line in sys.stdin:
     line=line.strip()
@@ -21,6 +22,7 @@ for line in sys.stdin:
         print(json.loads(line)["particle_steps_per_s"]); break'; }
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 ours=$("$TRIAX" bench --scene "$SCENE" --particles "$N" --threads "$T" --steps 2000 --json | rate)
+if [ -z "$ours" ]; then echo "triax bench failed" >&2; exit 1; fi
 printf '%-10s %12.3e particle-steps/s\n' triax "$ours"
 run_peer() { # name binary script args...
   local name=$1 bin=$2; shift 2

@@ -289,8 +289,9 @@ pub fn process_cpu_s() -> f64 {
 
 /// Bytes per second (read plus write) that the current rayon pool moves through a buffer of
 /// `bytes` (at least 8 KiB) when each f64 is read, scaled and written back once per sweep, as
-/// STREAM's scale kernel: the memory (or cache) bandwidth at that size. At least 3 sweeps
-/// and 0.3 s after one untimed sweep (page faults).
+/// STREAM's scale kernel: the memory (or cache) bandwidth at that size. The buffer is shared
+/// out in 128 KiB chunks (so one under 256 KiB runs on one thread). At least 3 sweeps and
+/// 0.3 s after one untimed sweep (page faults).
 pub fn stream_bytes_per_s(bytes: usize) -> f64 {
     use rayon::prelude::*;
     let mut buf = vec![1.0f64; (bytes / 8).max(1024)];
@@ -389,7 +390,7 @@ mod tests {
     }
 
     #[test]
-    fn streaming_rate_is_finite_and_positive_at_cache_and_memory_sizes() {
+    fn streaming_rate_is_plausible_at_cache_and_memory_sizes() {
         for bytes in [0, 1 << 20, 64 << 20] {
             let rate = stream_bytes_per_s(bytes);
             // Any machine moves between 100 MB/s and 10 TB/s.

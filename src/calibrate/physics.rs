@@ -460,12 +460,19 @@ mod tests {
         assert!((d[0] - MAX_STEP).abs() < 1e-12, "{d:?}");
     }
 
+    /// The Table 4.2 fixture scene with one line replaced (which must be there).
+    fn fixture_with(line: &str, replacement: &str) -> String {
+        let text = include_str!("../../tests/fixtures/table_4_2_hydrostone.toml");
+        assert!(text.contains(line), "the fixture has no `{line}`");
+        text.replace(line, replacement)
+    }
+
     #[test]
     fn coordinates_round_trip_and_stiffnesses_keep_their_ratio() {
-        let scene: TriaxialFile = toml::from_str(
-            &include_str!("../../tests/fixtures/table_4_2_hydrostone.toml")
-                .replace("shear_strength = 4e7", "shear_strength = 2e7"),
-        )
+        let scene: TriaxialFile = toml::from_str(&fixture_with(
+            "shear_strength = 4e7",
+            "shear_strength = 2e7",
+        ))
         .unwrap();
         let free = |name: &str, lower: f64, upper: f64, scale| FreeParam {
             path: ParamPath::parse(name, "free").unwrap(),

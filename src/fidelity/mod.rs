@@ -136,7 +136,7 @@ impl Ladder {
         let base = Preset::Balanced.fidelity();
         let reference = Preset::Accurate.fidelity();
         let at_rate = |f: Fidelity, factor: f64| {
-            let rate = f.strain_rate.unwrap_or(1.0) * factor;
+            let rate = f.strain_rate.expect("every preset sets the strain rate") * factor;
             (
                 rate,
                 Fidelity {

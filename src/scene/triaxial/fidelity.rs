@@ -120,7 +120,7 @@ pub enum Preset {
     /// Coarse and quick: about 900 balls on the 1 in x 2 in specimen.
     Fast,
     /// The calibration default: about 1800 balls at 10/s (one hydrostone run at 300 psi: about
-    /// 5 s of one core, docs/fidelity.md).
+    /// 4 s of one core, docs/fidelity.md).
     Balanced,
     /// The seed's Table 4.1 resolution (15102 balls) at 2.5/s: the fidelity reference (the rate
     /// halvings of the hydrostone peak are in docs/fidelity.md).
