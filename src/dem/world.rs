@@ -17,6 +17,7 @@ use super::math::FrameRotation;
 use super::math::Vec3;
 use super::neighbors::{candidate_pairs, cell_order};
 use super::particles::ParticleSet;
+use super::team::Team;
 use super::timestep::{DEFAULT_SAFETY, TimestepMode, critical_step, scaled_inertia};
 use super::walls::Wall;
 use crate::error::{Error, Result};
@@ -24,6 +25,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 use std::marker::PhantomData;
+use std::sync::Arc;
 
 /// Interactions (or particles) per parallel work item; fixed so that partial sums, and
 /// therefore results, do not depend on the number of threads.
@@ -106,6 +108,7 @@ pub struct World<L: ContactLaw> {
     damping_work: Work,
     external_work: Work,
     wall_work: Work,
+    team: Option<Arc<Team>>,
     _law: PhantomData<L>,
 }
 
@@ -293,6 +296,7 @@ impl<L: ContactLaw> World<L> {
             damping_work: Work::default(),
             external_work: Work::default(),
             wall_work: Work::default(),
+            team: None,
             _law: PhantomData,
         })
     }
@@ -916,26 +920,41 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
+    /// The team that runs the passes of a step: as many threads as the rayon pool the world
+    /// is stepped in, one (no helper thread) while a single chunk holds every particle.
+    fn team(&mut self) -> Arc<Team> {
+        let threads = if self.particles.len() > CHUNK {
+            rayon::current_num_threads()
+        } else {
+            1
+        };
+        match &self.team {
+            Some(team) if team.threads() == threads => Arc::clone(team),
+            _ => Arc::clone(self.team.insert(Arc::new(Team::new(threads)))),
+        }
+    }
+
     /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state or a
     /// particle that moved more than its radius in the step (an unstable timestep).
     pub fn step(&mut self) -> Result<()> {
         self.prepare()?;
         let dt = self.dt;
         let energy = self.params.track_energy;
+        let team = self.team();
         let (contact, bond) = if energy {
-            self.contact_pass::<true>(dt)
+            self.contact_pass::<true>(&team, dt)
         } else {
-            self.contact_pass::<false>(dt)
+            self.contact_pass::<false>(&team, dt)
         };
         let wall = match (self.walls.is_empty(), energy) {
             (true, _) => PassSums::default(),
-            (false, true) => self.wall_pass::<true>(dt),
-            (false, false) => self.wall_pass::<false>(dt),
+            (false, true) => self.wall_pass::<true>(&team, dt),
+            (false, false) => self.wall_pass::<false>(&team, dt),
         };
         let motion = if energy {
-            self.motion_pass::<true>(dt)
+            self.motion_pass::<true>(&team, dt)
         } else {
-            self.motion_pass::<false>(dt)
+            self.motion_pass::<false>(&team, dt)
         };
         if !motion.bad.is_empty() {
             let ids: Vec<u32> = motion.bad.iter().map(|&q| self.particles.id[q]).collect();
@@ -994,7 +1013,7 @@ impl<L: ContactLaw> World<L> {
     /// slot's force record holds both; A's share is summed into `particles.force` and
     /// `torque` as the pass goes (slot order), B's is left in the record. Returns the contact
     /// and the bond sums apart.
-    fn contact_pass<const ENERGY: bool>(&mut self, dt: f64) -> (PassSums, PassSums) {
+    fn contact_pass<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> (PassSums, PassSums) {
         let n = self.particles.len();
         let mut acc_f = std::mem::take(&mut self.particles.force);
         let mut acc_t = std::mem::take(&mut self.particles.torque);
@@ -1019,14 +1038,15 @@ impl<L: ContactLaw> World<L> {
             })
             .collect();
         let bonds = split_at_ends(&mut self.bonds, bond_ends.into_iter());
-        let parts: Vec<(PassSums, PassSums)> = states
-            .into_par_iter()
+        let chunks: Vec<_> = states
+            .into_iter()
             .zip(forces)
             .zip(bonds)
-            .zip(acc_f.par_chunks_mut(CHUNK))
-            .zip(acc_t.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, ((((states, forces), bonds), fa), ta))| {
+            .zip(acc_f.chunks_mut(CHUNK))
+            .zip(acc_t.chunks_mut(CHUNK))
+            .collect();
+        let parts: Vec<(PassSums, PassSums)> =
+            team.map(chunks, |c, ((((states, forces), bonds), fa), ta)| {
                 let mut sums = PassSums::default();
                 let mut bond_sums = PassSums::default();
                 let p0 = c * CHUNK;
@@ -1161,77 +1181,75 @@ impl<L: ContactLaw> World<L> {
                     }
                 }
                 (sums, bond_sums)
-            })
-            .collect();
+            });
         self.particles.force = acc_f;
         self.particles.torque = acc_t;
         let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
         (PassSums::merge(contact), PassSums::merge(bond))
     }
 
-    fn wall_pass<const ENERGY: bool>(&mut self, dt: f64) -> PassSums {
+    fn wall_pass<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> PassSums {
         let p = &self.particles;
         let walls = &self.walls;
         let wall_pairs = &self.wall_pairs;
         let contact_bonds = &self.contact_bonds;
         let nm = self.materials.len();
         let (time, step) = (self.time, self.step_count);
-        let parts: Vec<PassSums> = self
+        let chunks: Vec<_> = self
             .wall_contacts
             .states
-            .par_chunks_mut(CHUNK)
-            .zip(self.wall_contacts.forces.par_chunks_mut(CHUNK))
-            .map(|(states, forces)| {
-                let mut sums = PassSums::default();
-                for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
-                    let (i, w) = (st.i as usize, st.j as usize);
-                    let wall = &walls[w];
-                    let (n, dist) = wall.geometry(p.pos[i]);
-                    let r = p.radius[i];
-                    let overlap = r - dist;
-                    if overlap <= 0.0 && st.bond.is_none() && st.overlap <= 0.0 {
-                        // Apart now and at the last update: the record is already zero.
-                        continue;
-                    }
-                    let arm = n * (r - 0.5 * overlap);
-                    let arm_old = st.normal * (r - 0.5 * st.overlap);
-                    let kin = Kinematics {
-                        normal: n,
-                        overlap,
-                        rel_vel: wall.surface_velocity(n) - (p.vel[i] + p.spin[i].cross(&arm)),
-                        rel_vel_old: if ENERGY && st.overlap.is_finite() {
-                            wall.surface_velocity(st.normal)
-                                - (p.vel[i] + p.spin[i].cross(&arm_old))
-                        } else {
-                            Vec3::zeros()
-                        },
-                        twist_rate: 0.5 * p.spin[i].dot(&n),
-                        r_eff: wall.effective_radius(r),
-                        m_eff: p.inertial_mass[i],
-                    };
-                    let pair = &wall_pairs[w * nm + p.material[i] as usize];
-                    let o = update_contact::<L, ENERGY>(pair, &kin, st, contact_bonds, dt);
-                    *out = PairForce {
-                        force: o.force,
-                        torque: arm.cross(&(-o.force)),
-                    };
-                    sums.add_contact(&o);
-                    if let Some((kind, tensile, shear)) = o.crack {
-                        sums.cracks.push(Crack {
-                            kind,
-                            bond: BondType::Contact,
-                            position: to_array(p.pos[i] + arm),
-                            time,
-                            step,
-                            particles: [p.id[i], u32::MAX],
-                            tensile,
-                            shear,
-                        });
-                    }
-                }
-                sums
-            })
+            .chunks_mut(CHUNK)
+            .zip(self.wall_contacts.forces.chunks_mut(CHUNK))
             .collect();
+        let parts: Vec<PassSums> = team.map(chunks, |_, (states, forces)| {
+            let mut sums = PassSums::default();
+            for (st, out) in states.iter_mut().zip(forces.iter_mut()) {
+                let (i, w) = (st.i as usize, st.j as usize);
+                let wall = &walls[w];
+                let (n, dist) = wall.geometry(p.pos[i]);
+                let r = p.radius[i];
+                let overlap = r - dist;
+                if overlap <= 0.0 && st.bond.is_none() && st.overlap <= 0.0 {
+                    // Apart now and at the last update: the record is already zero.
+                    continue;
+                }
+                let arm = n * (r - 0.5 * overlap);
+                let arm_old = st.normal * (r - 0.5 * st.overlap);
+                let kin = Kinematics {
+                    normal: n,
+                    overlap,
+                    rel_vel: wall.surface_velocity(n) - (p.vel[i] + p.spin[i].cross(&arm)),
+                    rel_vel_old: if ENERGY && st.overlap.is_finite() {
+                        wall.surface_velocity(st.normal) - (p.vel[i] + p.spin[i].cross(&arm_old))
+                    } else {
+                        Vec3::zeros()
+                    },
+                    twist_rate: 0.5 * p.spin[i].dot(&n),
+                    r_eff: wall.effective_radius(r),
+                    m_eff: p.inertial_mass[i],
+                };
+                let pair = &wall_pairs[w * nm + p.material[i] as usize];
+                let o = update_contact::<L, ENERGY>(pair, &kin, st, contact_bonds, dt);
+                *out = PairForce {
+                    force: o.force,
+                    torque: arm.cross(&(-o.force)),
+                };
+                sums.add_contact(&o);
+                if let Some((kind, tensile, shear)) = o.crack {
+                    sums.cracks.push(Crack {
+                        kind,
+                        bond: BondType::Contact,
+                        position: to_array(p.pos[i] + arm),
+                        time,
+                        step,
+                        particles: [p.id[i], u32::MAX],
+                        tensile,
+                        shear,
+                    });
+                }
+            }
+            sums
+        });
         // Per-wall measurements, summed serially in contact order (deterministic).
         for w in &mut self.walls {
             w.force = Vec3::zeros();
@@ -1268,7 +1286,7 @@ impl<L: ContactLaw> World<L> {
         PassSums::merge(parts)
     }
 
-    fn motion_pass<const ENERGY: bool>(&mut self, dt: f64) -> MotionSums {
+    fn motion_pass<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> MotionSums {
         let params = self.params;
         let contacts = &self.contacts;
         let walls = &self.wall_contacts;
@@ -1283,16 +1301,16 @@ impl<L: ContactLaw> World<L> {
             &p.ext_force,
             &p.ext_torque,
         );
-        let parts: Vec<MotionSums> = (
-            p.pos.par_chunks_mut(CHUNK),
-            p.vel.par_chunks_mut(CHUNK),
-            p.spin.par_chunks_mut(CHUNK),
-            p.force.par_chunks_mut(CHUNK),
-            p.torque.par_chunks_mut(CHUNK),
-        )
-            .into_par_iter()
-            .enumerate()
-            .map(|(c, (pos, vel, spin, force, torque))| {
+        let chunks: Vec<_> = p
+            .pos
+            .chunks_mut(CHUNK)
+            .zip(p.vel.chunks_mut(CHUNK))
+            .zip(p.spin.chunks_mut(CHUNK))
+            .zip(p.force.chunks_mut(CHUNK))
+            .zip(p.torque.chunks_mut(CHUNK))
+            .collect();
+        let parts: Vec<MotionSums> =
+            team.map(chunks, |c, ((((pos, vel), spin), force), torque)| {
                 let mut s = MotionSums::default();
                 for k in 0..pos.len() {
                     let q = c * CHUNK + k;
@@ -1353,8 +1371,7 @@ impl<L: ContactLaw> World<L> {
                     s.max_disp2 = s.max_disp2.max(d2);
                 }
                 s
-            })
-            .collect();
+            });
         let mut total = MotionSums::default();
         for s in parts {
             total.kinetic += s.kinetic;
