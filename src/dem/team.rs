@@ -10,7 +10,11 @@
 //! on one. rayon offers no setting for this; a team does one thing: run `f(c)` for
 //! `c in 0..n` across its threads and return when all are done.
 //!
-//! Helpers spin for up to [`SPIN_LIMIT`] after a pass, then park until the next one.
+//! Each thread owns a contiguous block of a pass's indices and takes them from the front;
+//! one that runs out takes from the back of another's block. So a thread keeps to the same
+//! chunks pass after pass (their particles and force records stay in its core's cache) and
+//! the load still balances. Helpers spin for up to [`SPIN_LIMIT`] after a pass, then park
+//! until the next one.
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::SeqCst};
@@ -27,7 +31,6 @@ type Payload = Box<dyn std::any::Any + Send>;
 #[derive(Clone, Copy)]
 struct Job {
     f: *const (dyn Fn(usize) + Sync),
-    n: usize,
 }
 
 // SAFETY: `f` points to a `Sync` closure, so calling it from another thread is allowed; the
@@ -39,8 +42,8 @@ struct Shared {
     /// Bumped to publish a pass (or the stop).
     generation: AtomicU64,
     job: Mutex<Option<Job>>,
-    /// Next index to claim.
-    next: AtomicUsize,
+    /// Each thread's block of the current pass (thread 0 is the caller), see [`Block`].
+    blocks: Vec<AtomicU64>,
     /// Helpers done with the current pass.
     arrived: AtomicUsize,
     /// One flag per helper: parked (or about to park).
@@ -71,7 +74,7 @@ impl Team {
         let shared = Arc::new(Shared {
             generation: AtomicU64::new(0),
             job: Mutex::new(None),
-            next: AtomicUsize::new(0),
+            blocks: (0..=helpers).map(|_| AtomicU64::new(0)).collect(),
             arrived: AtomicUsize::new(0),
             parked: (0..helpers).map(|_| AtomicBool::new(false)).collect(),
             stop: AtomicBool::new(false),
@@ -111,8 +114,11 @@ impl Team {
         // generation, and this function does not return (or unwind) before every helper
         // has arrived, that is, has stopped calling it; the job is cleared before return.
         let erased: *const (dyn Fn(usize) + Sync + 'static) = unsafe { std::mem::transmute(f) };
-        *s.job.lock().unwrap_or_else(|e| e.into_inner()) = Some(Job { f: erased, n });
-        s.next.store(0, SeqCst);
+        *s.job.lock().unwrap_or_else(|e| e.into_inner()) = Some(Job { f: erased });
+        let threads = s.blocks.len();
+        for (k, block) in s.blocks.iter().enumerate() {
+            block.store(Block::pack(k * n / threads, (k + 1) * n / threads), SeqCst);
+        }
         s.arrived.store(0, SeqCst);
         s.generation.fetch_add(1, SeqCst);
         for (k, parked) in s.parked.iter().enumerate() {
@@ -120,7 +126,7 @@ impl Team {
                 self.helpers[k].thread().unpark();
             }
         }
-        claim(s, n, f);
+        claim(s, 0, f);
         while s.arrived.load(SeqCst) < self.helpers.len() {
             std::hint::spin_loop();
         }
@@ -175,19 +181,49 @@ impl Drop for Team {
     }
 }
 
-/// Claims indices of the current pass until none are left, calling `f` on each; the first
-/// panic is kept for the caller.
-fn claim(s: &Shared, n: usize, f: &(dyn Fn(usize) + Sync)) {
-    loop {
-        let c = s.next.fetch_add(1, SeqCst);
-        if c >= n {
-            return;
+/// A block of indices `front..back` packed in one atomic word (front low, back high), so
+/// that its owner and a thief claim from it without a lock.
+struct Block;
+
+impl Block {
+    fn pack(front: usize, back: usize) -> u64 {
+        front as u64 | (back as u64) << 32
+    }
+
+    /// Claims the block's first index (`from_back`: its last), if any is left.
+    fn take(block: &AtomicU64, from_back: bool) -> Option<usize> {
+        let mut word = block.load(SeqCst);
+        loop {
+            let (front, back) = ((word & 0xffff_ffff) as usize, (word >> 32) as usize);
+            if front >= back {
+                return None;
+            }
+            let (taken, rest) = if from_back {
+                (back - 1, Block::pack(front, back - 1))
+            } else {
+                (front, Block::pack(front + 1, back))
+            };
+            match block.compare_exchange_weak(word, rest, SeqCst, SeqCst) {
+                Ok(_) => return Some(taken),
+                Err(now) => word = now,
+            }
         }
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| f(c))) {
-            s.panic
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .get_or_insert(payload);
+    }
+}
+
+/// Thread `k`'s part of the current pass: its own block from the front, then the others'
+/// from the back, calling `f` on each index; the first panic is kept for the caller.
+fn claim(s: &Shared, k: usize, f: &(dyn Fn(usize) + Sync)) {
+    let threads = s.blocks.len();
+    let others = (1..threads).map(|d| ((k + d) % threads, true));
+    for (b, from_back) in std::iter::once((k, false)).chain(others) {
+        while let Some(c) = Block::take(&s.blocks[b], from_back) {
+            if let Err(payload) = catch_unwind(AssertUnwindSafe(|| f(c))) {
+                s.panic
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(payload);
+            }
         }
     }
 }
@@ -222,7 +258,7 @@ fn helper(s: &Shared, k: usize) {
         if let Some(job) = job {
             // SAFETY: see `Team::run`: the pass is live until this helper arrives.
             let f = unsafe { &*job.f };
-            claim(s, job.n, f);
+            claim(s, k + 1, f);
         }
         s.arrived.fetch_add(1, SeqCst);
     }
@@ -254,8 +290,12 @@ mod tests {
         team.run(4, &|c| {
             sum.fetch_add(c, SeqCst);
         });
-        thread::sleep(SPIN_LIMIT * 4);
-        assert!(team.shared.parked[0].load(SeqCst), "idle helper parks");
+        // The helper parks once it has spun SPIN_LIMIT (it may be scheduled late).
+        let since = Instant::now();
+        while !team.shared.parked[0].load(SeqCst) {
+            assert!(since.elapsed() < Duration::from_secs(10), "idle helper parks");
+            thread::sleep(SPIN_LIMIT);
+        }
         team.run(4, &|c| {
             sum.fetch_add(c, SeqCst);
         });

@@ -3,7 +3,8 @@
 //! parallel over chunks of whole particles, A's share summed as the pass goes, B's left in a
 //! flat per-contact record, then the ball-wall forces, (3) each particle gathers the rest in
 //! a fixed order, adds damping and moves (leapfrog), (4) walls move, (5) energies are
-//! booked. Results are bitwise identical for any thread count.
+//! booked. Passes (2) and (3) run on the world's [`Team`] (as many threads as the rayon pool
+//! it is stepped in), chunk by chunk; results are bitwise identical for any thread count.
 
 use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
