@@ -11,9 +11,11 @@
 //! `c in 0..n` across its threads and return when all are done.
 //!
 //! Each thread owns a contiguous block of a pass's indices and takes them from the front;
-//! one that runs out takes from the back of another's block. So a thread keeps to the same
-//! chunks pass after pass (their particles and force records stay in its core's cache) and
-//! the load still balances. Helpers spin for up to [`SPIN_LIMIT`] after a pass, then park
+//! one that runs out takes from the back of another's block. So, in passes of the same
+//! length (the contact and the motion pass: one chunk per 512 particles), a thread keeps to
+//! the same chunks pass after pass (their particles and force records stay in its core's
+//! cache), and the load still balances. A helper that is late for a pass (parked, or off
+//! its core) simply misses it: the others take its block. Helpers spin for up to [`SPIN_LIMIT`] after a pass, then park
 //! until the next one.
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
@@ -44,8 +46,8 @@ struct Shared {
     job: Mutex<Option<Job>>,
     /// Each thread's block of the current pass (thread 0 is the caller), see [`Block`].
     blocks: Vec<AtomicU64>,
-    /// Helpers done with the current pass.
-    arrived: AtomicUsize,
+    /// Helpers that joined the current pass and have not left it.
+    active: AtomicUsize,
     /// One flag per helper: parked (or about to park).
     parked: Vec<AtomicBool>,
     stop: AtomicBool,
@@ -68,25 +70,25 @@ impl std::fmt::Debug for Team {
 
 impl Team {
     /// A team of `threads` threads in all: the caller of [`Team::run`] and `threads - 1`
-    /// helpers (at least none).
+    /// helpers (fewer if the system refuses to start more; none for `threads <= 1`).
     pub fn new(threads: usize) -> Self {
         let helpers = threads.saturating_sub(1);
         let shared = Arc::new(Shared {
             generation: AtomicU64::new(0),
             job: Mutex::new(None),
             blocks: (0..=helpers).map(|_| AtomicU64::new(0)).collect(),
-            arrived: AtomicUsize::new(0),
+            active: AtomicUsize::new(0),
             parked: (0..helpers).map(|_| AtomicBool::new(false)).collect(),
             stop: AtomicBool::new(false),
             panic: Mutex::new(None),
         });
         let helpers = (0..helpers)
-            .map(|k| {
+            .map_while(|k| {
                 let shared = Arc::clone(&shared);
                 thread::Builder::new()
                     .name(format!("triax-team-{}", k + 1))
                     .spawn(move || helper(&shared, k))
-                    .expect("spawning a team thread")
+                    .ok()
             })
             .collect();
         Team {
@@ -102,24 +104,28 @@ impl Team {
     }
 
     /// Calls `f(c)` once for every `c` in `0..n`, spread over the team, and returns when all
-    /// calls have returned. A panic in `f` is raised again here, after the pass has ended.
+    /// calls have returned. A panic in `f` is raised again here once the pass has ended (at
+    /// once, with the rest of the pass skipped, when the caller runs it alone: no helpers or
+    /// `n <= 1`). `f` must not call `run` on the same team (it would wait for itself).
     pub fn run(&self, n: usize, f: &(dyn Fn(usize) + Sync)) {
         if self.helpers.is_empty() || n <= 1 {
             (0..n).for_each(f);
             return;
         }
-        let _busy = self.busy.lock().unwrap_or_else(|e| e.into_inner());
+        assert!(n <= u32::MAX as usize, "a pass of {n} chunks");
+        let _busy = lock(&self.busy);
         let s = &*self.shared;
-        // SAFETY: the erased closure is dereferenced only by helpers that saw this pass's
-        // generation, and this function does not return (or unwind) before every helper
-        // has arrived, that is, has stopped calling it; the job is cleared before return.
-        let erased: *const (dyn Fn(usize) + Sync + 'static) = unsafe { std::mem::transmute(f) };
-        *s.job.lock().unwrap_or_else(|e| e.into_inner()) = Some(Job { f: erased });
         let threads = s.blocks.len();
         for (k, block) in s.blocks.iter().enumerate() {
             block.store(Block::pack(k * n / threads, (k + 1) * n / threads), SeqCst);
         }
-        s.arrived.store(0, SeqCst);
+        // SAFETY: a helper dereferences the erased closure only after joining the pass, which
+        // it can do only while `job` holds it; `PassEnd` (dropped on every way out of this
+        // function, unwinding included) clears `job` and waits until every helper that
+        // joined has left, so no use outlives `f`.
+        let erased: *const (dyn Fn(usize) + Sync + 'static) = unsafe { std::mem::transmute(f) };
+        *lock(&s.job) = Some(Job { f: erased });
+        let end = PassEnd(s);
         s.generation.fetch_add(1, SeqCst);
         for (k, parked) in s.parked.iter().enumerate() {
             if parked.load(SeqCst) {
@@ -127,11 +133,8 @@ impl Team {
             }
         }
         claim(s, 0, f);
-        while s.arrived.load(SeqCst) < self.helpers.len() {
-            std::hint::spin_loop();
-        }
-        *s.job.lock().unwrap_or_else(|e| e.into_inner()) = None;
-        if let Some(payload) = s.panic.lock().unwrap_or_else(|e| e.into_inner()).take() {
+        drop(end);
+        if let Some(payload) = lock(&s.panic).take() {
             resume_unwind(payload);
         }
     }
@@ -151,7 +154,7 @@ impl Team {
             .map(|i| Mutex::new((Some(i), None)))
             .collect();
         self.run(slots.len(), &|c| {
-            let mut slot = slots[c].lock().unwrap_or_else(|e| e.into_inner());
+            let mut slot = lock(&slots[c]);
             let item = slot.0.take().expect("each chunk is claimed once");
             slot.1 = Some(f(c, item));
         });
@@ -167,6 +170,27 @@ impl Team {
     }
 }
 
+/// A world's team, made on first use; a clone of the world starts without one (worlds
+/// stepped on different threads must not queue behind each other's passes).
+#[derive(Debug, Default)]
+pub struct TeamSlot(Option<(usize, Arc<Team>)>);
+
+impl Clone for TeamSlot {
+    fn clone(&self) -> Self {
+        TeamSlot(None)
+    }
+}
+
+impl TeamSlot {
+    /// The team of `threads` threads, made (or remade, if the count changed) here.
+    pub fn get(&mut self, threads: usize) -> Arc<Team> {
+        match &self.0 {
+            Some((asked, team)) if *asked == threads => Arc::clone(team),
+            _ => Arc::clone(&self.0.insert((threads, Arc::new(Team::new(threads)))).1),
+        }
+    }
+}
+
 impl Drop for Team {
     fn drop(&mut self) {
         self.shared.stop.store(true, SeqCst);
@@ -175,7 +199,8 @@ impl Drop for Team {
             h.thread().unpark();
         }
         for h in self.helpers.drain(..) {
-            // A helper never panics itself (panics in `f` are caught).
+            // Panics in `f` are caught; a helper ends early only if a caught panic's payload
+            // panics when dropped, and then there is nothing left to report.
             let _ = h.join();
         }
     }
@@ -219,10 +244,7 @@ fn claim(s: &Shared, k: usize, f: &(dyn Fn(usize) + Sync)) {
     for (b, from_back) in std::iter::once((k, false)).chain(others) {
         while let Some(c) = Block::take(&s.blocks[b], from_back) {
             if let Err(payload) = catch_unwind(AssertUnwindSafe(|| f(c))) {
-                s.panic
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .get_or_insert(payload);
+                lock(&s.panic).get_or_insert(payload);
             }
         }
     }
@@ -254,14 +276,55 @@ fn helper(s: &Shared, k: usize) {
         if s.stop.load(SeqCst) {
             return;
         }
-        let job = *s.job.lock().unwrap_or_else(|e| e.into_inner());
+        // Join the pass if it is still on (a late helper may find it over, or find a later
+        // one: either is fine, the blocks belong to whatever pass `job` holds).
+        let job = {
+            let job = lock(&s.job);
+            if job.is_some() {
+                s.active.fetch_add(1, SeqCst);
+            }
+            *job
+        };
         if let Some(job) = job {
-            // SAFETY: see `Team::run`: the pass is live until this helper arrives.
+            let _leave = Leave(s);
+            // SAFETY: see `Team::run`: the pass outlives every helper that joined it.
             let f = unsafe { &*job.f };
             claim(s, k + 1, f);
         }
-        s.arrived.fetch_add(1, SeqCst);
     }
+}
+
+/// Ends a pass on drop: no helper joins any more, and the ones that joined have left.
+struct PassEnd<'a>(&'a Shared);
+
+impl Drop for PassEnd<'_> {
+    fn drop(&mut self) {
+        *lock(&self.0.job) = None;
+        let since = Instant::now();
+        while self.0.active.load(SeqCst) > 0 {
+            // Usually a few microseconds; a helper that lost its core takes longer, so
+            // give the core back after a while.
+            if since.elapsed() < SPIN_LIMIT {
+                std::hint::spin_loop();
+            } else {
+                thread::yield_now();
+            }
+        }
+    }
+}
+
+/// A helper leaving its pass (on drop, so also if it unwinds).
+struct Leave<'a>(&'a Shared);
+
+impl Drop for Leave<'_> {
+    fn drop(&mut self) {
+        self.0.active.fetch_sub(1, SeqCst);
+    }
+}
+
+/// Locks `m`, ignoring poisoning (every value guarded here stays valid if a holder panics).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 #[cfg(test)]
@@ -284,6 +347,58 @@ mod tests {
     }
 
     #[test]
+    fn uneven_work_is_shared_and_map_keeps_chunk_order() {
+        let team = Team::new(3);
+        // The last block is the heaviest, so the others must steal from it.
+        let items: Vec<u64> = (0..60).collect();
+        let out = team.map(items, |c, x| {
+            let spins = if c >= 40 { 20_000 } else { 10 };
+            (0..spins).fold(x, |a, k| std::hint::black_box(a ^ k))
+                ^ (0..spins).fold(0, |a, k| a ^ k)
+        });
+        assert_eq!(out, (0..60).collect::<Vec<u64>>());
+    }
+
+    #[test]
+    fn two_callers_share_a_team_one_pass_at_a_time() {
+        let team = Team::new(2);
+        let count = AtomicUsize::new(0);
+        thread::scope(|scope| {
+            for _ in 0..2 {
+                scope.spawn(|| {
+                    for _ in 0..200 {
+                        team.run(16, &|_| {
+                            count.fetch_add(1, SeqCst);
+                        });
+                    }
+                });
+            }
+        });
+        assert_eq!(count.load(SeqCst), 2 * 200 * 16);
+    }
+
+    #[test]
+    fn a_panic_on_a_helper_reaches_the_caller() {
+        let team = Team::new(2);
+        let on_helper = || {
+            thread::current()
+                .name()
+                .is_some_and(|n| n.starts_with("triax-team"))
+        };
+        let caught = catch_unwind(AssertUnwindSafe(|| {
+            // Slow indices, so that the helper joins; it panics on the first it takes.
+            team.run(40, &|_| {
+                thread::sleep(Duration::from_millis(1));
+                assert!(!on_helper(), "helper index");
+            });
+        }));
+        assert!(
+            caught.is_err(),
+            "the helper's panic is raised in the caller"
+        );
+    }
+
+    #[test]
     fn parked_helpers_wake_for_the_next_pass() {
         let team = Team::new(2);
         let sum = AtomicUsize::new(0);
@@ -293,7 +408,10 @@ mod tests {
         // The helper parks once it has spun SPIN_LIMIT (it may be scheduled late).
         let since = Instant::now();
         while !team.shared.parked[0].load(SeqCst) {
-            assert!(since.elapsed() < Duration::from_secs(10), "idle helper parks");
+            assert!(
+                since.elapsed() < Duration::from_secs(10),
+                "idle helper parks"
+            );
             thread::sleep(SPIN_LIMIT);
         }
         team.run(4, &|c| {

@@ -3,8 +3,9 @@
 //! parallel over chunks of whole particles, A's share summed as the pass goes, B's left in a
 //! flat per-contact record, then the ball-wall forces, (3) each particle gathers the rest in
 //! a fixed order, adds damping and moves (leapfrog), (4) walls move, (5) energies are
-//! booked. Passes (2) and (3) run on the world's [`Team`] (as many threads as the rayon pool
-//! it is stepped in), chunk by chunk; results are bitwise identical for any thread count.
+//! booked. Passes (2) and (3) run on the world's [`Team`] chunk by chunk (as many threads as
+//! the rayon pool it is stepped in; the calling thread alone up to 512 particles); results
+//! are bitwise identical for any thread count.
 
 use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
@@ -18,7 +19,7 @@ use super::math::FrameRotation;
 use super::math::Vec3;
 use super::neighbors::{candidate_pairs, cell_order};
 use super::particles::ParticleSet;
-use super::team::Team;
+use super::team::{Team, TeamSlot};
 use super::timestep::{DEFAULT_SAFETY, TimestepMode, critical_step, scaled_inertia};
 use super::walls::Wall;
 use crate::error::{Error, Result};
@@ -109,7 +110,7 @@ pub struct World<L: ContactLaw> {
     damping_work: Work,
     external_work: Work,
     wall_work: Work,
-    team: Option<Arc<Team>>,
+    team: TeamSlot,
     _law: PhantomData<L>,
 }
 
@@ -297,7 +298,7 @@ impl<L: ContactLaw> World<L> {
             damping_work: Work::default(),
             external_work: Work::default(),
             wall_work: Work::default(),
-            team: None,
+            team: TeamSlot::default(),
             _law: PhantomData,
         })
     }
@@ -929,10 +930,7 @@ impl<L: ContactLaw> World<L> {
         } else {
             1
         };
-        match &self.team {
-            Some(team) if team.threads() == threads => Arc::clone(team),
-            _ => Arc::clone(self.team.insert(Arc::new(Team::new(threads)))),
-        }
+        self.team.get(threads)
     }
 
     /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state or a

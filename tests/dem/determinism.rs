@@ -1,5 +1,5 @@
 //! Determinism: the same bonded, walled, frictional scene gives bitwise-identical states,
-//! energies and crack logs on one and on two threads (fixed work chunks, gathered sums).
+//! energies and crack logs on one, two and three threads (fixed work chunks, gathered sums).
 
 use rand::{Rng, SeedableRng};
 use triax::dem::{
@@ -87,16 +87,19 @@ fn run_on(threads: usize) -> World<Linear> {
 }
 
 #[test]
-fn one_and_two_threads_give_bitwise_identical_results() {
+fn one_two_and_three_threads_give_bitwise_identical_results() {
     let a = run_on(1);
-    let b = run_on(2);
     assert!(!a.cracks.is_empty(), "the scene should break bonds");
-    assert_eq!(a.particles.pos, b.particles.pos);
-    assert_eq!(a.particles.vel, b.particles.vel);
-    assert_eq!(a.particles.spin, b.particles.spin);
-    assert_eq!(a.energy(), b.energy());
-    assert_eq!(a.cracks, b.cracks);
-    assert_eq!(a.walls, b.walls);
+    // Three threads on two cores: helpers lose their core and miss passes, others steal.
+    for threads in [2, 3] {
+        let b = run_on(threads);
+        assert_eq!(a.particles.pos, b.particles.pos, "{threads} threads");
+        assert_eq!(a.particles.vel, b.particles.vel);
+        assert_eq!(a.particles.spin, b.particles.spin);
+        assert_eq!(a.energy(), b.energy());
+        assert_eq!(a.cracks, b.cracks);
+        assert_eq!(a.walls, b.walls);
+    }
 }
 
 #[test]
