@@ -15,8 +15,8 @@
 //! length (the contact and the motion pass: one chunk per 512 particles), a thread keeps to
 //! the same chunks pass after pass (their particles and force records stay in its core's
 //! cache), and the load still balances. A helper that is late for a pass (parked, or off
-//! its core) simply misses it: the others take its block. Helpers spin for up to [`SPIN_LIMIT`] after a pass, then park
-//! until the next one.
+//! its core) simply misses it: the others take its block. Helpers spin for up to
+//! [`SPIN_LIMIT`] after a pass, then park until the next one.
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::SeqCst};
