@@ -7,6 +7,7 @@
 //! 4. shearing: top platen at a constant axial strain rate, cylinder still servoed. Only
 //!    this phase is timed.
 
+use crate::dem::team::Team;
 use crate::dem::{
     Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, Vec3, Wall, WallShape,
     World,
@@ -287,17 +288,19 @@ pub fn process_cpu_s() -> f64 {
     (tick(11) + tick(12)) / 100.0
 }
 
-/// Bytes per second (read plus write) that the current rayon pool moves through a buffer of
-/// `bytes` (at least 8 KiB) when each f64 is read, scaled and written back once per sweep, as
-/// STREAM's scale kernel: the memory (or cache) bandwidth at that size. The buffer is shared
-/// out in 128 KiB chunks (so one under 256 KiB runs on one thread). At least 3 sweeps and
-/// 0.3 s after one untimed sweep (page faults).
-pub fn stream_bytes_per_s(bytes: usize) -> f64 {
-    use rayon::prelude::*;
+/// Bytes per second (read plus write) that a team of `threads` threads (as the engine's
+/// passes run on) moves through a buffer of `bytes` (at least 8 KiB) when each f64 is read,
+/// scaled and written back once per sweep, as STREAM's scale kernel: the memory (or cache)
+/// bandwidth at that size. The buffer is shared out in 128 KiB chunks (so one of 128 KiB or
+/// less runs on one thread). At least 3 sweeps and 0.3 s after one untimed sweep (page
+/// faults).
+pub fn stream_bytes_per_s(bytes: usize, threads: usize) -> f64 {
+    let team = Team::new(threads);
     let mut buf = vec![1.0f64; (bytes / 8).max(1024)];
     let sweep = |buf: &mut [f64]| {
-        buf.par_chunks_mut(1 << 14)
-            .for_each(|c| c.iter_mut().for_each(|x| *x = *x * 0.999_999 + 1e-9));
+        team.map(buf.chunks_mut(1 << 14).collect(), |_, c| {
+            c.iter_mut().for_each(|x| *x = *x * 0.999_999 + 1e-9)
+        });
     };
     sweep(&mut buf);
     let t0 = Instant::now();
@@ -358,7 +361,7 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
             engine_bytes_per_particle: w.memory_bytes() as f64 / n as f64,
             peak_rss_bytes: peak_rss_bytes(),
             engine_bytes_per_s: w.memory_bytes() as f64 * steps as f64 / run_s,
-            stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes()),
+            stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes(), threads),
             axial_strain: 1.0 - platen_gap(&w) / h0,
             lateral_stress: lateral_stress(&w),
         })
@@ -392,7 +395,7 @@ mod tests {
     #[test]
     fn streaming_rate_is_plausible_at_cache_and_memory_sizes() {
         for bytes in [0, 1 << 20, 64 << 20] {
-            let rate = stream_bytes_per_s(bytes);
+            let rate = stream_bytes_per_s(bytes, 2);
             // Any machine moves between 100 MB/s and 10 TB/s.
             assert!(
                 rate.is_finite() && (1e8..1e13).contains(&rate),

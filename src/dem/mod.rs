@@ -34,7 +34,7 @@ pub mod material;
 pub mod math;
 pub mod neighbors;
 pub mod particles;
-mod team;
+pub mod team;
 pub mod timestep;
 pub mod walls;
 pub mod world;

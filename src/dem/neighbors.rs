@@ -3,51 +3,48 @@
 //! displacement since the last build exceeds half the skin, so no contact can be missed.
 
 use super::math::Vec3;
-use rayon::prelude::*;
+use super::team::Team;
 
 /// Particles per parallel work item (fixed, so the output order never depends on threads).
 const CHUNK: usize = 512;
 
-/// Sorted, unique pairs (i < j) with gap below `skin` (m).
-pub fn candidate_pairs(pos: &[Vec3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
+/// Sorted, unique pairs (i < j) with gap below `skin` (m), searched on `team`.
+pub fn candidate_pairs(team: &Team, pos: &[Vec3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     let n = pos.len();
     if n < 2 {
         return Vec::new();
     }
     let grid = Grid::new(pos, radius, skin);
-    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let mut out = Vec::new();
-            let mut mine = Vec::new();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                mine.clear();
-                let ci = grid.cell_of(pos[i]);
-                for dz in -1i64..=1 {
-                    for dy in -1i64..=1 {
-                        for dx in -1i64..=1 {
-                            let Some(cell) = grid.neighbour(ci, dx, dy, dz) else {
+    let chunks: Vec<Vec<(u32, u32)>> = team.map((0..n.div_ceil(CHUNK)).collect(), |c, _| {
+        let mut out = Vec::new();
+        let mut mine = Vec::new();
+        for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+            mine.clear();
+            let ci = grid.cell_of(pos[i]);
+            for dz in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let Some(cell) = grid.neighbour(ci, dx, dy, dz) else {
+                            continue;
+                        };
+                        for &j in grid.members(cell) {
+                            let j = j as usize;
+                            if j <= i {
                                 continue;
-                            };
-                            for &j in grid.members(cell) {
-                                let j = j as usize;
-                                if j <= i {
-                                    continue;
-                                }
-                                let reach = radius[i] + radius[j] + skin;
-                                if (pos[j] - pos[i]).norm_squared() < reach * reach {
-                                    mine.push(j as u32);
-                                }
+                            }
+                            let reach = radius[i] + radius[j] + skin;
+                            if (pos[j] - pos[i]).norm_squared() < reach * reach {
+                                mine.push(j as u32);
                             }
                         }
                     }
                 }
-                mine.sort_unstable();
-                out.extend(mine.iter().map(|&j| (i as u32, j)));
             }
-            out
-        })
-        .collect();
+            mine.sort_unstable();
+            out.extend(mine.iter().map(|&j| (i as u32, j)));
+        }
+        out
+    });
     chunks.concat()
 }
 
@@ -165,6 +162,6 @@ mod tests {
             }
         }
         assert!(!brute.is_empty());
-        assert_eq!(candidate_pairs(&pos, &radius, skin), brute);
+        assert_eq!(candidate_pairs(&Team::new(2), &pos, &radius, skin), brute);
     }
 }

@@ -115,9 +115,14 @@ impl Team {
         assert!(n <= u32::MAX as usize, "a pass of {n} chunks");
         let _busy = lock(&self.busy);
         let s = &*self.shared;
-        let threads = s.blocks.len();
+        // Blocks of helpers that failed to start stay empty.
+        let threads = self.threads();
         for (k, block) in s.blocks.iter().enumerate() {
-            block.store(Block::pack(k * n / threads, (k + 1) * n / threads), SeqCst);
+            let (front, back) = (
+                k.min(threads) * n / threads,
+                (k + 1).min(threads) * n / threads,
+            );
+            block.store(Block::pack(front, back), SeqCst);
         }
         // SAFETY: a helper dereferences the erased closure only after joining the pass, which
         // it can do only while `job` holds it; `PassEnd` (dropped on every way out of this
@@ -154,9 +159,12 @@ impl Team {
             .map(|i| Mutex::new((Some(i), None)))
             .collect();
         self.run(slots.len(), &|c| {
-            let mut slot = lock(&slots[c]);
-            let item = slot.0.take().expect("each chunk is claimed once");
-            slot.1 = Some(f(c, item));
+            let item = lock(&slots[c])
+                .0
+                .take()
+                .expect("each chunk is claimed once");
+            let result = f(c, item);
+            lock(&slots[c]).1 = Some(result);
         });
         slots
             .into_iter()
@@ -377,20 +385,36 @@ mod tests {
         assert_eq!(count.load(SeqCst), 2 * 200 * 16);
     }
 
+    fn on_helper() -> bool {
+        thread::current()
+            .name()
+            .is_some_and(|n| n.starts_with("triax-team"))
+    }
+
+    /// A pass of two indices on a 2-thread team in which the caller's index waits (up to
+    /// 10 s) until the helper has taken the other, then `helper_does` on the helper. True if
+    /// the helper took its index.
+    fn pass_with_the_helper(team: &Team, helper_does: impl Fn() + Sync) -> bool {
+        let helper_ran = AtomicBool::new(false);
+        team.run(2, &|_| {
+            if on_helper() {
+                helper_ran.store(true, SeqCst);
+                helper_does();
+            } else {
+                let since = Instant::now();
+                while !helper_ran.load(SeqCst) && since.elapsed() < Duration::from_secs(10) {
+                    thread::sleep(Duration::from_micros(50));
+                }
+            }
+        });
+        helper_ran.load(SeqCst)
+    }
+
     #[test]
     fn a_panic_on_a_helper_reaches_the_caller() {
         let team = Team::new(2);
-        let on_helper = || {
-            thread::current()
-                .name()
-                .is_some_and(|n| n.starts_with("triax-team"))
-        };
         let caught = catch_unwind(AssertUnwindSafe(|| {
-            // Slow indices, so that the helper joins; it panics on the first it takes.
-            team.run(40, &|_| {
-                thread::sleep(Duration::from_millis(1));
-                assert!(!on_helper(), "helper index");
-            });
+            pass_with_the_helper(&team, || panic!("on the helper"))
         }));
         assert!(
             caught.is_err(),
@@ -401,10 +425,10 @@ mod tests {
     #[test]
     fn parked_helpers_wake_for_the_next_pass() {
         let team = Team::new(2);
-        let sum = AtomicUsize::new(0);
-        team.run(4, &|c| {
-            sum.fetch_add(c, SeqCst);
-        });
+        assert!(
+            pass_with_the_helper(&team, || ()),
+            "the helper joins a pass"
+        );
         // The helper parks once it has spun SPIN_LIMIT (it may be scheduled late).
         let since = Instant::now();
         while !team.shared.parked[0].load(SeqCst) {
@@ -414,10 +438,10 @@ mod tests {
             );
             thread::sleep(SPIN_LIMIT);
         }
-        team.run(4, &|c| {
-            sum.fetch_add(c, SeqCst);
-        });
-        assert_eq!(sum.load(SeqCst), 12);
+        assert!(
+            pass_with_the_helper(&team, || ()),
+            "the parked helper wakes and joins the next pass"
+        );
     }
 
     #[test]

@@ -25,7 +25,6 @@ use super::walls::Wall;
 use crate::error::{Error, Result};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
-use rayon::prelude::*;
 use std::marker::PhantomData;
 use std::sync::Arc;
 
@@ -494,8 +493,9 @@ impl<L: ContactLaw> World<L> {
 
     fn rebuild(&mut self) -> Result<()> {
         let skin = self.skin();
+        let team = self.team();
         let p = &self.particles;
-        let mut keys = candidate_pairs(&p.pos, &p.radius, skin);
+        let mut keys = candidate_pairs(&team, &p.pos, &p.radius, skin);
         if !self.bonds.is_empty() {
             // Every intact bond keeps a contact slot, wherever its balls have gone.
             keys.extend(self.bonds.iter().filter(|b| b.intact).map(|b| (b.i, b.j)));
@@ -505,12 +505,9 @@ impl<L: ContactLaw> World<L> {
         self.contacts.rebuild(&keys, p.len(), true);
         let walls = &self.walls;
         // Ball-wall candidates, in fixed chunks so the order never depends on threads.
-        let wall_keys: Vec<(u32, u32)> = p
-            .pos
-            .par_chunks(CHUNK)
-            .zip(p.radius.par_chunks(CHUNK))
-            .enumerate()
-            .map(|(c, (pos, rad))| {
+        let chunks: Vec<_> = p.pos.chunks(CHUNK).zip(p.radius.chunks(CHUNK)).collect();
+        let wall_keys: Vec<(u32, u32)> = team
+            .map(chunks, |c, (pos, rad)| {
                 let mut keys = Vec::new();
                 for (k, (&x, &r)) in pos.iter().zip(rad).enumerate() {
                     for (w, wall) in walls.iter().enumerate() {
@@ -521,7 +518,6 @@ impl<L: ContactLaw> World<L> {
                 }
                 keys
             })
-            .collect::<Vec<_>>()
             .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
         self.ref_pos.clone_from(&self.particles.pos);

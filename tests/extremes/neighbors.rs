@@ -7,6 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::BTreeSet;
 use triax::dem::neighbors::candidate_pairs;
+use triax::dem::team::Team;
 use triax::dem::{Linear, Material, Params, Vec3, World};
 
 const R_MIN: f64 = 2.5e-4;
@@ -59,7 +60,11 @@ fn candidate_pairs_equal_brute_force_at_radius_ratio_10() {
     for skin in [0.2 * R_MIN, 2.0 * R_MIN, 10.0 * R_MIN] {
         let want = brute_force(&pos, &rad, skin);
         assert!(!want.is_empty());
-        assert_eq!(candidate_pairs(&pos, &rad, skin), want, "skin {skin:e}");
+        assert_eq!(
+            candidate_pairs(&Team::new(2), &pos, &rad, skin),
+            want,
+            "skin {skin:e}"
+        );
     }
 }
 
