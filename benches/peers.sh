@@ -22,6 +22,7 @@ if [ ! -w "$PEERS" ]; then # the scripts write logs, converted data and packings
   mkdir -p "$ROOT/target/peers" && cp -rn "$PEERS/." "$ROOT/target/peers/" && chmod -R u+w "$ROOT/target/peers"
   PEERS="$ROOT/target/peers"
 fi
+export PEERS_DIR="$PEERS" # the YADE script finds its packings through it
 (cd "$ROOT" && cargo build --release --quiet --bin triax) || exit 1
 if [ "$SCENE" = hydrostone ]; then PACKAGES="yade"; else PACKAGES="lammps liggghts yade"; fi
 for pkg in $PACKAGES; do
@@ -42,7 +43,7 @@ fi
 rate() { python3 -c 'import json,sys
 for line in sys.stdin:
     line=line.strip()
-    if line.startswith("{"):
+    if line.startswith("{") and "particle_steps_per_s" in json.loads(line):
         print(json.loads(line)["particle_steps_per_s"]); break'; }
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 # About 2e7 particle-steps, at least 2000 steps: long enough to time at small N.
