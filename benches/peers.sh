@@ -4,34 +4,44 @@
 #   bash benches/peers.sh [N] [THREADS] [SCENE]     (default 15000 1 sand)
 # SCENE sand: LAMMPS, LIGGGHTS and YADE on the unbonded sand; hydrostone: YADE's bonded
 # (cohesive, moment law) scene, the only peer with a bonded-particle model.
-# Peers are driven by their scripts in /work/shared/peers (PEERS_DIR; see its README.md). What
-# they need is set up first, untimed: the Debian packages lammps, liggghts, yade are installed
-# if missing (apt-get, as root or through sudo), the folder is copied to target/peers if it is
-# read-only, and the YADE packing yade/packs/sand_N.txt that every peer starts from is made if
-# missing (about 1 min for N = 2000, 25-45 min for 15000 on this machine class; kept for the
-# next run). A peer that still cannot run is reported and skipped.
+# Peers are driven by their scripts in /work/shared/peers (see its README.md), run from a
+# copy in target/peers (they write logs, converted data and packings beside them; PEERS_DIR
+# names a folder to run in place instead). What they need is set up first, untimed: the
+# Debian packages lammps, liggghts, yade and time are installed if missing (apt-get, as root
+# or through sudo), and the YADE packing yade/packs/sand_N.txt that every peer starts from is
+# made if missing (about 1 min for N = 2000, 25-45 min for 15000 on this machine class; kept
+# for the next run). A peer that still cannot run is reported and skipped.
 set -u
 N=${1:-15000}; T=${2:-1}; SCENE=${3:-sand}
 case $SCENE in sand|hydrostone) ;; *) echo "SCENE must be sand or hydrostone, not $SCENE" >&2; exit 2;; esac
-case "$N$T" in ''|*[!0-9]*) echo "N and THREADS must be whole numbers, not $N and $T" >&2; exit 2;; esac
+for v in "$N" "$T"; do
+  case $v in ''|*[!0-9]*) echo "N and THREADS must be whole numbers, not $N and $T" >&2; exit 2;; esac
+done
+N=$((10#$N)); T=$((10#$T))
+if [ "$N" -lt 100 ] || [ "$T" -lt 1 ]; then echo "N must be at least 100 and THREADS at least 1" >&2; exit 2; fi
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 TRIAX="$ROOT/target/release/triax"
-PEERS=${PEERS_DIR:-/work/shared/peers}
-if [ ! -d "$PEERS" ]; then echo "no peer scripts at $PEERS (set PEERS_DIR)" >&2; exit 1; fi
-if [ ! -w "$PEERS" ]; then # the scripts write logs, converted data and packings beside them
-  mkdir -p "$ROOT/target/peers" && cp -rn "$PEERS/." "$ROOT/target/peers/" && chmod -R u+w "$ROOT/target/peers"
+if [ -n "${PEERS_DIR:-}" ]; then
+  PEERS=$(cd "$PEERS_DIR" && pwd) || { echo "no peer scripts at $PEERS_DIR" >&2; exit 1; }
+else
+  SOURCE=/work/shared/peers
+  if [ ! -d "$SOURCE" ]; then echo "no peer scripts at $SOURCE (set PEERS_DIR)" >&2; exit 1; fi
   PEERS="$ROOT/target/peers"
+  # -u: newer scripts replace older copies; packings made here stay.
+  mkdir -p "$PEERS" && cp -ru "$SOURCE/." "$PEERS/" && chmod -R u+w "$PEERS" \
+    || { echo "could not copy $SOURCE to $PEERS" >&2; exit 1; }
 fi
 export PEERS_DIR="$PEERS" # the YADE script finds its packings through it
 (cd "$ROOT" && cargo build --release --quiet --bin triax) || exit 1
-if [ "$SCENE" = hydrostone ]; then PACKAGES="yade"; else PACKAGES="lammps liggghts yade"; fi
+if [ "$SCENE" = hydrostone ]; then PACKAGES="time yade"; else PACKAGES="time lammps liggghts yade"; fi
+if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo -n"; fi
+apt() { $SUDO env DEBIAN_FRONTEND=noninteractive apt-get "$@" >/dev/null 2>&1; }
 for pkg in $PACKAGES; do
-  bin=$pkg; [ "$pkg" = lammps ] && bin=lmp
+  case $pkg in lammps) bin=lmp;; time) bin=/usr/bin/time;; *) bin=$pkg;; esac
   command -v "$bin" >/dev/null && continue
   echo "installing $pkg (Debian package)"
-  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo -n"; fi
-  $SUDO apt-get install -y --no-install-recommends "$pkg" >/dev/null 2>&1 \
-    || { $SUDO apt-get update -q >/dev/null 2>&1 && $SUDO apt-get install -y --no-install-recommends "$pkg" >/dev/null 2>&1; } \
+  apt install -y --no-install-recommends "$pkg" \
+    || { apt update -q && apt install -y --no-install-recommends "$pkg"; } \
     || echo "$pkg: could not be installed"
 done
 PACK="$PEERS/yade/packs/sand_$N.txt"

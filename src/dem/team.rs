@@ -181,7 +181,7 @@ impl Team {
 /// A world's team, made on first use; a clone of the world starts without one (worlds
 /// stepped on different threads must not queue behind each other's passes).
 #[derive(Debug, Default)]
-pub struct TeamSlot(Option<(usize, Arc<Team>)>);
+pub(crate) struct TeamSlot(Option<(usize, Arc<Team>)>);
 
 impl Clone for TeamSlot {
     fn clone(&self) -> Self {
@@ -191,7 +191,7 @@ impl Clone for TeamSlot {
 
 impl TeamSlot {
     /// The team of `threads` threads, made (or remade, if the count changed) here.
-    pub fn get(&mut self, threads: usize) -> Arc<Team> {
+    pub(crate) fn get(&mut self, threads: usize) -> Arc<Team> {
         match &self.0 {
             Some((asked, team)) if *asked == threads => Arc::clone(team),
             _ => Arc::clone(&self.0.insert((threads, Arc::new(Team::new(threads)))).1),

@@ -3,7 +3,7 @@
 //! parallel over chunks of whole particles, A's share summed as the pass goes, B's left in a
 //! flat per-contact record, then the ball-wall forces, (3) each particle gathers the rest in
 //! a fixed order, adds damping and moves (leapfrog), (4) walls move, (5) energies are
-//! booked. Passes (2) and (3) run on the world's [`Team`] chunk by chunk (as many threads as
+//! booked. Steps (1) to (3) run on the world's [`Team`] chunk by chunk (as many threads as
 //! the rayon pool it is stepped in; the calling thread alone up to 512 particles); results
 //! are bitwise identical for any thread count.
 
