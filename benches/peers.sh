@@ -35,13 +35,13 @@ export PEERS_DIR="$PEERS" # the YADE script finds its packings through it
 (cd "$ROOT" && cargo build --release --quiet --bin triax) || exit 1
 if [ "$SCENE" = hydrostone ]; then PACKAGES="time yade"; else PACKAGES="time lammps liggghts yade"; fi
 if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo -n"; fi
-apt() { $SUDO env DEBIAN_FRONTEND=noninteractive apt-get "$@" >/dev/null 2>&1; }
+apt_get() { $SUDO env DEBIAN_FRONTEND=noninteractive apt-get "$@" >/dev/null 2>&1; }
 for pkg in $PACKAGES; do
   case $pkg in lammps) bin=lmp;; time) bin=/usr/bin/time;; *) bin=$pkg;; esac
   command -v "$bin" >/dev/null && continue
   echo "installing $pkg (Debian package)"
-  apt install -y --no-install-recommends "$pkg" \
-    || { apt update -q && apt install -y --no-install-recommends "$pkg"; } \
+  apt_get install -y --no-install-recommends "$pkg" \
+    || { apt_get update -q && apt_get install -y --no-install-recommends "$pkg"; } \
     || echo "$pkg: could not be installed"
 done
 PACK="$PEERS/yade/packs/sand_$N.txt"
