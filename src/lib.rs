@@ -22,6 +22,7 @@ pub mod dem;
 pub mod error;
 pub mod fidelity;
 pub mod labdata;
+pub mod progress;
 pub mod record;
 pub mod report;
 pub mod scene;

@@ -5,6 +5,7 @@ mod bench;
 mod calibrate;
 mod fidelity;
 mod fit;
+mod progress;
 mod simulate;
 mod synth;
 
