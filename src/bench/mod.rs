@@ -9,8 +9,8 @@
 
 use crate::dem::team::Team;
 use crate::dem::{
-    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, Vec3, Wall, WallShape,
-    World,
+    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, Vec3, Wall, WallId,
+    WallShape, World,
 };
 use crate::error::{Error, Result};
 use rand::{Rng, SeedableRng};
@@ -100,10 +100,14 @@ pub struct BenchReport {
 /// "contacts" within a small tolerance; the stiff hydrostone overlaps by far less).
 pub const BOND_GAP: f64 = 0.05;
 
-/// Indices of the walls in a bench world.
-const BOTTOM: usize = 0;
-const TOP: usize = 1;
-const CYLINDER: usize = 2;
+/// A bench world and its walls.
+pub struct BenchWorld {
+    /// The consolidated (and, hydrostone, bonded) world.
+    pub world: World<Linear>,
+    bottom: WallId,
+    top: WallId,
+    cylinder: WallId,
+}
 
 fn material(scene: BenchScene) -> Material {
     match scene {
@@ -135,7 +139,7 @@ fn cylinder_radius(n: usize) -> f64 {
 }
 
 /// Builds, consolidates and (hydrostone) bonds a bench world of `n` balls with `seed`.
-pub fn build(scene: BenchScene, n: usize, seed: u64) -> Result<World<Linear>> {
+pub fn build(scene: BenchScene, n: usize, seed: u64) -> Result<BenchWorld> {
     if n < 50 {
         return Err(Error::parameter(
             "--particles",
@@ -191,9 +195,9 @@ pub fn build(scene: BenchScene, n: usize, seed: u64) -> Result<World<Linear>> {
         point: Vec3::new(0.0, 0.0, z),
         normal: Vec3::z() * up,
     };
-    w.add_wall(Wall::new("bottom", plane(0.0, 1.0), surface));
-    w.add_wall(Wall::new("top", plane(height, -1.0), surface));
-    w.add_wall(Wall::new(
+    let bottom = w.add_wall(Wall::new("bottom", plane(0.0, 1.0), surface));
+    let top = w.add_wall(Wall::new("top", plane(height, -1.0), surface));
+    let cylinder = w.add_wall(Wall::new(
         "cylinder",
         WallShape::Cylinder {
             point: Vec3::zeros(),
@@ -203,62 +207,74 @@ pub fn build(scene: BenchScene, n: usize, seed: u64) -> Result<World<Linear>> {
         surface,
     ));
     w.sort_spatially();
+    let mut b = BenchWorld {
+        world: w,
+        bottom,
+        top,
+        cylinder,
+    };
     let increments = 40;
     let factor = (1.0 / grow).powf(1.0 / increments as f64);
     for _ in 0..increments {
-        w.scale_radii(factor)?;
-        w.run(40)?;
+        b.world.scale_radii(factor)?;
+        b.world.run(40)?;
     }
     for _ in 0..1500 {
-        servo(&mut w, true);
-        w.step()?;
+        b.servo(true);
+        b.world.step()?;
     }
+    let w = &mut b.world;
     w.materials[0] = mat;
     w.properties_changed();
     if scene == BenchScene::Hydrostone {
         w.install_parallel_bonds(0, 0, &bond_params(), BOND_GAP * RADIUS_RANGE.0, seed)?;
     }
-    Ok(w)
+    Ok(b)
 }
 
-/// Servo: moves a wall towards the balls when its stress is below [`CONFINEMENT`], away
-/// when above, at the PFC rate v = 0.5 A (sigma_target - sigma) / (k_sum dt), capped.
-fn servo(w: &mut World<Linear>, platen: bool) {
-    let dt = w.timestep();
-    let v_max = 1e-3 * RADIUS_RANGE.0 / dt.max(1e-300);
-    let gain = |area: f64, k: f64| 0.5 * area / (k.max(1.0) * dt);
-    let cyl = &w.walls[CYLINDER];
-    let (r, h) = match cyl.shape {
-        WallShape::Cylinder { radius, .. } => (radius, platen_gap(w)),
-        WallShape::Plane { .. } => unreachable!("wall 2 is the cylinder"),
-    };
-    let lateral = cyl.radial_force / (2.0 * PI * r * h);
-    let v =
-        (gain(2.0 * PI * r * h, cyl.stiffness_sum) * (CONFINEMENT - lateral)).clamp(-v_max, v_max);
-    w.walls[CYLINDER].radial_velocity = -v;
-    if platen {
-        let top = &w.walls[TOP];
-        let axial = top.force.z / (PI * r * r);
-        let v = (gain(PI * r * r, top.stiffness_sum) * (CONFINEMENT - axial)).clamp(-v_max, v_max);
-        w.walls[TOP].velocity = Vec3::new(0.0, 0.0, -v);
-    }
-}
-
-fn platen_gap(w: &World<Linear>) -> f64 {
-    let z = |k: usize| match w.walls[k].shape {
-        WallShape::Plane { point, .. } => point.z,
-        WallShape::Cylinder { .. } => 0.0,
-    };
-    z(TOP) - z(BOTTOM)
-}
-
-/// Lateral stress on the cylinder in Pa.
-fn lateral_stress(w: &World<Linear>) -> f64 {
-    match w.walls[CYLINDER].shape {
-        WallShape::Cylinder { radius, .. } => {
-            w.walls[CYLINDER].radial_force / (2.0 * PI * radius * platen_gap(w))
+impl BenchWorld {
+    /// Servo: moves a wall towards the balls when its stress is below [`CONFINEMENT`], away
+    /// when above, at the PFC rate v = 0.5 A (sigma_target - sigma) / (k_sum dt), capped.
+    fn servo(&mut self, platen: bool) {
+        let dt = self.world.timestep();
+        let v_max = 1e-3 * RADIUS_RANGE.0 / dt.max(1e-300);
+        let gain = |area: f64, k: f64| 0.5 * area / (k.max(1.0) * dt);
+        let h = self.platen_gap();
+        let cyl = self.world.wall(self.cylinder);
+        let r = match cyl.shape {
+            WallShape::Cylinder { radius, .. } => radius,
+            WallShape::Plane { .. } => unreachable!("the bench's lateral wall is a cylinder"),
+        };
+        let lateral = cyl.radial_force / (2.0 * PI * r * h);
+        let v = (gain(2.0 * PI * r * h, cyl.stiffness_sum) * (CONFINEMENT - lateral))
+            .clamp(-v_max, v_max);
+        self.world.wall_mut(self.cylinder).radial_velocity = -v;
+        if platen {
+            let top = self.world.wall(self.top);
+            let axial = top.force.z / (PI * r * r);
+            let v =
+                (gain(PI * r * r, top.stiffness_sum) * (CONFINEMENT - axial)).clamp(-v_max, v_max);
+            self.world.wall_mut(self.top).velocity = Vec3::new(0.0, 0.0, -v);
         }
-        WallShape::Plane { .. } => 0.0,
+    }
+
+    fn platen_gap(&self) -> f64 {
+        let z = |k: WallId| match self.world.wall(k).shape {
+            WallShape::Plane { point, .. } => point.z,
+            WallShape::Cylinder { .. } => 0.0,
+        };
+        z(self.top) - z(self.bottom)
+    }
+
+    /// Lateral stress on the cylinder in Pa.
+    fn lateral_stress(&self) -> f64 {
+        let cyl = self.world.wall(self.cylinder);
+        match cyl.shape {
+            WallShape::Cylinder { radius, .. } => {
+                cyl.radial_force / (2.0 * PI * radius * self.platen_gap())
+            }
+            WallShape::Plane { .. } => 0.0,
+        }
     }
 }
 
@@ -323,15 +339,16 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
         .map_err(|e| Error::parameter("--threads", e.to_string()))?;
     pool.install(|| {
         let t0 = Instant::now();
-        let mut w = build(scene, n, 1)?;
+        let mut b = build(scene, n, 1)?;
         let build_s = t0.elapsed().as_secs_f64();
-        let h0 = platen_gap(&w);
-        w.walls[TOP].velocity = Vec3::new(0.0, 0.0, -STRAIN_RATE * h0);
+        let h0 = b.platen_gap();
+        b.world.wall_mut(b.top).velocity = Vec3::new(0.0, 0.0, -STRAIN_RATE * h0);
         let (t1, c1) = (Instant::now(), process_cpu_s());
         for _ in 0..steps {
-            servo(&mut w, false);
-            w.step()?;
+            b.servo(false);
+            b.world.step()?;
         }
+        let w = &b.world;
         let run_s = t1.elapsed().as_secs_f64().max(1e-9);
         let cpu_s = process_cpu_s() - c1;
         let active = w
@@ -362,8 +379,8 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
             peak_rss_bytes: peak_rss_bytes(),
             engine_bytes_per_s: w.memory_bytes() as f64 * steps as f64 / run_s,
             stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes(), threads),
-            axial_strain: 1.0 - platen_gap(&w) / h0,
-            lateral_stress: lateral_stress(&w),
+            axial_strain: 1.0 - b.platen_gap() / h0,
+            lateral_stress: b.lateral_stress(),
         })
     })
 }
@@ -374,13 +391,19 @@ mod tests {
 
     #[test]
     fn consolidated_sand_is_dense_and_near_the_confinement() {
-        let w = build(BenchScene::Sand, 600, 3).unwrap();
-        let active = w.contacts.states.iter().filter(|c| c.overlap > 0.0).count();
+        let b = build(BenchScene::Sand, 600, 3).unwrap();
+        let active = b
+            .world
+            .contacts
+            .states
+            .iter()
+            .filter(|c| c.overlap > 0.0)
+            .count();
         let z = 2.0 * active as f64 / 600.0;
         // A frictionless dense packing sits near 6 contacts per ball (isostatic); small
         // samples lose some at the walls, so 3.5-7 brackets it.
         assert!((3.5..7.0).contains(&z), "contacts per particle {z}");
-        let s = lateral_stress(&w);
+        let s = b.lateral_stress();
         // The servo holds the stress within its proportional lag: 25 %.
         assert!((s / CONFINEMENT - 1.0).abs() < 0.25, "lateral {s} Pa");
     }

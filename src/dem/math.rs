@@ -3,6 +3,18 @@
 /// A 3-vector of f64 (SI units of whatever it holds).
 pub type Vec3 = nalgebra::Vector3<f64>;
 
+/// Volume of a sphere of radius `radius` (m), m^3.
+pub fn sphere_volume(radius: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+}
+
+/// Mass of a sphere of `density` (kg/m^3) and `radius` (m), kg. Evaluated left to right
+/// from the density (not as density times [`sphere_volume`]): the last bit of every mass,
+/// and so of every trajectory, depends on that order.
+pub fn sphere_mass(density: f64, radius: f64) -> f64 {
+    density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+}
+
 /// The frame rotation of one contact over one step, applied to the stored in-plane vectors
 /// (shear force, bond shear force and bending moment). Two exact rotations (lengths kept to
 /// rounding, which keeps the stored vectors objective):

@@ -48,5 +48,5 @@ pub use material::{Material, Surface};
 pub use math::Vec3;
 pub use particles::{ParticleSet, fix};
 pub use timestep::TimestepMode;
-pub use walls::{Wall, WallShape};
+pub use walls::{Wall, WallId, WallShape};
 pub use world::{Params, World};

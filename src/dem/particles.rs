@@ -73,7 +73,7 @@ impl ParticleSet {
     /// Adds a sphere at rest: position (m), radius (m), density (kg/m^3), material index.
     /// Returns its index.
     pub fn add(&mut self, pos: Vec3, radius: f64, density: f64, material: u32) -> usize {
-        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let mass = super::math::sphere_mass(density, radius);
         let inertia = 0.4 * mass * radius * radius;
         self.pos.push(pos);
         self.vel.push(Vec3::zeros());

@@ -27,6 +27,11 @@ pub enum WallShape {
     },
 }
 
+/// A wall's handle in its world ([`super::World::add_wall`]); it survives the removal of
+/// other walls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct WallId(pub(crate) u32);
+
 /// One wall, its motion and what it measured in the last step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wall {

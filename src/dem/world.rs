@@ -21,7 +21,7 @@ use super::neighbors::{candidate_pairs, cell_order};
 use super::particles::ParticleSet;
 use super::team::{Team, TeamSlot};
 use super::timestep::{DEFAULT_SAFETY, TimestepMode, critical_step, scaled_inertia};
-use super::walls::Wall;
+use super::walls::{Wall, WallId};
 use crate::error::{Error, Result};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -74,8 +74,9 @@ pub struct World<L: ContactLaw> {
     pub particles: ParticleSet,
     /// Materials, indexed by `particles.material`.
     pub materials: Vec<Material>,
-    /// Walls.
-    pub walls: Vec<Wall>,
+    walls: Vec<Wall>,
+    wall_ids: Vec<WallId>,
+    next_wall_id: u32,
     /// Ball-ball contacts (candidates within the skin) with their history.
     pub contacts: ContactSet,
     /// Ball-wall contacts: `i` the particle, `j` the wall.
@@ -275,6 +276,8 @@ impl<L: ContactLaw> World<L> {
             particles: ParticleSet::default(),
             materials,
             walls: Vec::new(),
+            wall_ids: Vec::new(),
+            next_wall_id: 0,
             contacts: ContactSet::default(),
             wall_contacts: ContactSet::default(),
             bonds: Vec::new(),
@@ -327,18 +330,55 @@ impl<L: ContactLaw> World<L> {
         Ok(self.particles.add(pos, radius, m.density, material as u32))
     }
 
-    /// Adds a wall; returns its index.
-    pub fn add_wall(&mut self, wall: Wall) -> usize {
+    /// Adds a wall; returns its handle, which stays valid when other walls are removed.
+    pub fn add_wall(&mut self, wall: Wall) -> WallId {
+        let id = WallId(self.next_wall_id);
+        self.next_wall_id += 1;
         self.walls.push(wall);
+        self.wall_ids.push(id);
         self.stale_pairs = true;
         self.rebuild_due = true;
-        self.walls.len() - 1
+        id
     }
 
-    /// Removes wall `index` (e.g. a genesis vessel); later walls shift down by one and
-    /// their contacts keep their history.
-    pub fn remove_wall(&mut self, index: usize) {
+    /// The walls in their current order (the order ball-wall contacts index them by).
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// The wall behind `id`.
+    ///
+    /// # Panics
+    /// If the wall was removed or `id` belongs to another world (a programming error).
+    pub fn wall(&self, id: WallId) -> &Wall {
+        &self.walls[self.wall_position(id)]
+    }
+
+    /// The wall behind `id`, to set its velocity.
+    ///
+    /// # Panics
+    /// As [`World::wall`].
+    pub fn wall_mut(&mut self, id: WallId) -> &mut Wall {
+        let k = self.wall_position(id);
+        &mut self.walls[k]
+    }
+
+    fn wall_position(&self, id: WallId) -> usize {
+        self.wall_ids
+            .iter()
+            .position(|&w| w == id)
+            .unwrap_or_else(|| panic!("{id:?} is not a wall of this world (removed?)"))
+    }
+
+    /// Removes wall `id` (e.g. a genesis vessel); the other walls' contacts keep their
+    /// history and their handles stay valid.
+    ///
+    /// # Panics
+    /// As [`World::wall`].
+    pub fn remove_wall(&mut self, id: WallId) {
+        let index = self.wall_position(id);
         self.walls.remove(index);
+        self.wall_ids.remove(index);
         let w = index as u32;
         self.wall_contacts.states.retain(|c| c.j != w);
         for c in &mut self.wall_contacts.states {
@@ -374,7 +414,7 @@ impl<L: ContactLaw> World<L> {
         crate::dem::material::positive(&format!("particles[{q}].radius"), radius)?;
         let p = &mut self.particles;
         let density = self.materials[p.material[q] as usize].density;
-        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let mass = super::math::sphere_mass(density, radius);
         let inertia = 0.4 * mass * radius * radius;
         p.radius[q] = radius;
         p.mass[q] = mass;
@@ -1510,17 +1550,17 @@ mod tests {
             point: Vec3::new(0.0, 0.0, z),
             normal: Vec3::z(),
         };
-        w.add_wall(Wall::new("far", floor(-1.0), s));
-        w.add_wall(Wall::new("near", floor(-0.009), s));
+        let far = w.add_wall(Wall::new("far", floor(-1.0), s));
+        let near = w.add_wall(Wall::new("near", floor(-0.009), s));
         w.step().unwrap();
-        assert_eq!(w.walls[1].contact_count, 2);
-        w.remove_wall(0);
+        assert_eq!(w.wall(near).contact_count, 2);
+        w.remove_wall(far);
         w.step().unwrap();
         assert_eq!(
             (
-                w.walls.len(),
-                w.walls[0].name.as_str(),
-                w.walls[0].contact_count
+                w.walls().len(),
+                w.wall(near).name.as_str(),
+                w.wall(near).contact_count
             ),
             (1, "near", 2)
         );

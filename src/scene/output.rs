@@ -52,7 +52,7 @@ impl HistoryWriter {
                 header.push(format!("p{id}_{c}"));
             }
         }
-        for w in &world.walls {
+        for w in world.walls() {
             for c in [
                 "x_m", "y_m", "z_m", "radius_m", "vx_m_s", "vy_m_s", "vz_m_s", "vr_m_s", "fx_N",
                 "fy_N", "fz_N", "fr_N", "contacts",
@@ -112,7 +112,7 @@ impl HistoryWriter {
                 row.extend(v.iter().map(f64::to_string));
             }
         }
-        for w in &world.walls {
+        for w in world.walls() {
             let (point, radius) = match w.shape {
                 crate::dem::WallShape::Plane { point, .. } => (point, 0.0),
                 crate::dem::WallShape::Cylinder { point, radius, .. } => (point, radius),
@@ -158,7 +158,7 @@ impl HistoryWriter {
                 .map_err(|e| Error::io(&*path, e))?;
             }
             for c in world.wall_contacts.states.iter().filter(|c| c.is_active()) {
-                let name = &world.walls[c.j as usize].name;
+                let name = &world.walls()[c.j as usize].name;
                 writeln!(
                     f,
                     "{step},{time},{},wall:{name},{},{},{},false",
@@ -282,7 +282,7 @@ impl SceneSummary {
             energy: e,
             energy_balance_j: e.total() - world.initial_energy_total(),
             walls: world
-                .walls
+                .walls()
                 .iter()
                 .map(|w| WallSummary {
                     name: w.name.clone(),

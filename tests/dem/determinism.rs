@@ -98,7 +98,7 @@ fn one_two_and_three_threads_give_bitwise_identical_results() {
         assert_eq!(a.particles.spin, b.particles.spin);
         assert_eq!(a.energy(), b.energy());
         assert_eq!(a.cracks, b.cracks);
-        assert_eq!(a.walls, b.walls);
+        assert_eq!(a.walls(), b.walls());
     }
 }
 

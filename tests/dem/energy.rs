@@ -3,7 +3,9 @@
 //! (kinetic + strain + dissipated - work supplied) closes.
 
 use rand::{Rng, SeedableRng};
-use triax::dem::{Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World};
+use triax::dem::{
+    Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
+};
 
 fn wall_surface(kn: f64, mu: f64) -> Surface {
     Surface {
@@ -16,36 +18,39 @@ fn wall_surface(kn: f64, mu: f64) -> Surface {
     }
 }
 
-/// Six planes bounding [lo, hi]^3.
+/// Six planes bounding [lo, hi]^3 (five without the top); returns them in the order
+/// low x, high x, low y, high y, low z[, high z].
 fn add_box<L: triax::dem::ContactLaw>(
     w: &mut World<L>,
     lo: f64,
     hi: f64,
     s: Surface,
     with_top: bool,
-) {
+) -> Vec<WallId> {
+    let mut walls = Vec::new();
     for axis in 0..3 {
         let mut n = Vec3::zeros();
         n[axis] = 1.0;
-        w.add_wall(Wall::new(
+        walls.push(w.add_wall(Wall::new(
             "low",
             WallShape::Plane {
                 point: n * lo,
                 normal: n,
             },
             s,
-        ));
+        )));
         if axis < 2 || with_top {
-            w.add_wall(Wall::new(
+            walls.push(w.add_wall(Wall::new(
                 "high",
                 WallShape::Plane {
                     point: n * hi,
                     normal: -n,
                 },
                 s,
-            ));
+            )));
         }
     }
+    walls
 }
 
 #[test]
@@ -161,8 +166,8 @@ fn energy_balance_closes_with_slip_damping_gravity_and_walls() {
             }
         }
     }
-    add_box(&mut w, 0.0, 26.0 * r, wall_surface(1e6, 0.3), false);
-    w.walls[1].velocity = Vec3::new(-0.01, 0.0, 0.0);
+    let walls = add_box(&mut w, 0.0, 26.0 * r, wall_surface(1e6, 0.3), false);
+    w.wall_mut(walls[1]).velocity = Vec3::new(-0.01, 0.0, 0.0);
     let mut worst = 0.0_f64;
     let mut worst_contact = 0.0_f64;
     let mut e0 = None;

@@ -62,7 +62,7 @@ fn check_closed_forms(w: &World<Linear>, floor_kn: f64, what: &str) {
     let weight_above = |q: usize| (q..BALLS).map(|k| p.mass[k] * G).sum::<f64>();
     // The floor carries the whole column (the ball forces on the wall point down).
     let total = weight_above(0);
-    let floor_force = -w.walls[0].force.z;
+    let floor_force = -w.walls()[0].force.z;
     assert!(
         (floor_force / total - 1.0).abs() < 1e-6,
         "{what}: floor {floor_force} N vs {total} N"

@@ -7,22 +7,25 @@
 use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
 use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
-use crate::dem::{Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, World};
+use crate::dem::{
+    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, WallId, World,
+};
 use crate::error::{Error, Result};
 
 /// The assembled world and what was installed.
 #[derive(Debug, Clone)]
 pub struct Assembly {
-    /// The world: walls 0 (bottom platen), 1 (top platen) and, for the servo boundary, 2.
+    /// The world: platens and, for the servo boundary, the lateral wall.
     pub world: World<Linear>,
+    /// The bottom and top platens.
+    pub platens: [WallId; 2],
+    /// The lateral servo wall (displacement boundary only).
+    pub lateral_wall: Option<WallId>,
     /// Membrane (boundary) particles: centres in the outer ring of thickness 2 r_max.
     pub ring: Vec<usize>,
     /// Parallel bonds installed.
     pub bonds_installed: usize,
 }
-
-/// Index of the lateral servo wall when there is one.
-pub const LATERAL_WALL: usize = 2;
 
 fn bond_params(b: &ParallelBondSpec) -> ParallelBondParams {
     ParallelBondParams {
@@ -95,11 +98,8 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
         normal_damping: 0.0,
     };
     let [bottom, top, lateral] = vessel(spec.diameter_m, spec.height_m, surface);
-    world.add_wall(bottom);
-    world.add_wall(top);
-    if spec.lateral == LateralBoundary::Servo {
-        world.add_wall(lateral);
-    }
+    let platens = [world.add_wall(bottom), world.add_wall(top)];
+    let lateral_wall = (spec.lateral == LateralBoundary::Servo).then(|| world.add_wall(lateral));
     let n_mat = spec.materials.len();
     for a in 0..n_mat {
         for b in a + 1..n_mat {
@@ -163,6 +163,8 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
     };
     Ok(Assembly {
         world,
+        platens,
+        lateral_wall,
         ring,
         bonds_installed,
     })

@@ -4,22 +4,6 @@
 
 use std::f64::consts::PI;
 
-/// Membrane correction stress sigma_bp of seed eq. 15, Pa.
-///
-/// The seed writes `sigma_bp = 0.038/D - 0.0017 eps^2 + 0.1295 |eps| + 0.0517` with D the mean
-/// specimen diameter in metres, after BS 1377-8 (1990). It states no units for sigma_bp or eps;
-/// the BS 1377-8 correction chart it follows gives kPa against axial strain in percent, and
-/// that is how triax reads it: `axial_strain` (a fraction) is converted to percent and the result
-/// from kPa to Pa. For a 1 in specimen at 1 % strain this is about 1.7 kPa (0.25 psi), under
-/// 0.1 % of a 300 psi confinement.
-pub fn membrane_correction_pa(diameter_m: f64, axial_strain: f64) -> f64 {
-    let eps_percent = 100.0 * axial_strain;
-    let kpa = 0.038 / diameter_m - 0.0017 * eps_percent * eps_percent
-        + 0.1295 * eps_percent.abs()
-        + 0.0517;
-    1e3 * kpa.max(0.0)
-}
-
 /// Seed eq. 14: the inward force on a membrane particle of radius `radius_m`,
 /// `F = (P + sigma_bp) * 2 sqrt(3) r^2` (the particle's hexagonal tributary area), N.
 pub fn membrane_force(pressure_pa: f64, correction_pa: f64, radius_m: f64) -> f64 {
@@ -90,18 +74,6 @@ mod tests {
         let (fx, fy) = radially_inward(3.0, 4.0, 10.0);
         assert!((fx + 6.0).abs() < 1e-12 && (fy + 8.0).abs() < 1e-12);
         assert_eq!(radially_inward(0.0, 0.0, 10.0), (0.0, 0.0));
-    }
-
-    #[test]
-    fn seed_eq_15_by_hand() {
-        // D = 0.0254 m, eps = 1 %: 0.038/0.0254 - 0.0017 + 0.1295 + 0.0517 = 1.675571 kPa.
-        let expected = 1e3 * (0.038 / 0.0254 - 0.0017 + 0.1295 + 0.0517);
-        assert!((membrane_correction_pa(0.0254, 0.01) - expected).abs() < 1e-9);
-        // Symmetric in the sign of strain.
-        assert_eq!(
-            membrane_correction_pa(0.0254, -0.01),
-            membrane_correction_pa(0.0254, 0.01)
-        );
     }
 
     #[test]

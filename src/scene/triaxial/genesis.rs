@@ -10,7 +10,9 @@
 //! frictions play no part, so a calibration loop reuses one packing for every trial
 //! ([`generate_cached`] keeps the packings of this process in memory).
 
-use crate::dem::{Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World};
+use crate::dem::{
+    Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
+};
 use crate::error::{Error, Result};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -116,11 +118,18 @@ pub fn vessel(diameter_m: f64, height_m: f64, surface: Surface) -> [Wall; 3] {
     ]
 }
 
-/// Mean stress on the three vessel walls (radial stress counted twice), Pa.
-pub fn vessel_stress(walls: &[Wall], radius_m: f64, height_m: f64) -> f64 {
+/// Mean stress on the three vessel walls `[bottom, top, cylinder]` (radial stress counted
+/// twice), Pa.
+pub fn vessel_stress(
+    world: &World<Linear>,
+    [bottom, top, cylinder]: [WallId; 3],
+    radius_m: f64,
+    height_m: f64,
+) -> f64 {
     let area = std::f64::consts::PI * radius_m * radius_m;
-    let axial = 0.5 * (walls[0].force.z.abs() + walls[1].force.z.abs()) / area;
-    let radial = super::boundary::cylinder_stress(walls[2].radial_force, radius_m, height_m);
+    let axial = 0.5 * (world.wall(bottom).force.z.abs() + world.wall(top).force.z.abs()) / area;
+    let radial =
+        super::boundary::cylinder_stress(world.wall(cylinder).radial_force, radius_m, height_m);
     (axial + 2.0 * radial) / 3.0
 }
 
@@ -146,9 +155,8 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     for (&x, &r) in centres.iter().zip(&radii) {
         world.add_particle(x, r * PLACEMENT_SCALE, 0)?;
     }
-    for w in vessel(input.diameter_m, input.height_m, material.surface()) {
-        world.add_wall(w);
-    }
+    let walls =
+        vessel(input.diameter_m, input.height_m, material.surface()).map(|w| world.add_wall(w));
     // (2) Expansion to the drawn radii in stages.
     let stage_factor = (1.0 / PLACEMENT_SCALE).powf(1.0 / GROWTH_STAGES as f64);
     for _ in 0..GROWTH_STAGES {
@@ -158,7 +166,7 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     }
     // (3) The isotropic stress.
     let r_mean = 0.5 * (r_min + r_max);
-    install_stress(&mut world, input, r_mean)?;
+    install_stress(&mut world, walls, input, r_mean)?;
     // (4) Floaters.
     let mut floaters = floater_list(&world);
     for _ in 0..FLOATER_ROUNDS {
@@ -176,14 +184,14 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     // Floater growth raises the stress of a packing at jamming (a 0.5 % solid volume is
     // a 0.2 % strain, several MPa): install the isotropic stress again, which also relaxes
     // the few large overlaps of grown floaters (bonds installed on them would break at once).
-    let stress = install_stress(&mut world, input, r_mean)?;
+    let stress = install_stress(&mut world, walls, input, r_mean)?;
     calm(&mut world);
     let floaters = floater_list(&world);
     let solid: f64 = world
         .particles
         .radius
         .iter()
-        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .map(|&r| crate::dem::math::sphere_volume(r))
         .sum();
     let vessel_volume = std::f64::consts::PI * radius * radius * input.height_m;
     let stats = GenesisStats {
@@ -264,7 +272,12 @@ fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
 /// STRESS_TOLERANCE); returns it. With linear contacts the stress is proportional to the mean
 /// overlap, so the overlap is scaled by target / stress (a Newton step at a fixed contact
 /// network, with an adaptive gain).
-fn install_stress(world: &mut World<Linear>, input: &GenesisInput, r_mean: f64) -> Result<f64> {
+fn install_stress(
+    world: &mut World<Linear>,
+    vessel: [WallId; 3],
+    input: &GenesisInput,
+    r_mean: f64,
+) -> Result<f64> {
     let radius = 0.5 * input.diameter_m;
     let target = input.stress_pa;
     let mut stress = 0.0;
@@ -280,7 +293,7 @@ fn install_stress(world: &mut World<Linear>, input: &GenesisInput, r_mean: f64) 
         stress = 0.0;
         for _ in 0..STRESS_STEPS / 2 {
             world.step()?;
-            stress += vessel_stress(&world.walls, radius, input.height_m);
+            stress += vessel_stress(world, vessel, radius, input.height_m);
         }
         stress /= (STRESS_STEPS / 2) as f64;
         good = if (stress - target).abs() <= STRESS_TOLERANCE * target {
@@ -350,7 +363,7 @@ pub fn neighbour_counts(world: &World<Linear>, gap: f64) -> Vec<usize> {
     }
     for c in &world.wall_contacts.states {
         let i = c.i as usize;
-        if world.walls[c.j as usize].geometry(p.pos[i]).1 - p.radius[i] <= gap {
+        if world.walls()[c.j as usize].geometry(p.pos[i]).1 - p.radius[i] <= gap {
             count[i] += 1;
         }
     }

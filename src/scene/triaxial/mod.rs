@@ -316,7 +316,7 @@ fn packing_porosity(spec: &TriaxialSpec, packing: &Packing) -> f64 {
     let solid: f64 = packing
         .radii
         .iter()
-        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .map(|&r| crate::dem::math::sphere_volume(r))
         .sum();
     1.0 - solid / (std::f64::consts::PI * spec.diameter_m.powi(2) / 4.0 * spec.height_m)
 }

@@ -9,14 +9,14 @@
 //! the mean radial position of the ring particles), the confinement applied, crack counts,
 //! the inertial number and the unbalanced-force ratio.
 
-use super::assemble::{Assembly, LATERAL_WALL};
+use super::assemble::Assembly;
 use super::boundary::{
-    cylinder_stress, membrane_correction_pa, membrane_force, platen_speed, radially_inward,
-    servo_gain, servo_velocity,
+    cylinder_stress, membrane_force, platen_speed, radially_inward, servo_gain, servo_velocity,
 };
 use super::measure::{inertial_number, unbalanced_ratio};
 use super::spec::TriaxialSpec;
-use crate::dem::{CrackKind, Linear, Vec3, WallShape, World};
+use crate::analysis::reduce::seed_eq15_membrane_correction_pa;
+use crate::dem::{CrackKind, Linear, Vec3, WallId, WallShape, World};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -103,7 +103,9 @@ const CONSOLIDATION_LIMIT: u64 = 200_000;
 
 /// The lateral boundary's state.
 enum Lateral {
-    Servo,
+    Servo {
+        wall: WallId,
+    },
     Membrane {
         ring: Vec<usize>,
         /// Mean radial centre position of the ring at the start of shearing, m.
@@ -114,6 +116,8 @@ enum Lateral {
 struct Test<'a> {
     world: World<Linear>,
     spec: &'a TriaxialSpec,
+    /// The bottom and top platens.
+    platens: [WallId; 2],
     lateral: Lateral,
     /// Specimen radius the area refers to at rho0 (membrane) or the initial wall radius, m.
     radius0: f64,
@@ -121,16 +125,16 @@ struct Test<'a> {
     saturated: u64,
 }
 
-fn height(world: &World<Linear>) -> f64 {
-    let z = |w: usize| match world.walls[w].shape {
+fn height(world: &World<Linear>, [bottom, top]: [WallId; 2]) -> f64 {
+    let z = |w: WallId| match world.wall(w).shape {
         WallShape::Plane { point, .. } => point.z,
         WallShape::Cylinder { .. } => 0.0,
     };
-    z(1) - z(0)
+    z(top) - z(bottom)
 }
 
-fn wall_radius(world: &World<Linear>) -> f64 {
-    match world.walls[LATERAL_WALL].shape {
+fn wall_radius(world: &World<Linear>, wall: WallId) -> f64 {
+    match world.wall(wall).shape {
         WallShape::Cylinder { radius, .. } => radius,
         WallShape::Plane { .. } => 0.0,
     }
@@ -142,16 +146,22 @@ fn mean_rho(world: &World<Linear>, ring: &[usize]) -> f64 {
 }
 
 impl Test<'_> {
+    /// Platen gap, m.
+    fn height(&self) -> f64 {
+        height(&self.world, self.platens)
+    }
+
     /// Current specimen radius, m.
     fn radius(&self) -> f64 {
         match &self.lateral {
-            Lateral::Servo => wall_radius(&self.world),
+            Lateral::Servo { wall } => wall_radius(&self.world, *wall),
             Lateral::Membrane { ring, rho0 } => self.radius0 * mean_rho(&self.world, ring) / rho0,
         }
     }
 
     fn axial_force(&self) -> f64 {
-        0.5 * (self.world.walls[0].force.z.abs() + self.world.walls[1].force.z.abs())
+        let [bottom, top] = self.platens;
+        0.5 * (self.world.wall(bottom).force.z.abs() + self.world.wall(top).force.z.abs())
     }
 
     fn axial_stress(&self) -> f64 {
@@ -162,13 +172,14 @@ impl Test<'_> {
     /// Confinement applied at axial strain `strain`, Pa.
     fn confining(&self, strain: f64) -> f64 {
         match &self.lateral {
-            Lateral::Servo => cylinder_stress(
-                self.world.walls[LATERAL_WALL].radial_force,
-                wall_radius(&self.world),
-                height(&self.world),
+            Lateral::Servo { wall } => cylinder_stress(
+                self.world.wall(*wall).radial_force,
+                wall_radius(&self.world, *wall),
+                self.height(),
             ),
             Lateral::Membrane { .. } => {
-                self.spec.confining_pa + membrane_correction_pa(2.0 * self.radius(), strain)
+                self.spec.confining_pa
+                    + seed_eq15_membrane_correction_pa(2.0 * self.radius(), strain)
             }
         }
     }
@@ -177,10 +188,10 @@ impl Test<'_> {
     fn control_lateral(&mut self, strain: f64) -> Result<()> {
         let target = self.spec.confining_pa;
         match &self.lateral {
-            Lateral::Servo => {
+            &Lateral::Servo { wall } => {
                 let measured = self.confining(strain);
-                let (r, h) = (wall_radius(&self.world), height(&self.world));
-                let w = &self.world.walls[LATERAL_WALL];
+                let (r, h) = (wall_radius(&self.world, wall), self.height());
+                let w = self.world.wall(wall);
                 let gain = servo_gain(
                     self.spec.numerics.servo_relaxation,
                     2.0 * PI * r * h,
@@ -188,7 +199,7 @@ impl Test<'_> {
                     self.world.timestep(),
                 );
                 let v = servo_velocity(gain, measured, target, self.v_max);
-                self.world.walls[LATERAL_WALL].radial_velocity = v;
+                self.world.wall_mut(wall).radial_velocity = v;
                 self.check_saturation(v, "lateral", measured, target)?;
                 if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
                     return Err(Error::Numerical {
@@ -200,7 +211,7 @@ impl Test<'_> {
                 }
             }
             Lateral::Membrane { ring, .. } => {
-                let correction = membrane_correction_pa(2.0 * self.radius(), strain);
+                let correction = seed_eq15_membrane_correction_pa(2.0 * self.radius(), strain);
                 let p = &mut self.world.particles;
                 for &q in ring {
                     let f = membrane_force(target, correction, p.radius[q]);
@@ -231,7 +242,7 @@ impl Test<'_> {
                 self.spec.wall_kn,
                 p.id[c.i as usize],
                 100.0 * depth,
-                self.world.walls[c.j as usize].name,
+                self.world.walls()[c.j as usize].name,
                 100.0 * WALL_OVERLAP_LIMIT
             )),
             _ => None,
@@ -259,8 +270,9 @@ impl Test<'_> {
     fn control_platens(&mut self, target: f64) {
         let r = self.radius();
         let area = PI * r * r;
-        for (w, sign) in [(0usize, -1.0), (1usize, 1.0)] {
-            let wall = &self.world.walls[w];
+        let [bottom, top] = self.platens;
+        for (w, sign) in [(bottom, -1.0), (top, 1.0)] {
+            let wall = self.world.wall(w);
             let measured = wall.force.z.abs() / area;
             let gain = servo_gain(
                 self.spec.numerics.servo_relaxation,
@@ -269,7 +281,7 @@ impl Test<'_> {
                 self.world.timestep(),
             );
             let v = servo_velocity(gain, measured, target, self.v_max);
-            self.world.walls[w].velocity = Vec3::new(0.0, 0.0, sign * v);
+            self.world.wall_mut(w).velocity = Vec3::new(0.0, 0.0, sign * v);
         }
     }
 
@@ -296,8 +308,8 @@ impl Test<'_> {
                     && unbalanced_ratio(&self.world) < UNBALANCED_OK;
                 ok = if good { ok + 1 } else { 0 };
                 if ok >= CHECKS_OK {
-                    for w in 0..2 {
-                        self.world.walls[w].velocity = Vec3::zeros();
+                    for w in self.platens {
+                        self.world.wall_mut(w).velocity = Vec3::zeros();
                     }
                     return Ok(self.world.step_count - start);
                 }
@@ -324,19 +336,25 @@ pub fn run(
     snapshot: &mut Snapshot,
 ) -> Result<(Run, World<Linear>)> {
     let Assembly {
-        mut world, ring, ..
+        mut world,
+        platens,
+        lateral_wall,
+        ring,
+        ..
     } = assembly;
     world.prepare()?;
     let v_max = SERVO_STEP_LIMIT * spec.radius_range_m.0 / world.timestep();
-    let lateral = if ring.is_empty() {
-        Lateral::Servo
-    } else {
-        let rho0 = mean_rho(&world, &ring);
-        Lateral::Membrane { ring, rho0 }
+    let lateral = match lateral_wall {
+        Some(wall) => Lateral::Servo { wall },
+        None => {
+            let rho0 = mean_rho(&world, &ring);
+            Lateral::Membrane { ring, rho0 }
+        }
     };
     let mut test = Test {
         world,
         spec,
+        platens,
         lateral,
         radius0: 0.5 * spec.diameter_m,
         v_max,
@@ -350,7 +368,7 @@ pub fn run(
     let consolidation_cracks = test.world.cracks.len();
     test.saturated = 0;
     // Shearing starts from the consolidated state.
-    let l0 = height(&test.world);
+    let l0 = test.height();
     let r_start = test.radius();
     if let Lateral::Membrane { ring, rho0 } = &mut test.lateral {
         *rho0 = mean_rho(&test.world, ring);
@@ -362,7 +380,11 @@ pub fn run(
     let d_mean =
         2.0 * test.world.particles.radius.iter().sum::<f64>() / test.world.particles.len() as f64;
     let p = &test.world.particles;
-    let volume: f64 = p.radius.iter().map(|r| 4.0 / 3.0 * PI * r.powi(3)).sum();
+    let volume: f64 = p
+        .radius
+        .iter()
+        .map(|&r| crate::dem::math::sphere_volume(r))
+        .sum();
     let rho_inertial = p.inertial_mass.iter().sum::<f64>() / volume;
     let ramp_s = RAMP_STRAIN / spec.strain_rate;
     let target = spec.confining_pa;
@@ -380,13 +402,13 @@ pub fn run(
         let step = test.world.step_count - s0;
         let t = test.world.time - t0;
         let v = platen_speed(l0, spec.strain_rate, t, ramp_s);
-        test.world.walls[0].velocity = Vec3::new(0.0, 0.0, v);
-        test.world.walls[1].velocity = Vec3::new(0.0, 0.0, -v);
-        let strain = (l0 - height(&test.world)) / l0;
+        test.world.wall_mut(platens[0]).velocity = Vec3::new(0.0, 0.0, v);
+        test.world.wall_mut(platens[1]).velocity = Vec3::new(0.0, 0.0, -v);
+        let strain = (l0 - test.height()) / l0;
         test.control_lateral(strain)?;
         test.world.step()?;
         let step = step + 1;
-        let strain = (l0 - height(&test.world)) / l0;
+        let strain = (l0 - test.height()) / l0;
         let confining = test.confining(strain);
         if strain > ERROR_FROM_STRAIN {
             if target > 0.0 {
@@ -407,7 +429,7 @@ pub fn run(
             }
             let sigma1 = test.axial_stress();
             let r = test.radius();
-            let h = height(&test.world);
+            let h = test.height();
             let cracks = |k: CrackKind| test.world.cracks.iter().filter(|c| c.kind == k).count();
             let rate = 2.0 * v / h;
             let mean_stress = (sigma1 + 2.0 * confining) / 3.0;
@@ -454,9 +476,9 @@ pub fn run(
                 .map(|&q| test.world.particles.ext_force[q].norm())
                 .sum();
             let r = test.radius();
-            Some(total / (2.0 * PI * r * height(&test.world)))
+            Some(total / (2.0 * PI * r * test.height()))
         }
-        Lateral::Servo => None,
+        Lateral::Servo { .. } => None,
     };
     let run = Run {
         shear_steps: test.world.step_count - s0,

@@ -289,8 +289,8 @@ fn membrane_applies_seed_eq_14_15() {
         // about D0 (1 - eps_r). The diameter the run uses differs from D0 (1 - eps_r) by the
         // consolidation strain (< 1e-3), which moves 0.038/D kPa (1.5 kPa) by under 2 Pa:
         // a relative tolerance of 1e-5 on 2 MPa.
-        let expected =
-            spec.confining_pa + super::boundary::membrane_correction_pa(d * (1.0 - er), e);
+        let expected = spec.confining_pa
+            + crate::analysis::reduce::seed_eq15_membrane_correction_pa(d * (1.0 - er), e);
         assert!((c - expected).abs() < 1e-5 * expected, "{c} vs {expected}");
     }
     // Total ring force over the lateral area: the ring of thickness 2 r_max holds about one
@@ -409,12 +409,12 @@ fn a_scene_models_only_what_it_requires() {
     let servo = super::assemble::assemble(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
-    assert_eq!(servo.world.walls.len(), 3);
+    assert_eq!(servo.world.walls().len(), 3);
     let mut membrane_spec = sand.clone();
     membrane_spec.lateral = LateralBoundary::Membrane;
     let membrane = super::assemble::assemble(&membrane_spec, &packing.0).unwrap();
     assert!(!membrane.ring.is_empty());
-    assert_eq!(membrane.world.walls.len(), 2);
+    assert_eq!(membrane.world.walls().len(), 2);
     let run = super::run_triaxial(&sand, false).unwrap().summary;
     assert_eq!(
         (run.bonds.installed, run.cracks.tensile + run.cracks.shear),
