@@ -9,7 +9,7 @@
 # names a folder to run in place instead). What they need is set up first, untimed: the
 # Debian packages lammps, liggghts, yade and time are installed if missing (apt-get, as root
 # or through sudo), and the YADE packing yade/packs/sand_N.txt that every peer starts from is
-# made if missing (about 1 min for N = 2000, 25-45 min for 15000 on this machine class; kept
+# made if missing (about 1 min for N = 2000, 25-45 min for 15000 on a 2-core host; kept
 # for the next run). A peer that still cannot run is reported and skipped.
 set -u
 N=${1:-15000}; T=${2:-1}; SCENE=${3:-sand}

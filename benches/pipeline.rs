@@ -1,5 +1,5 @@
-//! Lab pipeline speed: import and analyse a 1 M-row load-frame record (issue 2's budget: at
-//! most 2 s in release). Run with `cargo bench --bench pipeline`.
+//! Lab pipeline speed: import and analyse a 1 M-row load-frame record (budget: at most 2 s
+//! in release). Run with `cargo bench --bench pipeline`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -1,4 +1,5 @@
-//! The `triax` binary end to end: the public command names, flags and JSON keys of issue 2,
+//! The `triax` binary end to end: the public command names, flags and JSON keys (`docs/cli.md`,
+//! `docs/json.md`),
 //! and the `error: ...` contract (file and line named, exit status 1, no panic).
 
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! The "Extremes" matrix of issue 7 (see `docs/extremes.md`): each case ends in a correct
+//! The extremes matrix (see `docs/extremes.md`): each case ends in a correct
 //! result, checked against a closed form or a conservation law, or in a clear error naming
 //! the parameter, particles or step; never NaN, infinity or a hang. Small sizes: the whole
 //! module runs in seconds in release.

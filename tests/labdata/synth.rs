@@ -189,8 +189,8 @@ fn lab_data_folders_match_the_generator() {
 
 #[test]
 fn analyze_hydrostone_folder_recovers_the_seed_properties() {
-    // Issue 2's acceptance for `triax analyze lab_data/hydrostone`: UCS within 1 % of 5846 psi,
-    // f within 0.01 of 0.56, E within 3 % of 900,000 psi (seed section 3.2). The records carry
+    // The acceptance bounds of `triax analyze lab_data/hydrostone`: UCS within 1 % of 5846 psi,
+    // f within 0.01 of 0.56, E within 3 % of 900,000 psi (the source study, section 3.2). The records carry
     // load noise of 0.05 % of peak, far inside these bounds, so a failure means the pipeline
     // (import, reduction, linear-portion search, fit) is off, not the data.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
