@@ -55,8 +55,31 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
             "no table of numbers found (expected rows of numbers separated by commas, semicolons, tabs or blanks)",
         )
     })?;
+    let start_pos = table_start(path, lines, &non_blank, sniffed)?;
+    let (header, units_row, table_top) = header_above(lines, &non_blank, sniffed, start_pos);
+    let metadata = non_blank[..table_top]
+        .iter()
+        .map(|&i| meta_line(i + 1, lines[i], sniffed.separator))
+        .collect();
+    Ok(Layout {
+        sniffed,
+        metadata,
+        header,
+        units_row,
+        data_start: non_blank[start_pos],
+    })
+}
+
+/// Position in `non_blank` of the first data row that at least two thirds of the next three
+/// continue; else an error naming the first line that breaks the table.
+fn table_start(
+    path: &Path,
+    lines: &[&str],
+    non_blank: &[usize],
+    sniffed: Sniffed,
+) -> Result<usize> {
     let is_data = |i: usize| is_data_row(lines[i], sniffed);
-    let start_pos = (0..non_blank.len())
+    (0..non_blank.len())
         .find(|&k| {
             let next = &non_blank[k + 1..(k + 4).min(non_blank.len())];
             is_data(non_blank[k])
@@ -78,13 +101,25 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
                     ),
                 )
             }
-            None => Error::parse(path, Some(first + 1), None, "no rows of numbers found"),
-        })?;
-    let data_start = non_blank[start_pos];
-    let trailing_empty = split_fields(lines[data_start], sniffed.separator)
+            None => Error::parse(path, Some(non_blank[0] + 1), None, "no rows of numbers found"),
+        })
+}
+
+/// A header line of names.
+type HeaderRow = Option<(usize, Vec<String>)>;
+
+/// The header (names), units row and the position in `non_blank` where the table (header
+/// included) starts, above the data row at `start_pos`.
+fn header_above(
+    lines: &[&str],
+    non_blank: &[usize],
+    sniffed: Sniffed,
+    start_pos: usize,
+) -> (HeaderRow, HeaderRow, usize) {
+    let trailing_empty = split_fields(lines[non_blank[start_pos]], sniffed.separator)
         .last()
         .is_some_and(String::is_empty);
-    let cells_of = |pos: usize| -> Option<(usize, Vec<String>)> {
+    let cells_of = |pos: usize| -> HeaderRow {
         let i = *non_blank.get(pos)?;
         let mut cells = header_cells(lines[i], sniffed);
         // Exports often end data rows (or the header) with a stray separator.
@@ -109,8 +144,7 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
     {
         header_pos = Some(p - 1);
     }
-    let above = header_pos.and_then(cells_of);
-    let (header, units_row, table_top) = match above {
+    match header_pos.and_then(cells_of) {
         Some(units)
             if is_units_row(&units.1) && start_pos >= 2 && cells_of(start_pos - 2).is_some() =>
         {
@@ -118,18 +152,7 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
         }
         Some(names) => (Some(names), None, start_pos - 1),
         None => (None, None, start_pos),
-    };
-    let metadata = non_blank[..table_top]
-        .iter()
-        .map(|&i| meta_line(i + 1, lines[i], sniffed.separator))
-        .collect();
-    Ok(Layout {
-        sniffed,
-        metadata,
-        header,
-        units_row,
-        data_start,
-    })
+    }
 }
 
 /// A row of the data shape: the right number of fields, mostly numbers.

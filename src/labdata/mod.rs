@@ -106,30 +106,8 @@ pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<R
     let decoded = decode::decode(bytes);
     let lines = decode::lines(&decoded.text);
     let layout = header::layout(path, &lines)?;
-    let meta = metadata::interpret(path, &layout.metadata, layout.sniffed.decimal_comma)?;
-    let mut record = Record {
-        source: path.display().to_string(),
-        ..Record::default()
-    };
+    let mut record = record_header(path, &layout, opts)?;
     record.warnings.extend(decoded.note);
-    record.conventions.push(format!(
-        "table read as {}-separated with a decimal {}",
-        layout.sniffed.separator.describe(),
-        if layout.sniffed.decimal_comma {
-            "comma"
-        } else {
-            "point"
-        }
-    ));
-    record.specimen.diameter_m = opts.diameter_m.or(meta.diameter_m);
-    record.specimen.height_m = opts.height_m.or(meta.height_m);
-    record.specimen.membrane_thickness_m = meta.membrane_m;
-    record.confining_pressure_pa = opts.confining_pa.or(meta.confining_pa);
-    record.metadata = layout
-        .metadata
-        .iter()
-        .map(|m| (m.key.clone(), m.value.clone()))
-        .collect();
     let assigned = assign::assign(path, &layout, opts, &mut record.warnings)?;
     let table = table::read_table(path, &lines, &layout)?;
     let mut columns = table.columns;
@@ -142,39 +120,7 @@ pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<R
         &mut columns,
         &mut record.warnings,
     )?;
-    for a in &assigned {
-        let factor = a.unit.map_or(1.0, |u| u.factor);
-        let values = columns[a.index]
-            .iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|(v, _)| v * factor)
-            .collect();
-        record.channels.insert(a.channel, values);
-        record.provenance.push(ChannelSource {
-            channel: a.channel,
-            column: a.label.clone(),
-            unit: a.unit.map_or(String::new(), |u| u.symbol.to_string()),
-            reason: a.reason.clone(),
-        });
-    }
-    if let Some(stages) = table.marker_stages
-        && !record.channels.contains_key(&Channel::Stage)
-    {
-        let stages = stages
-            .into_iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|(s, _)| s)
-            .collect();
-        record.channels.insert(Channel::Stage, stages);
-        record.provenance.push(ChannelSource {
-            channel: Channel::Stage,
-            column: "stage markers".into(),
-            unit: String::new(),
-            reason: "marker lines (a repeated header or a text line) separate the blocks; numbered from 1".into(),
-        });
-    }
+    fill_channels(&mut record, &assigned, &columns, table.marker_stages, &keep);
     if record.is_empty() {
         return Err(Error::parse(
             path,
@@ -199,6 +145,79 @@ pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<R
     let labels = assign::labels(&layout).join(", ");
     derive::derive(&mut record, path, header_line, &labels)?;
     Ok(record)
+}
+
+/// A record with the file's source, table convention, specimen, confinement and metadata
+/// (flags win over the file's metadata block), and no channels yet.
+fn record_header(path: &Path, layout: &header::Layout, opts: &ImportOptions) -> Result<Record> {
+    let meta = metadata::interpret(path, &layout.metadata, layout.sniffed.decimal_comma)?;
+    let mut record = Record {
+        source: path.display().to_string(),
+        ..Record::default()
+    };
+    record.conventions.push(format!(
+        "table read as {}-separated with a decimal {}",
+        layout.sniffed.separator.describe(),
+        if layout.sniffed.decimal_comma {
+            "comma"
+        } else {
+            "point"
+        }
+    ));
+    record.specimen.diameter_m = opts.diameter_m.or(meta.diameter_m);
+    record.specimen.height_m = opts.height_m.or(meta.height_m);
+    record.specimen.membrane_thickness_m = meta.membrane_m;
+    record.confining_pressure_pa = opts.confining_pa.or(meta.confining_pa);
+    record.metadata = layout
+        .metadata
+        .iter()
+        .map(|m| (m.key.clone(), m.value.clone()))
+        .collect();
+    Ok(record)
+}
+
+/// Puts the kept rows of each assigned column into `record` in SI, with its provenance, and
+/// the stage numbers from marker lines unless a column already gave the stage.
+fn fill_channels(
+    record: &mut Record,
+    assigned: &[Assigned],
+    columns: &[Vec<f64>],
+    marker_stages: Option<Vec<f64>>,
+    keep: &[bool],
+) {
+    for a in assigned {
+        let factor = a.unit.map_or(1.0, |u| u.factor);
+        let values = columns[a.index]
+            .iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(v, _)| v * factor)
+            .collect();
+        record.channels.insert(a.channel, values);
+        record.provenance.push(ChannelSource {
+            channel: a.channel,
+            column: a.label.clone(),
+            unit: a.unit.map_or(String::new(), |u| u.symbol.to_string()),
+            reason: a.reason.clone(),
+        });
+    }
+    if let Some(stages) = marker_stages
+        && !record.channels.contains_key(&Channel::Stage)
+    {
+        let stages = stages
+            .into_iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(s, _)| s)
+            .collect();
+        record.channels.insert(Channel::Stage, stages);
+        record.provenance.push(ChannelSource {
+            channel: Channel::Stage,
+            column: "stage markers".into(),
+            unit: String::new(),
+            reason: "marker lines (a repeated header or a text line) separate the blocks; numbered from 1".into(),
+        });
+    }
 }
 
 /// Marks rows whose mapped cells are all numbers. A blank or NaN cell drops the row (with a

@@ -2,7 +2,7 @@
 //! (confining, peak deviator), units in the header, optional pore pressure.
 
 use super::columns::{normalise_name, split_name_unit};
-use super::header::{layout, unit_text};
+use super::header::{Layout, layout, unit_text};
 use super::sniff::{classify, split_fields};
 use super::{decode, table};
 use crate::analysis::result::FailurePoint;
@@ -57,48 +57,21 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
             "a peak table needs a header naming sigma3 and sigma1 (or confining and peak deviator) with units",
         ));
     };
-    let column = |names: &[&str]| -> Result<Option<(usize, Unit)>> {
-        let Some(i) = labels
-            .iter()
-            .position(|l| names.contains(&normalise_name(&split_name_unit(l).0).as_str()))
-        else {
-            return Ok(None);
-        };
-        let unit_cell = layout
-            .units_row
-            .as_ref()
-            .and_then(|(_, cells)| cells.get(i).and_then(|c| unit_text(c)));
-        let text = unit_cell
-            .or_else(|| split_name_unit(&labels[i]).1)
-            .ok_or_else(|| {
-                Error::parse(
-                    path,
-                    Some(header_line),
-                    Some(i + 1),
-                    format!(
-                        "column `{}` has no unit, e.g. `{} (MPa)`",
-                        labels[i], labels[i]
-                    ),
-                )
-            })?;
-        let unit = Unit::parse_as(&text, Dimension::Pressure).map_err(|e| {
-            Error::parse(
-                path,
-                Some(header_line),
-                Some(i + 1),
-                format!("column `{}`: {e}", labels[i]),
-            )
-        })?;
-        Ok(Some((i, unit)))
+    let table = PeakTable {
+        path,
+        lines: &lines,
+        layout: &layout,
+        header_line,
+        labels: &labels,
     };
-    let sigma3 = column(SIGMA3)?;
-    let sigma1 = column(SIGMA1)?;
+    let sigma3 = table.column(SIGMA3)?;
+    let sigma1 = table.column(SIGMA1)?;
     let deviator = if sigma1.is_none() {
-        column(DEVIATOR)?
+        table.column(DEVIATOR)?
     } else {
         None
     };
-    let pore = column(PORE)?;
+    let pore = table.column(PORE)?;
     let (Some(s3), Some((major, is_deviator))) = (
         sigma3,
         sigma1.map(|c| (c, false)).or(deviator.map(|c| (c, true))),
@@ -114,24 +87,6 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
         ));
     };
     let data = table::read_table(path, &lines, &layout)?;
-    let value = |(i, unit): (usize, Unit), row: usize| -> Result<f64> {
-        let v = data.columns[i][row];
-        if v.is_finite() {
-            return Ok(unit.to_si(v));
-        }
-        let line = data.lines[row];
-        let fields = split_fields(lines[line - 1], layout.sniffed.separator);
-        let cell = fields.get(i).map_or("", String::as_str);
-        match classify(cell, layout.sniffed.decimal_comma) {
-            super::sniff::Cell::Number(v) => Ok(unit.to_si(v)),
-            _ => Err(Error::parse(
-                path,
-                Some(line),
-                Some(i + 1),
-                format!("column `{}`: `{cell}` is not a number", labels[i]),
-            )),
-        }
-    };
     let note = if pore.is_some() {
         " (effective stresses: sigma' = sigma - u)"
     } else {
@@ -139,9 +94,9 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
     };
     (0..data.lines.len())
         .map(|row| {
-            let sigma3 = value(s3, row)?;
-            let major = value(major, row)?;
-            let u = pore.map_or(Ok(0.0), |p| value(p, row))?;
+            let sigma3 = table.value(&data, s3, row)?;
+            let major = table.value(&data, major, row)?;
+            let u = pore.map_or(Ok(0.0), |p| table.value(&data, p, row))?;
             let sigma1 = if is_deviator { sigma3 + major } else { major };
             Ok(FailurePoint {
                 source: format!("{}:{}{note}", path.display(), data.lines[row]),
@@ -150,4 +105,75 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
             })
         })
         .collect()
+}
+
+/// A peak table's file, layout and header, for finding columns and reading cells.
+struct PeakTable<'a> {
+    path: &'a Path,
+    lines: &'a [&'a str],
+    layout: &'a Layout,
+    header_line: usize,
+    labels: &'a [String],
+}
+
+impl PeakTable<'_> {
+    /// The first column named by one of `names`, with its pressure unit (from the units row
+    /// or the header cell); an error if it has none or a unit that is not a pressure.
+    fn column(&self, names: &[&str]) -> Result<Option<(usize, Unit)>> {
+        let labels = self.labels;
+        let Some(i) = labels
+            .iter()
+            .position(|l| names.contains(&normalise_name(&split_name_unit(l).0).as_str()))
+        else {
+            return Ok(None);
+        };
+        let unit_cell = self
+            .layout
+            .units_row
+            .as_ref()
+            .and_then(|(_, cells)| cells.get(i).and_then(|c| unit_text(c)));
+        let text = unit_cell
+            .or_else(|| split_name_unit(&labels[i]).1)
+            .ok_or_else(|| {
+                Error::parse(
+                    self.path,
+                    Some(self.header_line),
+                    Some(i + 1),
+                    format!(
+                        "column `{}` has no unit, e.g. `{} (MPa)`",
+                        labels[i], labels[i]
+                    ),
+                )
+            })?;
+        let unit = Unit::parse_as(&text, Dimension::Pressure).map_err(|e| {
+            Error::parse(
+                self.path,
+                Some(self.header_line),
+                Some(i + 1),
+                format!("column `{}`: {e}", labels[i]),
+            )
+        })?;
+        Ok(Some((i, unit)))
+    }
+
+    /// The value of column `i` at data row `row` in SI; an error naming line and column
+    /// where the cell is not a number.
+    fn value(&self, data: &table::Table, (i, unit): (usize, Unit), row: usize) -> Result<f64> {
+        let v = data.columns[i][row];
+        if v.is_finite() {
+            return Ok(unit.to_si(v));
+        }
+        let line = data.lines[row];
+        let fields = split_fields(self.lines[line - 1], self.layout.sniffed.separator);
+        let cell = fields.get(i).map_or("", String::as_str);
+        match classify(cell, self.layout.sniffed.decimal_comma) {
+            super::sniff::Cell::Number(v) => Ok(unit.to_si(v)),
+            _ => Err(Error::parse(
+                self.path,
+                Some(line),
+                Some(i + 1),
+                format!("column `{}`: `{cell}` is not a number", self.labels[i]),
+            )),
+        }
+    }
 }
