@@ -4,7 +4,7 @@
 use crate::record::Channel;
 use crate::units::Unit;
 
-/// Splits a header such as `Load (lbf)`, `Axial Strain [%]`, `q_kPa` or `Time(s)` into its
+/// Splits a header such as `Load (lbf)`, `Axial Strain [%]`, `q_kPa`, `q/kPa` or `Time(s)` into its
 /// name and unit text. The unit is `None` when the header carries none.
 pub(crate) fn split_name_unit(header: &str) -> (String, Option<String>) {
     let h = header.trim().trim_end_matches(':').trim();
@@ -18,11 +18,13 @@ pub(crate) fn split_name_unit(header: &str) -> (String, Option<String>) {
             }
         }
     }
-    if let Some((name, unit)) = h.rsplit_once('_')
-        && !name.is_empty()
-        && Unit::parse(unit).is_ok()
-    {
-        return (name.to_string(), Some(unit.to_string()));
+    for separator in ['_', '/'] {
+        if let Some((name, unit)) = h.rsplit_once(separator)
+            && !name.trim().is_empty()
+            && Unit::parse(unit.trim()).is_ok()
+        {
+            return (name.trim().to_string(), Some(unit.trim().to_string()));
+        }
     }
     (h.to_string(), None)
 }

@@ -1,46 +1,60 @@
 //! Peak tables for `triax fit`: one failure point per row, columns (sigma3, sigma1) or
-//! (confining, peak deviator), units in the header, optional pore pressure.
+//! (confining, peak deviator), total or effective, units in the header, optional pore
+//! pressure. Column names are the record importer's vocabulary (`labdata::columns`).
 
-use super::columns::{normalise_name, split_name_unit};
+use super::columns::{channel_for, normalise_name, split_name_unit};
 use super::header::{Layout, layout, unit_text};
 use super::sniff::{classify, split_fields};
 use super::{decode, table};
 use crate::analysis::result::FailurePoint;
 use crate::error::{Error, Result};
+use crate::record::Channel;
 use crate::units::{Dimension, Unit};
 use std::path::Path;
 
-const SIGMA3: &[&str] = &[
-    "sigma3",
-    "s3",
-    "sig3",
-    "confining",
-    "confiningpressure",
-    "pc",
-    "cellpressure",
-    "confiningstress",
-];
-const SIGMA1: &[&str] = &[
-    "sigma1",
-    "s1",
-    "sig1",
-    "peakaxialstress",
-    "axialstress",
-    "sigma1peak",
-    "s1peak",
-];
-const DEVIATOR: &[&str] = &[
-    "qpeak",
-    "peakq",
-    "peakdeviator",
-    "peakdeviatorstress",
-    "q",
-    "deviator",
-    "deviatorstress",
-    "sigd",
-    "qmax",
-];
-const PORE: &[&str] = &["u", "porepressure", "pp", "pwp", "porewaterpressure"];
+/// What a peak-table column holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    Sigma3,
+    Sigma1,
+    Deviator,
+    Pore,
+}
+
+/// Markers of an effective stress around a column name (`sigma3_eff`, `effective sigma1`).
+const EFFECTIVE: &[&str] = &["effective", "eff"];
+/// Qualifiers of the failure point around a column name (`peak_deviatoric_stress`, `qmax`).
+const AT_PEAK: &[&str] = &["atpeak", "atfailure", "peak", "max", "failure"];
+
+/// A column's role and whether it names an effective stress, in the record importer's
+/// vocabulary ([`channel_for`]: `sigma3`, `confining pressure`, `deviatoric stress`, `u`...)
+/// with the peak qualifiers and effective markers of [`AT_PEAK`] and [`EFFECTIVE`] around it.
+fn role(name: &str) -> Option<(Role, bool)> {
+    let key = normalise_name(name);
+    let (key, effective) = strip_affix(&key, EFFECTIVE).map_or((key.clone(), false), |k| (k, true));
+    let bare = strip_affix(&key, AT_PEAK);
+    let role = [Some(key), bare]
+        .into_iter()
+        .flatten()
+        .find_map(|k| match channel_for(&k)?.0 {
+            Channel::ConfiningPressure => Some(Role::Sigma3),
+            Channel::AxialStress => Some(Role::Sigma1),
+            Channel::DeviatorStress => Some(Role::Deviator),
+            Channel::PorePressure => Some(Role::Pore),
+            _ => None,
+        })?;
+    Some((role, effective))
+}
+
+/// `key` without the first of `affixes` it starts or ends with (if anything is left).
+fn strip_affix(key: &str, affixes: &[&str]) -> Option<String> {
+    affixes.iter().find_map(|a| {
+        key.strip_prefix(a)
+            .or_else(|| key.strip_suffix(a))
+            .filter(|rest| !rest.is_empty())
+            .map(str::to_string)
+    })
+}
 
 /// Reads a peak table. With a pore-pressure column the points are effective stresses
 /// (sigma' = sigma - u), which each point's `source` states.
@@ -64,47 +78,38 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
         header_line,
         labels: &labels,
     };
-    let sigma3 = table.column(SIGMA3)?;
-    let sigma1 = table.column(SIGMA1)?;
-    let deviator = if sigma1.is_none() {
-        table.column(DEVIATOR)?
-    } else {
-        None
-    };
-    let pore = table.column(PORE)?;
-    let (Some(s3), Some((major, is_deviator))) = (
-        sigma3,
-        sigma1.map(|c| (c, false)).or(deviator.map(|c| (c, true))),
-    ) else {
-        return Err(Error::parse(
-            path,
-            Some(header_line),
-            None,
-            format!(
-                "a peak table needs a sigma3 (or confining) column and a sigma1 (or peak deviator) column; columns found: {}",
-                labels.join(", ")
-            ),
-        ));
-    };
+    let plan = table.plan()?;
     let data = table::read_table(path, &lines, &layout)?;
-    let note = if pore.is_some() {
-        " (effective stresses: sigma' = sigma - u)"
-    } else {
-        ""
-    };
     (0..data.lines.len())
         .map(|row| {
-            let sigma3 = table.value(&data, s3, row)?;
-            let major = table.value(&data, major, row)?;
-            let u = pore.map_or(Ok(0.0), |p| table.value(&data, p, row))?;
-            let sigma1 = if is_deviator { sigma3 + major } else { major };
+            let sigma3 = table.value(&data, plan.sigma3, row)?;
+            let major = table.value(&data, plan.major, row)?;
+            let u = plan.pore.map_or(Ok(0.0), |p| table.value(&data, p, row))?;
+            let sigma1 = if plan.major_is_deviator {
+                sigma3 + major
+            } else {
+                major
+            };
             Ok(FailurePoint {
-                source: format!("{}:{}{note}", path.display(), data.lines[row]),
+                source: format!("{}:{}{}", path.display(), data.lines[row], plan.note),
                 sigma3_pa: sigma3 - u,
                 sigma1_pa: sigma1 - u,
             })
         })
         .collect()
+}
+
+/// The columns a peak table is read from, each with its unit, and how they give the
+/// effective stresses.
+struct Plan {
+    sigma3: (usize, Unit),
+    major: (usize, Unit),
+    /// The major column is the peak deviator: sigma1 = sigma3 + q.
+    major_is_deviator: bool,
+    /// Pore pressure subtracted from both total stresses.
+    pore: Option<(usize, Unit)>,
+    /// What the stresses are, appended to each point's `source`.
+    note: String,
 }
 
 /// A peak table's file, layout and header, for finding columns and reading cells.
@@ -117,16 +122,64 @@ struct PeakTable<'a> {
 }
 
 impl PeakTable<'_> {
-    /// The first column named by one of `names`, with its pressure unit (from the units row
-    /// or the header cell); an error if it has none or a unit that is not a pressure.
-    fn column(&self, names: &[&str]) -> Result<Option<(usize, Unit)>> {
+    /// Chooses the columns: effective sigma3 and sigma1 (or the peak deviator) where the
+    /// table names effective stresses, else total ones, less the pore pressure where a
+    /// column gives it; an error listing the columns when neither pair is there.
+    fn plan(&self) -> Result<Plan> {
         let labels = self.labels;
-        let Some(i) = labels
-            .iter()
-            .position(|l| names.contains(&normalise_name(&split_name_unit(l).0).as_str()))
-        else {
-            return Ok(None);
+        let find = |wanted: Role, effective: bool| {
+            labels
+                .iter()
+                .position(|l| role(&split_name_unit(l).0) == Some((wanted, effective)))
         };
+        let major = |effective: bool| {
+            let deviator = find(Role::Deviator, effective).or(find(Role::Deviator, !effective));
+            find(Role::Sigma1, effective)
+                .map(|i| (i, false))
+                .or(deviator.map(|i| (i, true)))
+        };
+        if let (Some(s3), Some((m, is_deviator))) = (find(Role::Sigma3, true), major(true)) {
+            return Ok(Plan {
+                sigma3: self.unit(s3)?,
+                major: self.unit(m)?,
+                major_is_deviator: is_deviator,
+                pore: None,
+                note: format!(
+                    " (effective stresses, from the columns `{}` and `{}`)",
+                    labels[s3], labels[m]
+                ),
+            });
+        }
+        let (Some(s3), Some((m, is_deviator))) = (find(Role::Sigma3, false), major(false)) else {
+            return Err(Error::parse(
+                self.path,
+                Some(self.header_line),
+                None,
+                format!(
+                    "a peak table needs a sigma3 (or confining) column and a sigma1 (or peak deviator) column, total or effective; columns found: {}",
+                    labels.join(", ")
+                ),
+            ));
+        };
+        let pore = find(Role::Pore, false);
+        Ok(Plan {
+            sigma3: self.unit(s3)?,
+            major: self.unit(m)?,
+            major_is_deviator: is_deviator,
+            pore: pore.map(|u| self.unit(u)).transpose()?,
+            note: pore.map_or(String::new(), |u| {
+                format!(
+                    " (effective stresses: sigma' = sigma - u, u from the column `{}`)",
+                    labels[u]
+                )
+            }),
+        })
+    }
+
+    /// Column `i` with its pressure unit (from the units row or the header cell); an error
+    /// if it has none or a unit that is not a pressure.
+    fn unit(&self, i: usize) -> Result<(usize, Unit)> {
+        let labels = self.labels;
         let unit_cell = self
             .layout
             .units_row
@@ -153,7 +206,7 @@ impl PeakTable<'_> {
                 format!("column `{}`: {e}", labels[i]),
             )
         })?;
-        Ok(Some((i, unit)))
+        Ok((i, unit))
     }
 
     /// The value of column `i` at data row `row` in SI; an error naming line and column

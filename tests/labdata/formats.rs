@@ -290,6 +290,43 @@ fn peak_tables_give_failure_points() {
 }
 
 #[test]
+fn peak_tables_speak_the_importers_vocabulary_total_or_effective() {
+    let dir = std::env::temp_dir().join(format!("triax_peaks_vocab_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Unit suffixes after an underscore, total and effective columns side by side (the
+    // effective ones are used as they stand): sigma3' = 10 - 2, sigma1' = 8 + 50 MPa.
+    let effective = dir.join("effective.csv");
+    std::fs::write(
+        &effective,
+        "confining_pressure_MPa,pore_pressure_MPa,peak_deviatoric_stress_MPa,sigma3_eff_MPa,sigma1_eff_MPa\n10,2,50,8,58\n20,2,80,18,98\n",
+    )
+    .unwrap();
+    // Units after a slash and in brackets, a peak qualifier, total stresses less the pore
+    // pressure: sigma3' = 10 - 2, sigma1' = 10 + 50 - 2 MPa.
+    let total = dir.join("total.csv");
+    std::fs::write(
+        &total,
+        "sigma3/MPa,peak deviatoric stress [MPa],u/MPa\n10,50,2\n",
+    )
+    .unwrap();
+    let pe = triax::labdata::read_failure_table(&effective).unwrap();
+    let pt = triax::labdata::read_failure_table(&total).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(pe.len(), 2);
+    assert!((pe[0].sigma3_pa - 8e6).abs() < 1e-6, "{:?}", pe[0]);
+    assert!((pe[0].sigma1_pa - 58e6).abs() < 1e-6, "{:?}", pe[0]);
+    assert!((pe[1].sigma1_pa - 98e6).abs() < 1e-6, "{:?}", pe[1]);
+    assert!(
+        pe[0].source.contains("`sigma3_eff_MPa`") && pe[0].source.contains("`sigma1_eff_MPa`"),
+        "the choice of columns is stated: {}",
+        pe[0].source
+    );
+    assert!((pt[0].sigma3_pa - 8e6).abs() < 1e-6, "{:?}", pt[0]);
+    assert!((pt[0].sigma1_pa - 58e6).abs() < 1e-6, "{:?}", pt[0]);
+    assert!(pt[0].source.contains("sigma - u"), "{}", pt[0].source);
+}
+
+#[test]
 fn deviator_is_derived_from_total_axial_stress() {
     let r = import(
         "Axial Stress (kPa),Radial Pressure (kPa),Axial Strain (%)\n100,100,0\n350,100,0.5\n",
