@@ -1,4 +1,9 @@
-//! Bytes to text: UTF-8 with or without a byte-order mark, Latin-1 (ISO-8859-1) fallback.
+//! Bytes to text: UTF-16 with a byte-order mark, UTF-8 with or without one, Latin-1
+//! (ISO-8859-1) fallback; binary content refused.
+
+use crate::error::{Error, Result};
+use std::io::Read;
+use std::path::Path;
 
 /// The text of a file and how it was decoded.
 pub(crate) struct Decoded {
@@ -8,14 +13,90 @@ pub(crate) struct Decoded {
     pub note: Option<String>,
 }
 
-/// Decodes bytes as UTF-8 (stripping a BOM) or, when they are not valid UTF-8, as Latin-1,
-/// where every byte is the code point of the same value (so `mm\xB3` becomes `mm³`).
-pub(crate) fn decode(bytes: &[u8]) -> Decoded {
+/// How much of a file's start is inspected for binary content, B.
+const HEAD: usize = 8192;
+
+/// Reads a file whose content must be text: its first [`HEAD`] bytes are checked before the
+/// rest is read, so a binary file is refused without being loaded.
+pub(crate) fn read_text_file(path: &Path) -> Result<Vec<u8>> {
+    let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut bytes = Vec::new();
+    (&mut file)
+        .take(HEAD as u64)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    check_text(path, &bytes)?;
+    file.read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    Ok(bytes)
+}
+
+/// Refuses content whose start holds a NUL byte outside UTF-16 text (a binary file, not an
+/// export of a table), naming its line, column and byte offset.
+fn check_text(path: &Path, bytes: &[u8]) -> Result<()> {
+    if utf16_order(bytes).is_some() {
+        return Ok(());
+    }
+    let head = &bytes[..bytes.len().min(HEAD)];
+    match head.iter().position(|&b| b == 0) {
+        Some(offset) => Err(Error::parse(
+            path,
+            Some(1 + head[..offset].iter().filter(|&&b| b == b'\n').count()),
+            Some(
+                offset
+                    - head[..offset]
+                        .iter()
+                        .rposition(|&b| b == b'\n')
+                        .map_or(0, |k| k + 1)
+                    + 1,
+            ),
+            format!(
+                "binary content (a NUL byte at byte {offset}): not a text table; export the test as CSV or TSV"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The byte order of UTF-16 text with a byte-order mark: `Some(true)` little-endian.
+fn utf16_order(bytes: &[u8]) -> Option<bool> {
+    match bytes {
+        [0xFF, 0xFE, ..] => Some(true),
+        [0xFE, 0xFF, ..] => Some(false),
+        _ => None,
+    }
+}
+
+/// Decodes bytes as UTF-16 with a byte-order mark, as UTF-8 (stripping a BOM) or, when they
+/// are not valid UTF-8, as Latin-1, where every byte is the code point of the same value (so
+/// `mm\xB3` becomes `mm³`). Binary content is refused (see [`read_text_file`]).
+pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Decoded> {
+    check_text(path, bytes)?;
+    if let Some(little) = utf16_order(bytes) {
+        let units = bytes[2..].chunks_exact(2).map(|p| {
+            let pair = [p[0], p[1]];
+            if little {
+                u16::from_le_bytes(pair)
+            } else {
+                u16::from_be_bytes(pair)
+            }
+        });
+        let text: String = char::decode_utf16(units)
+            .map(|c| c.unwrap_or(char::REPLACEMENT_CHARACTER))
+            .collect();
+        let order = if little { "little" } else { "big" };
+        return Ok(Decoded {
+            text,
+            note: Some(format!(
+                "decoded as UTF-16 ({order}-endian, byte-order mark removed)"
+            )),
+        });
+    }
     let (body, bom) = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
         Some(rest) => (rest, true),
         None => (bytes, false),
     };
-    match std::str::from_utf8(body) {
+    Ok(match std::str::from_utf8(body) {
         Ok(text) => Decoded {
             text: text.to_string(),
             note: bom.then(|| "UTF-8 byte-order mark removed".to_string()),
@@ -24,7 +105,7 @@ pub(crate) fn decode(bytes: &[u8]) -> Decoded {
             text: body.iter().map(|&b| b as char).collect(),
             note: Some("file is not valid UTF-8; decoded as Latin-1 (ISO-8859-1)".to_string()),
         },
-    }
+    })
 }
 
 /// Splits text into lines, accepting LF, CRLF and lone CR line endings.
@@ -48,16 +129,33 @@ mod tests {
 
     #[test]
     fn bom_is_stripped_and_noted() {
-        let d = decode(b"\xEF\xBB\xBFTime,Load\n");
+        let d = decode(Path::new("a.csv"), b"\xEF\xBB\xBFTime,Load\n").unwrap();
         assert_eq!(d.text, "Time,Load\n");
         assert!(d.note.unwrap().contains("byte-order mark"));
     }
 
     #[test]
     fn latin1_superscript_three_decodes() {
-        let d = decode(b"Volume (mm\xB3)");
+        let d = decode(Path::new("a.csv"), b"Volume (mm\xB3)").unwrap();
         assert_eq!(d.text, "Volume (mm³)");
         assert!(d.note.unwrap().contains("Latin-1"));
+    }
+
+    #[test]
+    fn utf16_decodes_and_binary_is_refused_at_its_first_nul() {
+        let mut le = vec![0xFF, 0xFE];
+        le.extend("Time,Load\n".encode_utf16().flat_map(u16::to_le_bytes));
+        let d = decode(Path::new("a.csv"), &le).unwrap();
+        assert_eq!(d.text, "Time,Load\n");
+        assert!(d.note.unwrap().contains("little-endian"));
+        let mut be = vec![0xFE, 0xFF];
+        be.extend("kN".encode_utf16().flat_map(u16::to_be_bytes));
+        assert_eq!(decode(Path::new("a.csv"), &be).unwrap().text, "kN");
+        let e = decode(Path::new("x.bin"), b"Time\0\0")
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.starts_with("x.bin:1:5:") && e.contains("byte 4"), "{e}");
     }
 
     #[test]

@@ -87,7 +87,7 @@ fn is_data_file(path: &Path) -> bool {
 
 /// Imports one file, reading its sidecar `<file>.toml` if present (`opts` win over it).
 pub fn import_file(path: &Path, opts: &ImportOptions) -> Result<Record> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = decode::read_text_file(path)?;
     let merged = match sidecar::read_sidecar(path)? {
         Some(side) => ImportOptions {
             map: opts.map.iter().cloned().chain(side.map).collect(),
@@ -103,7 +103,7 @@ pub fn import_file(path: &Path, opts: &ImportOptions) -> Result<Record> {
 
 /// Imports a file's bytes; `path` names the file in messages and in `Record.source`.
 pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<Record> {
-    let decoded = decode::decode(bytes);
+    let decoded = decode::decode(path, bytes)?;
     let lines = decode::lines(&decoded.text);
     let layout = header::layout(path, &lines)?;
     let mut record = record_header(path, &layout, opts)?;

@@ -59,8 +59,8 @@ fn strip_affix(key: &str, affixes: &[&str]) -> Option<String> {
 /// Reads a peak table. With a pore-pressure column the points are effective stresses
 /// (sigma' = sigma - u), which each point's `source` states.
 pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let decoded = decode::decode(&bytes);
+    let bytes = decode::read_text_file(path)?;
+    let decoded = decode::decode(path, &bytes)?;
     let lines = decode::lines(&decoded.text);
     let layout = layout(path, &lines)?;
     let Some((header_line, labels)) = layout.header.clone() else {

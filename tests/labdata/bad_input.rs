@@ -127,3 +127,22 @@ fn text_without_numbers_is_an_error_at_a_line() {
     let e = error(b"just some words\nand more words\n", &none());
     assert!(e.starts_with("t.csv:1:") && e.contains("no table"), "{e}");
 }
+
+#[test]
+fn binary_files_are_refused_before_they_are_read() {
+    // A file of NUL bytes (a disk image, say) is refused from its first block, whatever its
+    // size; in memory as well as from disk.
+    let e = error(&[0u8; 4096], &none());
+    assert!(
+        e.starts_with("t.csv:") && e.contains("binary content"),
+        "{e}"
+    );
+    let path = std::env::temp_dir().join(format!("triax_nul_{}.csv", std::process::id()));
+    std::fs::write(&path, vec![0u8; 1 << 20]).unwrap();
+    let e = triax::labdata::import_file(&path, &none())
+        .err()
+        .unwrap()
+        .to_string();
+    std::fs::remove_file(&path).unwrap();
+    assert!(e.contains("binary content") && e.contains("byte 0"), "{e}");
+}
