@@ -4,7 +4,8 @@
 //! rigid. The normal spring carries no tension, so contact bonds are not available.
 
 use super::ContactLaw;
-use crate::dem::material::Surface;
+use crate::dem::material::{Material, Surface};
+use crate::error::{Error, Result};
 
 /// The Hertz-Mindlin (no-slip Mindlin tangent stiffness) law.
 #[derive(Debug, Clone, Copy, Default)]
@@ -39,6 +40,16 @@ impl ContactLaw for HertzMindlin {
     const NAME: &'static str = "hertz";
     const NEEDS_RADIUS: bool = true;
     const TENSION: bool = false;
+
+    fn check_material(m: &Material) -> Result<()> {
+        if m.shear_modulus.is_none() || m.poisson.is_none() {
+            return Err(Error::parameter(
+                format!("materials.{}", m.name),
+                "the hertz law needs shear_modulus and poisson",
+            ));
+        }
+        Ok(())
+    }
 
     fn pair(a: &Surface, b: &Surface) -> HertzPair {
         let (ea, ga) = compliances(a);

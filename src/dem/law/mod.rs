@@ -14,7 +14,7 @@ pub use linear::{Linear, LinearPair};
 
 use super::bond::CrackKind;
 use super::bond::contact_bond::ContactBond;
-use super::material::Surface;
+use super::material::{Material, Surface};
 use super::math::{FrameRotation, Vec3};
 
 /// A contact stiffness model (one per file). All methods are pure functions of the pair.
@@ -27,6 +27,11 @@ pub trait ContactLaw: Send + Sync + 'static {
     const TENSION: bool;
     /// True if the law uses the effective radius R* (otherwise it is not computed).
     const NEEDS_RADIUS: bool;
+    /// Checks that material `m` has the properties the law needs (any validated material
+    /// unless the law says otherwise); the error names the material.
+    fn check_material(_m: &Material) -> crate::error::Result<()> {
+        Ok(())
+    }
     /// Combines the two sides of a contact.
     fn pair(a: &Surface, b: &Surface) -> Self::Pair;
     /// Friction coefficient of the pair.
