@@ -3,6 +3,7 @@
 //! Cundall 2004, stored in its own set), plus the crack log written when a bond breaks.
 
 pub mod contact_bond;
+mod install;
 pub mod parallel_bond;
 
 use super::math::Vec3;

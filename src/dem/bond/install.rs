@@ -1,0 +1,229 @@
+//! Bond installation: contact bonds and parallel bonds at the contacts between two
+//! materials (strengths drawn from truncated normal distributions), or between two given
+//! touching particles.
+
+use super::contact_bond::ContactBond;
+use super::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
+use crate::dem::law::{ContactLaw, ContactState};
+use crate::dem::material::{non_negative, positive};
+use crate::dem::world::World;
+use crate::error::{Error, Result};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+impl<L: ContactLaw> World<L> {
+    /// Installs contact bonds at every contact (gap <= `gap` m) between a ball of material
+    /// `a` and one of material `b`. Returns how many were installed.
+    pub fn install_contact_bonds(
+        &mut self,
+        a: usize,
+        b: usize,
+        bond: ContactBond,
+        gap: f64,
+    ) -> Result<usize> {
+        require_tension::<L>()?;
+        self.prepare()?;
+        let mut count = 0;
+        for idx in 0..self.contacts.states.len() {
+            let c = self.contacts.states[idx];
+            if self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap {
+                self.contacts.states[idx].bond = Some(self.contact_bonds.len() as u32);
+                self.contact_bonds.push(bond);
+                count += 1;
+            }
+        }
+        Ok(count)
+    }
+
+    /// Installs a contact bond between particles `i` and `j` (which need not touch).
+    pub fn add_contact_bond(&mut self, i: usize, j: usize, bond: ContactBond) -> Result<()> {
+        require_tension::<L>()?;
+        self.check_pair(i, j)?;
+        self.prepare()?;
+        let key = (i.min(j) as u32, i.max(j) as u32);
+        let index = Some(self.contact_bonds.len() as u32);
+        self.contact_bonds.push(bond);
+        match self
+            .contacts
+            .states
+            .binary_search_by(|c| (c.i, c.j).cmp(&key))
+        {
+            Ok(idx) => self.contacts.states[idx].bond = index,
+            Err(idx) => {
+                let mut c = ContactState::new(key.0, key.1);
+                c.bond = index;
+                self.contacts.states.insert(idx, c);
+                let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
+                self.contacts.rebuild(&keys, self.particles.len(), true);
+            }
+        }
+        Ok(())
+    }
+
+    /// Installs parallel bonds at every contact (gap <= `gap` m) between materials `a` and
+    /// `b`, strengths drawn from normal distributions (truncated to positive values) with
+    /// `seed`. Returns how many were installed.
+    pub fn install_parallel_bonds(
+        &mut self,
+        a: usize,
+        b: usize,
+        params: &ParallelBondParams,
+        gap: f64,
+        seed: u64,
+    ) -> Result<usize> {
+        validate_bond_params(params)?;
+        self.prepare()?;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let stiffness = self.stiffness_index(params);
+        let pairs: Vec<(u32, u32)> = self
+            .contacts
+            .states
+            .iter()
+            .filter(|c| self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap)
+            .map(|c| (c.i, c.j))
+            .collect();
+        for &(i, j) in &pairs {
+            let tensile = draw(&mut rng, params.tensile_strength, params.tensile_std);
+            let shear = draw(&mut rng, params.shear_strength, params.shear_std);
+            let p = &self.particles;
+            self.bonds.push(ParallelBond::new(
+                i,
+                j,
+                p.radius[i as usize],
+                p.radius[j as usize],
+                params,
+                stiffness,
+                tensile,
+                shear,
+            ));
+        }
+        self.bonds_changed();
+        Ok(pairs.len())
+    }
+
+    /// Installs one parallel bond between `i` and `j` with the mean strengths. Returns its
+    /// index in `bonds` (kept sorted by pair, so valid until the next bond is added).
+    pub fn add_parallel_bond(
+        &mut self,
+        i: usize,
+        j: usize,
+        params: &ParallelBondParams,
+    ) -> Result<usize> {
+        validate_bond_params(params)?;
+        self.check_pair(i, j)?;
+        let stiffness = self.stiffness_index(params);
+        let p = &self.particles;
+        let (a, b) = (i.min(j), i.max(j));
+        let key = (a as u32, b as u32);
+        // After the bonds of the same or smaller keys: `bonds` stays sorted.
+        let at = self.bonds.partition_point(|b| (b.i, b.j) <= key);
+        self.bonds.insert(
+            at,
+            ParallelBond::new(
+                key.0,
+                key.1,
+                p.radius[a],
+                p.radius[b],
+                params,
+                stiffness,
+                params.tensile_strength,
+                params.shear_strength,
+            ),
+        );
+        self.pipeline.invalidate_neighbors();
+        Ok(at)
+    }
+
+    /// Index of `params`' stiffnesses in [`World::bond_stiffness`], added if new.
+    fn stiffness_index(&mut self, params: &ParallelBondParams) -> u32 {
+        let k = BondStiffness {
+            kn: params.kn,
+            ks: params.ks,
+        };
+        match self.bond_stiffness.iter().position(|s| *s == k) {
+            Some(at) => at as u32,
+            None => {
+                self.bond_stiffness.push(k);
+                self.bond_stiffness.len() as u32 - 1
+            }
+        }
+    }
+
+    /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
+    /// every intact bond a contact slot.
+    pub(in crate::dem) fn bonds_changed(&mut self) {
+        self.bonds.sort_by_key(|b| (b.i, b.j));
+        self.pipeline.invalidate_neighbors();
+    }
+
+    fn check_pair(&self, i: usize, j: usize) -> Result<()> {
+        let n = self.particles.len();
+        if i >= n || j >= n || i == j {
+            return Err(Error::parameter(
+                "bonds",
+                format!("bad particle pair ({i}, {j}) for {n} particles"),
+            ));
+        }
+        // A bond spans touching particles: a gap above 1 % of the smaller radius is a mistake.
+        let gap = self.gap(i as u32, j as u32);
+        let r_min = self.particles.radius[i].min(self.particles.radius[j]);
+        if gap > 0.01 * r_min {
+            return Err(Error::parameter(
+                "bonds",
+                format!(
+                    "particles {i} and {j} are {gap:e} m apart: a bond needs touching particles"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn pair_matches(&self, i: u32, j: u32, a: usize, b: usize) -> bool {
+        let (mi, mj) = (
+            self.particles.material[i as usize] as usize,
+            self.particles.material[j as usize] as usize,
+        );
+        (mi, mj) == (a, b) || (mi, mj) == (b, a)
+    }
+}
+
+/// Contact bonds need a normal spring that carries tension.
+fn require_tension<L: ContactLaw>() -> Result<()> {
+    if !L::TENSION {
+        return Err(Error::parameter(
+            "bonds",
+            format!(
+                "contact bonds need a law with tension; `{}` has none",
+                L::NAME
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A strength drawn from the normal distribution (`mean`, `std`) truncated to positive
+/// values (`mean` itself when `std` is 0).
+fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
+    if std <= 0.0 {
+        return mean;
+    }
+    let normal = Normal::new(mean, std).expect("std checked positive");
+    loop {
+        let x = normal.sample(rng);
+        if x > 0.0 {
+            return x;
+        }
+    }
+}
+
+/// Checks parallel-bond parameters; the error names the parameter as scenes write it.
+fn validate_bond_params(p: &ParallelBondParams) -> Result<()> {
+    positive("pb_kn", p.kn)?;
+    positive("pb_ks", p.ks)?;
+    positive("pb_radius", p.radius_multiplier)?;
+    positive("pb_nstren", p.tensile_strength)?;
+    positive("pb_sstren", p.shear_strength)?;
+    non_negative("pb_nstren_std", p.tensile_std)?;
+    non_negative("pb_sstren_std", p.shear_std)?;
+    Ok(())
+}

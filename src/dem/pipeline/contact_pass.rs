@@ -1,0 +1,321 @@
+//! The contact pass: contacts and the parallel bonds of their pairs, in one pass over the
+//! contact slots in chunks of whole particles (as A). The pair geometry is computed once and
+//! the slot's force record holds both; A's share is summed into `particles.force` and
+//! `torque` as the pass goes (slot order), B's is left in the record for the motion pass.
+
+use super::geometry::{PairGeometry, old_rel_vel, pair_geometry};
+use super::{CHUNK, PassSums};
+use crate::dem::bond::contact_bond::ContactBond;
+use crate::dem::bond::parallel_bond::{BondStiffness, ParallelBond};
+use crate::dem::bond::{BondType, Crack, CrackKind, to_array};
+use crate::dem::contacts::PairForce;
+use crate::dem::law::{ContactLaw, ContactState, update_contact_in_frame};
+use crate::dem::math::{FrameRotation, Vec3};
+use crate::dem::particles::ParticleSet;
+use crate::dem::team::Team;
+use crate::dem::world::World;
+
+/// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
+const BATCH: usize = 8;
+
+/// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force.
+#[derive(Clone, Copy)]
+struct Prepared {
+    g: PairGeometry,
+    frame: FrameRotation,
+    /// Index of the slot's first bond in the chunk's bonds.
+    first_bond: usize,
+    bonded: bool,
+    touching: bool,
+}
+
+/// What every chunk of the pass reads.
+struct Shared<'a, L: ContactLaw> {
+    p: &'a ParticleSet,
+    pairs: &'a [L::Pair],
+    /// Number of materials (the row length of `pairs`).
+    nm: usize,
+    time: f64,
+    step: u64,
+    bond_stiffness: &'a [BondStiffness],
+    contact_bonds: &'a [ContactBond],
+    dt: f64,
+}
+
+/// One chunk of the pass: the slots whose A is one of its particles, their force records
+/// and bonds, and the force and torque sums of its particles (the first is `p0`).
+struct Chunk<'a> {
+    p0: usize,
+    states: &'a mut [ContactState],
+    forces: &'a mut [PairForce],
+    bonds: &'a mut [ParallelBond],
+    fa: &'a mut [Vec3],
+    ta: &'a mut [Vec3],
+}
+
+impl<L: ContactLaw> World<L> {
+    /// Runs the pass over the world's contact slots; returns the contact and the bond sums
+    /// apart.
+    pub(super) fn contact_pass<const ENERGY: bool>(
+        &mut self,
+        team: &Team,
+        dt: f64,
+    ) -> (PassSums, PassSums) {
+        let n = self.particles.len();
+        let mut acc_f = std::mem::take(&mut self.particles.force);
+        let mut acc_t = std::mem::take(&mut self.particles.torque);
+        let shared = Shared::<L> {
+            p: &self.particles,
+            pairs: &self.pipeline.pairs,
+            nm: self.materials.len(),
+            time: self.time,
+            step: self.step_count,
+            bond_stiffness: &self.bond_stiffness,
+            contact_bonds: &self.contact_bonds,
+            dt,
+        };
+        let starts = &self.contacts.starts;
+        let n_chunks = n.div_ceil(CHUNK);
+        // Slot (and bond) ranges of the particle chunks: contiguous and disjoint.
+        let slot_end = |c: usize| starts[((c + 1) * CHUNK).min(n)] as usize;
+        let slot_ends = (0..n_chunks).map(slot_end);
+        let states = split_at_ends(&mut self.contacts.states, slot_ends.clone());
+        let forces = split_at_ends(&mut self.contacts.forces, slot_ends.clone());
+        // The bonds of a chunk: those whose A is in it (both lists are sorted by key).
+        let bond_ends: Vec<usize> = (0..n_chunks)
+            .map(|c| {
+                let p_end = ((c + 1) * CHUNK).min(n);
+                self.bonds.partition_point(|b| (b.i as usize) < p_end)
+            })
+            .collect();
+        let bonds = split_at_ends(&mut self.bonds, bond_ends.into_iter());
+        let chunks: Vec<Chunk> = states
+            .into_iter()
+            .zip(forces)
+            .zip(bonds)
+            .zip(acc_f.chunks_mut(CHUNK))
+            .zip(acc_t.chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, ((((states, forces), bonds), fa), ta))| Chunk {
+                p0: c * CHUNK,
+                states,
+                forces,
+                bonds,
+                fa,
+                ta,
+            })
+            .collect();
+        let parts: Vec<(PassSums, PassSums)> =
+            team.map(chunks, |_, mut chunk| shared.chunk::<ENERGY>(&mut chunk));
+        self.particles.force = acc_f;
+        self.particles.torque = acc_t;
+        let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
+        (PassSums::merge(contact), PassSums::merge(bond))
+    }
+}
+
+impl<L: ContactLaw> Shared<'_, L> {
+    /// The pass over one chunk's slots, a batch at a time; its contact and bond sums.
+    #[inline(always)]
+    fn chunk<const ENERGY: bool>(&self, c: &mut Chunk) -> (PassSums, PassSums) {
+        let mut sums = PassSums::default();
+        let mut bond_sums = PassSums::default();
+        // The chunk's first bond whose key is not below the slot's.
+        let mut next_bond = 0;
+        c.fa.fill(Vec3::zeros());
+        c.ta.fill(Vec3::zeros());
+        for base in (0..c.states.len()).step_by(BATCH) {
+            let end = (base + BATCH).min(c.states.len());
+            let prepared = self.prepare_batch(&c.states[base..end], c.bonds, &mut next_bond);
+            // Phase 2: the force updates.
+            for (k, prep) in prepared[..end - base].iter().enumerate() {
+                let Some(prep) = *prep else {
+                    continue;
+                };
+                self.update_slot::<ENERGY>(c, base + k, prep, &mut sums, &mut bond_sums);
+            }
+        }
+        (sums, bond_sums)
+    }
+
+    /// Phase 1: geometry and frame rotation of a few slots at once; they do not depend on
+    /// each other, so their square roots and divisions overlap. `next_bond` advances to the
+    /// first bond whose key is not below the last slot's.
+    #[inline(always)]
+    fn prepare_batch(
+        &self,
+        states: &[ContactState],
+        bonds: &[ParallelBond],
+        next_bond: &mut usize,
+    ) -> [Option<Prepared>; BATCH] {
+        let p = self.p;
+        let mut prepared = [None; BATCH];
+        for (st, prep) in states.iter().zip(&mut prepared) {
+            let (i, j) = (st.i as usize, st.j as usize);
+            while bonds
+                .get(*next_bond)
+                .is_some_and(|b| (b.i, b.j) < (st.i, st.j))
+            {
+                *next_bond += 1;
+            }
+            let first_bond = *next_bond;
+            let bonded = bonds
+                .get(first_bond)
+                .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
+            let reach = p.radius[i] + p.radius[j];
+            let touching = st.bond.is_some()
+                || st.overlap > 0.0
+                || (p.pos[j] - p.pos[i]).norm_squared() < reach * reach;
+            if !touching && !bonded {
+                // Apart now and at the last update: the record is already zero (written so
+                // by that update, or by the rebuild).
+                continue;
+            }
+            let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
+            let dashpot = L::damping_ratio(pair) > 0.0;
+            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
+            // The frame rotation from the contact's last normal, shared with the bonds whose
+            // last normal is the same (the usual case).
+            let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
+            *prep = Some(Prepared {
+                g,
+                frame,
+                first_bond,
+                bonded,
+                touching,
+            });
+        }
+        prepared
+    }
+
+    /// Phase 2 for slot `slot` of the chunk: the contact update, then its pair's bonds; A's
+    /// share goes into the chunk's sums, B's into the slot's force record.
+    #[inline(always)]
+    fn update_slot<const ENERGY: bool>(
+        &self,
+        c: &mut Chunk,
+        slot: usize,
+        mut prep: Prepared,
+        sums: &mut PassSums,
+        bond_sums: &mut PassSums,
+    ) {
+        let p = self.p;
+        let (st, out) = (&mut c.states[slot], &mut c.forces[slot]);
+        let (i, j) = (st.i as usize, st.j as usize);
+        let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
+        let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+        if prep.touching && ENERGY {
+            prep.g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+        }
+        let g = &prep.g;
+        if prep.touching {
+            let o = update_contact_in_frame::<L, ENERGY>(
+                pair,
+                &g.kin,
+                st,
+                self.contact_bonds,
+                self.dt,
+                Some(&prep.frame),
+            );
+            force = o.force;
+            sums.add_contact(&o);
+            if let Some(crack) = o.crack {
+                sums.cracks
+                    .push(self.crack(i, j, g.arm_a, BondType::Contact, crack));
+            }
+        }
+        if prep.bonded {
+            // The bond's frame is the slot's: keep its normal current.
+            st.normal = g.kin.normal;
+            (force, moment) = self.update_bonds::<ENERGY>(
+                &mut c.bonds[prep.first_bond..],
+                st,
+                &prep,
+                (force, moment),
+                bond_sums,
+            );
+        }
+        c.fa[i - c.p0] -= force;
+        c.ta[i - c.p0] += g.arm_a.cross(&(-force)) - moment;
+        *out = PairForce {
+            force,
+            torque: g.arm_b.cross(&force) + moment,
+        };
+    }
+
+    /// Updates the intact bonds of slot `st`'s pair (the first ones of `bonds`) in the
+    /// slot's frame; returns `load` (force on B, moment) with their forces and moments added.
+    #[inline(always)]
+    fn update_bonds<const ENERGY: bool>(
+        &self,
+        bonds: &mut [ParallelBond],
+        st: &ContactState,
+        prep: &Prepared,
+        load: (Vec3, Vec3),
+        sums: &mut PassSums,
+    ) -> (Vec3, Vec3) {
+        let (mut force, mut moment) = load;
+        let g = &prep.g;
+        for b in bonds
+            .iter_mut()
+            .take_while(|b| (b.i, b.j) == (st.i, st.j))
+            .filter(|b| b.intact)
+        {
+            let o = b.update_in_frame(
+                &self.bond_stiffness[b.stiffness_index as usize],
+                &prep.frame,
+                g.kin.normal,
+                g.kin.rel_vel,
+                g.rel_spin,
+                self.dt,
+                ENERGY,
+            );
+            force += o.force;
+            moment += o.moment;
+            sums.strain += o.strain;
+            sums.released += o.released;
+            if let Some(crack) = o.crack {
+                let (i, j) = (st.i as usize, st.j as usize);
+                sums.cracks
+                    .push(self.crack(i, j, g.arm_a, BondType::Parallel, crack));
+            }
+        }
+        (force, moment)
+    }
+
+    /// A crack log entry at the contact point (`arm_a` from A's centre) of pair (`i`, `j`):
+    /// the bond type, and the kind with the tensile and shear measures that broke it.
+    fn crack(
+        &self,
+        i: usize,
+        j: usize,
+        arm_a: Vec3,
+        bond: BondType,
+        (kind, tensile, shear): (CrackKind, f64, f64),
+    ) -> Crack {
+        let p = self.p;
+        Crack {
+            kind,
+            bond,
+            position: to_array(p.pos[i] + arm_a),
+            time: self.time,
+            step: self.step,
+            particles: [p.id[i], p.id[j]],
+            tensile,
+            shear,
+        }
+    }
+}
+
+/// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).
+fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut pieces = Vec::new();
+    let mut at = 0;
+    for end in ends {
+        let (piece, rest) = std::mem::take(&mut s).split_at_mut(end - at);
+        pieces.push(piece);
+        s = rest;
+        at = end;
+    }
+    pieces
+}

@@ -1,0 +1,271 @@
+//! The calculation cycle, one [`World::step`] at a time:
+//! 1. [`rebuild`]: pair tables when properties changed, and the neighbour list (cell grid
+//!    plus Verlet skin) with the timestep when a particle may have crossed the skin;
+//! 2. [`contact_pass`]: contact and bond forces in parallel over chunks of whole particles,
+//!    A's share summed as the pass goes, B's left in a flat per-contact record;
+//!    [`wall_pass`]: the ball-wall forces and each wall's measurements;
+//! 3. [`motion_pass`]: each particle gathers the rest in a fixed order, adds damping and
+//!    moves (leapfrog);
+//! 4. walls move and the energies are booked.
+//!
+//! Steps 1 to 3 run on the world's [`Team`] chunk by chunk (as many threads as the rayon pool
+//! it is stepped in; the calling thread alone up to 512 particles); results are
+//! bitwise identical for any thread count. [`reorder`] renumbers particles in cell order;
+//! [`timestep`] holds the stiffness sums and the timestep choice.
+
+mod contact_pass;
+mod geometry;
+mod motion_pass;
+mod rebuild;
+mod reorder;
+mod timestep;
+mod wall_pass;
+
+use super::bond::Crack;
+use super::law::{ContactLaw, Outcome};
+use super::math::Vec3;
+use super::team::{Team, TeamSlot};
+use super::world::World;
+use crate::error::{Error, Result};
+use motion_pass::MotionSums;
+use std::sync::Arc;
+
+/// Interactions (or particles) per parallel work item; fixed so that partial sums, and
+/// therefore results, do not depend on the number of threads.
+const CHUNK: usize = 512;
+
+/// What the cycle derives from a world's data and keeps between steps (pair tables, the
+/// Verlet reference positions, the timestep), and the world's thread team. A clone starts
+/// without a team and makes its own.
+#[derive(Debug, Clone)]
+pub(super) struct Pipeline<L: ContactLaw> {
+    dt: f64,
+    /// Ball-ball pair properties, `material(A) * materials + material(B)`.
+    pairs: Vec<L::Pair>,
+    /// Ball-wall pair properties, `wall * materials + material(ball)`.
+    wall_pairs: Vec<L::Pair>,
+    stale_pairs: bool,
+    rebuild_due: bool,
+    /// Positions at the last neighbour rebuild.
+    ref_pos: Vec<Vec3>,
+    /// Largest wall travel summed since the last rebuild, in m.
+    wall_travel: f64,
+    team: TeamSlot,
+}
+
+impl<L: ContactLaw> Default for Pipeline<L> {
+    fn default() -> Self {
+        Pipeline {
+            dt: 0.0,
+            pairs: Vec::new(),
+            wall_pairs: Vec::new(),
+            stale_pairs: true,
+            rebuild_due: true,
+            ref_pos: Vec::new(),
+            wall_travel: 0.0,
+            team: TeamSlot::default(),
+        }
+    }
+}
+
+impl<L: ContactLaw> Pipeline<L> {
+    /// Current timestep in s (0 before the first rebuild).
+    pub(super) fn timestep(&self) -> f64 {
+        self.dt
+    }
+
+    /// Re-reads material and wall properties before the next step.
+    pub(super) fn invalidate_pairs(&mut self) {
+        self.stale_pairs = true;
+    }
+
+    /// Rebuilds the neighbour lists (and re-chooses the timestep) before the next step.
+    pub(super) fn invalidate_neighbors(&mut self) {
+        self.rebuild_due = true;
+    }
+
+    /// Bytes held by the reference positions.
+    pub(super) fn memory_bytes(&self) -> usize {
+        self.ref_pos.len() * std::mem::size_of::<Vec3>()
+    }
+}
+
+/// Per-chunk partial sums of a force pass.
+#[derive(Debug, Default)]
+struct PassSums {
+    strain: f64,
+    slip: f64,
+    residual: f64,
+    viscous: f64,
+    released: f64,
+    cracks: Vec<Crack>,
+}
+
+impl PassSums {
+    /// Adds one contact update's energy terms (its crack, if any, is recorded by the caller).
+    #[inline(always)]
+    fn add_contact(&mut self, o: &Outcome) {
+        self.strain += o.strain;
+        self.slip += o.slip;
+        self.residual += o.residual;
+        self.viscous += o.viscous;
+    }
+
+    /// The chunks' sums added in chunk order.
+    fn merge(parts: Vec<PassSums>) -> PassSums {
+        let mut total = PassSums::default();
+        for p in parts {
+            total.strain += p.strain;
+            total.slip += p.slip;
+            total.residual += p.residual;
+            total.viscous += p.viscous;
+            total.released += p.released;
+            total.cracks.extend(p.cracks);
+        }
+        total
+    }
+}
+
+/// What the passes of one step summed.
+struct StepSums {
+    contact: PassSums,
+    bond: PassSums,
+    wall: PassSums,
+    motion: MotionSums,
+}
+
+impl<L: ContactLaw> World<L> {
+    /// Builds pair tables and neighbour lists and sets the timestep (done by the first step;
+    /// call it explicitly to inspect contacts or install bonds before stepping).
+    pub fn prepare(&mut self) -> Result<()> {
+        if self.pipeline.stale_pairs {
+            self.refresh_pairs();
+        }
+        if self.pipeline.rebuild_due {
+            self.rebuild()?;
+        }
+        Ok(())
+    }
+
+    /// Runs `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The team that runs the passes of a step: as many threads as the rayon pool the world
+    /// is stepped in, one (no helper thread) while a single chunk holds every particle.
+    fn team(&mut self) -> Arc<Team> {
+        let threads = if self.particles.len() > CHUNK {
+            rayon::current_num_threads()
+        } else {
+            1
+        };
+        self.pipeline.team.get(threads)
+    }
+
+    /// One calculation cycle. Fails with [`Error::Numerical`] on a non-finite state or a
+    /// particle that moved more than its radius in the step (an unstable timestep).
+    pub fn step(&mut self) -> Result<()> {
+        self.prepare()?;
+        let dt = self.pipeline.dt;
+        let team = self.team();
+        let sums = if self.params.track_energy {
+            self.passes::<true>(&team, dt)
+        } else {
+            self.passes::<false>(&team, dt)
+        };
+        if !sums.motion.bad.is_empty() {
+            return Err(self.unstable(&sums.motion.bad, dt));
+        }
+        let travel = self.move_walls(dt);
+        let max_disp2 = sums.motion.max_disp2;
+        self.book(sums);
+        self.time += dt;
+        self.step_count += 1;
+        self.pipeline.wall_travel += travel;
+        let skin = self.skin();
+        let d = max_disp2.sqrt();
+        if 2.0 * d >= skin || d + self.pipeline.wall_travel >= skin {
+            self.pipeline.rebuild_due = true;
+        }
+        Ok(())
+    }
+
+    /// The force passes and the motion pass of one step.
+    fn passes<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> StepSums {
+        let (contact, bond) = self.contact_pass::<ENERGY>(team, dt);
+        let wall = if self.walls.is_empty() {
+            PassSums::default()
+        } else {
+            self.wall_pass::<ENERGY>(team, dt)
+        };
+        let motion = self.motion_pass::<ENERGY>(team, dt);
+        StepSums {
+            contact,
+            bond,
+            wall,
+            motion,
+        }
+    }
+
+    /// The error for the particles (indices) whose motion became unstable in this step.
+    fn unstable(&self, bad: &[usize], dt: f64) -> Error {
+        let ids: Vec<u32> = bad.iter().map(|&q| self.particles.id[q]).collect();
+        Error::Numerical {
+            message: format!(
+                "unstable motion (non-finite state, or a move longer than the radius in one step) at step {} (t = {:e} s, timestep {:e} s) of particles {ids:?} (ids; first {} shown)",
+                self.step_count,
+                self.time,
+                dt,
+                ids.len()
+            ),
+        }
+    }
+
+    /// Books the walls' work of the step and moves them; returns the largest travel in m.
+    fn move_walls(&mut self, dt: f64) -> f64 {
+        let mut travel = 0.0_f64;
+        let (mut mid, mut pending) = (0.0, 0.0);
+        for w in &mut self.walls {
+            let (m, p) = w.work_terms(dt);
+            mid += m;
+            pending += p;
+            travel = travel.max(w.advance(dt));
+        }
+        self.wall_work.add(mid, pending);
+        travel
+    }
+
+    /// Books the step's energies and cracks.
+    fn book(&mut self, sums: StepSums) {
+        let StepSums {
+            contact,
+            bond,
+            wall,
+            motion,
+        } = sums;
+        self.damping_work
+            .add(motion.damping_mid, motion.damping_pending);
+        self.external_work
+            .add(motion.external_mid, motion.external_pending);
+        let e = &mut self.energy;
+        e.kinetic = motion.kinetic;
+        e.contact_strain = contact.strain + wall.strain;
+        e.bond_strain = bond.strain;
+        e.slip += contact.slip + wall.slip;
+        e.contact_residual += contact.residual + wall.residual;
+        e.viscous += contact.viscous + wall.viscous;
+        e.bond_break += bond.released;
+        e.damping = -self.damping_work.value();
+        e.external_work = self.external_work.value();
+        e.boundary_work = self.wall_work.value();
+        self.initial_total.get_or_insert(e.total());
+        let mut cracks = contact.cracks;
+        cracks.extend(bond.cracks);
+        cracks.extend(wall.cracks);
+        self.cracks.extend(cracks);
+    }
+}

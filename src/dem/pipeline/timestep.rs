@@ -1,0 +1,138 @@
+//! Timestep control of a world: per-ball stiffness sums of the current contacts and bonds,
+//! the critical timestep they give, and the step chosen by [`TimestepMode`] at every
+//! neighbour rebuild (the per-ball formulas are in [`crate::dem::timestep`]).
+
+use super::geometry::pair_geometry;
+use crate::dem::law::ContactLaw;
+use crate::dem::timestep::{TimestepMode, critical_step, scaled_inertia};
+use crate::dem::world::World;
+use crate::error::{Error, Result};
+
+impl<L: ContactLaw> World<L> {
+    /// Per-ball translational and rotational stiffness sums of the current contacts and bonds
+    /// (a ball without any gets its own material's stiffness, as if touching its twin).
+    pub fn stiffness_sums(&self) -> Vec<(f64, f64)> {
+        let p = &self.particles;
+        let nm = self.materials.len();
+        let mut k = vec![(0.0, 0.0); p.len()];
+        for c in &self.contacts.states {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
+            if g.kin.overlap <= 0.0 && c.bond.is_none() {
+                continue;
+            }
+            let pair = &self.pipeline.pairs[p.material[i] as usize * nm + p.material[j] as usize];
+            let kn = L::normal(pair, g.kin.overlap, g.kin.r_eff).1;
+            let ks = L::shear_stiffness(pair, g.kin.overlap, g.kin.r_eff);
+            let kt = kn.max(ks);
+            k[i].0 += kt;
+            k[j].0 += kt;
+            k[i].1 += ks * g.arm_a.norm_squared();
+            k[j].1 += ks * g.arm_b.norm_squared();
+        }
+        for c in &self.wall_contacts.states {
+            let (i, w) = (c.i as usize, c.j as usize);
+            let wall = &self.walls[w];
+            let (_, dist) = wall.geometry(p.pos[i]);
+            let u = p.radius[i] - dist;
+            if u <= 0.0 {
+                continue;
+            }
+            let r_eff = wall.effective_radius(p.radius[i]);
+            let pair = &self.pipeline.wall_pairs[w * nm + p.material[i] as usize];
+            let kn = L::normal(pair, u, r_eff).1;
+            let ks = L::shear_stiffness(pair, u, r_eff);
+            k[i].0 += kn.max(ks);
+            k[i].1 += ks * (p.radius[i] - 0.5 * u).powi(2);
+        }
+        for b in self.bonds.iter().filter(|b| b.intact) {
+            let (t, r) = b.stiffness(&self.bond_stiffness[b.stiffness_index as usize]);
+            for q in [b.i as usize, b.j as usize] {
+                k[q].0 += t;
+                k[q].1 += r;
+            }
+        }
+        for (q, kq) in k.iter_mut().enumerate() {
+            if kq.0 == 0.0 {
+                let m = p.material[q] as usize;
+                let pair = &self.pipeline.pairs[m * nm + m];
+                let r = p.radius[q];
+                let u = 0.01 * r;
+                *kq = (
+                    2.0 * L::normal(pair, u, 0.5 * r).1,
+                    2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r,
+                );
+            }
+        }
+        k
+    }
+
+    /// The critical timestep in s (smallest per-ball estimate, safety factor not applied),
+    /// with the index of the ball that sets it.
+    pub fn critical_timestep(&self) -> (f64, usize) {
+        let p = &self.particles;
+        let mut best = (f64::INFINITY, 0);
+        for (q, &(kt, kr)) in self.stiffness_sums().iter().enumerate() {
+            let ii = if self.params.rotation {
+                p.inertial_inertia[q]
+            } else {
+                f64::INFINITY
+            };
+            let t = critical_step(p.inertial_mass[q], ii, kt, kr);
+            if t < best.0 {
+                best = (t, q);
+            }
+        }
+        best
+    }
+
+    /// Chooses the timestep (and, for [`TimestepMode::Scaled`], the inertial masses).
+    pub(super) fn update_timestep(&mut self) -> Result<()> {
+        if self.particles.is_empty() {
+            self.pipeline.dt = match self.params.timestep {
+                TimestepMode::Fixed { dt }
+                | TimestepMode::Unchecked { dt }
+                | TimestepMode::Scaled { dt, .. } => dt,
+                TimestepMode::Auto { .. } => 0.0,
+            };
+            return Ok(());
+        }
+        match self.params.timestep {
+            TimestepMode::Auto { safety } => {
+                let (t, _) = self.critical_timestep();
+                if !t.is_finite() {
+                    return Err(Error::Numerical {
+                        message: "no stiffness anywhere: cannot choose an automatic timestep"
+                            .into(),
+                    });
+                }
+                self.pipeline.dt = safety * t;
+            }
+            TimestepMode::Fixed { dt } => {
+                let (t, q) = self.critical_timestep();
+                if dt > t {
+                    return Err(Error::parameter(
+                        "timestep",
+                        format!(
+                            "{dt:e} s exceeds the critical timestep {t:e} s (set by particle {}) at step {}",
+                            self.particles.id[q], self.step_count
+                        ),
+                    ));
+                }
+                self.pipeline.dt = dt;
+            }
+            TimestepMode::Unchecked { dt } => self.pipeline.dt = dt,
+            TimestepMode::Scaled { dt, safety } => {
+                let sums = self.stiffness_sums();
+                let p = &mut self.particles;
+                for (q, &(kt, kr)) in sums.iter().enumerate() {
+                    let (m, i) = scaled_inertia(p.mass[q], p.inertia[q], kt, kr, dt, safety);
+                    p.inertial_mass[q] = m;
+                    p.inertial_inertia[q] = i;
+                }
+                self.pipeline.dt = dt;
+            }
+        }
+        Ok(())
+    }
+}
