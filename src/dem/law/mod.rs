@@ -155,21 +155,7 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
     frame: Option<&FrameRotation>,
 ) -> Outcome {
     let n = k.normal;
-    // Strain and the work rate of the force applied in the previous step, in its own frame and
-    // at its own contact point: the work booked is the trapezoid of the forces actually
-    // applied, so the energy books do not drift.
-    let was_loaded = st.overlap > 0.0 || st.bond.is_some();
-    let energy_old = if ENERGY && was_loaded {
-        let ks_old = L::shear_stiffness(p, st.overlap.max(0.0), k.r_eff);
-        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(st.shear, ks_old)
-    } else {
-        0.0
-    };
-    let work_old = if ENERGY {
-        (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old)
-    } else {
-        0.0
-    };
+    let (energy_old, work_old) = previous_books::<L, ENERGY>(p, k, st);
     if k.overlap <= 0.0 && st.bond.is_none() {
         // Apart (or just separated): the last force did its half-step of work, the strain is gone.
         *st = ContactState {
@@ -190,43 +176,17 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
 
     let vn = k.rel_vel.dot(&n);
     let vs = k.rel_vel - n * vn;
-    let (mut fn_el, kn_t) = L::normal(p, k.overlap, k.r_eff);
-    let mut fs = fs_old - vs * (ks * dt);
+    let (fn_el, kn_t) = L::normal(p, k.overlap, k.r_eff);
+    let fs = fs_old - vs * (ks * dt);
     let zeta = L::damping_ratio(p);
-    let mut f_visc = if zeta > 0.0 && kn_t > 0.0 {
+    let f_visc = if zeta > 0.0 && kn_t > 0.0 {
         -2.0 * zeta * (k.m_eff * kn_t).sqrt() * vn
     } else {
         0.0
     };
-
-    let mut crack = None;
-    let mut slip = 0.0;
-    if let Some(b) = st.bond {
-        crack = contact_bonds[b as usize]
-            .check(fn_el + f_visc, fs.norm())
-            .map(|kind| (kind, -(fn_el + f_visc), fs.norm()));
-        if crack.is_some() {
-            st.bond = None;
-        }
-    }
-    if st.bond.is_none() {
-        if k.overlap <= 0.0 {
-            fn_el = 0.0;
-            f_visc = 0.0;
-            fs = Vec3::zeros();
-        } else {
-            let f_max = L::friction(p) * (fn_el + f_visc).max(0.0);
-            // Compare squares: no square root unless the contact slips.
-            let mag2 = fs.norm_squared();
-            if mag2 > f_max * f_max {
-                let mag = mag2.sqrt();
-                if ENERGY && ks > 0.0 {
-                    slip = f_max * (mag - f_max) / ks;
-                }
-                fs *= f_max / mag;
-            }
-        }
-    }
+    let mut trial = TrialForces { fn_el, f_visc, fs };
+    let (crack, slip) = bond_or_slip::<L, ENERGY>(p, k, st, contact_bonds, ks, &mut trial);
+    let TrialForces { fn_el, f_visc, fs } = trial;
     let force_new = n * fn_el + fs;
     let (strain, residual, viscous) = if ENERGY {
         let strain = L::normal_energy(p, fn_el, k.r_eff) + shear_energy(fs, ks);
@@ -253,6 +213,81 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
         viscous,
         crack,
     }
+}
+
+/// The forces of a contact in this step before the bond check and the slip limit: the
+/// elastic and the viscous normal force (N, compression positive) and the shear force (N).
+struct TrialForces {
+    fn_el: f64,
+    f_visc: f64,
+    fs: Vec3,
+}
+
+/// The strain energy (J) stored at the last update and the work rate (W) of the force then
+/// applied, in its own frame and at its own contact point: the work booked is the trapezoid
+/// of the forces actually applied, so the energy books do not drift. Both 0 unless `ENERGY`.
+#[inline(always)]
+fn previous_books<L: ContactLaw, const ENERGY: bool>(
+    p: &L::Pair,
+    k: &Kinematics,
+    st: &ContactState,
+) -> (f64, f64) {
+    let was_loaded = st.overlap > 0.0 || st.bond.is_some();
+    let energy_old = if ENERGY && was_loaded {
+        let ks_old = L::shear_stiffness(p, st.overlap.max(0.0), k.r_eff);
+        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(st.shear, ks_old)
+    } else {
+        0.0
+    };
+    let work_old = if ENERGY {
+        (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old)
+    } else {
+        0.0
+    };
+    (energy_old, work_old)
+}
+
+/// The contact bond's strength check (a break removes the bond); then, unbonded, no force
+/// in a gap and the Coulomb limit on the shear force (shear stiffness `ks`). Returns the
+/// crack, if the bond broke, and the slip energy (J; 0 unless `ENERGY`).
+#[inline(always)]
+fn bond_or_slip<L: ContactLaw, const ENERGY: bool>(
+    p: &L::Pair,
+    k: &Kinematics,
+    st: &mut ContactState,
+    contact_bonds: &[ContactBond],
+    ks: f64,
+    f: &mut TrialForces,
+) -> (Option<(CrackKind, f64, f64)>, f64) {
+    let mut crack = None;
+    let mut slip = 0.0;
+    if let Some(b) = st.bond {
+        crack = contact_bonds[b as usize]
+            .check(f.fn_el + f.f_visc, f.fs.norm())
+            .map(|kind| (kind, -(f.fn_el + f.f_visc), f.fs.norm()));
+        if crack.is_some() {
+            st.bond = None;
+        }
+    }
+    if st.bond.is_none() {
+        if k.overlap <= 0.0 {
+            f.fn_el = 0.0;
+            f.f_visc = 0.0;
+            f.fs = Vec3::zeros();
+        } else {
+            let f_max = L::friction(p) * (f.fn_el + f.f_visc).max(0.0);
+            // Compare squares: no square root unless the contact slips.
+            let mag2 = f.fs.norm_squared();
+            if mag2 > f_max * f_max {
+                let mag = mag2.sqrt();
+                if ENERGY && ks > 0.0 {
+                    slip = f_max * (mag - f_max) / ks;
+                }
+                f.fs *= f_max / mag;
+            }
+        }
+    }
+    (crack, slip)
 }
 
 #[inline]
