@@ -15,6 +15,12 @@ pub fn sphere_mass(density: f64, radius: f64) -> f64 {
     density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
 }
 
+/// Moment of inertia of a solid sphere of `mass` (kg) and `radius` (m), kg m^2: 2/5 m r^2,
+/// evaluated left to right as written.
+pub fn sphere_inertia(mass: f64, radius: f64) -> f64 {
+    0.4 * mass * radius * radius
+}
+
 /// The frame rotation of one contact over one step, applied to the stored in-plane vectors
 /// (shear force, bond shear force and bending moment). Two exact rotations (lengths kept to
 /// rounding, which keeps the stored vectors objective):

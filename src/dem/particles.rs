@@ -1,6 +1,6 @@
 //! Particle data as a struct of arrays: one contiguous vector per quantity.
 
-use super::math::Vec3;
+use super::math::{Vec3, sphere_inertia, sphere_mass};
 
 /// Bit masks for [`ParticleSet::fixity`]: a set bit holds that velocity (or spin) component
 /// at its prescribed value; the particle still moves with it.
@@ -73,8 +73,8 @@ impl ParticleSet {
     /// Adds a sphere at rest: position (m), radius (m), density (kg/m^3), material index.
     /// Returns its index.
     pub fn add(&mut self, pos: Vec3, radius: f64, density: f64, material: u32) -> usize {
-        let mass = super::math::sphere_mass(density, radius);
-        let inertia = 0.4 * mass * radius * radius;
+        let mass = sphere_mass(density, radius);
+        let inertia = sphere_inertia(mass, radius);
         self.pos.push(pos);
         self.vel.push(Vec3::zeros());
         self.spin.push(Vec3::zeros());
@@ -91,6 +91,18 @@ impl ParticleSet {
         self.ext_torque.push(Vec3::zeros());
         self.id.push(self.pos.len() as u32 - 1);
         self.pos.len() - 1
+    }
+
+    /// Sets the radius (m) of particle `q` with its true and inertial mass and moment of
+    /// inertia from `density` (kg/m^3).
+    pub(crate) fn set_radius(&mut self, q: usize, radius: f64, density: f64) {
+        let mass = sphere_mass(density, radius);
+        let inertia = sphere_inertia(mass, radius);
+        self.radius[q] = radius;
+        self.mass[q] = mass;
+        self.inertia[q] = inertia;
+        self.inertial_mass[q] = mass;
+        self.inertial_inertia[q] = inertia;
     }
 
     /// Largest radius in m (0 when empty).

@@ -204,15 +204,8 @@ impl<L: ContactLaw> World<L> {
     /// Sets the radius (m) of particle `q`, updating its mass and moment of inertia.
     pub fn set_radius(&mut self, q: usize, radius: f64) -> Result<()> {
         crate::dem::material::positive(&format!("particles[{q}].radius"), radius)?;
-        let p = &mut self.particles;
-        let density = self.materials[p.material[q] as usize].density;
-        let mass = super::math::sphere_mass(density, radius);
-        let inertia = 0.4 * mass * radius * radius;
-        p.radius[q] = radius;
-        p.mass[q] = mass;
-        p.inertia[q] = inertia;
-        p.inertial_mass[q] = mass;
-        p.inertial_inertia[q] = inertia;
+        let density = self.materials[self.particles.material[q] as usize].density;
+        self.particles.set_radius(q, radius, density);
         self.pipeline.invalidate_neighbors();
         Ok(())
     }
