@@ -1,10 +1,26 @@
 //! The DEM engine: PFC3D 4.0's bonded-particle model on spheres.
 //!
+//! # Layout
+//! - [`World`] (`world`): the data (particles, materials, walls, contacts and bonds with
+//!   their history, crack log, energy books) and its edits and read accessors; [`Params`]
+//!   (`params`) its global parameters and their validation.
+//! - The cycle (`pipeline`, private): [`World::step`], [`World::run`] and [`World::prepare`],
+//!   the state it derives and keeps between steps and the world's thread [`team`]; one file
+//!   per pass: neighbour rebuild and pair tables, contact pass, wall pass, motion pass,
+//!   spatial reordering ([`World::sort_spatially`]) and timestep control
+//!   ([`World::critical_timestep`]).
+//! - The physics the passes call: [`law`] (force-displacement laws, chosen by type),
+//!   [`bond`] (contact and parallel bonds, the crack log, and their installation on a
+//!   world), [`walls`], [`damping`], [`timestep`], [`energy`].
+//! - Storage and geometry: [`particles`] (struct of arrays), [`contacts`] (flat contact
+//!   storage with fixed gathering orders), [`neighbors`] (cell grid), [`material`], [`math`].
+//!
 //! # The cycle
 //! [`World::step`] runs one PFC 4.0 cycle: contacts (cell grid + Verlet skin, persistent
 //! history) -> force-displacement law at every contact and bond from positions at time t ->
 //! per-ball sums gathered in a fixed order, local damping, central-difference (leapfrog)
-//! update of velocities (half steps) and positions -> kinematic walls move.
+//! update of velocities (half steps) and positions -> kinematic walls move -> energies are
+//! booked. Results are bitwise identical for any thread count.
 //!
 //! # Conventions
 //! - SI units throughout.

@@ -2,13 +2,13 @@
 //! the next pass spinning instead of asleep.
 //!
 //! Why not rayon for the passes: a rayon worker that finds no work spins for about 33
-//! yields (8 us here) and then sleeps, and waking it costs tens of microseconds (on the
-//! 2-core machine a park/unpark round trip measures 63 us, a spin round trip 0.14 us). A
+//! yields (microseconds) and then sleeps, and waking it costs tens of microseconds (a
+//! park/unpark round trip, against a fraction of a microsecond for a spin round trip). A
 //! step has three passes with short serial gaps between them, and the thread that finishes
-//! its share of a pass first also sleeps in the join, so on 2 threads a 2000-ball step paid
-//! about three wake-ups (measured: 3.5 context switches per step) and ran no faster than
-//! on one. rayon offers no setting for this; a team does one thing: run `f(c)` for
-//! `c in 0..n` across its threads and return when all are done.
+//! its share of a pass first also sleeps in the join, so on 2 threads a 2000-ball step pays
+//! about three wake-ups and runs no faster than on one. rayon offers no setting for this; a
+//! team does one thing: run `f(c)` for `c in 0..n` across its threads and return when all
+//! are done.
 //!
 //! Each thread owns a contiguous block of a pass's indices and takes them from the front;
 //! one that runs out takes from the back of another's block. So, in passes of the same

@@ -1,6 +1,11 @@
 //! Bonds (PFC 4.0): the contact bond (a point glue with force strengths, stored on the
 //! contact) and the parallel bond (a cement disk carrying force and moment, Potyondy &
 //! Cundall 2004, stored in its own set), plus the crack log written when a bond breaks.
+//! Their installation on a world ([`World::install_contact_bonds`],
+//! [`World::install_parallel_bonds`] and the single-pair forms) is in `install.rs`.
+//!
+//! [`World::install_contact_bonds`]: crate::dem::World::install_contact_bonds
+//! [`World::install_parallel_bonds`]: crate::dem::World::install_parallel_bonds
 
 pub mod contact_bond;
 mod install;
