@@ -126,10 +126,11 @@ impl<L: ContactLaw> Shared<'_, L> {
         c.ta.fill(Vec3::zeros());
         for base in (0..c.states.len()).step_by(BATCH) {
             let end = (base + BATCH).min(c.states.len());
-            let prepared = self.prepare_batch(&c.states[base..end], c.bonds, &mut next_bond);
+            let mut prepared = [None; BATCH];
+            self.prepare_batch(&c.states[base..end], c.bonds, &mut next_bond, &mut prepared);
             // Phase 2: the force updates.
             for (k, prep) in prepared[..end - base].iter().enumerate() {
-                let Some(prep) = *prep else {
+                let Some(prep) = prep else {
                     continue;
                 };
                 self.update_slot::<ENERGY>(c, base + k, prep, &mut sums, &mut bond_sums);
@@ -140,17 +141,18 @@ impl<L: ContactLaw> Shared<'_, L> {
 
     /// Phase 1: geometry and frame rotation of a few slots at once; they do not depend on
     /// each other, so their square roots and divisions overlap. `next_bond` advances to the
-    /// first bond whose key is not below the last slot's.
+    /// first bond whose key is not below the last slot's. A slot that carries no force
+    /// leaves its entry of `prepared` as it is (`None`).
     #[inline(always)]
     fn prepare_batch(
         &self,
         states: &[ContactState],
         bonds: &[ParallelBond],
         next_bond: &mut usize,
-    ) -> [Option<Prepared>; BATCH] {
+        prepared: &mut [Option<Prepared>; BATCH],
+    ) {
         let p = self.p;
-        let mut prepared = [None; BATCH];
-        for (st, prep) in states.iter().zip(&mut prepared) {
+        for (st, prep) in states.iter().zip(prepared) {
             let (i, j) = (st.i as usize, st.j as usize);
             while bonds
                 .get(*next_bond)
@@ -185,7 +187,6 @@ impl<L: ContactLaw> Shared<'_, L> {
                 touching,
             });
         }
-        prepared
     }
 
     /// Phase 2 for slot `slot` of the chunk: the contact update, then its pair's bonds; A's
@@ -195,7 +196,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         &self,
         c: &mut Chunk,
         slot: usize,
-        mut prep: Prepared,
+        prep: &Prepared,
         sums: &mut PassSums,
         bond_sums: &mut PassSums,
     ) {
@@ -204,10 +205,10 @@ impl<L: ContactLaw> Shared<'_, L> {
         let (i, j) = (st.i as usize, st.j as usize);
         let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
         let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
+        let mut g = prep.g;
         if prep.touching && ENERGY {
-            prep.g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+            g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
         }
-        let g = &prep.g;
         if prep.touching {
             let o = update_contact_in_frame::<L, ENERGY>(
                 pair,
@@ -230,7 +231,7 @@ impl<L: ContactLaw> Shared<'_, L> {
             (force, moment) = self.update_bonds::<ENERGY>(
                 &mut c.bonds[prep.first_bond..],
                 st,
-                &prep,
+                (&g, &prep.frame),
                 (force, moment),
                 bond_sums,
             );
@@ -243,19 +244,18 @@ impl<L: ContactLaw> Shared<'_, L> {
         };
     }
 
-    /// Updates the intact bonds of slot `st`'s pair (the first ones of `bonds`) in the
-    /// slot's frame; returns `load` (force on B, moment) with their forces and moments added.
+    /// Updates the intact bonds of slot `st`'s pair (the first ones of `bonds`) with the
+    /// pair's geometry `g` in the slot's `frame`; returns `load` (force on B, moment) with their forces and moments added.
     #[inline(always)]
     fn update_bonds<const ENERGY: bool>(
         &self,
         bonds: &mut [ParallelBond],
         st: &ContactState,
-        prep: &Prepared,
+        (g, frame): (&PairGeometry, &FrameRotation),
         load: (Vec3, Vec3),
         sums: &mut PassSums,
     ) -> (Vec3, Vec3) {
         let (mut force, mut moment) = load;
-        let g = &prep.g;
         for b in bonds
             .iter_mut()
             .take_while(|b| (b.i, b.j) == (st.i, st.j))
@@ -263,7 +263,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         {
             let o = b.update_in_frame(
                 &self.bond_stiffness[b.stiffness_index as usize],
-                &prep.frame,
+                frame,
                 g.kin.normal,
                 g.kin.rel_vel,
                 g.rel_spin,
