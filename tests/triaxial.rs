@@ -49,7 +49,7 @@ vtk_every = 400
 fn run(dir: &Path, text: &str) -> triax::scene::triaxial::TriaxialSummary {
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, text).unwrap();
-    match simulate(&scene, &dir.join("out"), false).unwrap() {
+    match simulate(&scene, &dir.join("out"), &Default::default()).unwrap() {
         SceneOutcome::Triaxial(s) => *s,
         SceneOutcome::Free(_) => panic!("a triaxial scene ran as free"),
     }
@@ -143,7 +143,7 @@ fn an_exported_packing_is_reused_as_is() {
         ),
     )
     .unwrap();
-    let err = simulate(&scene, &dir.join("bad_out"), false)
+    let err = simulate(&scene, &dir.join("bad_out"), &Default::default())
         .unwrap_err()
         .to_string();
     assert!(
@@ -174,13 +174,16 @@ fn example_scenes_resolve() {
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let path = Path::new("scene.toml");
-    let text = SMALL.replace("[output]", "[numerics]\nthreads = 1\n[output]");
-    let one = triax::scene::triaxial::read_scene(path, &text).unwrap();
-    let mut two = one.clone();
-    two.numerics.threads = 2;
-    let a = triax::scene::triaxial::run_triaxial(&one, false).unwrap();
-    let b = triax::scene::triaxial::run_triaxial(&two, false).unwrap();
+    let spec = triax::scene::triaxial::read_scene(Path::new("scene.toml"), SMALL).unwrap();
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| triax::scene::triaxial::run_triaxial(&spec, &Default::default()))
+            .unwrap()
+    };
+    let (a, b) = (on(1), on(2));
     assert_eq!(a.record.channels, b.record.channels);
     assert_eq!(a.summary.peak, b.summary.peak);
 }

@@ -84,6 +84,7 @@ pub struct Outcome {
 pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
     Ok(Box::new(model::DemModel {
         fidelity: config.fidelity,
+        packings: Default::default(),
     }))
 }
 

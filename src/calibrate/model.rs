@@ -29,10 +29,12 @@ pub trait TriaxialModel: Sync {
 /// with the fidelity preset applied (genesis is cached per geometry and seed, so it runs once
 /// per packing), reduced by the lab pipeline's own [`crate::analysis::reduce::reduce`] so lab
 /// and simulated curves share one code path.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug)]
 pub struct DemModel {
     /// The preset applied to every spec before it runs.
     pub fidelity: Preset,
+    /// The packings of this calibration's runs.
+    pub packings: crate::scene::triaxial::genesis::PackingCache,
 }
 
 impl TriaxialModel for DemModel {
@@ -44,10 +46,17 @@ impl TriaxialModel for DemModel {
         let mut spec = self.fidelity.apply(spec)?;
         spec.confining_pa = confining_pa;
         spec.seed = seed;
-        // The calibration runs its tests side by side; each test takes one worker.
-        spec.numerics.threads = 1;
         let start = std::time::Instant::now();
-        let outcome = crate::scene::triaxial::run_triaxial(&spec, false)?;
+        let options = crate::scene::triaxial::RunOptions {
+            packings: Some(&self.packings),
+            ..Default::default()
+        };
+        // The calibration runs its tests side by side; each test takes one worker.
+        let outcome = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .map_err(|e| crate::Error::parameter("threads", e.to_string()))?
+            .install(|| crate::scene::triaxial::run_triaxial(&spec, &options))?;
         let curve = crate::analysis::reduce::reduce(&outcome.record, &Default::default())?;
         Ok(ModelRun {
             curve,

@@ -1,8 +1,10 @@
 //! `triax simulate SCENE.toml --out DIR [--threads N] [--fidelity PRESET] [--check-rate]`:
 //! runs a scene file.
 
+use super::progress::Bar;
 use anyhow::Context;
 use std::path::PathBuf;
+use triax::progress::Silent;
 use triax::scene::triaxial::RunOptions;
 use triax::scene::triaxial::fidelity::Preset;
 
@@ -14,7 +16,8 @@ pub struct SimulateArgs {
     /// Output directory for history.csv, contacts.csv, cracks.csv and summary.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads (default: a triaxial scene's `numerics.threads`, else all cores).
+    /// Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// No progress bar.
@@ -32,18 +35,25 @@ pub struct SimulateArgs {
 
 /// Runs the scene and prints a one-line summary.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
         anyhow::ensure!(n > 0, "--threads must be at least 1");
-        pool = pool.num_threads(n);
     }
-    let pool = pool.build().context("cannot start the thread pool")?;
+    let threads = match args.threads {
+        Some(n) => n,
+        None => triax::scene::requested_threads(&args.scene)?,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start the thread pool")?;
+    let bar = Bar::default();
     let options = RunOptions {
-        progress: !args.quiet,
+        observer: if args.quiet { &Silent } else { &bar },
+        packings: None,
         fidelity: args.fidelity.map(Preset::fidelity),
         check_rate: args.check_rate,
     };
-    let outcome = pool.install(|| triax::scene::simulate_with(&args.scene, &args.out, &options))?;
+    let outcome = pool.install(|| triax::scene::simulate(&args.scene, &args.out, &options))?;
     match outcome {
         triax::scene::SceneOutcome::Free(summary) => println!(
             "{}: {} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s; outputs in {}",

@@ -13,6 +13,7 @@ use crate::analysis::reduce::{ReduceOptions, reduce};
 use crate::calibrate::targets::{poisson_ratio, youngs_modulus};
 use crate::error::{Error, Result};
 use crate::scene::triaxial::fidelity::{Fidelity, Preset, resolution};
+use crate::scene::triaxial::genesis::PackingCache;
 use crate::scene::triaxial::spec::{LateralBoundary, TriaxialSpec};
 use std::fmt;
 use std::str::FromStr;
@@ -330,6 +331,7 @@ pub fn run_ladder(
     } else {
         indicatif::ProgressBar::hidden()
     };
+    let packings = PackingCache::new();
     // A work queue: each worker takes the next job, so the long runs start first.
     let next = AtomicUsize::new(0);
     let done: Mutex<Vec<RunResult>> = Mutex::new(Vec::with_capacity(jobs.len()));
@@ -337,7 +339,7 @@ pub fn run_ladder(
         for _ in 0..rayon::current_num_threads().min(jobs.len()) {
             scope.spawn(|_| {
                 while let Some(&(i, seed)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
-                    let metrics = run_one(&specs[i], seed).map_err(|e| e.to_string());
+                    let metrics = run_one(&specs[i], seed, &packings).map_err(|e| e.to_string());
                     let result = RunResult {
                         spec: i,
                         seed,
@@ -363,10 +365,20 @@ pub fn run_ladder(
     })
 }
 
-fn run_one(spec: &TriaxialSpec, seed: u64) -> Result<Metrics> {
+fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Metrics> {
     let mut spec = spec.clone();
     spec.seed = seed;
-    let outcome = crate::scene::triaxial::run_triaxial(&spec, false).map_err(|e| {
+    let options = crate::scene::triaxial::RunOptions {
+        packings: Some(packings),
+        ..Default::default()
+    };
+    // The ladder runs its tests side by side; each test takes one worker.
+    let outcome = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::parameter("threads", e.to_string()))?
+        .install(|| crate::scene::triaxial::run_triaxial(&spec, &options));
+    let outcome = outcome.map_err(|e| {
         Error::analysis(
             format!(
                 "fidelity run (D/d {:.2}, rate {}/s, seed {seed})",

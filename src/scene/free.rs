@@ -7,6 +7,7 @@ use crate::dem::{
     TimestepMode, Vec3, Wall, WallShape, World, fix,
 };
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -240,10 +241,16 @@ pub struct BondSpec {
 }
 
 /// Builds the world of `scene` (read from `path`) and runs it, writing outputs to `out`.
-pub fn run(scene: &FreeScene, path: &Path, out: &Path, progress: bool) -> Result<SceneSummary> {
+/// Its steps are reported to `observer`.
+pub fn run(
+    scene: &FreeScene,
+    path: &Path,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<SceneSummary> {
     match scene.law.as_str() {
-        "linear" => run_with::<Linear>(scene, path, out, progress),
-        "hertz" => run_with::<HertzMindlin>(scene, path, out, progress),
+        "linear" => run_with::<Linear>(scene, path, out, observer),
+        "hertz" => run_with::<HertzMindlin>(scene, path, out, observer),
         other => Err(Error::parameter(
             "law",
             format!("unknown law `{other}` (known: linear, hertz)"),
@@ -255,7 +262,7 @@ fn run_with<L: ContactLaw>(
     scene: &FreeScene,
     path: &Path,
     out: &Path,
-    progress: bool,
+    observer: &dyn Observer,
 ) -> Result<SceneSummary> {
     let mut world = build::<L>(scene, path)?;
     let steps = step_count(&scene.run, world.timestep())?;
@@ -285,21 +292,17 @@ fn run_with<L: ContactLaw>(
     let chosen = ids.iter().map(|&id| index[id] as usize).collect();
     let mut history =
         HistoryWriter::create(out, &world, chosen, scene.output.contacts.unwrap_or(true))?;
-    let bar = progress.then(|| indicatif::ProgressBar::new(steps));
+    observer.start(steps, "steps");
     let start = std::time::Instant::now();
     history.record(&world)?;
     for s in 1..=steps {
         world.step()?;
         if s % every == 0 || s == steps {
             history.record(&world)?;
-            if let Some(b) = &bar {
-                b.set_position(s);
-            }
+            observer.advance(s, "");
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    observer.finish("");
     let elapsed = start.elapsed().as_secs_f64();
     history.finish(&world)?;
     SceneSummary::write(out, "free", L::NAME, &world, steps, elapsed)

@@ -11,6 +11,7 @@ pub mod triaxial;
 pub use output::SceneSummary;
 
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use std::path::Path;
 
 /// What [`simulate`] ran, by scene kind.
@@ -23,22 +24,10 @@ pub enum SceneOutcome {
 }
 
 /// Reads the scene at `path`, dispatches on its `kind` and writes its outputs into `out`
-/// (created if needed): `free` as [`run_scene_file`], `triaxial` as [`triaxial::run_file`].
-pub fn simulate(path: &Path, out: &Path, progress: bool) -> Result<SceneOutcome> {
-    let options = triaxial::RunOptions {
-        progress,
-        ..Default::default()
-    };
-    simulate_with(path, out, &options)
-}
-
-/// [`simulate`] with the triaxial options (fidelity override, rate check); a `free` scene
-/// refuses them.
-pub fn simulate_with(
-    path: &Path,
-    out: &Path,
-    options: &triaxial::RunOptions,
-) -> Result<SceneOutcome> {
+/// (created if needed): `free` as [`run_scene_file`], `triaxial` as [`triaxial::run_file`]
+/// with `options`. A `free` scene refuses the triaxial options (fidelity override, rate
+/// check); it reports its steps to `options.observer`.
+pub fn simulate(path: &Path, out: &Path, options: &triaxial::RunOptions) -> Result<SceneOutcome> {
     let (text, kind) = read_kind(path)?;
     match kind.as_str() {
         "triaxial" => triaxial::run_file(path, &text, out, options)
@@ -51,17 +40,27 @@ pub fn simulate_with(
                 "a `{kind}` scene has no fidelity settings or strain rate (they apply to triaxial scenes)"
             ),
         )),
-        _ => run_free(path, &text, &kind, out, options.progress)
+        _ => run_free(path, &text, &kind, out, options.observer)
             .map(|s| SceneOutcome::Free(Box::new(s))),
     }
 }
 
-/// Reads the `free` scene at `path`, runs it and writes `history.csv`, `contacts.csv`,
-/// `cracks.csv` and `summary.json` into `out` (created if needed). `progress` shows a
-/// progress bar. Other kinds are refused (use [`simulate`]).
-pub fn run_scene_file(path: &Path, out: &Path, progress: bool) -> Result<SceneSummary> {
+/// The worker threads the scene at `path` asks for: a triaxial scene's `numerics.threads`
+/// (0 means all cores), 0 for other kinds. The caller builds the pool the run goes on.
+pub fn requested_threads(path: &Path) -> Result<usize> {
     let (text, kind) = read_kind(path)?;
-    run_free(path, &text, &kind, out, progress)
+    match kind.as_str() {
+        "triaxial" => Ok(triaxial::read_scene(path, &text)?.numerics.threads),
+        _ => Ok(0),
+    }
+}
+
+/// Reads the `free` scene at `path`, runs it and writes `history.csv`, `contacts.csv`,
+/// `cracks.csv` and `summary.json` into `out` (created if needed), reporting its steps to
+/// `observer`. Other kinds are refused (use [`simulate`]).
+pub fn run_scene_file(path: &Path, out: &Path, observer: &dyn Observer) -> Result<SceneSummary> {
+    let (text, kind) = read_kind(path)?;
+    run_free(path, &text, &kind, out, observer)
 }
 
 /// The file's text and its `kind`.
@@ -89,13 +88,13 @@ fn run_free(
     text: &str,
     kind: &str,
     out: &Path,
-    progress: bool,
+    observer: &dyn Observer,
 ) -> Result<SceneSummary> {
     match kind {
         "free" => {
             let scene: free::FreeScene =
                 toml::from_str(text).map_err(|e| toml_error::convert(path, text, &e))?;
-            free::run(&scene, path, out, progress)
+            free::run(&scene, path, out, observer)
         }
         other => Err(Error::parse(
             path,

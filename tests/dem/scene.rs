@@ -2,6 +2,7 @@
 //! files fail with errors that name the file, line and column or the parameter.
 
 use std::path::{Path, PathBuf};
+use triax::progress::Silent;
 use triax::scene::run_scene_file;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -19,7 +20,7 @@ fn scene(name: &str) -> PathBuf {
 #[test]
 fn bonded_chain_breaks_every_bond_in_tension_and_writes_outputs() {
     let out = out_dir("chain");
-    let s = run_scene_file(&scene("bonded_chain.toml"), &out, false).unwrap();
+    let s = run_scene_file(&scene("bonded_chain.toml"), &out, &Silent).unwrap();
     assert_eq!(
         (
             s.particles,
@@ -60,7 +61,7 @@ fn bonded_chain_breaks_every_bond_in_tension_and_writes_outputs() {
 #[test]
 fn hertz_impact_scene_rebounds_elastically() {
     let out = out_dir("hertz");
-    run_scene_file(&scene("hertz_impact.toml"), &out, false).unwrap();
+    run_scene_file(&scene("hertz_impact.toml"), &out, &Silent).unwrap();
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header: Vec<&str> = history.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -91,7 +92,7 @@ fn hertz_impact_scene_rebounds_elastically() {
 #[test]
 fn settling_scene_loads_the_platens_and_the_cylinder() {
     let out = out_dir("settle");
-    let s = run_scene_file(&scene("settle_in_cylinder.toml"), &out, false).unwrap();
+    let s = run_scene_file(&scene("settle_in_cylinder.toml"), &out, &Silent).unwrap();
     let (bottom, top) = (&s.walls[0], &s.walls[1]);
     // Pressed by the top platen far beyond the balls' weight (under 1 mN): top and bottom
     // carry nearly the same load (slow, damped loading), the cylinder holds the sides.
@@ -119,7 +120,7 @@ fn scene_error(name: &str, text: &str, packing: Option<&str>) -> String {
     if let Some(p) = packing {
         std::fs::write(dir.join("pack.txt"), p).unwrap();
     }
-    run_scene_file(&path, &dir.join("out"), false)
+    run_scene_file(&path, &dir.join("out"), &Silent)
         .unwrap_err()
         .to_string()
 }

@@ -33,7 +33,7 @@ fn scene() -> String {
 
 fn run(text: &str) -> triax::Result<TriaxialSummary> {
     let spec = read_scene(Path::new("extremes.toml"), text)?;
-    Ok(run_triaxial(&spec, false)?.summary)
+    Ok(run_triaxial(&spec, &Default::default())?.summary)
 }
 
 /// Panics unless the run's numbers are finite and the servo held its target (RMS relative

@@ -8,7 +8,7 @@
 //! The result depends only on the geometry, the radius range, the particle count, the seed,
 //! the genesis stiffness and the genesis stress (see [`GenesisInput`]): material strengths and
 //! frictions play no part, so a calibration loop reuses one packing for every trial
-//! ([`generate_cached`] keeps the packings of this process in memory).
+//! (through a [`PackingCache`] it owns).
 
 use crate::dem::{
     Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
@@ -224,32 +224,43 @@ fn cache_key(input: &GenesisInput) -> CacheKey {
     ]
 }
 
-/// Packings generated in this process, keyed by their full [`GenesisInput`].
-type Cache = HashMap<CacheKey, Arc<(Packing, GenesisStats)>>;
-static CACHE: Mutex<Option<Cache>> = Mutex::new(None);
+/// Most packings a [`PackingCache`] holds (it empties itself when full).
+const CACHE_CAPACITY: usize = 16;
 
-/// [`generate`], or the packing already generated in this process for the same input (its
-/// `wall_time_s` is then 0). The cache keeps at most 16 packings.
-pub fn generate_cached(input: &GenesisInput) -> Result<Arc<(Packing, GenesisStats)>> {
-    let key = cache_key(input);
-    if let Some(hit) = CACHE
-        .lock()
-        .ok()
-        .and_then(|c| c.as_ref().and_then(|m| m.get(&key).cloned()))
-    {
-        let mut stats = hit.1;
-        stats.wall_time_s = 0.0;
-        return Ok(Arc::new((hit.0.clone(), stats)));
+/// Packings already generated, keyed by their full [`GenesisInput`]: the caller owns one for
+/// as long as its runs may share packings (a calibration, a ladder of runs, a rate check) and
+/// passes it to each run. Shared between threads.
+#[derive(Debug, Default)]
+pub struct PackingCache(Mutex<HashMap<CacheKey, Arc<(Packing, GenesisStats)>>>);
+
+impl PackingCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
     }
-    let fresh = Arc::new(generate(input)?);
-    if let Ok(mut guard) = CACHE.lock() {
-        let map = guard.get_or_insert_with(HashMap::new);
-        if map.len() >= 16 {
+
+    /// [`generate`], or the packing this cache already holds for the same input (its
+    /// `wall_time_s` is then 0). At most 16 packings are kept.
+    pub fn generate(&self, input: &GenesisInput) -> Result<Arc<(Packing, GenesisStats)>> {
+        let key = cache_key(input);
+        let hit = self.lock().get(&key).cloned();
+        if let Some(hit) = hit {
+            let mut stats = hit.1;
+            stats.wall_time_s = 0.0;
+            return Ok(Arc::new((hit.0.clone(), stats)));
+        }
+        let fresh = Arc::new(generate(input)?);
+        let mut map = self.lock();
+        if map.len() >= CACHE_CAPACITY {
             map.clear();
         }
         map.insert(key, fresh.clone());
+        Ok(fresh)
     }
-    Ok(fresh)
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<CacheKey, Arc<(Packing, GenesisStats)>>> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 /// Multiplies each radius by `factor(q)` and updates masses (density 2650 kg/m^3 of the

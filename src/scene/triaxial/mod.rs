@@ -2,8 +2,8 @@
 //! and the measurements that make a simulated test a [`crate::record::Record`].
 //!
 //! [`run_triaxial`] is the whole test on a resolved [`TriaxialSpec`]: genesis (or the packing
-//! file, or the packing already generated in this process for the same genesis input, see
-//! [`genesis::generate_cached`]) -> assembly (materials per layer, walls, bonds) ->
+//! file, or the packing the caller's [`genesis::PackingCache`] already holds for the same
+//! genesis input) -> assembly (materials per layer, walls, bonds) ->
 //! isotropic consolidation -> shearing -> the lab analysis of the simulated curve
 //! ([`crate::analysis::reduce::reduce`] and [`crate::analysis::properties::test_properties`]
 //! with their defaults, exactly what `triax analyze curve.csv` does). [`run_file`] adds the
@@ -27,7 +27,9 @@ use crate::analysis::properties::{PropertyOptions, test_properties};
 use crate::analysis::reduce::{ReduceOptions, reduce};
 use crate::analysis::result::{Modulus, Peak, Poisson};
 use crate::error::{Error, Result};
+use crate::progress::{Observer, Silent};
 use crate::record::Record;
+use genesis::PackingCache;
 use genesis::{GenesisInput, GenesisStats, Packing};
 use serde::{Deserialize, Serialize};
 use spec::{LateralBoundary, TriaxialFile, TriaxialSpec};
@@ -133,15 +135,41 @@ pub struct RateCheck {
 /// Largest relative peak change on halving the rate that counts as rate-independent.
 pub const RATE_CHECK_TOLERANCE: f64 = 0.01;
 
-/// How [`run_file`] runs a scene.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct RunOptions {
-    /// Draw a progress bar.
-    pub progress: bool,
+/// How a triaxial run is carried out: who hears of its progress, which packings it may
+/// share with other runs, a fidelity override and the rate check. It runs on the caller's
+/// rayon pool (results do not depend on its size).
+#[derive(Clone, Copy)]
+pub struct RunOptions<'a> {
+    /// Receives the progress of the shear stage (and of a `free` scene's steps).
+    pub observer: &'a dyn Observer,
+    /// Packings to reuse and keep; without one, a cache for this run only (the rate check's
+    /// rerun reuses its packing).
+    pub packings: Option<&'a PackingCache>,
     /// Numerical settings overriding the scene's (a preset's, see [`fidelity`]).
     pub fidelity: Option<fidelity::Fidelity>,
     /// Rerun at half the strain rate and report the peak change ([`RateCheck`]).
     pub check_rate: bool,
+}
+
+impl Default for RunOptions<'_> {
+    fn default() -> Self {
+        RunOptions {
+            observer: &Silent,
+            packings: None,
+            fidelity: None,
+            check_rate: false,
+        }
+    }
+}
+
+impl std::fmt::Debug for RunOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("packings", &self.packings.is_some())
+            .field("fidelity", &self.fidelity)
+            .field("check_rate", &self.check_rate)
+            .finish_non_exhaustive()
+    }
 }
 
 /// What [`run_triaxial`] returns: the simulated record and its summary.
@@ -170,30 +198,34 @@ pub fn genesis_input(spec: &TriaxialSpec) -> GenesisInput {
     }
 }
 
-/// Runs the whole test (see the module doc); `progress` draws a progress bar.
-pub fn run_triaxial(spec: &TriaxialSpec, progress: bool) -> Result<TriaxialOutcome> {
-    run_with_snapshots(spec, progress, &mut |_, _, _| Ok(()))
+/// Runs the whole test (see the module doc) with `options`: the fidelity override applied
+/// first, the rate check last.
+pub fn run_triaxial(spec: &TriaxialSpec, options: &RunOptions) -> Result<TriaxialOutcome> {
+    run_with_snapshots(spec, options, &mut |_, _, _| Ok(()))
 }
 
-/// Runs in a pool of `numerics.threads` workers when given (results do not depend on it).
 fn run_with_snapshots(
     spec: &TriaxialSpec,
-    progress: bool,
+    options: &RunOptions,
     snapshot: &mut protocol::Snapshot,
 ) -> Result<TriaxialOutcome> {
-    match spec.numerics.threads {
-        0 => run_here(spec, progress, snapshot),
-        n => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::parameter("numerics.threads", e.to_string()))?
-            .install(|| run_here(spec, progress, snapshot)),
+    let own = PackingCache::new();
+    let packings = options.packings.unwrap_or(&own);
+    let spec = match &options.fidelity {
+        Some(f) => f.apply(spec)?,
+        None => spec.clone(),
+    };
+    let mut outcome = run_here(&spec, options.observer, packings, snapshot)?;
+    if options.check_rate {
+        check_rate(&spec, packings, &mut outcome.summary)?;
     }
+    Ok(outcome)
 }
 
 fn run_here(
     spec: &TriaxialSpec,
-    progress: bool,
+    observer: &dyn Observer,
+    packings: &PackingCache,
     snapshot: &mut protocol::Snapshot,
 ) -> Result<TriaxialOutcome> {
     let start = std::time::Instant::now();
@@ -211,7 +243,7 @@ fn run_here(
             (Arc::new(packing), stats)
         }
         None => {
-            let generated = genesis::generate_cached(&genesis_input(spec))?;
+            let generated = packings.generate(&genesis_input(spec))?;
             (Arc::new(generated.0.clone()), generated.1)
         }
     };
@@ -225,7 +257,7 @@ fn run_here(
     };
     let assembly = assemble::assemble(spec, &packing)?;
     let bonds_installed = assembly.bonds_installed;
-    let (run, world) = protocol::run(spec, assembly, progress, snapshot)?;
+    let (run, world) = protocol::run(spec, assembly, observer, snapshot)?;
     let source = format!(
         "triaxial simulation ({} boundary, confining {:e} Pa, seed {})",
         match spec.lateral {
@@ -334,13 +366,17 @@ pub fn read_scene(path: &Path, text: &str) -> Result<TriaxialSpec> {
     Ok(spec)
 }
 
-/// Reruns `spec` at half its strain rate (genesis is reused) and compares the peak deviator
-/// with `summary`'s; warns in `summary.warnings` when it changes by more than
-/// [`RATE_CHECK_TOLERANCE`].
-pub fn check_rate(spec: &TriaxialSpec, summary: &mut TriaxialSummary) -> Result<()> {
+/// Reruns `spec` at half its strain rate (genesis reused from `packings`, progress not
+/// reported) and compares the peak deviator with `summary`'s; warns in
+/// `summary.warnings` when it changes by more than [`RATE_CHECK_TOLERANCE`].
+fn check_rate(
+    spec: &TriaxialSpec,
+    packings: &PackingCache,
+    summary: &mut TriaxialSummary,
+) -> Result<()> {
     let mut half = spec.clone();
     half.strain_rate = 0.5 * spec.strain_rate;
-    let rerun = run_with_snapshots(&half, false, &mut |_, _, _| Ok(()))?.summary;
+    let rerun = run_here(&half, &Silent, packings, &mut |_, _, _| Ok(()))?.summary;
     let peak = summary.peak.deviator_stress_pa;
     let half_peak = rerun.peak.deviator_stress_pa;
     let peak_change = if peak != 0.0 {
@@ -397,10 +433,11 @@ pub fn run_file(
             &output::vtk(world, start),
         )
     };
-    let mut outcome = run_with_snapshots(&spec, options.progress, &mut snapshot)?;
-    if options.check_rate {
-        check_rate(&spec, &mut outcome.summary)?;
-    }
+    let applied = RunOptions {
+        fidelity: None,
+        ..*options
+    };
+    let outcome = run_with_snapshots(&spec, &applied, &mut snapshot)?;
     output::write(&out.join("curve.csv"), &outcome.record.to_canonical_csv())?;
     output::write(&out.join("monitor.csv"), &output::monitor_csv(&outcome.run))?;
     output::write(

@@ -18,6 +18,7 @@ use super::spec::TriaxialSpec;
 use crate::analysis::reduce::seed_eq15_membrane_correction_pa;
 use crate::dem::{CrackKind, Linear, Vec3, WallId, WallShape, World};
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use std::f64::consts::PI;
 
 /// One measurement during shearing (SI, compression positive).
@@ -100,6 +101,8 @@ const CHECKS_OK: usize = 5;
 const UNBALANCED_OK: f64 = 1e-2;
 /// Consolidation step limit.
 const CONSOLIDATION_LIMIT: u64 = 200_000;
+/// The unit of the shear stage's progress.
+const STRAIN_UNIT: &str = "1e-5 axial strain";
 
 /// The lateral boundary's state.
 enum Lateral {
@@ -328,11 +331,12 @@ impl Test<'_> {
 /// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
 pub type Snapshot<'a> = dyn FnMut(&World<Linear>, u64, &[Vec3]) -> Result<()> + Send + 'a;
 
-/// Consolidates and shears `assembly`; `progress` draws a bar over the strain.
+/// Consolidates and shears `assembly`, reporting the axial strain reached (in units of 1e-5)
+/// to `observer`.
 pub fn run(
     spec: &TriaxialSpec,
     assembly: Assembly,
-    progress: bool,
+    observer: &dyn Observer,
     snapshot: &mut Snapshot,
 ) -> Result<(Run, World<Linear>)> {
     let Assembly {
@@ -388,11 +392,7 @@ pub fn run(
     let rho_inertial = p.inertial_mass.iter().sum::<f64>() / volume;
     let ramp_s = RAMP_STRAIN / spec.strain_rate;
     let target = spec.confining_pa;
-    let bar = progress.then(|| {
-        let b = indicatif::ProgressBar::new((spec.axial_strain_limit * 1e5).ceil() as u64);
-        b.set_message("axial strain (1e-5)");
-        b
-    });
+    observer.start((spec.axial_strain_limit * 1e5).ceil() as u64, STRAIN_UNIT);
     let mut samples = Vec::new();
     let (mut err2, mut err_n, mut conf_sum) = (0.0, 0u64, 0.0);
     let (mut q_peak, mut strain_at_peak) = (f64::NEG_INFINITY, 0.0);
@@ -453,9 +453,7 @@ pub fn run(
             if q > q_peak {
                 (q_peak, strain_at_peak) = (q, strain);
             }
-            if let Some(b) = &bar {
-                b.set_position((strain.max(0.0) * 1e5) as u64);
-            }
+            observer.advance((strain.max(0.0) * 1e5) as u64, "");
             let dropped = spec.post_peak_drop.is_some_and(|d| {
                 q_peak > 0.0
                     && q < (1.0 - d) * q_peak
@@ -466,9 +464,7 @@ pub fn run(
             }
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    observer.finish("");
     let membrane_effective_pa = match &test.lateral {
         Lateral::Membrane { ring, .. } => {
             let total: f64 = ring

@@ -257,7 +257,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
 #[test]
 fn servo_holds_the_confining_stress_within_half_a_percent() {
     let spec = parse(&coarse("servo")).resolve().unwrap();
-    let out = run_triaxial(&spec, false).unwrap();
+    let out = run_triaxial(&spec, &Default::default()).unwrap();
     let c = &out.summary.confining;
     let rms = c.rms_relative_error.unwrap();
     // The requirement: RMS relative error under 0.5 % after the first 0.1 % strain.
@@ -276,7 +276,7 @@ fn servo_holds_the_confining_stress_within_half_a_percent() {
 #[test]
 fn membrane_applies_seed_eq_14_15() {
     let spec = parse(&coarse("membrane")).resolve().unwrap();
-    let out = run_triaxial(&spec, false).unwrap();
+    let out = run_triaxial(&spec, &Default::default()).unwrap();
     let r = &out.record;
     let conf = r
         .channel(crate::record::Channel::ConfiningPressure)
@@ -307,7 +307,7 @@ fn membrane_applies_seed_eq_14_15() {
 fn unreachable_confinement_is_a_numerical_error_naming_the_wall() {
     let text = coarse("servo").replace("\"300 psi\"", "\"1e13 Pa\"");
     let spec = parse(&text).resolve().unwrap();
-    let err = run_triaxial(&spec, false).unwrap_err();
+    let err = run_triaxial(&spec, &Default::default()).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, crate::Error::Numerical { .. }), "{msg}");
     assert!(msg.contains("lateral") && msg.contains("1e13"), "{msg}");
@@ -322,7 +322,7 @@ fn tiny_at_rate(rate: f64) -> TriaxialSpec {
 fn the_inertial_number_warning_fires_on_a_fast_run_only() {
     // I = rate d sqrt(rho / p), d = 5.08 mm, rho = 2650, p ~ 2.5 MPa (300 psi + q / 3):
     // about 0.033 at 200/s and 3.3e-4 at 2/s, on either side of 1e-3 by a factor of 3 or more.
-    let fast = super::run_triaxial(&tiny_at_rate(200.0), false)
+    let fast = super::run_triaxial(&tiny_at_rate(200.0), &Default::default())
         .unwrap()
         .summary;
     assert!(
@@ -335,7 +335,7 @@ fn the_inertial_number_warning_fires_on_a_fast_run_only() {
         "{:?}",
         fast.warnings
     );
-    let slow = super::run_triaxial(&tiny_at_rate(2.0), false)
+    let slow = super::run_triaxial(&tiny_at_rate(2.0), &Default::default())
         .unwrap()
         .summary;
     assert!(
@@ -361,7 +361,7 @@ fn check_rate_reruns_at_half_the_rate_and_compares_the_peaks() {
     let check = s.rate_check.unwrap();
     assert_eq!(check.half_strain_rate, 2.0);
     // The rerun is the same test at 2/s: its peak is that of a direct run at 2/s.
-    let direct = super::run_triaxial(&tiny_at_rate(2.0), false)
+    let direct = super::run_triaxial(&tiny_at_rate(2.0), &Default::default())
         .unwrap()
         .summary;
     assert_eq!(
@@ -405,7 +405,7 @@ fn a_scene_models_only_what_it_requires() {
     let path = std::path::Path::new("sand.toml");
     let sand = super::read_scene(path, &sand_text).unwrap();
     assert!(sand.materials[0].parallel_bond.is_none());
-    let packing = super::genesis::generate_cached(&super::genesis_input(&sand)).unwrap();
+    let packing = super::genesis::generate(&super::genesis_input(&sand)).unwrap();
     let servo = super::assemble::assemble(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
@@ -415,7 +415,9 @@ fn a_scene_models_only_what_it_requires() {
     let membrane = super::assemble::assemble(&membrane_spec, &packing.0).unwrap();
     assert!(!membrane.ring.is_empty());
     assert_eq!(membrane.world.walls().len(), 2);
-    let run = super::run_triaxial(&sand, false).unwrap().summary;
+    let run = super::run_triaxial(&sand, &Default::default())
+        .unwrap()
+        .summary;
     assert_eq!(
         (run.bonds.installed, run.cracks.tensile + run.cracks.shear),
         (0, 0)
