@@ -8,15 +8,15 @@ use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
 use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
 use crate::dem::{
-    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, WallId, World,
+    ContactLaw, Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, WallId, World,
 };
 use crate::error::{Error, Result};
 
 /// The assembled world and what was installed.
 #[derive(Debug, Clone)]
-pub struct Assembly {
+pub struct Assembly<L: ContactLaw> {
     /// The world: platens and, for the servo boundary, the lateral wall.
-    pub world: World<Linear>,
+    pub world: World<L>,
     /// The bottom and top platens.
     pub platens: [WallId; 2],
     /// The lateral servo wall (displacement boundary only).
@@ -70,7 +70,7 @@ pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Re
 }
 
 /// Builds the test world (see the module doc).
-pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
+pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<Linear>> {
     let materials: Vec<Material> = spec
         .materials
         .iter()

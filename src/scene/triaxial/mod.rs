@@ -207,7 +207,7 @@ pub fn run_triaxial(spec: &TriaxialSpec, options: &RunOptions) -> Result<Triaxia
 fn run_with_snapshots(
     spec: &TriaxialSpec,
     options: &RunOptions,
-    snapshot: &mut protocol::Snapshot,
+    snapshot: &mut protocol::Snapshot<crate::dem::Linear>,
 ) -> Result<TriaxialOutcome> {
     let own = PackingCache::new();
     let packings = options.packings.unwrap_or(&own);
@@ -226,7 +226,7 @@ fn run_here(
     spec: &TriaxialSpec,
     observer: &dyn Observer,
     packings: &PackingCache,
-    snapshot: &mut protocol::Snapshot,
+    snapshot: &mut protocol::Snapshot<crate::dem::Linear>,
 ) -> Result<TriaxialOutcome> {
     let start = std::time::Instant::now();
     let (packing, genesis) = match &spec.packing {

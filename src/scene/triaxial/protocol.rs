@@ -10,13 +10,10 @@
 //! the inertial number and the unbalanced-force ratio.
 
 use super::assemble::Assembly;
-use super::boundary::{
-    cylinder_stress, membrane_force, platen_speed, radially_inward, servo_gain, servo_velocity,
-};
+use super::boundary::{Boundary, Lateral, Membrane, Platens, ServoWall, Specimen, Stage};
 use super::measure::{inertial_number, unbalanced_ratio};
 use super::spec::TriaxialSpec;
-use crate::analysis::reduce::seed_eq15_membrane_correction_pa;
-use crate::dem::{CrackKind, Linear, Vec3, WallId, WallShape, World};
+use crate::dem::{ContactLaw, CrackKind, Vec3, World};
 use crate::error::{Error, Result};
 use crate::progress::Observer;
 use std::f64::consts::PI;
@@ -79,7 +76,8 @@ pub struct Run {
 /// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
 /// a small deviator are not a failure).
 const POST_PEAK_STRAIN: f64 = 5e-3;
-/// Strain from which the servo error is counted (the issue: after the first 0.1 %).
+/// Strain from which the confinement error is counted (the servo is held to it after the
+/// first 0.1 %).
 const ERROR_FROM_STRAIN: f64 = 1e-3;
 /// Nominal strain over which the platens ramp up (half-cosine).
 const RAMP_STRAIN: f64 = 2e-4;
@@ -91,8 +89,6 @@ const SERVO_STEP_LIMIT: f64 = 5e-4;
 /// consolidation overlaps are 0.03 r at 300 psi on a 300-ball specimen, so about 0.1 r at
 /// 1000 psi, and smaller with smaller balls).
 const WALL_OVERLAP_LIMIT: f64 = 0.5;
-/// Consecutive steps at the speed limit that mean the servo cannot reach its target.
-const SATURATION_STEPS: u64 = 4000;
 /// Consolidation: the stresses must be within this relative error, checked every
 /// `CHECK_EVERY` steps, `CHECKS_OK` times in a row, with the unbalanced ratio below `UNBALANCED_OK`.
 const CONSOLIDATION_TOLERANCE: f64 = 5e-3;
@@ -104,126 +100,163 @@ const CONSOLIDATION_LIMIT: u64 = 200_000;
 /// The unit of the shear stage's progress.
 const STRAIN_UNIT: &str = "1e-5 axial strain";
 
-/// The lateral boundary's state.
-enum Lateral {
-    Servo {
-        wall: WallId,
-    },
-    Membrane {
-        ring: Vec<usize>,
-        /// Mean radial centre position of the ring at the start of shearing, m.
-        rho0: f64,
-    },
-}
+/// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
+pub type Snapshot<'a, L> = dyn FnMut(&World<L>, u64, &[Vec3]) -> Result<()> + Send + 'a;
 
-struct Test<'a> {
-    world: World<Linear>,
+/// The world and its boundaries.
+struct Test<'a, L: ContactLaw> {
+    world: World<L>,
     spec: &'a TriaxialSpec,
-    /// The bottom and top platens.
-    platens: [WallId; 2],
-    lateral: Lateral,
-    /// Specimen radius the area refers to at rho0 (membrane) or the initial wall radius, m.
-    radius0: f64,
-    v_max: f64,
-    saturated: u64,
+    platens: Platens,
+    lateral: Box<dyn Lateral<L>>,
 }
 
-fn height(world: &World<Linear>, [bottom, top]: [WallId; 2]) -> f64 {
-    let z = |w: WallId| match world.wall(w).shape {
-        WallShape::Plane { point, .. } => point.z,
-        WallShape::Cylinder { .. } => 0.0,
-    };
-    z(top) - z(bottom)
-}
-
-fn wall_radius(world: &World<Linear>, wall: WallId) -> f64 {
-    match world.wall(wall).shape {
-        WallShape::Cylinder { radius, .. } => radius,
-        WallShape::Plane { .. } => 0.0,
-    }
-}
-
-fn mean_rho(world: &World<Linear>, ring: &[usize]) -> f64 {
-    let p = &world.particles.pos;
-    ring.iter().map(|&q| p[q].x.hypot(p[q].y)).sum::<f64>() / ring.len().max(1) as f64
-}
-
-impl Test<'_> {
+/// The state shearing starts from, which strains and volume changes refer to.
+struct Reference {
     /// Platen gap, m.
-    fn height(&self) -> f64 {
-        height(&self.world, self.platens)
+    l0: f64,
+    /// Specimen radius, m.
+    r_start: f64,
+    /// `l0 r_start^2`, m^3.
+    v0: f64,
+    start_pos: Vec<Vec3>,
+    t0: f64,
+    s0: u64,
+    /// Mean particle diameter, m.
+    d_mean: f64,
+    /// Inertial (possibly scaled) density of the particles, kg/m^3.
+    rho_inertial: f64,
+}
+
+/// The confinement applied during shearing after [`ERROR_FROM_STRAIN`].
+#[derive(Default)]
+struct ConfinementStats {
+    err2: f64,
+    n: u64,
+    sum: f64,
+}
+
+impl ConfinementStats {
+    fn add(&mut self, confining: f64, target: f64) {
+        if target > 0.0 {
+            self.err2 += ((confining - target) / target).powi(2);
+        }
+        self.sum += confining;
+        self.n += 1;
     }
 
-    /// Current specimen radius, m.
-    fn radius(&self) -> f64 {
-        match &self.lateral {
-            Lateral::Servo { wall } => wall_radius(&self.world, *wall),
-            Lateral::Membrane { ring, rho0 } => self.radius0 * mean_rho(&self.world, ring) / rho0,
+    fn rms_relative_error(&self, target: f64) -> Option<f64> {
+        (target > 0.0 && self.n > 0).then(|| (self.err2 / self.n as f64).sqrt())
+    }
+
+    fn mean(&self, target: f64) -> f64 {
+        if self.n > 0 {
+            self.sum / self.n as f64
+        } else {
+            target
+        }
+    }
+}
+
+/// The peak deviator so far and whether the curve has dropped far enough past it to stop.
+struct PeakTracker {
+    q_peak: f64,
+    strain_at_peak: f64,
+}
+
+impl PeakTracker {
+    fn new() -> Self {
+        PeakTracker {
+            q_peak: f64::NEG_INFINITY,
+            strain_at_peak: 0.0,
         }
     }
 
-    fn axial_force(&self) -> f64 {
-        let [bottom, top] = self.platens;
-        0.5 * (self.world.wall(bottom).force.z.abs() + self.world.wall(top).force.z.abs())
+    /// Takes deviator `q` at `strain`; true once it is `drop` below the peak
+    /// [`POST_PEAK_STRAIN`] past it.
+    fn dropped(&mut self, q: f64, strain: f64, drop: Option<f64>) -> bool {
+        if q > self.q_peak {
+            (self.q_peak, self.strain_at_peak) = (q, strain);
+        }
+        drop.is_some_and(|d| {
+            self.q_peak > 0.0
+                && q < (1.0 - d) * self.q_peak
+                && strain >= self.strain_at_peak + POST_PEAK_STRAIN
+        })
+    }
+}
+
+/// The shear stage's samples and statistics.
+struct Shear {
+    samples: Vec<Sample>,
+    stats: ConfinementStats,
+    wall_warning: Option<String>,
+}
+
+impl<'a, L: ContactLaw> Test<'a, L> {
+    fn new(spec: &'a TriaxialSpec, assembly: Assembly<L>) -> Result<Self> {
+        let Assembly {
+            mut world,
+            platens,
+            lateral_wall,
+            ring,
+            ..
+        } = assembly;
+        world.prepare()?;
+        let v_max = SERVO_STEP_LIMIT * spec.radius_range_m.0 / world.timestep();
+        let relaxation = spec.numerics.servo_relaxation;
+        let radius0 = 0.5 * spec.diameter_m;
+        let target = spec.confining_pa;
+        let lateral: Box<dyn Lateral<L>> = match lateral_wall {
+            Some(wall) => Box::new(ServoWall::new(wall, radius0, target, relaxation, v_max)),
+            None => Box::new(Membrane::new(&world, ring, radius0, target)),
+        };
+        // A UCS test still seats the platens at the genesis stress.
+        let axial_target = if target > 0.0 {
+            target
+        } else {
+            spec.numerics.genesis_stress_pa
+        };
+        let ramp_s = RAMP_STRAIN / spec.strain_rate;
+        let platens = Platens::new(
+            platens,
+            axial_target,
+            relaxation,
+            v_max,
+            spec.strain_rate,
+            ramp_s,
+        );
+        Ok(Test {
+            world,
+            spec,
+            platens,
+            lateral,
+        })
     }
 
-    fn axial_stress(&self) -> f64 {
-        let r = self.radius();
-        self.axial_force() / (PI * r * r)
+    fn specimen(&self, axial_strain: f64) -> Specimen {
+        Specimen {
+            height_m: self.platens.height_m(&self.world),
+            radius_m: self.lateral.radius_m(&self.world),
+            axial_strain,
+        }
     }
 
     /// Confinement applied at axial strain `strain`, Pa.
     fn confining(&self, strain: f64) -> f64 {
-        match &self.lateral {
-            Lateral::Servo { wall } => cylinder_stress(
-                self.world.wall(*wall).radial_force,
-                wall_radius(&self.world, *wall),
-                self.height(),
-            ),
-            Lateral::Membrane { .. } => {
-                self.spec.confining_pa
-                    + seed_eq15_membrane_correction_pa(2.0 * self.radius(), strain)
-            }
-        }
+        self.lateral
+            .delivered_pa(&self.world, &self.specimen(strain))
     }
 
-    /// Sets the lateral boundary for the next step: the servo velocity, or the membrane forces.
-    fn control_lateral(&mut self, strain: f64) -> Result<()> {
-        let target = self.spec.confining_pa;
-        match &self.lateral {
-            &Lateral::Servo { wall } => {
-                let measured = self.confining(strain);
-                let (r, h) = (wall_radius(&self.world, wall), self.height());
-                let w = self.world.wall(wall);
-                let gain = servo_gain(
-                    self.spec.numerics.servo_relaxation,
-                    2.0 * PI * r * h,
-                    w.stiffness_sum,
-                    self.world.timestep(),
-                );
-                let v = servo_velocity(gain, measured, target, self.v_max);
-                self.world.wall_mut(wall).radial_velocity = v;
-                self.check_saturation(v, "lateral", measured, target)?;
-                if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
-                    return Err(Error::Numerical {
-                        message: format!(
-                            "the servo of wall `lateral` diverges: its radius is {r:e} m (initially {:e} m) with the wall stress at {measured:e} Pa against a target of {target:e} Pa",
-                            self.radius0
-                        ),
-                    });
-                }
-            }
-            Lateral::Membrane { ring, .. } => {
-                let correction = seed_eq15_membrane_correction_pa(2.0 * self.radius(), strain);
-                let p = &mut self.world.particles;
-                for &q in ring {
-                    let f = membrane_force(target, correction, p.radius[q]);
-                    let (fx, fy) = radially_inward(p.pos[q].x, p.pos[q].y, f);
-                    p.ext_force[q] = Vec3::new(fx, fy, 0.0);
-                }
-            }
-        }
-        Ok(())
+    fn axial_stress(&self) -> f64 {
+        self.platens.delivered_pa(&self.world, &self.specimen(0.0))
+    }
+
+    /// Sets the boundaries for the next step.
+    fn control(&mut self, strain: f64, stage: Stage) -> Result<()> {
+        let specimen = self.specimen(strain);
+        self.lateral.control(&mut self.world, &specimen, stage)?;
+        self.platens.control(&mut self.world, &specimen, stage)
     }
 
     /// Says so when a ball sinks deeper than [`WALL_OVERLAP_LIMIT`] of its radius into a wall
@@ -252,58 +285,16 @@ impl Test<'_> {
         }
     }
 
-    fn check_saturation(&mut self, v: f64, wall: &str, measured: f64, target: f64) -> Result<()> {
-        if v.abs() >= self.v_max {
-            self.saturated += 1;
-        } else {
-            self.saturated = 0;
-        }
-        if self.saturated >= SATURATION_STEPS {
-            return Err(Error::Numerical {
-                message: format!(
-                    "the servo of wall `{wall}` saturates: {SATURATION_STEPS} steps at its speed limit {:e} m/s with the wall stress at {measured:e} Pa against a target of {target:e} Pa (the confining stress cannot be reached)",
-                    self.v_max
-                ),
-            });
-        }
-        Ok(())
-    }
-
-    /// Servo-controls both platens to `target` (Pa) for the next step.
-    fn control_platens(&mut self, target: f64) {
-        let r = self.radius();
-        let area = PI * r * r;
-        let [bottom, top] = self.platens;
-        for (w, sign) in [(bottom, -1.0), (top, 1.0)] {
-            let wall = self.world.wall(w);
-            let measured = wall.force.z.abs() / area;
-            let gain = servo_gain(
-                self.spec.numerics.servo_relaxation,
-                area,
-                wall.stiffness_sum,
-                self.world.timestep(),
-            );
-            let v = servo_velocity(gain, measured, target, self.v_max);
-            self.world.wall_mut(w).velocity = Vec3::new(0.0, 0.0, sign * v);
-        }
-    }
-
     fn consolidate(&mut self) -> Result<u64> {
         let target = self.spec.confining_pa;
-        // A UCS test still seats the platens at the genesis stress.
-        let axial_target = if target > 0.0 {
-            target
-        } else {
-            self.spec.numerics.genesis_stress_pa
-        };
+        let axial_target = self.platens.target_pa();
         let tol = |measured: f64, goal: f64| {
             (measured - goal).abs() <= CONSOLIDATION_TOLERANCE * goal.max(1e3)
         };
         let mut ok = 0;
         let start = self.world.step_count;
         while self.world.step_count - start < CONSOLIDATION_LIMIT {
-            self.control_lateral(0.0)?;
-            self.control_platens(axial_target);
+            self.control(0.0, Stage::Consolidation)?;
             self.world.step()?;
             if self.world.step_count.is_multiple_of(CHECK_EVERY) {
                 let good = tol(self.confining(0.0), target)
@@ -311,9 +302,6 @@ impl Test<'_> {
                     && unbalanced_ratio(&self.world) < UNBALANCED_OK;
                 ok = if good { ok + 1 } else { 0 };
                 if ok >= CHECKS_OK {
-                    for w in self.platens {
-                        self.world.wall_mut(w).velocity = Vec3::zeros();
-                    }
                     return Ok(self.world.step_count - start);
                 }
             }
@@ -326,170 +314,148 @@ impl Test<'_> {
             ),
         })
     }
-}
 
-/// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
-pub type Snapshot<'a> = dyn FnMut(&World<Linear>, u64, &[Vec3]) -> Result<()> + Send + 'a;
+    /// Ends consolidation: the boundaries and the measurements refer to the present state.
+    fn start_shearing(&mut self) -> Reference {
+        let l0 = self.platens.height_m(&self.world);
+        let r_start = self.lateral.radius_m(&self.world);
+        self.lateral.start_shearing(&mut self.world);
+        self.platens.start_shearing(&mut self.world);
+        let p = &self.world.particles;
+        let volume: f64 = p
+            .radius
+            .iter()
+            .map(|&r| crate::dem::math::sphere_volume(r))
+            .sum();
+        Reference {
+            l0,
+            r_start,
+            v0: l0 * r_start * r_start,
+            start_pos: p.pos.clone(),
+            t0: self.world.time,
+            s0: self.world.step_count,
+            d_mean: 2.0 * p.radius.iter().sum::<f64>() / p.len() as f64,
+            rho_inertial: p.inertial_mass.iter().sum::<f64>() / volume,
+        }
+    }
+
+    fn strain(&self, l0: f64) -> f64 {
+        (l0 - self.platens.height_m(&self.world)) / l0
+    }
+
+    /// The measurement after a step of shearing.
+    fn sample(&self, refs: &Reference, strain: f64, confining: f64, step: u64) -> Sample {
+        let sigma1 = self.axial_stress();
+        let r = self.lateral.radius_m(&self.world);
+        let h = self.platens.height_m(&self.world);
+        let cracks = |k: CrackKind| self.world.cracks.iter().filter(|c| c.kind == k).count();
+        let rate = 2.0 * self.platens.speed() / h;
+        let mean_stress = (sigma1 + 2.0 * confining) / 3.0;
+        Sample {
+            time_s: self.world.time - refs.t0,
+            axial_strain: strain,
+            axial_displacement_m: refs.l0 - h,
+            axial_force_n: self.platens.axial_force_n(&self.world),
+            axial_stress_pa: sigma1,
+            confining_pa: confining,
+            radial_strain: (refs.r_start - r) / refs.r_start,
+            volume_change_m3: PI * (refs.v0 - h * r * r),
+            tensile_cracks: cracks(CrackKind::Tensile),
+            shear_cracks: cracks(CrackKind::Shear),
+            inertial_number: inertial_number(rate, refs.d_mean, refs.rho_inertial, mean_stress),
+            unbalanced_ratio: unbalanced_ratio(&self.world),
+            step,
+        }
+    }
+
+    /// Shears to the strain limit or the post-peak drop, sampling every `output.curve_every`
+    /// steps.
+    fn shear(
+        &mut self,
+        refs: &Reference,
+        observer: &dyn Observer,
+        snapshot: &mut Snapshot<L>,
+    ) -> Result<Shear> {
+        let spec = self.spec;
+        let target = spec.confining_pa;
+        observer.start((spec.axial_strain_limit * 1e5).ceil() as u64, STRAIN_UNIT);
+        let mut shear = Shear {
+            samples: Vec::new(),
+            stats: ConfinementStats::default(),
+            wall_warning: None,
+        };
+        let mut peak = PeakTracker::new();
+        let vtk_every = spec.output.vtk_every as u64;
+        snapshot(&self.world, 0, &refs.start_pos)?;
+        loop {
+            let step = self.world.step_count - refs.s0;
+            let time_s = self.world.time - refs.t0;
+            self.control(self.strain(refs.l0), Stage::Shear { time_s })?;
+            self.world.step()?;
+            let step = step + 1;
+            let strain = self.strain(refs.l0);
+            let confining = self.confining(strain);
+            if strain > ERROR_FROM_STRAIN {
+                shear.stats.add(confining, target);
+            }
+            if vtk_every > 0 && step.is_multiple_of(vtk_every) {
+                snapshot(&self.world, step, &refs.start_pos)?;
+            }
+            let done = strain >= spec.axial_strain_limit;
+            if step.is_multiple_of(spec.output.curve_every as u64) || done {
+                if shear.wall_warning.is_none() {
+                    shear.wall_warning = self
+                        .deep_wall_overlap(&format!("at {:.3} % axial strain", 100.0 * strain))
+                        .map(|deep| format!("walls.kn: {deep}"));
+                }
+                let sample = self.sample(refs, strain, confining, step);
+                shear.samples.push(sample);
+                let dropped = peak.dropped(
+                    sample.axial_stress_pa - confining,
+                    strain,
+                    spec.post_peak_drop,
+                );
+                observer.advance((strain.max(0.0) * 1e5) as u64, "");
+                if done || dropped {
+                    break;
+                }
+            }
+        }
+        observer.finish("");
+        Ok(shear)
+    }
+}
 
 /// Consolidates and shears `assembly`, reporting the axial strain reached (in units of 1e-5)
 /// to `observer`.
-pub fn run(
+pub fn run<L: ContactLaw>(
     spec: &TriaxialSpec,
-    assembly: Assembly,
+    assembly: Assembly<L>,
     observer: &dyn Observer,
-    snapshot: &mut Snapshot,
-) -> Result<(Run, World<Linear>)> {
-    let Assembly {
-        mut world,
-        platens,
-        lateral_wall,
-        ring,
-        ..
-    } = assembly;
-    world.prepare()?;
-    let v_max = SERVO_STEP_LIMIT * spec.radius_range_m.0 / world.timestep();
-    let lateral = match lateral_wall {
-        Some(wall) => Lateral::Servo { wall },
-        None => {
-            let rho0 = mean_rho(&world, &ring);
-            Lateral::Membrane { ring, rho0 }
-        }
-    };
-    let mut test = Test {
-        world,
-        spec,
-        platens,
-        lateral,
-        radius0: 0.5 * spec.diameter_m,
-        v_max,
-        saturated: 0,
-    };
+    snapshot: &mut Snapshot<L>,
+) -> Result<(Run, World<L>)> {
+    let mut test = Test::new(spec, assembly)?;
     let consolidation_steps = test.consolidate()?;
     if let Some(deep) = test.deep_wall_overlap("after consolidation") {
         return Err(Error::parameter("walls.kn", deep));
     }
-    let mut wall_warning = None;
     let consolidation_cracks = test.world.cracks.len();
-    test.saturated = 0;
-    // Shearing starts from the consolidated state.
-    let l0 = test.height();
-    let r_start = test.radius();
-    if let Lateral::Membrane { ring, rho0 } = &mut test.lateral {
-        *rho0 = mean_rho(&test.world, ring);
-        test.radius0 = r_start;
-    }
-    let v0 = l0 * r_start * r_start;
-    let start_pos = test.world.particles.pos.clone();
-    let (t0, s0) = (test.world.time, test.world.step_count);
-    let d_mean =
-        2.0 * test.world.particles.radius.iter().sum::<f64>() / test.world.particles.len() as f64;
-    let p = &test.world.particles;
-    let volume: f64 = p
-        .radius
-        .iter()
-        .map(|&r| crate::dem::math::sphere_volume(r))
-        .sum();
-    let rho_inertial = p.inertial_mass.iter().sum::<f64>() / volume;
-    let ramp_s = RAMP_STRAIN / spec.strain_rate;
+    let refs = test.start_shearing();
+    let shear = test.shear(&refs, observer, snapshot)?;
+    let membrane_effective_pa = test
+        .lateral
+        .membrane_effective_pa(&test.world, &test.specimen(0.0));
     let target = spec.confining_pa;
-    observer.start((spec.axial_strain_limit * 1e5).ceil() as u64, STRAIN_UNIT);
-    let mut samples = Vec::new();
-    let (mut err2, mut err_n, mut conf_sum) = (0.0, 0u64, 0.0);
-    let (mut q_peak, mut strain_at_peak) = (f64::NEG_INFINITY, 0.0);
-    let vtk_every = spec.output.vtk_every as u64;
-    snapshot(&test.world, 0, &start_pos)?;
-    loop {
-        let step = test.world.step_count - s0;
-        let t = test.world.time - t0;
-        let v = platen_speed(l0, spec.strain_rate, t, ramp_s);
-        test.world.wall_mut(platens[0]).velocity = Vec3::new(0.0, 0.0, v);
-        test.world.wall_mut(platens[1]).velocity = Vec3::new(0.0, 0.0, -v);
-        let strain = (l0 - test.height()) / l0;
-        test.control_lateral(strain)?;
-        test.world.step()?;
-        let step = step + 1;
-        let strain = (l0 - test.height()) / l0;
-        let confining = test.confining(strain);
-        if strain > ERROR_FROM_STRAIN {
-            if target > 0.0 {
-                err2 += ((confining - target) / target).powi(2);
-            }
-            conf_sum += confining;
-            err_n += 1;
-        }
-        if vtk_every > 0 && step.is_multiple_of(vtk_every) {
-            snapshot(&test.world, step, &start_pos)?;
-        }
-        let done = strain >= spec.axial_strain_limit;
-        if step.is_multiple_of(spec.output.curve_every as u64) || done {
-            if wall_warning.is_none() {
-                wall_warning = test
-                    .deep_wall_overlap(&format!("at {:.3} % axial strain", 100.0 * strain))
-                    .map(|deep| format!("walls.kn: {deep}"));
-            }
-            let sigma1 = test.axial_stress();
-            let r = test.radius();
-            let h = test.height();
-            let cracks = |k: CrackKind| test.world.cracks.iter().filter(|c| c.kind == k).count();
-            let rate = 2.0 * v / h;
-            let mean_stress = (sigma1 + 2.0 * confining) / 3.0;
-            let sample = Sample {
-                time_s: test.world.time - t0,
-                axial_strain: strain,
-                axial_displacement_m: l0 - h,
-                axial_force_n: test.axial_force(),
-                axial_stress_pa: sigma1,
-                confining_pa: confining,
-                radial_strain: (r_start - r) / r_start,
-                volume_change_m3: PI * (v0 - h * r * r),
-                tensile_cracks: cracks(CrackKind::Tensile),
-                shear_cracks: cracks(CrackKind::Shear),
-                inertial_number: inertial_number(rate, d_mean, rho_inertial, mean_stress),
-                unbalanced_ratio: unbalanced_ratio(&test.world),
-                step,
-            };
-            samples.push(sample);
-            let q = sigma1 - confining;
-            if q > q_peak {
-                (q_peak, strain_at_peak) = (q, strain);
-            }
-            observer.advance((strain.max(0.0) * 1e5) as u64, "");
-            let dropped = spec.post_peak_drop.is_some_and(|d| {
-                q_peak > 0.0
-                    && q < (1.0 - d) * q_peak
-                    && strain >= strain_at_peak + POST_PEAK_STRAIN
-            });
-            if done || dropped {
-                break;
-            }
-        }
-    }
-    observer.finish("");
-    let membrane_effective_pa = match &test.lateral {
-        Lateral::Membrane { ring, .. } => {
-            let total: f64 = ring
-                .iter()
-                .map(|&q| test.world.particles.ext_force[q].norm())
-                .sum();
-            let r = test.radius();
-            Some(total / (2.0 * PI * r * test.height()))
-        }
-        Lateral::Servo { .. } => None,
-    };
     let run = Run {
-        shear_steps: test.world.step_count - s0,
+        shear_steps: test.world.step_count - refs.s0,
         consolidation_steps,
         consolidation_cracks,
-        rms_relative_error: (target > 0.0 && err_n > 0).then(|| (err2 / err_n as f64).sqrt()),
-        mean_confining_pa: if err_n > 0 {
-            conf_sum / err_n as f64
-        } else {
-            target
-        },
+        rms_relative_error: shear.stats.rms_relative_error(target),
+        mean_confining_pa: shear.stats.mean(target),
         membrane_effective_pa,
-        initial_height_m: l0,
-        samples,
-        warnings: wall_warning.into_iter().collect(),
+        initial_height_m: refs.l0,
+        samples: shear.samples,
+        warnings: shear.wall_warning.into_iter().collect(),
     };
     Ok((run, test.world))
 }
