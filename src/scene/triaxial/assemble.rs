@@ -108,6 +108,31 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<Linea
     }
     // Neighbours (within NEAR_GAP_FRACTION r_min) are bonded.
     let gap = NEAR_GAP_FRACTION * packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
+    let bonds_installed = install_bonds(&mut world, spec, gap)?;
+    world.prepare()?;
+    scale_density(&mut world, spec.numerics.density_scale);
+    let ring = match spec.lateral {
+        LateralBoundary::Membrane => membrane_ring(&world, spec),
+        LateralBoundary::Servo => Vec::new(),
+    };
+    Ok(Assembly {
+        world,
+        platens,
+        lateral_wall,
+        ring,
+        bonds_installed,
+    })
+}
+
+/// Installs the parallel bonds of each bonded material between its neighbours closer than
+/// `gap` (m), and across interfaces when `interface.bonded` (the weaker bond of the two);
+/// returns how many.
+fn install_bonds<L: ContactLaw>(
+    world: &mut World<L>,
+    spec: &TriaxialSpec,
+    gap: f64,
+) -> Result<usize> {
+    let n_mat = spec.materials.len();
     let mut bonds_installed = 0;
     for (k, m) in spec.materials.iter().enumerate() {
         if let Some(b) = &m.parallel_bond {
@@ -140,32 +165,29 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<Linea
             }
         }
     }
-    world.prepare()?;
-    if spec.numerics.density_scale != 1.0 {
-        let s = spec.numerics.density_scale;
+    Ok(bonds_installed)
+}
+
+/// Scales the inertial masses and moments of inertia by `scale` (density scaling).
+fn scale_density<L: ContactLaw>(world: &mut World<L>, scale: f64) {
+    if scale != 1.0 {
         let p = &mut world.particles;
         for q in 0..p.len() {
-            p.inertial_mass[q] *= s;
-            p.inertial_inertia[q] *= s;
+            p.inertial_mass[q] *= scale;
+            p.inertial_inertia[q] *= scale;
         }
         world.invalidate_neighbors();
     }
+}
+
+/// The membrane particles: centres in the outer ring of thickness 2 r_max.
+fn membrane_ring<L: ContactLaw>(world: &World<L>, spec: &TriaxialSpec) -> Vec<usize> {
     let r_max = spec.radius_range_m.1;
     let edge = 0.5 * spec.diameter_m - 2.0 * r_max;
-    let ring = match spec.lateral {
-        LateralBoundary::Membrane => (0..world.particles.len())
-            .filter(|&q| {
-                let x = world.particles.pos[q];
-                x.x.hypot(x.y) > edge
-            })
-            .collect(),
-        LateralBoundary::Servo => Vec::new(),
-    };
-    Ok(Assembly {
-        world,
-        platens,
-        lateral_wall,
-        ring,
-        bonds_installed,
-    })
+    (0..world.particles.len())
+        .filter(|&q| {
+            let x = world.particles.pos[q];
+            x.x.hypot(x.y) > edge
+        })
+        .collect()
 }

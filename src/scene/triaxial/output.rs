@@ -11,11 +11,53 @@ use crate::record::{Channel, ChannelSource, Record, Specimen};
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The `source` of a simulated record: boundary, confinement and seed.
+pub fn source(spec: &TriaxialSpec) -> String {
+    format!(
+        "triaxial simulation ({} boundary, confining {:e} Pa, seed {})",
+        match spec.lateral {
+            LateralBoundary::Servo => "servo",
+            LateralBoundary::Membrane => "membrane",
+        },
+        spec.confining_pa,
+        spec.seed
+    )
+}
+
 /// The canonical record of the shear stage (SI, compression positive).
 pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
-    let s = &run.samples;
+    let channels = channels(spec, &run.samples);
+    let mut record = Record {
+        source: source.to_string(),
+        specimen: Specimen {
+            diameter_m: Some(spec.diameter_m),
+            height_m: Some(run.initial_height_m),
+            membrane_thickness_m: None,
+        },
+        confining_pressure_pa: Some(spec.confining_pa),
+        conventions: vec![
+            "simulated: compression positive, radial extension negative, zero at the start of shearing".into(),
+        ],
+        ..Record::default()
+    };
+    for (channel, values, reason) in channels {
+        record.provenance.push(ChannelSource {
+            channel,
+            column: "simulated".into(),
+            unit: channel
+                .dimension()
+                .map_or(String::new(), |d| d.si_symbol().to_string()),
+            reason: reason.into(),
+        });
+        record.channels.insert(channel, values);
+    }
+    record
+}
+
+/// Each channel of the record: its values over the samples `s` and how they were measured.
+fn channels(spec: &TriaxialSpec, s: &[Sample]) -> Vec<(Channel, Vec<f64>, &'static str)> {
     let column = |f: fn(&Sample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
-    let channels: Vec<(Channel, Vec<f64>, &str)> = vec![
+    vec![
         (
             Channel::Time,
             column(|x| x.time_s),
@@ -67,32 +109,7 @@ pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
             column(|x| x.volume_change_m3),
             "cylinder volume from height and radius",
         ),
-    ];
-    let mut record = Record {
-        source: source.to_string(),
-        specimen: Specimen {
-            diameter_m: Some(spec.diameter_m),
-            height_m: Some(run.initial_height_m),
-            membrane_thickness_m: None,
-        },
-        confining_pressure_pa: Some(spec.confining_pa),
-        conventions: vec![
-            "simulated: compression positive, radial extension negative, zero at the start of shearing".into(),
-        ],
-        ..Record::default()
-    };
-    for (channel, values, reason) in channels {
-        record.provenance.push(ChannelSource {
-            channel,
-            column: "simulated".into(),
-            unit: channel
-                .dimension()
-                .map_or(String::new(), |d| d.si_symbol().to_string()),
-            reason: reason.into(),
-        });
-        record.channels.insert(channel, values);
-    }
-    record
+    ]
 }
 
 /// `monitor.csv`: per sample, strain, cracks by type, inertial number, unbalanced ratio.
