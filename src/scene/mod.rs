@@ -4,7 +4,9 @@
 //! [`triaxial`]). [`simulate`] runs either.
 
 pub mod free;
+pub mod material;
 mod output;
+pub mod packing;
 mod toml_error;
 pub mod triaxial;
 

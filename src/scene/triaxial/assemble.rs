@@ -6,10 +6,8 @@
 
 use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
-use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
-use crate::dem::{
-    ContactLaw, Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, WallId, World,
-};
+use super::spec::{LateralBoundary, MaterialSpec, TriaxialSpec};
+use crate::dem::{ContactLaw, Material, Params, Surface, TimestepMode, WallId, World};
 use crate::error::{Error, Result};
 
 /// The assembled world and what was installed.
@@ -25,18 +23,6 @@ pub struct Assembly<L: ContactLaw> {
     pub ring: Vec<usize>,
     /// Parallel bonds installed.
     pub bonds_installed: usize,
-}
-
-fn bond_params(b: &ParallelBondSpec) -> ParallelBondParams {
-    ParallelBondParams {
-        kn: b.kn,
-        ks: b.ks,
-        radius_multiplier: b.radius_multiplier,
-        tensile_strength: b.normal_strength_pa,
-        shear_strength: b.shear_strength_pa,
-        tensile_std: b.strength_sd_fraction * b.normal_strength_pa,
-        shear_std: b.strength_sd_fraction * b.shear_strength_pa,
-    }
 }
 
 /// Checks that an imported packing lies inside the specimen (centres within the cylinder and
@@ -70,12 +56,8 @@ pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Re
 }
 
 /// Builds the test world (see the module doc).
-pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<Linear>> {
-    let materials: Vec<Material> = spec
-        .materials
-        .iter()
-        .map(|m: &MaterialSpec| Material::linear(&m.name, m.density, m.kn, m.ks, m.friction))
-        .collect();
+pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<L>> {
+    let materials: Vec<Material> = spec.materials.iter().map(MaterialSpec::material).collect();
     let params = Params {
         local_damping: spec.numerics.damping,
         timestep: TimestepMode::Auto {
@@ -84,7 +66,7 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<Linea
         track_energy: false,
         ..Params::default()
     };
-    let mut world: World<Linear> = World::new(materials, params)?;
+    let mut world: World<L> = World::new(materials, params)?;
     for (&x, &r) in packing.centres.iter().zip(&packing.radii) {
         let m = material_at(&spec.layers, spec.interface_roughness_m, x);
         world.add_particle(x, r, m)?;
@@ -137,7 +119,7 @@ fn install_bonds<L: ContactLaw>(
     for (k, m) in spec.materials.iter().enumerate() {
         if let Some(b) = &m.parallel_bond {
             let seed = spec.seed.wrapping_mul(31).wrapping_add(k as u64);
-            bonds_installed += world.install_parallel_bonds(k, k, &bond_params(b), gap, seed)?;
+            bonds_installed += world.install_parallel_bonds(k, k, &b.params(), gap, seed)?;
         }
     }
     if spec.interface_bonded {
@@ -161,7 +143,7 @@ fn install_bonds<L: ContactLaw>(
                     .wrapping_mul(37)
                     .wrapping_add((a * n_mat + b) as u64);
                 bonds_installed +=
-                    world.install_parallel_bonds(a, b, &bond_params(weaker), gap, seed)?;
+                    world.install_parallel_bonds(a, b, &weaker.params(), gap, seed)?;
             }
         }
     }

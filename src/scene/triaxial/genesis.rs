@@ -14,6 +14,7 @@ use crate::dem::{
     Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
 };
 use crate::error::{Error, Result};
+pub use crate::scene::packing::Packing;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::HashMap;
@@ -36,15 +37,6 @@ pub struct GenesisInput {
     pub kn: f64,
     /// Isotropic stress installed at the end of genesis, Pa.
     pub stress_pa: f64,
-}
-
-/// A packing: sphere centres (m, axis along z through the origin, bottom at z = 0) and radii (m).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Packing {
-    /// Centres, m.
-    pub centres: Vec<Vec3>,
-    /// Radii, m.
-    pub radii: Vec<f64>,
 }
 
 /// What genesis achieved.

@@ -30,11 +30,12 @@ pub use summary::{
 
 use crate::analysis::properties::{PropertyOptions, test_properties};
 use crate::analysis::reduce::{ReduceOptions, reduce};
+use crate::dem::{ContactLaw, HertzMindlin, Linear};
 use crate::error::{Error, Result};
 use crate::progress::{Observer, Silent};
 use crate::record::Record;
 use genesis::{GenesisInput, GenesisStats, Packing, PackingCache};
-use spec::{TriaxialFile, TriaxialSpec};
+use spec::{Law, TriaxialFile, TriaxialSpec};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -104,13 +105,13 @@ pub fn genesis_input(spec: &TriaxialSpec) -> GenesisInput {
 /// Runs the whole test (see the module doc) with `options`: the fidelity override applied
 /// first, the rate check last.
 pub fn run_triaxial(spec: &TriaxialSpec, options: &RunOptions) -> Result<TriaxialOutcome> {
-    run_with_snapshots(spec, options, &mut |_, _, _| Ok(()))
+    run_with_snapshots(spec, options, &mut |_| Ok(()))
 }
 
 fn run_with_snapshots(
     spec: &TriaxialSpec,
     options: &RunOptions,
-    snapshot: &mut protocol::Snapshot<crate::dem::Linear>,
+    snapshot: &mut protocol::Snapshot,
 ) -> Result<TriaxialOutcome> {
     let own = PackingCache::new();
     let packings = options.packings.unwrap_or(&own);
@@ -118,22 +119,35 @@ fn run_with_snapshots(
         Some(f) => f.apply(spec)?,
         None => spec.clone(),
     };
-    let mut outcome = run_here(&spec, options.observer, packings, snapshot)?;
+    let mut outcome = run_law(&spec, options.observer, packings, snapshot)?;
     if options.check_rate {
         check_rate(&spec, packings, &mut outcome.summary)?;
     }
     Ok(outcome)
 }
 
-fn run_here(
+/// [`run_here`] with the scene's contact law.
+fn run_law(
     spec: &TriaxialSpec,
     observer: &dyn Observer,
     packings: &PackingCache,
-    snapshot: &mut protocol::Snapshot<crate::dem::Linear>,
+    snapshot: &mut protocol::Snapshot,
+) -> Result<TriaxialOutcome> {
+    match spec.law {
+        Law::Linear => run_here::<Linear>(spec, observer, packings, snapshot),
+        Law::Hertz => run_here::<HertzMindlin>(spec, observer, packings, snapshot),
+    }
+}
+
+fn run_here<L: ContactLaw>(
+    spec: &TriaxialSpec,
+    observer: &dyn Observer,
+    packings: &PackingCache,
+    snapshot: &mut protocol::Snapshot,
 ) -> Result<TriaxialOutcome> {
     let start = std::time::Instant::now();
     let (packing, genesis) = starting_packing(spec, packings)?;
-    let assembly = assemble::assemble(spec, &packing)?;
+    let assembly = assemble::assemble::<L>(spec, &packing)?;
     let bonds_installed = assembly.bonds_installed;
     let (run, world) = protocol::run(spec, assembly, observer, snapshot)?;
     let source = output::source(spec);
@@ -175,7 +189,7 @@ fn starting_packing(
 ) -> Result<(Arc<Packing>, GenesisStats)> {
     let (packing, genesis) = match &spec.packing {
         Some(file) => {
-            let packing = output::read_packing(Path::new(file))?;
+            let packing = crate::scene::packing::read(Path::new(file))?;
             assemble::check_packing(spec, &packing, file)?;
             let stats = GenesisStats {
                 porosity: f64::NAN,
@@ -234,7 +248,7 @@ fn check_rate(
 ) -> Result<()> {
     let mut half = spec.clone();
     half.strain_rate = 0.5 * spec.strain_rate;
-    let rerun = run_here(&half, &Silent, packings, &mut |_, _, _| Ok(()))?.summary;
+    let rerun = run_law(&half, &Silent, packings, &mut |_| Ok(()))?.summary;
     let peak = summary.peak.deviator_stress_pa;
     let half_peak = rerun.peak.deviator_stress_pa;
     let peak_change = if peak != 0.0 {
@@ -279,16 +293,13 @@ pub fn run_file(
         std::fs::create_dir_all(&vtk_dir).map_err(|e| Error::io(&vtk_dir, e))?;
     }
     let every = spec.output.vtk_every;
-    let mut snapshot = |world: &crate::dem::World<crate::dem::Linear>,
-                        step: u64,
-                        start: &[crate::dem::Vec3]|
-     -> Result<()> {
+    let mut snapshot = |frame: &protocol::Frame| -> Result<()> {
         if every == 0 {
             return Ok(());
         }
         output::write(
-            &vtk_dir.join(format!("step_{step:08}.vtk")),
-            &output::vtk(world, start),
+            &vtk_dir.join(format!("step_{:08}.vtk", frame.step)),
+            &output::vtk(frame),
         )
     };
     let applied = RunOptions {
@@ -300,7 +311,7 @@ pub fn run_file(
     output::write(&out.join("monitor.csv"), &output::monitor_csv(&outcome.run))?;
     output::write(
         &out.join("packing.txt"),
-        &output::packing_text(&outcome.packing),
+        &crate::scene::packing::text(&outcome.packing),
     )?;
     let json = serde_json::to_string_pretty(&outcome.summary)
         .map_err(|e| Error::analysis("summary.json", e.to_string()))?;

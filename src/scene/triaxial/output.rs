@@ -1,11 +1,9 @@
 //! Outputs of a triaxial run: the canonical [`Record`] (written as `curve.csv`), `monitor.csv`
-//! (cracks by type, inertial number and unbalanced-force ratio over strain), the packing as
-//! `x y z r` text (YADE-compatible) and legacy-ASCII VTK snapshots that ParaView opens.
+//! (cracks by type, inertial number and unbalanced-force ratio over strain) and legacy-ASCII
+//! VTK snapshots that ParaView opens (the packing is written by [`crate::scene::packing`]).
 
-use super::genesis::Packing;
-use super::protocol::{Run, Sample};
+use super::protocol::{Frame, Run, Sample};
 use super::spec::{LateralBoundary, TriaxialSpec};
-use crate::dem::{Linear, Vec3, World};
 use crate::error::{Error, Result};
 use crate::record::{Channel, ChannelSource, Record, Specimen};
 use std::fmt::Write as _;
@@ -134,40 +132,20 @@ pub fn monitor_csv(run: &Run) -> String {
     out
 }
 
-/// The packing as `x y z r` lines (m), with a comment header: the format YADE's
-/// `ymport.text` and [`read_packing`] read.
-pub fn packing_text(packing: &Packing) -> String {
-    let mut out = String::from("# x_m y_m z_m r_m (triax packing; axis z, bottom at z = 0)\n");
-    for (x, r) in packing.centres.iter().zip(&packing.radii) {
-        let _ = writeln!(out, "{:e} {:e} {:e} {:e}", x.x, x.y, x.z, r);
-    }
-    out
-}
-
-/// Reads an `x y z r` packing file (m; `#` comments and blank lines skipped); errors name
-/// the file, line and column.
-pub fn read_packing(path: &Path) -> Result<Packing> {
-    let mut packing = Packing::default();
-    for (_, (x, r)) in crate::scene::free::read_packing(path)? {
-        packing.centres.push(x);
-        packing.radii.push(r);
-    }
-    Ok(packing)
-}
-
 /// Writes `text` to `path`.
 pub fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
 /// A legacy-ASCII VTK polydata snapshot: particles as vertices with radius, material,
-/// displacement since `start` (m) and broken-bond count; intact parallel bonds as lines.
-pub fn vtk(world: &World<Linear>, start: &[Vec3]) -> String {
-    let p = &world.particles;
+/// displacement since the start of shearing (m) and broken-bond count; intact parallel
+/// bonds as lines.
+pub fn vtk(frame: &Frame) -> String {
+    let (p, start) = (frame.particles, frame.start);
     let n = p.len();
     let mut broken = vec![0u32; n];
     let mut lines = Vec::new();
-    for b in &world.bonds {
+    for b in frame.bonds {
         if b.intact {
             lines.push((b.i, b.j));
         } else {

@@ -13,7 +13,7 @@ use super::assemble::Assembly;
 use super::boundary::{Boundary, Lateral, Membrane, Platens, ServoWall, Specimen, Stage};
 use super::measure::{inertial_number, unbalanced_ratio};
 use super::spec::TriaxialSpec;
-use crate::dem::{ContactLaw, CrackKind, Vec3, World};
+use crate::dem::{ContactLaw, CrackKind, ParallelBond, ParticleSet, Vec3, World};
 use crate::error::{Error, Result};
 use crate::progress::Observer;
 use std::f64::consts::PI;
@@ -100,8 +100,21 @@ const CONSOLIDATION_LIMIT: u64 = 200_000;
 /// The unit of the shear stage's progress.
 const STRAIN_UNIT: &str = "1e-5 axial strain";
 
+/// What a snapshot sees of the world during shearing.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    /// Steps since the start of shearing.
+    pub step: u64,
+    /// The particles.
+    pub particles: &'a ParticleSet,
+    /// The parallel bonds, intact or broken.
+    pub bonds: &'a [ParallelBond],
+    /// Particle positions at the start of shearing, m.
+    pub start: &'a [Vec3],
+}
+
 /// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
-pub type Snapshot<'a, L> = dyn FnMut(&World<L>, u64, &[Vec3]) -> Result<()> + Send + 'a;
+pub type Snapshot<'a> = dyn FnMut(&Frame) -> Result<()> + Send + 'a;
 
 /// The world and its boundaries.
 struct Test<'a, L: ContactLaw> {
@@ -339,6 +352,15 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         }
     }
 
+    fn frame<'b>(&'b self, step: u64, refs: &'b Reference) -> Frame<'b> {
+        Frame {
+            step,
+            particles: &self.world.particles,
+            bonds: &self.world.bonds,
+            start: &refs.start_pos,
+        }
+    }
+
     fn strain(&self, l0: f64) -> f64 {
         (l0 - self.platens.height_m(&self.world)) / l0
     }
@@ -374,7 +396,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         &mut self,
         refs: &Reference,
         observer: &dyn Observer,
-        snapshot: &mut Snapshot<L>,
+        snapshot: &mut Snapshot,
     ) -> Result<Shear> {
         let spec = self.spec;
         let target = spec.confining_pa;
@@ -386,7 +408,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         };
         let mut peak = PeakTracker::new();
         let vtk_every = spec.output.vtk_every as u64;
-        snapshot(&self.world, 0, &refs.start_pos)?;
+        snapshot(&self.frame(0, refs))?;
         loop {
             let step = self.world.step_count - refs.s0;
             let time_s = self.world.time - refs.t0;
@@ -399,7 +421,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
                 shear.stats.add(confining, target);
             }
             if vtk_every > 0 && step.is_multiple_of(vtk_every) {
-                snapshot(&self.world, step, &refs.start_pos)?;
+                snapshot(&self.frame(step, refs))?;
             }
             let done = strain >= spec.axial_strain_limit;
             if step.is_multiple_of(spec.output.curve_every as u64) || done {
@@ -432,7 +454,7 @@ pub fn run<L: ContactLaw>(
     spec: &TriaxialSpec,
     assembly: Assembly<L>,
     observer: &dyn Observer,
-    snapshot: &mut Snapshot<L>,
+    snapshot: &mut Snapshot,
 ) -> Result<(Run, World<L>)> {
     let mut test = Test::new(spec, assembly)?;
     let consolidation_steps = test.consolidate()?;

@@ -119,8 +119,9 @@ fn unknown_fields_are_rejected_by_name() {
 
 use super::assemble::assemble;
 use super::genesis::{GenesisInput, generate};
-use super::output::{packing_text, read_packing};
 use super::{genesis_input, run_triaxial};
+use crate::dem::Linear;
+use crate::scene::packing::{read as read_packing, text as packing_text};
 
 /// A coarse Table 4.1 specimen (1 in x 2 in, radii x3: about 560 particles) with the
 /// Table 4.2 hydrostone, confined at 300 psi; tests edit the text.
@@ -236,7 +237,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
         + "[materials.sand]\nkn = 1.3e6\nkn_over_ks = 3.5\nfriction = 1.5\n[alternating]\ncount = 2\nmaterials = [\"hydrostone\", \"sand\"]\n";
     let spec = parse(&text).resolve().unwrap();
     let packing = generate(&genesis_input(&spec)).unwrap().0;
-    let a = assemble(&spec, &packing).unwrap();
+    let a = assemble::<Linear>(&spec, &packing).unwrap();
     let w = &a.world;
     let hydro = spec
         .materials
@@ -406,13 +407,13 @@ fn a_scene_models_only_what_it_requires() {
     let sand = super::read_scene(path, &sand_text).unwrap();
     assert!(sand.materials[0].parallel_bond.is_none());
     let packing = super::genesis::generate(&super::genesis_input(&sand)).unwrap();
-    let servo = super::assemble::assemble(&sand, &packing.0).unwrap();
+    let servo = super::assemble::assemble::<Linear>(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
     assert_eq!(servo.world.walls().len(), 3);
     let mut membrane_spec = sand.clone();
     membrane_spec.lateral = LateralBoundary::Membrane;
-    let membrane = super::assemble::assemble(&membrane_spec, &packing.0).unwrap();
+    let membrane = super::assemble::assemble::<Linear>(&membrane_spec, &packing.0).unwrap();
     assert!(!membrane.ring.is_empty());
     assert_eq!(membrane.world.walls().len(), 2);
     let run = super::run_triaxial(&sand, &Default::default())
@@ -425,9 +426,42 @@ fn a_scene_models_only_what_it_requires() {
     // The bonded scene on the same packing does install bonds (the check above can fail).
     let bonded = super::read_scene(path, TINY).unwrap();
     assert!(
-        super::assemble::assemble(&bonded, &packing.0)
+        super::assemble::assemble::<Linear>(&bonded, &packing.0)
             .unwrap()
             .bonds_installed
             > 0
     );
+}
+
+#[test]
+fn a_hertz_specimen_is_sheared_at_its_confinement() {
+    // The tiny specimen of unbonded Hertz-Mindlin spheres (G 10 GPa, nu 0.25, glass-like)
+    // sheared at 5/s: the servo, acting on the tangent stiffness of the wall contacts, holds
+    // 300 psi, and the test is quasi-static.
+    let start = TINY.find("[materials.hydrostone.parallel_bond]").unwrap();
+    let end = TINY.find("[loading]").unwrap();
+    let text = format!("law = \"hertz\"\n{}{}", &TINY[..start], &TINY[end..])
+        .replace(
+            "kn = 2e7\nkn_over_ks = 3.5\n",
+            "shear_modulus = 1e10\npoisson = 0.25\n",
+        )
+        .replace("strain_rate = 20.0", "strain_rate = 5.0");
+    let spec = super::read_scene(std::path::Path::new("hertz.toml"), &text).unwrap();
+    assert_eq!(spec.law, Law::Hertz);
+    let s = run_triaxial(&spec, &Default::default()).unwrap().summary;
+    let c = &s.confining;
+    let rms = c.rms_relative_error.unwrap();
+    assert!(rms < 1e-2, "servo RMS error {rms}");
+    assert!((c.mean_applied_pa - c.target_pa).abs() < 1e-2 * c.target_pa);
+    assert!(s.inertial_number_max < 1e-3, "{}", s.inertial_number_max);
+    // A frictional packing sheared at 300 psi carries a deviator of the order of the confinement.
+    let q = s.peak.deviator_stress_pa;
+    assert!(
+        q > 0.2 * c.target_pa && q < 5.0 * c.target_pa,
+        "peak deviator {q}"
+    );
+    // Without kn the linear law is refused by name.
+    let linear = text.replace("law = \"hertz\"\n", "");
+    let err = super::read_scene(std::path::Path::new("linear.toml"), &linear).unwrap_err();
+    assert!(err.to_string().contains("materials.hydrostone.kn"), "{err}");
 }

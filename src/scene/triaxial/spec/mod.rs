@@ -5,6 +5,7 @@
 
 mod resolve;
 
+pub use crate::scene::material::{Law, MaterialSpec, ParallelBondSpec};
 use crate::units::QuantityValue;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -15,6 +16,10 @@ use std::collections::BTreeMap;
 pub struct TriaxialFile {
     /// Must be `"triaxial"`.
     pub kind: String,
+    /// Contact law: `linear` (default) or `hertz` (materials then give `shear_modulus` and
+    /// `poisson`; the walls are rigid).
+    #[serde(default = "default_law")]
+    pub law: String,
     /// Specimen geometry and packing.
     pub specimen: SpecimenFile,
     /// Named materials.
@@ -65,6 +70,10 @@ pub struct SpecimenFile {
     pub packing: Option<String>,
 }
 
+fn default_law() -> String {
+    "linear".into()
+}
+
 fn default_seed() -> u64 {
     1
 }
@@ -73,10 +82,16 @@ fn default_seed() -> u64 {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialFile {
-    /// Ball normal stiffness Knn, N/m.
+    /// Ball normal stiffness Knn, N/m (linear law).
+    #[serde(default)]
     pub kn: f64,
-    /// Knn/Kss.
+    /// Knn/Kss (linear law).
+    #[serde(default)]
     pub kn_over_ks: f64,
+    /// Shear modulus, Pa (Hertz-Mindlin law).
+    pub shear_modulus: Option<f64>,
+    /// Poisson's ratio (Hertz-Mindlin law).
+    pub poisson: Option<f64>,
     /// Particle friction coefficient.
     pub friction: f64,
     /// Particle density, kg/m^3 (default 2650).
@@ -306,40 +321,6 @@ pub struct Layer {
     pub top_m: f64,
 }
 
-/// A resolved material, SI.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MaterialSpec {
-    /// Material name.
-    pub name: String,
-    /// Ball normal stiffness, N/m.
-    pub kn: f64,
-    /// Ball shear stiffness, N/m.
-    pub ks: f64,
-    /// Friction coefficient.
-    pub friction: f64,
-    /// Density, kg/m^3.
-    pub density: f64,
-    /// Parallel bond, when the material is bonded.
-    pub parallel_bond: Option<ParallelBondSpec>,
-}
-
-/// A resolved parallel bond, SI.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ParallelBondSpec {
-    /// Normal stiffness per area, N/m^3.
-    pub kn: f64,
-    /// Shear stiffness per area, N/m^3.
-    pub ks: f64,
-    /// Radius multiplier.
-    pub radius_multiplier: f64,
-    /// Mean normal strength, Pa.
-    pub normal_strength_pa: f64,
-    /// Mean shear strength, Pa.
-    pub shear_strength_pa: f64,
-    /// Strength standard deviation as a fraction of the mean.
-    pub strength_sd_fraction: f64,
-}
-
 /// The validated scene, SI throughout.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TriaxialSpec {
@@ -373,6 +354,8 @@ pub struct TriaxialSpec {
     pub confining_pa: f64,
     /// Lateral boundary.
     pub lateral: LateralBoundary,
+    /// Contact law.
+    pub law: Law,
     /// Axial strain rate, 1/s.
     pub strain_rate: f64,
     /// Axial strain limit, fraction.

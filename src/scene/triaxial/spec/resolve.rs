@@ -2,8 +2,8 @@
 //! error naming its field.
 
 use super::{
-    Layer, MaterialFile, MaterialSpec, NumericsFile, ParallelBondSpec, TriaxialFile, TriaxialSpec,
-    mean_sphere_volume,
+    Law, Layer, MaterialFile, MaterialSpec, NumericsFile, ParallelBondSpec, TriaxialFile,
+    TriaxialSpec, mean_sphere_volume,
 };
 use crate::error::{Error, Result};
 use crate::units::{Dimension, require_non_negative as non_negative, require_positive as positive};
@@ -32,6 +32,7 @@ impl TriaxialFile {
                 format!("expected \"triaxial\", found \"{}\"", self.kind),
             ));
         }
+        let law = Law::parse(&self.law)?;
         let s = &self.specimen;
         let Geometry {
             diameter,
@@ -44,7 +45,7 @@ impl TriaxialFile {
         let materials = self
             .materials
             .iter()
-            .map(|(name, m)| resolve_material(name, m))
+            .map(|(name, m)| resolve_material(name, m, law))
             .collect::<Result<Vec<_>>>()?;
         let index_of = |field: &str, name: &str| -> Result<usize> {
             names.iter().position(|n| n == name).ok_or_else(|| {
@@ -82,6 +83,7 @@ impl TriaxialFile {
             wall_friction: non_negative("walls.friction", self.walls.friction)?,
             confining_pa,
             lateral: l.lateral,
+            law,
             strain_rate: positive("loading.strain_rate", l.strain_rate)?,
             axial_strain_limit: in_unit_interval(
                 "loading.axial_strain_limit",
@@ -298,7 +300,9 @@ fn check_numerics(n: &NumericsFile) -> Result<()> {
     Ok(())
 }
 
-fn resolve_material(name: &str, m: &MaterialFile) -> Result<MaterialSpec> {
+/// The material `name` for `law`: the linear law needs `kn` and `kn_over_ks`, the
+/// Hertz-Mindlin law `shear_modulus` and `poisson`.
+fn resolve_material(name: &str, m: &MaterialFile, law: Law) -> Result<MaterialSpec> {
     let field = |f: &str| format!("materials.{name}.{f}");
     let parallel_bond = match &m.parallel_bond {
         None => None,
@@ -325,12 +329,30 @@ fn resolve_material(name: &str, m: &MaterialFile) -> Result<MaterialSpec> {
             })
         }
     };
+    let (kn, ks) = match law {
+        Law::Linear => (
+            positive(&field("kn"), m.kn)?,
+            m.kn / positive(&field("kn_over_ks"), m.kn_over_ks)?,
+        ),
+        Law::Hertz => {
+            let kn = non_negative(&field("kn"), m.kn)?;
+            let ratio = non_negative(&field("kn_over_ks"), m.kn_over_ks)?;
+            (kn, if ratio > 0.0 { kn / ratio } else { 0.0 })
+        }
+    };
+    let hertz = |f: &str, v: Option<f64>| match (law, v) {
+        (Law::Hertz, None) => Err(Error::parameter(field(f), "required by the hertz law")),
+        _ => Ok(v),
+    };
     Ok(MaterialSpec {
         name: name.to_string(),
-        kn: positive(&field("kn"), m.kn)?,
-        ks: m.kn / positive(&field("kn_over_ks"), m.kn_over_ks)?,
+        kn,
+        ks,
         friction: non_negative(&field("friction"), m.friction)?,
         density: positive(&field("density"), m.density)?,
+        shear_modulus: hertz("shear_modulus", m.shear_modulus)?,
+        poisson: hertz("poisson", m.poisson)?,
+        normal_damping: 0.0,
         parallel_bond,
     })
 }

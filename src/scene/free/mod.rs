@@ -1,6 +1,14 @@
 //! The `free` scene: explicit materials, particles (listed or from a packing file), bonds and
 //! walls, run for a number of steps or a duration. Schema documented in `docs/scenes.md`.
 
+mod schema;
+
+pub use schema::{
+    BondSpec, FreeScene, MaterialFile, OutputSpec, PackingSpec, PairSpec, ParticleSelection,
+    ParticleSpec, RunSpec, WallSpec,
+};
+
+use super::material::Law;
 use super::output::{HistoryWriter, SceneSummary};
 use crate::dem::{
     ContactBond, ContactLaw, HertzMindlin, Linear, Material, ParallelBondParams, Params, Surface,
@@ -8,237 +16,7 @@ use crate::dem::{
 };
 use crate::error::{Error, Result};
 use crate::progress::Observer;
-use serde::Deserialize;
-use std::collections::BTreeMap;
 use std::path::Path;
-
-/// A `kind = "free"` scene file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FreeScene {
-    /// Always `"free"`.
-    pub kind: String,
-    /// Contact law: `linear` (default) or `hertz`.
-    #[serde(default = "default_law")]
-    pub law: String,
-    /// Run control.
-    pub run: RunSpec,
-    /// Output control.
-    #[serde(default)]
-    pub output: OutputSpec,
-    /// Materials by name.
-    pub materials: BTreeMap<String, MaterialSpec>,
-    /// Friction overrides for material pairs (interface classes).
-    #[serde(default)]
-    pub pairs: Vec<PairSpec>,
-    /// Listed particles.
-    #[serde(default)]
-    pub particles: Vec<ParticleSpec>,
-    /// Particles from a packing file (after the listed ones).
-    pub packing: Option<PackingSpec>,
-    /// Walls.
-    #[serde(default)]
-    pub walls: Vec<WallSpec>,
-    /// Bonds.
-    #[serde(default)]
-    pub bonds: Vec<BondSpec>,
-}
-
-fn default_law() -> String {
-    "linear".into()
-}
-
-/// `[run]`: duration and timestep.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunSpec {
-    /// Number of steps (give this or `duration`).
-    pub steps: Option<u64>,
-    /// Simulated duration in s.
-    pub duration: Option<f64>,
-    /// Fixed timestep in s (default: automatic).
-    pub timestep: Option<f64>,
-    /// Safety factor of the automatic timestep (default 0.8).
-    pub safety: Option<f64>,
-    /// With `timestep`: scale inertial masses so the fixed step is stable (quasi-static only).
-    #[serde(default)]
-    pub density_scaling: bool,
-    /// Local damping coefficient (default 0.7).
-    pub damping: Option<f64>,
-    /// Gravity in m/s^2 (default none).
-    pub gravity: Option<[f64; 3]>,
-    /// Integrate rotations (default true).
-    pub rotation: Option<bool>,
-    /// Verlet skin in m (default 0.2 times the smallest radius).
-    pub skin: Option<f64>,
-    /// Seed for bond-strength scatter (default 1).
-    pub seed: Option<u64>,
-    /// Largest initial overlap (m) tolerated between unbonded particles (default 0).
-    pub overlap_tolerance: Option<f64>,
-}
-
-/// `[output]`.
-#[derive(Debug, Clone, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct OutputSpec {
-    /// Write a history row every this many steps (default: 100 rows over the run).
-    pub every: Option<u64>,
-    /// Particles in `history.csv`: `"all"` (default) or a list of indices.
-    pub particles: Option<ParticleSelection>,
-    /// Write `contacts.csv` (default true).
-    pub contacts: Option<bool>,
-}
-
-/// Which particles go into the history.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-pub enum ParticleSelection {
-    /// `"all"`.
-    All(String),
-    /// Particle indices.
-    List(Vec<usize>),
-}
-
-/// `[materials.NAME]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialSpec {
-    /// Density in kg/m^3.
-    pub density: f64,
-    /// Ball normal stiffness in N/m (linear law).
-    #[serde(default)]
-    pub kn: f64,
-    /// Ball shear stiffness in N/m (linear law).
-    #[serde(default)]
-    pub ks: f64,
-    /// Friction coefficient.
-    #[serde(default)]
-    pub friction: f64,
-    /// Shear modulus in Pa (hertz law).
-    pub shear_modulus: Option<f64>,
-    /// Poisson's ratio (hertz law).
-    pub poisson: Option<f64>,
-    /// Normal dashpot critical-damping ratio (default 0).
-    #[serde(default)]
-    pub normal_damping: f64,
-}
-
-/// `[[pairs]]`: an interface class.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PairSpec {
-    /// The two material names.
-    pub materials: [String; 2],
-    /// Friction coefficient of their contacts.
-    pub friction: f64,
-}
-
-/// `[[particles]]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParticleSpec {
-    /// Centre in m.
-    pub position: [f64; 3],
-    /// Radius in m.
-    pub radius: f64,
-    /// Material name.
-    pub material: String,
-    /// Initial velocity in m/s.
-    pub velocity: Option<[f64; 3]>,
-    /// Initial spin in rad/s.
-    pub spin: Option<[f64; 3]>,
-    /// Components held at their initial values: any of `vx vy vz wx wy wz`, or `velocity`,
-    /// `spin`, `all`.
-    #[serde(default)]
-    pub fixed: Vec<String>,
-    /// Applied external force in N.
-    pub force: Option<[f64; 3]>,
-    /// Applied external moment in N m.
-    pub torque: Option<[f64; 3]>,
-}
-
-/// `[packing]`: particles from a text file of `x y z r` lines (m).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PackingSpec {
-    /// Path, relative to the scene file.
-    pub file: String,
-    /// Material of all its particles.
-    pub material: String,
-    /// Initial velocity in m/s of all its particles.
-    pub velocity: Option<[f64; 3]>,
-}
-
-/// `[[walls]]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WallSpec {
-    /// Name (default `wallN`).
-    pub name: Option<String>,
-    /// `plane` or `cylinder`.
-    #[serde(rename = "type")]
-    pub shape: String,
-    /// Plane: a point of it; cylinder: a point on the axis (m).
-    pub point: [f64; 3],
-    /// Plane: normal towards the balls.
-    pub normal: Option<[f64; 3]>,
-    /// Cylinder: axis direction.
-    pub axis: Option<[f64; 3]>,
-    /// Cylinder: radius in m.
-    pub radius: Option<f64>,
-    /// Translation velocity in m/s.
-    pub velocity: Option<[f64; 3]>,
-    /// Cylinder: rate of change of the radius in m/s.
-    pub radial_velocity: Option<f64>,
-    /// Normal stiffness in N/m (linear law).
-    #[serde(default)]
-    pub kn: f64,
-    /// Shear stiffness in N/m (linear law).
-    #[serde(default)]
-    pub ks: f64,
-    /// Friction coefficient.
-    #[serde(default)]
-    pub friction: f64,
-    /// Hertz: shear modulus in Pa (absent: rigid).
-    pub shear_modulus: Option<f64>,
-    /// Hertz: Poisson's ratio.
-    pub poisson: Option<f64>,
-}
-
-/// `[[bonds]]`: a bond class installed between listed pairs or all touching pairs of two
-/// materials.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BondSpec {
-    /// `contact` or `parallel`.
-    #[serde(rename = "type")]
-    pub kind: String,
-    /// Explicit particle pairs (indices).
-    pub pairs: Option<Vec<[usize; 2]>>,
-    /// Or: bond every contact between these two materials.
-    pub materials: Option<[String; 2]>,
-    /// With `materials`: largest gap (m) still bonded (default 0: touching).
-    #[serde(default)]
-    pub gap: f64,
-    /// Contact bond: normal strength in N.
-    pub normal_strength: Option<f64>,
-    /// Contact bond: shear strength in N; parallel bond: mean shear strength in Pa.
-    pub shear_strength: Option<f64>,
-    /// Parallel bond: normal stiffness per area in N/m^3.
-    pub kn: Option<f64>,
-    /// Parallel bond: shear stiffness per area in N/m^3.
-    pub ks: Option<f64>,
-    /// Parallel bond: radius multiplier.
-    pub radius: Option<f64>,
-    /// Parallel bond: mean tensile strength in Pa.
-    pub tensile_strength: Option<f64>,
-    /// Parallel bond: standard deviation of the tensile strength in Pa.
-    #[serde(default)]
-    pub tensile_std: f64,
-    /// Parallel bond: standard deviation of the shear strength in Pa.
-    #[serde(default)]
-    pub shear_std: f64,
-}
 
 /// Builds the world of `scene` (read from `path`) and runs it, writing outputs to `out`.
 /// Its steps are reported to `observer`.
@@ -248,13 +26,9 @@ pub fn run(
     out: &Path,
     observer: &dyn Observer,
 ) -> Result<SceneSummary> {
-    match scene.law.as_str() {
-        "linear" => run_with::<Linear>(scene, path, out, observer),
-        "hertz" => run_with::<HertzMindlin>(scene, path, out, observer),
-        other => Err(Error::parameter(
-            "law",
-            format!("unknown law `{other}` (known: linear, hertz)"),
-        )),
+    match Law::parse(&scene.law)? {
+        Law::Linear => run_with::<Linear>(scene, path, out, observer),
+        Law::Hertz => run_with::<HertzMindlin>(scene, path, out, observer),
     }
 }
 
@@ -344,16 +118,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
     let materials: Vec<Material> = scene
         .materials
         .iter()
-        .map(|(name, m)| Material {
-            name: name.clone(),
-            density: m.density,
-            kn: m.kn,
-            ks: m.ks,
-            friction: m.friction,
-            shear_modulus: m.shear_modulus,
-            poisson: m.poisson,
-            normal_damping: m.normal_damping,
-        })
+        .map(|(name, m)| m.resolve(name).material())
         .collect();
     let material_index = |field: &str, name: &str| -> Result<usize> {
         names
@@ -375,32 +140,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
             })
     };
     let r = &scene.run;
-    let timestep = match (r.timestep, r.density_scaling) {
-        (Some(dt), false) => TimestepMode::Fixed { dt },
-        (Some(dt), true) => TimestepMode::Scaled {
-            dt,
-            safety: r.safety.unwrap_or(0.8),
-        },
-        (None, false) => TimestepMode::Auto {
-            safety: r.safety.unwrap_or(0.8),
-        },
-        (None, true) => {
-            return Err(Error::parameter(
-                "run.density_scaling",
-                "needs `run.timestep`",
-            ));
-        }
-    };
-    let params = Params {
-        gravity: vec3(r.gravity),
-        local_damping: r
-            .damping
-            .unwrap_or(crate::dem::damping::DEFAULT_LOCAL_DAMPING),
-        timestep,
-        skin: r.skin,
-        rotation: r.rotation.unwrap_or(true),
-        track_energy: true,
-    };
+    let params = params(r)?;
     let mut world: World<L> = World::new(materials, params)?;
     for p in &scene.pairs {
         let a = material_index("pairs.materials", &p.materials[0])?;
@@ -408,25 +148,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         crate::dem::material::non_negative("pairs.friction", p.friction)?;
         world.set_pair_friction(a, b, p.friction);
     }
-    for (k, p) in scene.particles.iter().enumerate() {
-        let m = material_index(&format!("particles[{k}].material"), &p.material)?;
-        let q = world.add_particle(Vec3::from(p.position), p.radius, m)?;
-        world.particles.vel[q] = vec3(p.velocity);
-        world.particles.spin[q] = vec3(p.spin);
-        world.particles.ext_force[q] = vec3(p.force);
-        world.particles.ext_torque[q] = vec3(p.torque);
-        world.particles.fixity[q] = fixity_bits(&format!("particles[{k}].fixed"), &p.fixed)?;
-    }
-    if let Some(pk) = &scene.packing {
-        let m = material_index("packing.material", &pk.material)?;
-        let file = path.parent().unwrap_or(Path::new(".")).join(&pk.file);
-        for (line, (x, rad)) in read_packing(&file)? {
-            let q = world
-                .add_particle(x, rad, m)
-                .map_err(|e| Error::parse(&file, Some(line), None, e.to_string()))?;
-            world.particles.vel[q] = vec3(pk.velocity);
-        }
-    }
+    add_particles(&mut world, scene, path, &material_index)?;
     if world.particles.is_empty() {
         return Err(Error::parameter("particles", "the scene has no particles"));
     }
@@ -448,6 +170,65 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
     world.prepare()?;
     check_overlaps(&mut world, r.overlap_tolerance.unwrap_or(0.0))?;
     Ok(world)
+}
+
+/// The engine parameters of `[run]`.
+fn params(r: &RunSpec) -> Result<Params> {
+    let timestep = match (r.timestep, r.density_scaling) {
+        (Some(dt), false) => TimestepMode::Fixed { dt },
+        (Some(dt), true) => TimestepMode::Scaled {
+            dt,
+            safety: r.safety.unwrap_or(0.8),
+        },
+        (None, false) => TimestepMode::Auto {
+            safety: r.safety.unwrap_or(0.8),
+        },
+        (None, true) => {
+            return Err(Error::parameter(
+                "run.density_scaling",
+                "needs `run.timestep`",
+            ));
+        }
+    };
+    Ok(Params {
+        gravity: vec3(r.gravity),
+        local_damping: r
+            .damping
+            .unwrap_or(crate::dem::damping::DEFAULT_LOCAL_DAMPING),
+        timestep,
+        skin: r.skin,
+        rotation: r.rotation.unwrap_or(true),
+        track_energy: true,
+    })
+}
+
+/// Adds the listed particles, then those of the packing file (relative to `path`).
+fn add_particles<L: ContactLaw>(
+    world: &mut World<L>,
+    scene: &FreeScene,
+    path: &Path,
+    material_index: &dyn Fn(&str, &str) -> Result<usize>,
+) -> Result<()> {
+    for (k, p) in scene.particles.iter().enumerate() {
+        let m = material_index(&format!("particles[{k}].material"), &p.material)?;
+        let q = world.add_particle(Vec3::from(p.position), p.radius, m)?;
+        world.particles.vel[q] = vec3(p.velocity);
+        world.particles.spin[q] = vec3(p.spin);
+        world.particles.ext_force[q] = vec3(p.force);
+        world.particles.ext_torque[q] = vec3(p.torque);
+        world.particles.fixity[q] = fixity_bits(&format!("particles[{k}].fixed"), &p.fixed)?;
+    }
+    if let Some(pk) = &scene.packing {
+        let m = material_index("packing.material", &pk.material)?;
+        let file = path.parent().unwrap_or(Path::new(".")).join(&pk.file);
+        for (line, (x, rad)) in super::packing::read_lines(&file)? {
+            let q = world
+                .add_particle(x, rad, m)
+                .map_err(|e| Error::parse(&file, Some(line), None, e.to_string()))?;
+            world.particles.vel[q] = vec3(pk.velocity);
+        }
+    }
+    Ok(())
 }
 
 fn fixity_bits(field: &str, names: &[String]) -> Result<u8> {
@@ -472,65 +253,6 @@ fn fixity_bits(field: &str, names: &[String]) -> Result<u8> {
         };
     }
     Ok(bits)
-}
-
-/// Reads `x y z r` lines (m); blank lines and `#` comments are skipped.
-pub(crate) fn read_packing(file: &Path) -> Result<Vec<(usize, (Vec3, f64))>> {
-    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
-    let mut out = Vec::new();
-    for (k, raw) in text.lines().enumerate() {
-        let line = raw.split('#').next().unwrap_or("");
-        if line.trim().is_empty() {
-            continue;
-        }
-        let mut values = [0.0; 4];
-        let mut count = 0;
-        let mut column = 1;
-        for (start, word) in words(line) {
-            if count == 4 {
-                return Err(Error::parse(
-                    file,
-                    Some(k + 1),
-                    Some(start + 1),
-                    "more than 4 values (expected x y z r)",
-                ));
-            }
-            values[count] = word.parse::<f64>().map_err(|_| {
-                Error::parse(
-                    file,
-                    Some(k + 1),
-                    Some(start + 1),
-                    format!("`{word}` is not a number"),
-                )
-            })?;
-            column = start + 1;
-            count += 1;
-        }
-        if count < 4 {
-            return Err(Error::parse(
-                file,
-                Some(k + 1),
-                Some(column),
-                format!("{count} values, expected x y z r"),
-            ));
-        }
-        out.push((
-            k + 1,
-            (Vec3::new(values[0], values[1], values[2]), values[3]),
-        ));
-    }
-    Ok(out)
-}
-
-/// Whitespace- or comma-separated words with their byte offsets.
-fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
-    line.split(|c: char| c.is_whitespace() || c == ',')
-        .scan(0usize, |pos, w| {
-            let start = *pos;
-            *pos += w.len() + 1;
-            Some((start, w))
-        })
-        .filter(|(_, w)| !w.is_empty())
 }
 
 fn wall(k: usize, w: &WallSpec, law: &str) -> Result<Wall> {
