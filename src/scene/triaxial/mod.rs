@@ -163,16 +163,18 @@ fn run_here<L: ContactLaw>(
                 .total_cmp(&(b.axial_strain - props.peak.axial_strain).abs())
         })
         .copied();
-    let summary = summary::summarize(
-        spec,
-        &run,
-        &world,
-        &props,
-        peak_sample,
-        genesis,
-        bonds_installed,
-        start.elapsed().as_secs_f64(),
-    );
+    let summary = TriaxialSummary {
+        wall_time_s: start.elapsed().as_secs_f64(),
+        ..summary::summarize(
+            spec,
+            &run,
+            &world,
+            &props,
+            peak_sample,
+            genesis,
+            bonds_installed,
+        )
+    };
     Ok(TriaxialOutcome {
         record,
         summary,

@@ -108,7 +108,8 @@ pub struct RateCheck {
 pub const RATE_CHECK_TOLERANCE: f64 = 0.01;
 
 /// The summary of `run` on `spec`, ending in `world`, whose curve has the lab properties
-/// `props` with its peak nearest to `peak_sample`; `wall_time_s` is the run's wall-clock time.
+/// `props` with its peak nearest to `peak_sample`; its wall time is 0 (the caller times the
+/// run).
 pub(crate) fn summarize<L: ContactLaw>(
     spec: &TriaxialSpec,
     run: &Run,
@@ -117,7 +118,6 @@ pub(crate) fn summarize<L: ContactLaw>(
     peak_sample: Option<Sample>,
     genesis: GenesisStats,
     bonds_installed: usize,
-    wall_time_s: f64,
 ) -> TriaxialSummary {
     let mut by_material = BTreeMap::new();
     for &m in &world.particles.material {
@@ -142,7 +142,7 @@ pub(crate) fn summarize<L: ContactLaw>(
         particles_by_material: by_material,
         steps: run.consolidation_steps + run.shear_steps,
         consolidation_steps: run.consolidation_steps,
-        wall_time_s,
+        wall_time_s: 0.0,
         timestep_s: world.timestep(),
         strain_rate: spec.strain_rate,
         genesis,
