@@ -1,20 +1,19 @@
-//! Throughput benchmark of the DEM engine on a triaxial-like scene (`triax bench`), built
-//! from the engine's public API only (see `docs/bench.md`):
-//! 1. genesis: balls on a jittered cubic lattice inside a cylinder between two platens,
-//!    radii shrunk, then grown back in small increments (frictionless, damped);
-//! 2. consolidation: top platen and cylinder servo-controlled to the confining stress;
-//! 3. (hydrostone) parallel bonds installed at every touching pair;
-//! 4. shearing: top platen at a constant axial strain rate, cylinder still servoed. Only
-//!    this phase is timed.
+//! Throughput benchmark of the DEM engine on a triaxial scene (`triax bench`, see
+//! `docs/bench.md`), built by the scene code: the bench scene is a triaxial spec
+//! ([`spec`]: `n` balls of Table 4.3-like sand or Table 4.2 hydrostone in a cylinder of
+//! height twice its diameter at a solid fraction of about 0.6), its packing from the scene's
+//! genesis, assembled and consolidated to 300 psi by the scene's boundary controllers
+//! (platens and servo wall), then sheared by them at 1/s. Only the shearing steps are timed.
 
 use crate::dem::team::Team;
-use crate::dem::{
-    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, Vec3, Wall, WallId,
-    WallShape, World,
-};
+use crate::dem::{Linear, TimestepMode};
 use crate::error::{Error, Result};
-use rand::{Rng, SeedableRng};
+use crate::scene::triaxial::assemble::assemble;
+use crate::scene::triaxial::protocol::Shearing;
+use crate::scene::triaxial::spec::TriaxialSpec;
+use crate::scene::triaxial::{genesis, genesis_input, read_scene};
 use std::f64::consts::PI;
+use std::path::Path;
 use std::time::Instant;
 
 /// 300 psi in Pa (the peers' confinement).
@@ -96,40 +95,6 @@ pub struct BenchReport {
     pub lateral_stress: f64,
 }
 
-/// Pairs closer than this fraction of the smallest radius get a parallel bond (PFC bonds
-/// "contacts" within a small tolerance; the stiff hydrostone overlaps by far less).
-pub const BOND_GAP: f64 = 0.05;
-
-/// A bench world and its walls.
-pub struct BenchWorld {
-    /// The consolidated (and, hydrostone, bonded) world.
-    pub world: World<Linear>,
-    bottom: WallId,
-    top: WallId,
-    cylinder: WallId,
-}
-
-fn material(scene: BenchScene) -> Material {
-    match scene {
-        // Ball stiffness twice the contact stiffness (two springs in series).
-        BenchScene::Sand => Material::linear("sand", 2650.0, 2.6e6, 2.6e6 / 3.5, 1.5),
-        BenchScene::Hydrostone => Material::linear("hydrostone", 2650.0, 2e7, 2e7 / 3.5, 0.56),
-    }
-}
-
-/// Table 4.2 parallel bonds (as in `benches/dem.rs`).
-fn bond_params() -> ParallelBondParams {
-    ParallelBondParams {
-        kn: 6.56e12,
-        ks: 6.56e12 / 3.5,
-        radius_multiplier: 0.85,
-        tensile_strength: 4e7,
-        shear_strength: 4e7,
-        tensile_std: 0.0,
-        shear_std: 0.0,
-    }
-}
-
 /// Cylinder radius (m) holding `n` balls at solid fraction about 0.6 with height 2 x diameter.
 fn cylinder_radius(n: usize) -> f64 {
     let (a, b) = RADIUS_RANGE;
@@ -138,144 +103,48 @@ fn cylinder_radius(n: usize) -> f64 {
     (solids / 0.6 / (4.0 * PI)).cbrt()
 }
 
-/// Builds, consolidates and (hydrostone) bonds a bench world of `n` balls with `seed`.
-pub fn build(scene: BenchScene, n: usize, seed: u64) -> Result<BenchWorld> {
+/// The bench scene of `n` balls packed with `seed`, as a triaxial spec: linear springs (ball
+/// stiffness twice the peers' contact stiffness, two springs in series), walls as stiff as
+/// the balls and frictionless, confined at [`CONFINEMENT`] by the servo wall and sheared at
+/// [`STRAIN_RATE`]; the hydrostone bonded by Table 4.2 parallel bonds.
+pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
     if n < 50 {
         return Err(Error::parameter(
             "--particles",
             format!("need at least 50, got {n}"),
         ));
     }
-    let mat = material(scene);
-    let timestep = match scene {
-        BenchScene::Sand => TimestepMode::Unchecked { dt: SAND_TIMESTEP },
-        BenchScene::Hydrostone => TimestepMode::Auto { safety: 0.8 },
-    };
-    let genesis_mat = Material {
-        friction: 0.0,
-        ..mat.clone()
-    };
-    let params = Params {
-        timestep,
-        track_energy: false,
-        ..Params::default()
-    };
-    let mut w: World<Linear> = World::new(vec![genesis_mat], params)?;
-    let (r_lo, r_hi) = RADIUS_RANGE;
     let radius = cylinder_radius(n);
-    // Lattice of spacing s: shrunk balls (largest 0.98 s / 2) grow back by `grow`.
-    let s = 1.2e-3;
-    let grow = 0.98 * s / (2.0 * r_hi);
-    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
-    let reach = radius - 0.5 * s;
-    let m = (reach / s) as i64;
-    let mut ring = Vec::new();
-    for ix in -m..=m {
-        for iy in -m..=m {
-            let (x, y) = (ix as f64 * s, iy as f64 * s);
-            if x * x + y * y <= reach * reach {
-                ring.push((x, y));
-            }
-        }
-    }
-    let layers = n.div_ceil(ring.len());
-    let height = layers as f64 * s;
-    for q in 0..n {
-        let (x, y) = ring[q % ring.len()];
-        let z = (q / ring.len()) as f64 * s + 0.5 * s;
-        let jitter = Vec3::new(rng.random(), rng.random(), rng.random()) * (0.01 * s);
-        let r = (r_lo + (r_hi - r_lo) * rng.random::<f64>()) * grow;
-        w.add_particle(Vec3::new(x, y, z) + jitter, r, 0)?;
-    }
-    let surface = Surface {
-        friction: 0.0,
-        ..mat.surface()
+    let (name, kn, friction, bond) = match scene {
+        BenchScene::Sand => ("sand", 2.6e6, 1.5, ""),
+        BenchScene::Hydrostone => (
+            "hydrostone",
+            2e7,
+            0.56,
+            "[materials.hydrostone.parallel_bond]\nkn = 6.56e12\nkn_over_ks = 3.5\nradius_multiplier = 0.85\nnormal_strength = 4e7\nshear_strength = 4e7\n",
+        ),
     };
-    let plane = |z: f64, up: f64| WallShape::Plane {
-        point: Vec3::new(0.0, 0.0, z),
-        normal: Vec3::z() * up,
-    };
-    let bottom = w.add_wall(Wall::new("bottom", plane(0.0, 1.0), surface));
-    let top = w.add_wall(Wall::new("top", plane(height, -1.0), surface));
-    let cylinder = w.add_wall(Wall::new(
-        "cylinder",
-        WallShape::Cylinder {
-            point: Vec3::zeros(),
-            axis: Vec3::z(),
-            radius,
-        },
-        surface,
-    ));
-    w.sort_spatially();
-    let mut b = BenchWorld {
-        world: w,
-        bottom,
-        top,
-        cylinder,
-    };
-    let increments = 40;
-    let factor = (1.0 / grow).powf(1.0 / increments as f64);
-    for _ in 0..increments {
-        b.world.scale_radii(factor)?;
-        b.world.run(40)?;
-    }
-    for _ in 0..1500 {
-        b.servo(true);
-        b.world.step()?;
-    }
-    let w = &mut b.world;
-    w.materials[0] = mat;
-    w.properties_changed();
-    if scene == BenchScene::Hydrostone {
-        w.install_parallel_bonds(0, 0, &bond_params(), BOND_GAP * RADIUS_RANGE.0, seed)?;
-    }
-    Ok(b)
+    let (r_min, r_max) = RADIUS_RANGE;
+    let text = format!(
+        "kind = \"triaxial\"\n[specimen]\ndiameter = {:e}\nheight = {:e}\nradius_min = {r_min:e}\nradius_max = {r_max:e}\nparticles = {n}\nseed = {seed}\nmaterial = \"{name}\"\n[materials.{name}]\nkn = {kn:e}\nkn_over_ks = 3.5\nfriction = {friction:e}\n{bond}[walls]\nkn = {kn:e}\n[loading]\nconfining = {CONFINEMENT:e}\nstrain_rate = {STRAIN_RATE:e}\n",
+        2.0 * radius,
+        4.0 * radius,
+    );
+    read_scene(Path::new("bench.toml"), &text)
 }
 
-impl BenchWorld {
-    /// Servo: moves a wall towards the balls when its stress is below [`CONFINEMENT`], away
-    /// when above, at the PFC rate v = 0.5 A (sigma_target - sigma) / (k_sum dt), capped.
-    fn servo(&mut self, platen: bool) {
-        let dt = self.world.timestep();
-        let v_max = 1e-3 * RADIUS_RANGE.0 / dt.max(1e-300);
-        let gain = |area: f64, k: f64| 0.5 * area / (k.max(1.0) * dt);
-        let h = self.platen_gap();
-        let cyl = self.world.wall(self.cylinder);
-        let r = match cyl.shape {
-            WallShape::Cylinder { radius, .. } => radius,
-            WallShape::Plane { .. } => unreachable!("the bench's lateral wall is a cylinder"),
-        };
-        let lateral = cyl.radial_force / (2.0 * PI * r * h);
-        let v = (gain(2.0 * PI * r * h, cyl.stiffness_sum) * (CONFINEMENT - lateral))
-            .clamp(-v_max, v_max);
-        self.world.wall_mut(self.cylinder).radial_velocity = -v;
-        if platen {
-            let top = self.world.wall(self.top);
-            let axial = top.force.z / (PI * r * r);
-            let v =
-                (gain(PI * r * r, top.stiffness_sum) * (CONFINEMENT - axial)).clamp(-v_max, v_max);
-            self.world.wall_mut(self.top).velocity = Vec3::new(0.0, 0.0, -v);
-        }
+/// Packs (scene genesis), assembles and consolidates `spec`; the sand at the peers' fixed
+/// timestep [`SAND_TIMESTEP`]. The particles are renumbered in cell order first (the
+/// engine's layout for memory locality; the servo scene refers to no particle by index).
+pub fn build(scene: BenchScene, spec: &TriaxialSpec) -> Result<Shearing<'_, Linear>> {
+    let packing = genesis::generate(&genesis_input(spec))?.0;
+    let mut assembly = assemble::<Linear>(spec, &packing)?;
+    assembly.world.sort_spatially();
+    if scene == BenchScene::Sand {
+        assembly.world.params.timestep = TimestepMode::Unchecked { dt: SAND_TIMESTEP };
+        assembly.world.invalidate_neighbors();
     }
-
-    fn platen_gap(&self) -> f64 {
-        let z = |k: WallId| match self.world.wall(k).shape {
-            WallShape::Plane { point, .. } => point.z,
-            WallShape::Cylinder { .. } => 0.0,
-        };
-        z(self.top) - z(self.bottom)
-    }
-
-    /// Lateral stress on the cylinder in Pa.
-    fn lateral_stress(&self) -> f64 {
-        let cyl = self.world.wall(self.cylinder);
-        match cyl.shape {
-            WallShape::Cylinder { radius, .. } => {
-                cyl.radial_force / (2.0 * PI * radius * self.platen_gap())
-            }
-            WallShape::Plane { .. } => 0.0,
-        }
-    }
+    Shearing::start(spec, assembly)
 }
 
 /// Peak resident set size (VmHWM of /proc/self/status) in B, 0 if unavailable.
@@ -339,50 +208,62 @@ pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<Be
         .map_err(|e| Error::parameter("--threads", e.to_string()))?;
     pool.install(|| {
         let t0 = Instant::now();
-        let mut b = build(scene, n, 1)?;
+        let spec = spec(scene, n, 1)?;
+        let mut b = build(scene, &spec)?;
         let build_s = t0.elapsed().as_secs_f64();
-        let h0 = b.platen_gap();
-        b.world.wall_mut(b.top).velocity = Vec3::new(0.0, 0.0, -STRAIN_RATE * h0);
         let (t1, c1) = (Instant::now(), process_cpu_s());
         for _ in 0..steps {
-            b.servo(false);
-            b.world.step()?;
+            b.step()?;
         }
-        let w = &b.world;
         let run_s = t1.elapsed().as_secs_f64().max(1e-9);
         let cpu_s = process_cpu_s() - c1;
-        let active = w
-            .contacts
-            .states
-            .iter()
-            .filter(|c| c.overlap > 0.0)
-            .count()
-            .max(w.intact_bond_count());
-        Ok(BenchReport {
-            scene: match scene {
-                BenchScene::Sand => "sand",
-                BenchScene::Hydrostone => "hydrostone",
-            }
-            .into(),
-            particles: n,
-            threads,
-            steps,
-            timestep_s: w.timestep(),
-            build_s,
-            run_s,
-            cpu_s,
-            steps_per_s: steps as f64 / run_s,
-            particle_steps_per_s: (n as u64 * steps) as f64 / run_s,
-            contacts_per_particle: 2.0 * active as f64 / n as f64,
-            bonds: w.intact_bond_count(),
-            engine_bytes_per_particle: w.memory_bytes() as f64 / n as f64,
-            peak_rss_bytes: peak_rss_bytes(),
-            engine_bytes_per_s: w.memory_bytes() as f64 * steps as f64 / run_s,
-            stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes(), threads),
-            axial_strain: 1.0 - b.platen_gap() / h0,
-            lateral_stress: b.lateral_stress(),
-        })
+        Ok(report(scene, &b, threads, steps, build_s, run_s, cpu_s))
     })
+}
+
+/// The report of `steps` timed steps of `b` on `threads` threads.
+fn report(
+    scene: BenchScene,
+    b: &Shearing<Linear>,
+    threads: usize,
+    steps: u64,
+    build_s: f64,
+    run_s: f64,
+    cpu_s: f64,
+) -> BenchReport {
+    let w = b.world();
+    let n = w.particles.len();
+    let active = w
+        .contacts
+        .states
+        .iter()
+        .filter(|c| c.overlap > 0.0)
+        .count()
+        .max(w.intact_bond_count());
+    BenchReport {
+        scene: match scene {
+            BenchScene::Sand => "sand",
+            BenchScene::Hydrostone => "hydrostone",
+        }
+        .into(),
+        particles: n,
+        threads,
+        steps,
+        timestep_s: w.timestep(),
+        build_s,
+        run_s,
+        cpu_s,
+        steps_per_s: steps as f64 / run_s,
+        particle_steps_per_s: (n as u64 * steps) as f64 / run_s,
+        contacts_per_particle: 2.0 * active as f64 / n as f64,
+        bonds: w.intact_bond_count(),
+        engine_bytes_per_particle: w.memory_bytes() as f64 / n as f64,
+        peak_rss_bytes: peak_rss_bytes(),
+        engine_bytes_per_s: w.memory_bytes() as f64 * steps as f64 / run_s,
+        stream_bytes_per_s: stream_bytes_per_s(w.memory_bytes(), threads),
+        axial_strain: b.axial_strain(),
+        lateral_stress: b.confining_pa(),
+    }
 }
 
 #[cfg(test)]
@@ -391,21 +272,22 @@ mod tests {
 
     #[test]
     fn consolidated_sand_is_dense_and_near_the_confinement() {
-        let b = build(BenchScene::Sand, 600, 3).unwrap();
+        let spec = spec(BenchScene::Sand, 600, 3).unwrap();
+        let b = build(BenchScene::Sand, &spec).unwrap();
         let active = b
-            .world
+            .world()
             .contacts
             .states
             .iter()
             .filter(|c| c.overlap > 0.0)
             .count();
         let z = 2.0 * active as f64 / 600.0;
-        // A frictionless dense packing sits near 6 contacts per ball (isostatic); small
-        // samples lose some at the walls, so 3.5-7 brackets it.
-        assert!((3.5..7.0).contains(&z), "contacts per particle {z}");
-        let s = b.lateral_stress();
-        // The servo holds the stress within its proportional lag: 25 %.
-        assert!((s / CONFINEMENT - 1.0).abs() < 0.25, "lateral {s} Pa");
+        // A frictional dense packing sits between 4 (isostatic at infinite friction) and
+        // 6 contacts per ball; small samples lose some at the walls, so 3-7 brackets it.
+        assert!((3.0..7.0).contains(&z), "contacts per particle {z}");
+        let s = b.confining_pa();
+        // Consolidation ends with the stresses within 0.5 % of their targets.
+        assert!((s / CONFINEMENT - 1.0).abs() < 5e-3, "lateral {s} Pa");
     }
 
     #[test]

@@ -390,6 +390,22 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         }
     }
 
+    /// One step of shearing: the boundaries set for it, then the world stepped.
+    fn shear_step(&mut self, refs: &Reference) -> Result<()> {
+        let time_s = self.world.time - refs.t0;
+        self.control(self.strain(refs.l0), Stage::Shear { time_s })?;
+        self.world.step()
+    }
+
+    /// Consolidates and checks the walls held the specimen.
+    fn consolidated(&mut self) -> Result<u64> {
+        let steps = self.consolidate()?;
+        if let Some(deep) = self.deep_wall_overlap("after consolidation") {
+            return Err(Error::parameter("walls.kn", deep));
+        }
+        Ok(steps)
+    }
+
     /// Shears to the strain limit or the post-peak drop, sampling every `output.curve_every`
     /// steps.
     fn shear(
@@ -410,11 +426,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         let vtk_every = spec.output.vtk_every as u64;
         snapshot(&self.frame(0, refs))?;
         loop {
+            self.shear_step(refs)?;
             let step = self.world.step_count - refs.s0;
-            let time_s = self.world.time - refs.t0;
-            self.control(self.strain(refs.l0), Stage::Shear { time_s })?;
-            self.world.step()?;
-            let step = step + 1;
             let strain = self.strain(refs.l0);
             let confining = self.confining(strain);
             if strain > ERROR_FROM_STRAIN {
@@ -457,10 +470,7 @@ pub fn run<L: ContactLaw>(
     snapshot: &mut Snapshot,
 ) -> Result<(Run, World<L>)> {
     let mut test = Test::new(spec, assembly)?;
-    let consolidation_steps = test.consolidate()?;
-    if let Some(deep) = test.deep_wall_overlap("after consolidation") {
-        return Err(Error::parameter("walls.kn", deep));
-    }
+    let consolidation_steps = test.consolidated()?;
     let consolidation_cracks = test.world.cracks.len();
     let refs = test.start_shearing();
     let shear = test.shear(&refs, observer, snapshot)?;
@@ -480,4 +490,41 @@ pub fn run<L: ContactLaw>(
         warnings: shear.wall_warning.into_iter().collect(),
     };
     Ok((run, test.world))
+}
+
+/// A consolidated test that its caller shears one step at a time, with no sampling (the
+/// engine benchmark times these steps).
+pub struct Shearing<'a, L: ContactLaw> {
+    test: Test<'a, L>,
+    refs: Reference,
+}
+
+impl<'a, L: ContactLaw> Shearing<'a, L> {
+    /// Consolidates `assembly` as [`run`] does and starts shearing.
+    pub fn start(spec: &'a TriaxialSpec, assembly: Assembly<L>) -> Result<Self> {
+        let mut test = Test::new(spec, assembly)?;
+        test.consolidated()?;
+        let refs = test.start_shearing();
+        Ok(Shearing { test, refs })
+    }
+
+    /// One step of shearing.
+    pub fn step(&mut self) -> Result<()> {
+        self.test.shear_step(&self.refs)
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World<L> {
+        &self.test.world
+    }
+
+    /// Axial strain since the start of shearing.
+    pub fn axial_strain(&self) -> f64 {
+        self.test.strain(self.refs.l0)
+    }
+
+    /// The confinement applied now, Pa.
+    pub fn confining_pa(&self) -> f64 {
+        self.test.confining(self.axial_strain())
+    }
 }
