@@ -197,28 +197,21 @@ pub fn stream_bytes_per_s(bytes: usize, threads: usize) -> f64 {
     16.0 * buf.len() as f64 * f64::from(sweeps) / t0.elapsed().as_secs_f64()
 }
 
-/// Builds the scene on `threads` threads, then times `steps` shearing steps.
-pub fn run(scene: BenchScene, n: usize, steps: u64, threads: usize) -> Result<BenchReport> {
-    if threads == 0 {
-        return Err(Error::parameter("--threads", "must be at least 1"));
+/// Builds the scene of `n` balls, then times `steps` shearing steps, on the caller's rayon
+/// pool (its size is the report's `threads`).
+pub fn run(scene: BenchScene, n: usize, steps: u64) -> Result<BenchReport> {
+    let t0 = Instant::now();
+    let spec = spec(scene, n, 1)?;
+    let mut b = build(scene, &spec)?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let (t1, c1) = (Instant::now(), process_cpu_s());
+    for _ in 0..steps {
+        b.step()?;
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::parameter("--threads", e.to_string()))?;
-    pool.install(|| {
-        let t0 = Instant::now();
-        let spec = spec(scene, n, 1)?;
-        let mut b = build(scene, &spec)?;
-        let build_s = t0.elapsed().as_secs_f64();
-        let (t1, c1) = (Instant::now(), process_cpu_s());
-        for _ in 0..steps {
-            b.step()?;
-        }
-        let run_s = t1.elapsed().as_secs_f64().max(1e-9);
-        let cpu_s = process_cpu_s() - c1;
-        Ok(report(scene, &b, threads, steps, build_s, run_s, cpu_s))
-    })
+    let run_s = t1.elapsed().as_secs_f64().max(1e-9);
+    let cpu_s = process_cpu_s() - c1;
+    let threads = rayon::current_num_threads();
+    Ok(report(scene, &b, threads, steps, build_s, run_s, cpu_s))
 }
 
 /// The report of `steps` timed steps of `b` on `threads` threads.
@@ -293,8 +286,7 @@ mod tests {
     #[test]
     fn bad_arguments_are_named() {
         assert!("clay".parse::<BenchScene>().is_err());
-        assert!(run(BenchScene::Sand, 10, 1, 1).is_err());
-        assert!(run(BenchScene::Sand, 100, 1, 0).is_err());
+        assert!(run(BenchScene::Sand, 10, 1).is_err());
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! `triax bench`: time the DEM engine on a consolidated triaxial-like scene.
 
+use anyhow::Context;
 use triax::bench::{self, BenchScene};
 
 /// Arguments of `triax bench`.
@@ -25,7 +26,12 @@ pub struct BenchArgs {
 /// Runs `triax bench`.
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     let scene: BenchScene = args.scene.parse()?;
-    let r = bench::run(scene, args.particles, args.steps, args.threads)?;
+    anyhow::ensure!(args.threads > 0, "--threads must be at least 1");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .context("cannot start the thread pool")?;
+    let r = pool.install(|| bench::run(scene, args.particles, args.steps))?;
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
         return Ok(());
