@@ -6,17 +6,15 @@
 
 use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
-use super::spec::{LateralBoundary, MaterialSpec, ParallelBondSpec, TriaxialSpec};
-use crate::dem::{
-    Linear, Material, ParallelBondParams, Params, Surface, TimestepMode, WallId, World,
-};
+use super::spec::{LateralBoundary, MaterialSpec, TriaxialSpec};
+use crate::dem::{ContactLaw, Material, Params, Surface, TimestepMode, WallId, World};
 use crate::error::{Error, Result};
 
 /// The assembled world and what was installed.
 #[derive(Debug, Clone)]
-pub struct Assembly {
+pub struct Assembly<L: ContactLaw> {
     /// The world: platens and, for the servo boundary, the lateral wall.
-    pub world: World<Linear>,
+    pub world: World<L>,
     /// The bottom and top platens.
     pub platens: [WallId; 2],
     /// The lateral servo wall (displacement boundary only).
@@ -25,18 +23,6 @@ pub struct Assembly {
     pub ring: Vec<usize>,
     /// Parallel bonds installed.
     pub bonds_installed: usize,
-}
-
-fn bond_params(b: &ParallelBondSpec) -> ParallelBondParams {
-    ParallelBondParams {
-        kn: b.kn,
-        ks: b.ks,
-        radius_multiplier: b.radius_multiplier,
-        tensile_strength: b.normal_strength_pa,
-        shear_strength: b.shear_strength_pa,
-        tensile_std: b.strength_sd_fraction * b.normal_strength_pa,
-        shear_std: b.strength_sd_fraction * b.shear_strength_pa,
-    }
 }
 
 /// Checks that an imported packing lies inside the specimen (centres within the cylinder and
@@ -70,12 +56,8 @@ pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Re
 }
 
 /// Builds the test world (see the module doc).
-pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
-    let materials: Vec<Material> = spec
-        .materials
-        .iter()
-        .map(|m: &MaterialSpec| Material::linear(&m.name, m.density, m.kn, m.ks, m.friction))
-        .collect();
+pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<L>> {
+    let materials: Vec<Material> = spec.materials.iter().map(MaterialSpec::material).collect();
     let params = Params {
         local_damping: spec.numerics.damping,
         timestep: TimestepMode::Auto {
@@ -84,7 +66,7 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
         track_energy: false,
         ..Params::default()
     };
-    let mut world: World<Linear> = World::new(materials, params)?;
+    let mut world: World<L> = World::new(materials, params)?;
     for (&x, &r) in packing.centres.iter().zip(&packing.radii) {
         let m = material_at(&spec.layers, spec.interface_roughness_m, x);
         world.add_particle(x, r, m)?;
@@ -108,11 +90,36 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
     }
     // Neighbours (within NEAR_GAP_FRACTION r_min) are bonded.
     let gap = NEAR_GAP_FRACTION * packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
+    let bonds_installed = install_bonds(&mut world, spec, gap)?;
+    world.prepare()?;
+    scale_density(&mut world, spec.numerics.density_scale);
+    let ring = match spec.lateral {
+        LateralBoundary::Membrane => membrane_ring(&world, spec),
+        LateralBoundary::Servo => Vec::new(),
+    };
+    Ok(Assembly {
+        world,
+        platens,
+        lateral_wall,
+        ring,
+        bonds_installed,
+    })
+}
+
+/// Installs the parallel bonds of each bonded material between its neighbours closer than
+/// `gap` (m), and across interfaces when `interface.bonded` (the weaker bond of the two);
+/// returns how many.
+fn install_bonds<L: ContactLaw>(
+    world: &mut World<L>,
+    spec: &TriaxialSpec,
+    gap: f64,
+) -> Result<usize> {
+    let n_mat = spec.materials.len();
     let mut bonds_installed = 0;
     for (k, m) in spec.materials.iter().enumerate() {
         if let Some(b) = &m.parallel_bond {
             let seed = spec.seed.wrapping_mul(31).wrapping_add(k as u64);
-            bonds_installed += world.install_parallel_bonds(k, k, &bond_params(b), gap, seed)?;
+            bonds_installed += world.install_parallel_bonds(k, k, &b.params(), gap, seed)?;
         }
     }
     if spec.interface_bonded {
@@ -136,36 +143,33 @@ pub fn assemble(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly> {
                     .wrapping_mul(37)
                     .wrapping_add((a * n_mat + b) as u64);
                 bonds_installed +=
-                    world.install_parallel_bonds(a, b, &bond_params(weaker), gap, seed)?;
+                    world.install_parallel_bonds(a, b, &weaker.params(), gap, seed)?;
             }
         }
     }
-    world.prepare()?;
-    if spec.numerics.density_scale != 1.0 {
-        let s = spec.numerics.density_scale;
+    Ok(bonds_installed)
+}
+
+/// Scales the inertial masses and moments of inertia by `scale` (density scaling).
+fn scale_density<L: ContactLaw>(world: &mut World<L>, scale: f64) {
+    if scale != 1.0 {
         let p = &mut world.particles;
         for q in 0..p.len() {
-            p.inertial_mass[q] *= s;
-            p.inertial_inertia[q] *= s;
+            p.inertial_mass[q] *= scale;
+            p.inertial_inertia[q] *= scale;
         }
         world.invalidate_neighbors();
     }
+}
+
+/// The membrane particles: centres in the outer ring of thickness 2 r_max.
+fn membrane_ring<L: ContactLaw>(world: &World<L>, spec: &TriaxialSpec) -> Vec<usize> {
     let r_max = spec.radius_range_m.1;
     let edge = 0.5 * spec.diameter_m - 2.0 * r_max;
-    let ring = match spec.lateral {
-        LateralBoundary::Membrane => (0..world.particles.len())
-            .filter(|&q| {
-                let x = world.particles.pos[q];
-                x.x.hypot(x.y) > edge
-            })
-            .collect(),
-        LateralBoundary::Servo => Vec::new(),
-    };
-    Ok(Assembly {
-        world,
-        platens,
-        lateral_wall,
-        ring,
-        bonds_installed,
-    })
+    (0..world.particles.len())
+        .filter(|&q| {
+            let x = world.particles.pos[q];
+            x.x.hypot(x.y) > edge
+        })
+        .collect()
 }

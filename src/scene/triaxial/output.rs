@@ -1,21 +1,61 @@
 //! Outputs of a triaxial run: the canonical [`Record`] (written as `curve.csv`), `monitor.csv`
-//! (cracks by type, inertial number and unbalanced-force ratio over strain), the packing as
-//! `x y z r` text (YADE-compatible) and legacy-ASCII VTK snapshots that ParaView opens.
+//! (cracks by type, inertial number and unbalanced-force ratio over strain) and legacy-ASCII
+//! VTK snapshots that ParaView opens (the packing is written by [`crate::scene::packing`]).
 
-use super::genesis::Packing;
-use super::protocol::{Run, Sample};
+use super::protocol::{Frame, Run, Sample};
 use super::spec::{LateralBoundary, TriaxialSpec};
-use crate::dem::{Linear, Vec3, World};
 use crate::error::{Error, Result};
 use crate::record::{Channel, ChannelSource, Record, Specimen};
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The `source` of a simulated record: boundary, confinement and seed.
+pub fn source(spec: &TriaxialSpec) -> String {
+    format!(
+        "triaxial simulation ({} boundary, confining {:e} Pa, seed {})",
+        match spec.lateral {
+            LateralBoundary::Servo => "servo",
+            LateralBoundary::Membrane => "membrane",
+        },
+        spec.confining_pa,
+        spec.seed
+    )
+}
+
 /// The canonical record of the shear stage (SI, compression positive).
 pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
-    let s = &run.samples;
+    let channels = channels(spec, &run.samples);
+    let mut record = Record {
+        source: source.to_string(),
+        specimen: Specimen {
+            diameter_m: Some(spec.diameter_m),
+            height_m: Some(run.initial_height_m),
+            membrane_thickness_m: None,
+        },
+        confining_pressure_pa: Some(spec.confining_pa),
+        conventions: vec![
+            "simulated: compression positive, radial extension negative, zero at the start of shearing".into(),
+        ],
+        ..Record::default()
+    };
+    for (channel, values, reason) in channels {
+        record.provenance.push(ChannelSource {
+            channel,
+            column: "simulated".into(),
+            unit: channel
+                .dimension()
+                .map_or(String::new(), |d| d.si_symbol().to_string()),
+            reason: reason.into(),
+        });
+        record.channels.insert(channel, values);
+    }
+    record
+}
+
+/// Each channel of the record: its values over the samples `s` and how they were measured.
+fn channels(spec: &TriaxialSpec, s: &[Sample]) -> Vec<(Channel, Vec<f64>, &'static str)> {
     let column = |f: fn(&Sample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
-    let channels: Vec<(Channel, Vec<f64>, &str)> = vec![
+    vec![
         (
             Channel::Time,
             column(|x| x.time_s),
@@ -67,32 +107,7 @@ pub fn record(spec: &TriaxialSpec, run: &Run, source: &str) -> Record {
             column(|x| x.volume_change_m3),
             "cylinder volume from height and radius",
         ),
-    ];
-    let mut record = Record {
-        source: source.to_string(),
-        specimen: Specimen {
-            diameter_m: Some(spec.diameter_m),
-            height_m: Some(run.initial_height_m),
-            membrane_thickness_m: None,
-        },
-        confining_pressure_pa: Some(spec.confining_pa),
-        conventions: vec![
-            "simulated: compression positive, radial extension negative, zero at the start of shearing".into(),
-        ],
-        ..Record::default()
-    };
-    for (channel, values, reason) in channels {
-        record.provenance.push(ChannelSource {
-            channel,
-            column: "simulated".into(),
-            unit: channel
-                .dimension()
-                .map_or(String::new(), |d| d.si_symbol().to_string()),
-            reason: reason.into(),
-        });
-        record.channels.insert(channel, values);
-    }
-    record
+    ]
 }
 
 /// `monitor.csv`: per sample, strain, cracks by type, inertial number, unbalanced ratio.
@@ -117,40 +132,20 @@ pub fn monitor_csv(run: &Run) -> String {
     out
 }
 
-/// The packing as `x y z r` lines (m), with a comment header: the format YADE's
-/// `ymport.text` and [`read_packing`] read.
-pub fn packing_text(packing: &Packing) -> String {
-    let mut out = String::from("# x_m y_m z_m r_m (triax packing; axis z, bottom at z = 0)\n");
-    for (x, r) in packing.centres.iter().zip(&packing.radii) {
-        let _ = writeln!(out, "{:e} {:e} {:e} {:e}", x.x, x.y, x.z, r);
-    }
-    out
-}
-
-/// Reads an `x y z r` packing file (m; `#` comments and blank lines skipped); errors name
-/// the file, line and column.
-pub fn read_packing(path: &Path) -> Result<Packing> {
-    let mut packing = Packing::default();
-    for (_, (x, r)) in crate::scene::free::read_packing(path)? {
-        packing.centres.push(x);
-        packing.radii.push(r);
-    }
-    Ok(packing)
-}
-
 /// Writes `text` to `path`.
 pub fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
 /// A legacy-ASCII VTK polydata snapshot: particles as vertices with radius, material,
-/// displacement since `start` (m) and broken-bond count; intact parallel bonds as lines.
-pub fn vtk(world: &World<Linear>, start: &[Vec3]) -> String {
-    let p = &world.particles;
+/// displacement since the start of shearing (m) and broken-bond count; intact parallel
+/// bonds as lines.
+pub fn vtk(frame: &Frame) -> String {
+    let (p, start) = (frame.particles, frame.start);
     let n = p.len();
     let mut broken = vec![0u32; n];
     let mut lines = Vec::new();
-    for b in &world.bonds {
+    for b in frame.bonds {
         if b.intact {
             lines.push((b.i, b.j));
         } else {

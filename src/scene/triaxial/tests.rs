@@ -119,8 +119,9 @@ fn unknown_fields_are_rejected_by_name() {
 
 use super::assemble::assemble;
 use super::genesis::{GenesisInput, generate};
-use super::output::{packing_text, read_packing};
 use super::{genesis_input, run_triaxial};
+use crate::dem::Linear;
+use crate::scene::packing::{read as read_packing, text as packing_text};
 
 /// A coarse Table 4.1 specimen (1 in x 2 in, radii x3: about 560 particles) with the
 /// Table 4.2 hydrostone, confined at 300 psi; tests edit the text.
@@ -236,7 +237,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
         + "[materials.sand]\nkn = 1.3e6\nkn_over_ks = 3.5\nfriction = 1.5\n[alternating]\ncount = 2\nmaterials = [\"hydrostone\", \"sand\"]\n";
     let spec = parse(&text).resolve().unwrap();
     let packing = generate(&genesis_input(&spec)).unwrap().0;
-    let a = assemble(&spec, &packing).unwrap();
+    let a = assemble::<Linear>(&spec, &packing).unwrap();
     let w = &a.world;
     let hydro = spec
         .materials
@@ -257,7 +258,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
 #[test]
 fn servo_holds_the_confining_stress_within_half_a_percent() {
     let spec = parse(&coarse("servo")).resolve().unwrap();
-    let out = run_triaxial(&spec, false).unwrap();
+    let out = run_triaxial(&spec, &Default::default()).unwrap();
     let c = &out.summary.confining;
     let rms = c.rms_relative_error.unwrap();
     // The requirement: RMS relative error under 0.5 % after the first 0.1 % strain.
@@ -276,7 +277,7 @@ fn servo_holds_the_confining_stress_within_half_a_percent() {
 #[test]
 fn membrane_applies_seed_eq_14_15() {
     let spec = parse(&coarse("membrane")).resolve().unwrap();
-    let out = run_triaxial(&spec, false).unwrap();
+    let out = run_triaxial(&spec, &Default::default()).unwrap();
     let r = &out.record;
     let conf = r
         .channel(crate::record::Channel::ConfiningPressure)
@@ -307,7 +308,7 @@ fn membrane_applies_seed_eq_14_15() {
 fn unreachable_confinement_is_a_numerical_error_naming_the_wall() {
     let text = coarse("servo").replace("\"300 psi\"", "\"1e13 Pa\"");
     let spec = parse(&text).resolve().unwrap();
-    let err = run_triaxial(&spec, false).unwrap_err();
+    let err = run_triaxial(&spec, &Default::default()).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, crate::Error::Numerical { .. }), "{msg}");
     assert!(msg.contains("lateral") && msg.contains("1e13"), "{msg}");
@@ -322,7 +323,7 @@ fn tiny_at_rate(rate: f64) -> TriaxialSpec {
 fn the_inertial_number_warning_fires_on_a_fast_run_only() {
     // I = rate d sqrt(rho / p), d = 5.08 mm, rho = 2650, p ~ 2.5 MPa (300 psi + q / 3):
     // about 0.033 at 200/s and 3.3e-4 at 2/s, on either side of 1e-3 by a factor of 3 or more.
-    let fast = super::run_triaxial(&tiny_at_rate(200.0), false)
+    let fast = super::run_triaxial(&tiny_at_rate(200.0), &Default::default())
         .unwrap()
         .summary;
     assert!(
@@ -335,7 +336,7 @@ fn the_inertial_number_warning_fires_on_a_fast_run_only() {
         "{:?}",
         fast.warnings
     );
-    let slow = super::run_triaxial(&tiny_at_rate(2.0), false)
+    let slow = super::run_triaxial(&tiny_at_rate(2.0), &Default::default())
         .unwrap()
         .summary;
     assert!(
@@ -361,7 +362,7 @@ fn check_rate_reruns_at_half_the_rate_and_compares_the_peaks() {
     let check = s.rate_check.unwrap();
     assert_eq!(check.half_strain_rate, 2.0);
     // The rerun is the same test at 2/s: its peak is that of a direct run at 2/s.
-    let direct = super::run_triaxial(&tiny_at_rate(2.0), false)
+    let direct = super::run_triaxial(&tiny_at_rate(2.0), &Default::default())
         .unwrap()
         .summary;
     assert_eq!(
@@ -405,17 +406,19 @@ fn a_scene_models_only_what_it_requires() {
     let path = std::path::Path::new("sand.toml");
     let sand = super::read_scene(path, &sand_text).unwrap();
     assert!(sand.materials[0].parallel_bond.is_none());
-    let packing = super::genesis::generate_cached(&super::genesis_input(&sand)).unwrap();
-    let servo = super::assemble::assemble(&sand, &packing.0).unwrap();
+    let packing = super::genesis::generate(&super::genesis_input(&sand)).unwrap();
+    let servo = super::assemble::assemble::<Linear>(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
     assert_eq!(servo.world.walls().len(), 3);
     let mut membrane_spec = sand.clone();
     membrane_spec.lateral = LateralBoundary::Membrane;
-    let membrane = super::assemble::assemble(&membrane_spec, &packing.0).unwrap();
+    let membrane = super::assemble::assemble::<Linear>(&membrane_spec, &packing.0).unwrap();
     assert!(!membrane.ring.is_empty());
     assert_eq!(membrane.world.walls().len(), 2);
-    let run = super::run_triaxial(&sand, false).unwrap().summary;
+    let run = super::run_triaxial(&sand, &Default::default())
+        .unwrap()
+        .summary;
     assert_eq!(
         (run.bonds.installed, run.cracks.tensile + run.cracks.shear),
         (0, 0)
@@ -423,9 +426,42 @@ fn a_scene_models_only_what_it_requires() {
     // The bonded scene on the same packing does install bonds (the check above can fail).
     let bonded = super::read_scene(path, TINY).unwrap();
     assert!(
-        super::assemble::assemble(&bonded, &packing.0)
+        super::assemble::assemble::<Linear>(&bonded, &packing.0)
             .unwrap()
             .bonds_installed
             > 0
     );
+}
+
+#[test]
+fn a_hertz_specimen_is_sheared_at_its_confinement() {
+    // The tiny specimen of unbonded Hertz-Mindlin spheres (G 10 GPa, nu 0.25, glass-like)
+    // sheared at 5/s: the servo, acting on the tangent stiffness of the wall contacts, holds
+    // 300 psi, and the test is quasi-static.
+    let start = TINY.find("[materials.hydrostone.parallel_bond]").unwrap();
+    let end = TINY.find("[loading]").unwrap();
+    let text = format!("law = \"hertz\"\n{}{}", &TINY[..start], &TINY[end..])
+        .replace(
+            "kn = 2e7\nkn_over_ks = 3.5\n",
+            "shear_modulus = 1e10\npoisson = 0.25\n",
+        )
+        .replace("strain_rate = 20.0", "strain_rate = 5.0");
+    let spec = super::read_scene(std::path::Path::new("hertz.toml"), &text).unwrap();
+    assert_eq!(spec.law, Law::Hertz);
+    let s = run_triaxial(&spec, &Default::default()).unwrap().summary;
+    let c = &s.confining;
+    let rms = c.rms_relative_error.unwrap();
+    assert!(rms < 1e-2, "servo RMS error {rms}");
+    assert!((c.mean_applied_pa - c.target_pa).abs() < 1e-2 * c.target_pa);
+    assert!(s.inertial_number_max < 1e-3, "{}", s.inertial_number_max);
+    // A frictional packing sheared at 300 psi carries a deviator of the order of the confinement.
+    let q = s.peak.deviator_stress_pa;
+    assert!(
+        q > 0.2 * c.target_pa && q < 5.0 * c.target_pa,
+        "peak deviator {q}"
+    );
+    // Without kn the linear law is refused by name.
+    let linear = text.replace("law = \"hertz\"\n", "");
+    let err = super::read_scene(std::path::Path::new("linear.toml"), &linear).unwrap_err();
+    assert!(err.to_string().contains("materials.hydrostone.kn"), "{err}");
 }
