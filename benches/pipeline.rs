@@ -4,9 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use triax::analysis::analyze;
-use triax::analysis::properties::PropertyOptions;
-use triax::analysis::reduce::ReduceOptions;
+use triax::analysis::{AnalysisProfile, analyze};
 use triax::labdata::synth::{SynthSpec, write_load_frame_file};
 use triax::labdata::{ImportOptions, import_bytes};
 
@@ -33,12 +31,7 @@ fn pipeline(c: &mut Criterion) {
         b.iter(|| {
             let record =
                 import_bytes(path, black_box(text.as_bytes()), &ImportOptions::default()).unwrap();
-            analyze(
-                &[record],
-                &ReduceOptions::default(),
-                &PropertyOptions::default(),
-            )
-            .unwrap()
+            analyze(&[record], &AnalysisProfile::default()).unwrap()
         })
     });
     group.finish();

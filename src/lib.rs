@@ -26,6 +26,7 @@ pub mod progress;
 pub mod record;
 pub mod report;
 pub mod scene;
+pub mod study;
 pub mod units;
 
 pub use error::{Error, Result};

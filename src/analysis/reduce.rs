@@ -5,9 +5,11 @@
 use crate::analysis::result::Curve;
 use crate::record::{Channel, Record};
 use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
 
 /// How axial and radial strains are measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
 pub enum StrainMeasure {
     /// Engineering strain dL/L0 (ASTM D7012 rock default).
     #[default]
@@ -17,7 +19,8 @@ pub enum StrainMeasure {
 }
 
 /// Cross-sectional area correction applied to the deviator stress.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
 pub enum AreaCorrection {
     /// Initial area A0 (ASTM D7012 rock default).
     #[default]

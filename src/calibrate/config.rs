@@ -4,8 +4,11 @@
 //! invalid values. Schema: `docs/calibration.md`.
 
 use super::params::{FreeParam, ParamPath, ParamSpace, Role, Scale};
+use crate::analysis::AnalysisProfile;
+use crate::analysis::profile::AnalysisFile;
 use crate::error::{Error, Result};
 use crate::labdata::ImportOptions;
+use crate::scene::toml_error;
 use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialFile;
 use crate::units::{Dimension, QuantityValue};
@@ -34,6 +37,10 @@ pub struct CalibrationFile {
     /// What to match besides the peaks.
     #[serde(default)]
     pub targets: TargetsFile,
+    /// `[analysis]`: how the lab records and the simulated tests are both reduced and
+    /// measured (the keys of `triax analyze`'s flags; default: its defaults).
+    #[serde(default)]
+    pub analysis: AnalysisFile,
     /// Packings (random seeds) per evaluation; the seeds are the template's seed, +1, +2...
     #[serde(default = "one")]
     pub packings: usize,
@@ -136,6 +143,8 @@ pub struct Calibration {
     pub lab_paths: Vec<PathBuf>,
     /// Import options for the lab records.
     pub import: ImportOptions,
+    /// The analysis profile of the lab records and the simulated tests alike.
+    pub analysis: AnalysisProfile,
     /// Weight of the Young's-modulus target (0: none).
     pub youngs_modulus_weight: f64,
     /// Weight of the Poisson's-ratio target (0: none).
@@ -185,29 +194,66 @@ pub fn load(path: &Path) -> Result<Calibration> {
 
 /// Parses TOML text, mapping syntax and schema errors to the file's line and column.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
-    toml::from_str(text).map_err(|e: toml::de::Error| {
-        let (line, column) = match e.span() {
-            Some(span) => {
-                let before = &text[..span.start.min(text.len())];
-                let line = before.matches('\n').count() + 1;
-                let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-                (Some(line), Some(column))
-            }
-            None => (None, None),
-        };
-        Error::parse(path, line, column, e.message().to_string())
-    })
+    toml::from_str(text).map_err(|e| toml_error::convert(path, text, &e))
 }
 
 /// Validates a parsed config against its scene template (paths are left as written).
 pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibration> {
     let mut template = template;
+    apply_fixed(file, &mut template)?;
+    let free = free_params(file, &template)?;
+    // The scene must stay valid at the template values (bounds are checked per run).
+    template.resolve()?;
+    if file.lab.paths.is_empty() {
+        return Err(Error::parameter(
+            "lab.paths",
+            "name at least one file or folder",
+        ));
+    }
+    let fidelity: Preset = file.fidelity.parse()?;
+    check_numbers(file)?;
+    let max_wall_time_s = file
+        .budget
+        .wall_time
+        .as_ref()
+        .map(|q| q.si("budget.wall_time", Dimension::Time))
+        .transpose()?;
+    let import = import_options(&file.lab)?;
+    let analysis = file.analysis.resolve(&|key| format!("analysis.{key}"))?;
+    let seed0 = template.specimen.seed;
+    let scatter_packings = scatter_packings(file)?;
+    Ok(Calibration {
+        config_path: PathBuf::new(),
+        scene_path: PathBuf::new(),
+        space: ParamSpace { template, free },
+        lab_paths: file.lab.paths.iter().map(PathBuf::from).collect(),
+        import,
+        analysis,
+        youngs_modulus_weight: file.targets.youngs_modulus_weight,
+        poisson_ratio_weight: file.targets.poisson_ratio_weight,
+        seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
+        scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
+        method: file.method,
+        fidelity,
+        tolerance: file.tolerance,
+        max_runs: file.budget.dem_runs,
+        max_wall_time_s,
+    })
+}
+
+/// Applies `[fixed]` to the template.
+fn apply_fixed(file: &CalibrationFile, template: &mut TriaxialFile) -> Result<()> {
     for (name, value) in &file.fixed {
         let field = format!("fixed.\"{name}\"");
         let path = ParamPath::parse(name, &field)?;
         let v = value_si(&path, value, &field)?;
-        path.set(&mut template, v)?;
+        path.set(template, v)?;
     }
+    Ok(())
+}
+
+/// The `[free]` parameters with their bounds in SI.
+fn free_params(file: &CalibrationFile, template: &TriaxialFile) -> Result<Vec<FreeParam>> {
     if file.free.is_empty() {
         return Err(Error::parameter(
             "free",
@@ -221,7 +267,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         if file.fixed.contains_key(name) {
             return Err(Error::parameter(&field, "is also in [fixed]"));
         }
-        path.get(&template)?;
+        path.get(template)?;
         let lower = value_si(&path, &f.lower, &format!("{field}.lower"))?;
         let upper = value_si(&path, &f.upper, &format!("{field}.upper"))?;
         if upper <= lower {
@@ -243,15 +289,11 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
             scale: f.scale,
         });
     }
-    // The scene must stay valid at the template values (bounds are checked per run).
-    template.resolve()?;
-    if file.lab.paths.is_empty() {
-        return Err(Error::parameter(
-            "lab.paths",
-            "name at least one file or folder",
-        ));
-    }
-    let fidelity: Preset = file.fidelity.parse()?;
+    Ok(free)
+}
+
+/// Packings, tolerance, target weights and the run budget.
+fn check_numbers(file: &CalibrationFile) -> Result<()> {
     if file.packings == 0 {
         return Err(Error::parameter("packings", "must be at least 1"));
     }
@@ -278,23 +320,25 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
     if file.budget.dem_runs == 0 {
         return Err(Error::parameter("budget.dem_runs", "must be at least 1"));
     }
-    let max_wall_time_s = file
-        .budget
-        .wall_time
-        .as_ref()
-        .map(|q| q.si("budget.wall_time", Dimension::Time))
-        .transpose()?;
+    Ok(())
+}
+
+/// Import options of the lab records (the specimen size where the files lack it).
+fn import_options(lab: &LabFile) -> Result<ImportOptions> {
     let length = |q: &Option<QuantityValue>, name: &str| {
         q.as_ref()
             .map(|v| v.si(name, Dimension::Length))
             .transpose()
     };
-    let import = ImportOptions {
-        diameter_m: length(&file.lab.diameter, "lab.diameter")?,
-        height_m: length(&file.lab.height, "lab.height")?,
+    Ok(ImportOptions {
+        diameter_m: length(&lab.diameter, "lab.diameter")?,
+        height_m: length(&lab.height, "lab.height")?,
         ..ImportOptions::default()
-    };
-    let seed0 = template.specimen.seed;
+    })
+}
+
+/// Packings of the scatter check: at least the calibration's.
+fn scatter_packings(file: &CalibrationFile) -> Result<usize> {
     let scatter_packings = file.scatter_packings.unwrap_or(file.packings);
     if scatter_packings < file.packings {
         return Err(Error::parameter(
@@ -305,22 +349,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
             ),
         ));
     }
-    Ok(Calibration {
-        config_path: PathBuf::new(),
-        scene_path: PathBuf::new(),
-        space: ParamSpace { template, free },
-        lab_paths: file.lab.paths.iter().map(PathBuf::from).collect(),
-        import,
-        youngs_modulus_weight: file.targets.youngs_modulus_weight,
-        poisson_ratio_weight: file.targets.poisson_ratio_weight,
-        seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
-        scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
-        method: file.method,
-        fidelity,
-        tolerance: file.tolerance,
-        max_runs: file.budget.dem_runs,
-        max_wall_time_s,
-    })
+    Ok(scatter_packings)
 }
 
 /// A config value in SI: strengths may carry a pressure unit, everything else is a number.

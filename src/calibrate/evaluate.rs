@@ -1,19 +1,20 @@
 //! One evaluation of the cost: every (confining pressure, packing) run of one parameter set,
-//! in parallel, through the run log (logged runs are replayed, new ones appended), then the
-//! same analysis as the lab data and the weighted relative errors.
+//! in parallel on the caller's pool, through the run log (logged runs are replayed, new ones
+//! appended), then the lab data's analysis (the calibration's profile) and the weighted
+//! relative errors.
 
 use super::config::Calibration;
 use super::model::TriaxialModel;
-use super::progress::Progress;
 use super::runlog::{RunEntry, RunKey, RunLog};
-use super::targets::{
-    LabTargets, Response, analyze_model_curves, poisson_ratio, response_at, youngs_modulus,
-};
-use crate::analysis::properties::{PropertyOptions, test_properties};
-use crate::analysis::result::{Analysis, Curve};
+use super::targets::{LabTargets, Response, response_at};
+use crate::analysis::analyze_tests;
+use crate::analysis::properties::test_properties;
+use crate::analysis::result::{Analysis, Curve, TestResult};
+use crate::analysis::select::{poisson_ratio, youngs_modulus};
 use crate::error::{Error, Result};
+use crate::progress::{Observer, Silent};
 use crate::scene::triaxial::spec::TriaxialSpec;
-use rayon::prelude::*;
+use crate::study::runner::run_jobs;
 use std::collections::{BTreeMap, HashSet};
 use std::sync::Mutex;
 
@@ -56,10 +57,10 @@ pub struct Evaluator<'a> {
     cal: &'a Calibration,
     lab: &'a LabTargets,
     model: &'a dyn TriaxialModel,
-    pool: rayon::ThreadPool,
+    pool: &'a rayon::ThreadPool,
     log: Mutex<RunLog>,
     state: Mutex<State>,
-    progress: &'a Progress,
+    observer: &'a dyn Observer,
 }
 
 #[derive(Default)]
@@ -70,28 +71,25 @@ struct State {
 }
 
 impl<'a> Evaluator<'a> {
-    /// An evaluator over an open run log; `workers` = 0 uses all cores.
+    /// An evaluator over an open run log, running on `pool` and reporting the runs used
+    /// (out of the budget) and the best error to `observer`.
     pub fn new(
         cal: &'a Calibration,
         lab: &'a LabTargets,
         model: &'a dyn TriaxialModel,
         log: RunLog,
-        workers: usize,
-        progress: &'a Progress,
-    ) -> Result<Self> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(workers)
-            .build()
-            .map_err(|e| Error::parameter("--workers", e.to_string()))?;
-        Ok(Evaluator {
+        pool: &'a rayon::ThreadPool,
+        observer: &'a dyn Observer,
+    ) -> Self {
+        Evaluator {
             cal,
             lab,
             model,
             pool,
             log: Mutex::new(log),
             state: Mutex::new(State::default()),
-            progress,
-        })
+            observer,
+        }
     }
 
     /// Evaluates one parameter set (SI values, config order, inside the bounds).
@@ -122,7 +120,12 @@ impl<'a> Evaluator<'a> {
             .iter()
             .map(|e| e.score)
             .fold(f64::INFINITY, f64::min);
-        self.progress.update(st.used.len(), best, simulated);
+        let used = st.used.len() as u64;
+        if simulated == 0 {
+            self.observer.replayed(used);
+        }
+        self.observer
+            .advance(used, &format!("best error {:.2} %", 100.0 * best));
         Ok(evaluation)
     }
 
@@ -144,16 +147,30 @@ impl<'a> Evaluator<'a> {
         keys: &[RunKey],
     ) -> Result<(Evaluation, Vec<RunEntry>, usize)> {
         let scene = self.cal.space.scene(values)?;
-        let spec = scene.resolve()?;
-        let runs: Vec<(RunEntry, bool)> = self.pool.install(|| {
-            keys.par_iter()
-                .map(|key| self.run_or_replay(&spec, key))
-                .collect::<Result<Vec<_>>>()
-        })?;
-        let simulated = runs.iter().filter(|(_, fresh)| *fresh).count();
-        let entries: Vec<RunEntry> = runs.into_iter().map(|(entry, _)| entry).collect();
+        let mut spec = scene.resolve()?;
+        spec.analysis = self.cal.analysis;
+        let runs = run_jobs(
+            self.pool,
+            keys,
+            |_| 0.0,
+            &Silent,
+            |key| self.run_or_replay(&spec, key),
+        )
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
+        let simulated = runs.iter().filter(|(_, fresh)| fresh.is_some()).count();
+        let props = &self.cal.analysis.properties;
+        let mut entries = Vec::with_capacity(runs.len());
+        let mut tests = Vec::with_capacity(runs.len());
+        for (entry, fresh) in runs {
+            tests.push(match fresh {
+                Some(t) => t,
+                None => test_properties(&entry.curve, props)?,
+            });
+            entries.push(entry);
+        }
         let curves: Vec<Curve> = entries.iter().map(|e| e.curve.clone()).collect();
-        let analysis = analyze_model_curves(&curves)?;
+        let analysis = analyze_tests(tests, props);
         let response = response_at(&analysis, &self.lab.points);
         let residuals = self.residuals(&response)?;
         let score = residuals.iter().fold(0.0f64, |m, r| m.max(r.abs()));
@@ -209,16 +226,21 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    /// The logged run with this key, or a fresh one (appended to the log); `true` when fresh.
-    fn run_or_replay(&self, spec: &TriaxialSpec, key: &RunKey) -> Result<(RunEntry, bool)> {
+    /// The logged run with this key, or a fresh one (appended to the log) with the
+    /// properties its model derived.
+    fn run_or_replay(
+        &self,
+        spec: &TriaxialSpec,
+        key: &RunKey,
+    ) -> Result<(RunEntry, Option<TestResult>)> {
         if let Some(entry) = self.log.lock().expect("no panics holding the log").get(key) {
-            return Ok((entry.clone(), false));
+            return Ok((entry.clone(), None));
         }
         let mut spec = spec.clone();
         spec.confining_pa = key.confining_pa;
         spec.seed = key.seed;
         let run = self.model.run(&spec, key.confining_pa, key.seed)?;
-        let props = test_properties(&run.curve, &PropertyOptions::default())?;
+        let props = run.properties;
         let entry = RunEntry {
             key: key.clone(),
             peak_deviator_pa: props.peak.deviator_stress_pa,
@@ -232,7 +254,7 @@ impl<'a> Evaluator<'a> {
             .lock()
             .expect("no panics holding the log")
             .append(entry.clone())?;
-        Ok((entry, true))
+        Ok((entry, Some(props)))
     }
 
     fn residuals(&self, dem: &Response) -> Result<Vec<f64>> {

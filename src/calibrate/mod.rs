@@ -15,7 +15,6 @@ pub mod outputs;
 pub mod params;
 pub mod physics;
 pub mod plain;
-pub mod progress;
 pub mod runlog;
 pub mod surrogate;
 pub mod targets;
@@ -25,8 +24,8 @@ pub use model::{ModelRun, TriaxialModel};
 pub use targets::LabTargets;
 
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use evaluate::{Evaluation, Evaluator, Refusal};
-use progress::Progress;
 use runlog::RunLog;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -53,10 +52,6 @@ pub struct Options {
     pub out_dir: PathBuf,
     /// Replay the run log in `out_dir` instead of starting afresh.
     pub resume: bool,
-    /// Worker threads for the runs of one evaluation (0: all cores).
-    pub workers: usize,
-    /// Show the progress bar.
-    pub progress: bool,
 }
 
 /// The result of a calibration.
@@ -84,20 +79,25 @@ pub struct Outcome {
 pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
     Ok(Box::new(model::DemModel {
         fidelity: config.fidelity,
+        packings: Default::default(),
     }))
 }
 
-/// Runs a calibration with `model` and writes its outputs into `opts.out_dir`.
+/// Runs a calibration with `model` and writes its outputs into `opts.out_dir`. The runs of
+/// one evaluation share `pool`; `observer` hears the DEM runs used out of the budget and the
+/// best error so far.
 pub fn calibrate(
     cal: &Calibration,
     lab: &LabTargets,
     model: &dyn TriaxialModel,
     opts: &Options,
+    pool: &rayon::ThreadPool,
+    observer: &dyn Observer,
 ) -> Result<Outcome> {
     let start = std::time::Instant::now();
     let (log, warnings) = RunLog::open(&opts.out_dir, opts.resume)?;
-    let progress = Progress::new(cal.max_runs, opts.progress);
-    let ev = Evaluator::new(cal, lab, model, log, opts.workers, &progress)?;
+    observer.start(cal.max_runs as u64, "DEM runs");
+    let ev = Evaluator::new(cal, lab, model, log, pool, observer);
     let stop = match cal.method {
         Method::Physics => physics::run(
             &ev,
@@ -120,7 +120,7 @@ pub fn calibrate(
     } else {
         None
     };
-    progress.finish(&format!("{stop:?}"));
+    observer.finish(&format!("{stop:?}"));
     let outcome = Outcome {
         stop,
         best,

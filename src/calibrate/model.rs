@@ -1,15 +1,19 @@
 //! The interface between the calibration loop and whatever simulates a triaxial test.
 
-use crate::analysis::result::Curve;
+use crate::analysis::result::{Curve, TestResult};
 use crate::error::Result;
+use crate::progress::Silent;
 use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialSpec;
+use crate::study::scene::{PackingCache, RunOptions, run_triaxial};
 
 /// One simulated triaxial test's outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelRun {
-    /// The reduced stress-strain curve, ready for [`crate::analysis::analyze_curves`].
+    /// The stress-strain curve, reduced by the spec's analysis profile.
     pub curve: Curve,
+    /// The curve's properties by the same profile.
+    pub properties: TestResult,
     /// Wall-clock time of the run, s.
     pub wall_time_s: f64,
 }
@@ -20,19 +24,20 @@ pub trait TriaxialModel: Sync {
     /// A short name recorded with every logged run, so a log is never replayed into another model.
     fn name(&self) -> &'static str;
 
-    /// One simulated triaxial test: the curve (reduced, ready for analysis) at this confining
-    /// pressure (Pa) and packing seed.
+    /// One simulated triaxial test at this confining pressure (Pa) and packing seed: the
+    /// curve and its properties, both by `spec.analysis` (the lab records' profile).
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun>;
 }
 
-/// The DEM triaxial runner: one [`crate::scene::triaxial::run_triaxial`] per call on the spec
-/// with the fidelity preset applied (genesis is cached per geometry and seed, so it runs once
-/// per packing), reduced by the lab pipeline's own [`crate::analysis::reduce::reduce`] so lab
-/// and simulated curves share one code path.
-#[derive(Debug, Clone, Copy)]
+/// The DEM triaxial runner: one triaxial scene run per call on the spec with the fidelity
+/// preset applied (genesis runs once per packing, kept in `packings`); the scene reduces and
+/// measures the simulated record by the spec's profile, the code the lab records go through.
+#[derive(Debug)]
 pub struct DemModel {
     /// The preset applied to every spec before it runs.
     pub fidelity: Preset,
+    /// The packings of this model's runs.
+    pub packings: PackingCache,
 }
 
 impl TriaxialModel for DemModel {
@@ -47,10 +52,16 @@ impl TriaxialModel for DemModel {
         // The calibration runs its tests side by side; each test takes one worker.
         spec.numerics.threads = 1;
         let start = std::time::Instant::now();
-        let outcome = crate::scene::triaxial::run_triaxial(&spec, false)?;
-        let curve = crate::analysis::reduce::reduce(&outcome.record, &Default::default())?;
+        let options = RunOptions {
+            observer: &Silent,
+            packings: Some(&self.packings),
+            fidelity: None,
+            check_rate: false,
+        };
+        let outcome = run_triaxial(&spec, &options)?;
         Ok(ModelRun {
-            curve,
+            curve: outcome.curve,
+            properties: outcome.properties,
             wall_time_s: start.elapsed().as_secs_f64(),
         })
     }

@@ -12,11 +12,12 @@
 //! - Poisson's ratio depends on kn/ks only;
 //! - each packing seed scales the peak by a fixed factor within +-1 % (packing scatter).
 //!
-//! The curve itself is drawn by [`crate::labdata::synth`] and reduced by
-//! [`crate::analysis::reduce::reduce`], so it goes through the same analysis as lab data.
+//! The curve itself is drawn by [`crate::labdata::synth`], then reduced and measured by the
+//! spec's analysis profile, so it goes through the same analysis as the lab data.
 
 use super::model::{ModelRun, TriaxialModel};
-use crate::analysis::reduce::{ReduceOptions, reduce};
+use crate::analysis::properties::test_properties;
+use crate::analysis::reduce::reduce;
 use crate::error::{Error, Result};
 use crate::labdata::synth::{SynthSpec, synth_record};
 use crate::scene::triaxial::spec::TriaxialSpec;
@@ -117,9 +118,11 @@ impl TriaxialModel for Surrogate {
         synth.validate()?;
         let mut record = synth_record(&synth);
         record.source = format!("surrogate sigma3={confining_pa:.0} Pa seed={seed}");
-        let curve = reduce(&record, &ReduceOptions::default())?;
+        let curve = reduce(&record, &spec.analysis.reduce)?;
+        let properties = test_properties(&curve, &spec.analysis.properties)?;
         Ok(ModelRun {
             curve,
+            properties,
             wall_time_s: start.elapsed().as_secs_f64(),
         })
     }

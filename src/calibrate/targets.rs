@@ -1,21 +1,14 @@
-//! Lab targets and DEM responses, both read by the same analysis code
-//! ([`crate::analysis::analyze`] for lab records, [`crate::analysis::analyze_curves`] for
-//! simulated curves): peak sigma1 per confining pressure, Young's modulus, Poisson's ratio.
+//! Lab targets and DEM responses, both read by the same analysis code and the calibration's
+//! one analysis profile ([`crate::analysis::analyze`] for lab records, the scene's own
+//! reduction for simulated ones): peak sigma1 per confining pressure, Young's modulus,
+//! Poisson's ratio.
 
 use super::config::Calibration;
-use crate::analysis::properties::PropertyOptions;
-use crate::analysis::reduce::ReduceOptions;
-use crate::analysis::result::{Analysis, Curve, ModulusMethod, TestResult};
-use crate::analysis::{analyze, analyze_curves};
+use crate::analysis::analyze;
+use crate::analysis::result::{Analysis, Curve, TestResult};
+use crate::analysis::select::{poisson_ratio, youngs_modulus};
 use crate::error::{Error, Result};
 use crate::labdata::import_path;
-
-/// Modulus methods in order of preference for the E and nu targets.
-const METHODS: [ModulusMethod; 3] = [
-    ModulusMethod::LinearAuto,
-    ModulusMethod::Tangent50,
-    ModulusMethod::Secant50,
-];
 
 /// Two confining pressures closer than this fraction of the larger (or than
 /// [`SAME_PRESSURE_PA`]) are the same target.
@@ -58,17 +51,13 @@ pub struct LabTargets {
     pub response: Response,
 }
 
-/// Imports and analyses the lab records named by the config.
+/// Imports the lab records named by the config and analyses them by its profile.
 pub fn lab_targets(cal: &Calibration) -> Result<LabTargets> {
     let mut records = Vec::new();
     for path in &cal.lab_paths {
         records.extend(import_path(path, &cal.import)?);
     }
-    let (curves, analysis) = analyze(
-        &records,
-        &ReduceOptions::default(),
-        &PropertyOptions::default(),
-    )?;
+    let (curves, analysis) = analyze(&records, &cal.analysis)?;
     targets_from(curves, analysis)
 }
 
@@ -126,31 +115,6 @@ pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
         youngs_modulus_pa: all(youngs_modulus),
         poisson_ratio: all(poisson_ratio),
     }
-}
-
-/// Analyses simulated curves with the lab's property code.
-pub fn analyze_model_curves(curves: &[Curve]) -> Result<Analysis> {
-    analyze_curves(curves, &PropertyOptions::default())
-}
-
-/// The test's Young's modulus by the first preferred method available, Pa.
-pub fn youngs_modulus(t: &TestResult) -> Option<f64> {
-    METHODS.iter().find_map(|m| {
-        t.youngs_modulus
-            .iter()
-            .find(|x| x.method == *m)
-            .map(|x| x.value_pa)
-    })
-}
-
-/// The test's Poisson's ratio by the first preferred method available.
-pub fn poisson_ratio(t: &TestResult) -> Option<f64> {
-    METHODS.iter().find_map(|m| {
-        t.poisson_ratio
-            .iter()
-            .find(|x| x.method == *m)
-            .map(|x| x.value)
-    })
 }
 
 fn same_pressure(a: f64, b: f64) -> bool {

@@ -1,18 +1,16 @@
 //! `triax analyze`: import load-frame records, derive properties and envelopes, print or report.
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::path::PathBuf;
 use triax::analysis::analyze;
-use triax::analysis::properties::PropertyOptions;
-use triax::analysis::reduce::{
-    AreaCorrection, MembraneCorrection, ReduceOptions, StrainMeasure, ZeroOffset,
-};
+use triax::analysis::profile::{AnalysisFile, AnalysisProfile};
+use triax::analysis::reduce::{AreaCorrection, StrainMeasure};
 use triax::analysis::result::{Analysis, ModulusMethod};
 use triax::labdata::{ImportOptions, import_path};
 use triax::record::Record;
 use triax::units::{
-    Dimension, StressUnits, parse_quantity, require_non_negative, require_positive,
+    Dimension, QuantityValue, StressUnits, parse_quantity, require_non_negative, require_positive,
 };
 
 /// Import load-frame records (files or folders) and derive peak, moduli, Poisson's ratio,
@@ -39,11 +37,11 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "PRESSURE")]
     confining: Option<String>,
     /// Strain measure.
-    #[arg(long, value_enum, default_value_t = StrainArg::Engineering)]
-    strain: StrainArg,
+    #[arg(long, value_enum, default_value_t = StrainMeasure::Engineering)]
+    strain: StrainMeasure,
     /// Cross-section area correction.
-    #[arg(long, value_enum, default_value_t = AreaArg::None)]
-    area: AreaArg,
+    #[arg(long, value_enum, default_value_t = AreaCorrection::None)]
+    area: AreaCorrection,
     /// Membrane correction: `none`, `seed-eq15`, or the ASTM D4767 form with the membrane's
     /// modulus and optionally its thickness, `astm:<modulus>[:<thickness>]` (e.g.
     /// `astm:1.4MPa:0.3mm`; without a thickness, the file's metadata gives it).
@@ -72,19 +70,6 @@ pub struct AnalyzeArgs {
     /// Write SVG figures and summary.json into this folder.
     #[arg(long, value_name = "DIR")]
     report: Option<PathBuf>,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum StrainArg {
-    Engineering,
-    True,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum AreaArg {
-    None,
-    RightCylinder,
-    Drained,
 }
 
 impl AnalyzeArgs {
@@ -120,78 +105,20 @@ impl AnalyzeArgs {
         })
     }
 
-    fn reduce_options(&self) -> Result<ReduceOptions> {
-        let membrane = match self.membrane.trim() {
-            "none" => None,
-            "seed-eq15" => Some(MembraneCorrection::SeedEq15),
-            other => match other.strip_prefix("astm:") {
-                Some(spec) => {
-                    let (modulus, thickness) = match spec.split_once(':') {
-                        Some((m, t)) => (m, Some(t)),
-                        None => (spec, None),
-                    };
-                    let modulus = parse_quantity("--membrane", modulus, Dimension::Pressure)?;
-                    let thickness = thickness
-                        .map(|t| parse_quantity("--membrane", t, Dimension::Length))
-                        .transpose()?;
-                    Some(MembraneCorrection::Astm {
-                        modulus_pa: require_positive("--membrane", modulus)?,
-                        thickness_m: thickness
-                            .map(|t| require_positive("--membrane", t))
-                            .transpose()?,
-                    })
-                }
-                None => anyhow::bail!(
-                    "parameter `--membrane`: `{other}` is not one of none, seed-eq15, astm:<modulus>[:<thickness>]"
-                ),
-            },
-        };
-        Ok(ReduceOptions {
-            strain: match self.strain {
-                StrainArg::Engineering => StrainMeasure::Engineering,
-                StrainArg::True => StrainMeasure::True,
-            },
-            area: match self.area {
-                AreaArg::None => AreaCorrection::None,
-                AreaArg::RightCylinder => AreaCorrection::RightCylinder,
-                AreaArg::Drained => AreaCorrection::Drained,
-            },
-            membrane,
-            zero: self.zero_at.map_or(ZeroOffset::Auto, ZeroOffset::Index),
+    /// The analysis profile of the flags: the same keys and grammar as a calibration
+    /// config's `[analysis]` table.
+    fn profile(&self) -> Result<AnalysisProfile> {
+        let file = AnalysisFile {
+            strain: self.strain,
+            area: self.area,
+            membrane: Some(self.membrane.clone()),
+            zero_at: self.zero_at,
             stage: self.stage,
-        })
-    }
-
-    fn property_options(&self) -> Result<PropertyOptions> {
-        let modulus_window = match &self.window {
-            None => None,
-            Some(text) => Some(parse_window(text)?),
+            window: self.window.clone(),
+            tensile_strength: self.tensile_strength.clone().map(QuantityValue::Text),
         };
-        Ok(PropertyOptions {
-            modulus_window,
-            tensile_strength_pa: self
-                .tensile_strength
-                .as_deref()
-                .map(|t| parse_quantity("--tensile-strength", t, Dimension::Pressure))
-                .transpose()?,
-        })
+        Ok(file.resolve(&|key| format!("--{}", key.replace('_', "-")))?)
     }
-}
-
-/// Parses `LOW:HIGH` fractions of peak for `--window`.
-fn parse_window(text: &str) -> Result<(f64, f64)> {
-    let bad = || {
-        anyhow::anyhow!("parameter `--window`: `{text}` is not LOW:HIGH with 0 <= LOW < HIGH <= 1")
-    };
-    let (low, high) = text.split_once(':').ok_or_else(bad)?;
-    let (low, high): (f64, f64) = (
-        low.trim().parse().map_err(|_| bad())?,
-        high.trim().parse().map_err(|_| bad())?,
-    );
-    if !((0.0..1.0).contains(&low) && low < high && high <= 1.0) {
-        return Err(bad());
-    }
-    Ok((low, high))
 }
 
 /// Runs `triax analyze`.
@@ -201,7 +128,7 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     for input in &args.inputs {
         records.extend(import_path(input, &import)?);
     }
-    let (curves, analysis) = analyze(&records, &args.reduce_options()?, &args.property_options()?)?;
+    let (curves, analysis) = analyze(&records, &args.profile()?)?;
     if let Some(dir) = &args.report {
         let written = triax::report::write_report(dir, &curves, &analysis, args.units)
             .with_context(|| format!("writing the report into {}", dir.display()))?;
@@ -346,18 +273,4 @@ pub fn table(analysis: &Analysis, units: StressUnits) -> String {
         out += &format!("warning: {w}\n");
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::parse_window;
-
-    #[test]
-    fn windows_parse_and_reject_nonsense() {
-        assert_eq!(parse_window("0.3:0.6").unwrap(), (0.3, 0.6));
-        for bad in ["0.6:0.3", "0.3", "a:b", "-0.1:0.5", "0.2:1.5"] {
-            let err = parse_window(bad).unwrap_err().to_string();
-            assert!(err.contains("--window"), "{err}");
-        }
-    }
 }

@@ -1,5 +1,6 @@
 //! `triax calibrate`: fit DEM micro-properties to lab peaks (config: `docs/calibration.md`).
 
+use super::progress::Bar;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -63,10 +64,12 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     let opts = Options {
         out_dir: args.out.clone(),
         resume: args.resume,
-        workers: args.workers,
-        progress: true,
     };
-    let outcome = calibrate(&cal, &lab, model.as_ref(), &opts)
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.workers)
+        .build()
+        .context("parameter `--workers`: cannot start the thread pool")?;
+    let outcome = calibrate(&cal, &lab, model.as_ref(), &opts, &pool, &Bar::default())
         .with_context(|| format!("calibrating into {}", args.out.display()))?;
     let s = summary(&cal, &lab, &outcome);
     for w in &s.warnings {

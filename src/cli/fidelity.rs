@@ -1,10 +1,15 @@
 //! `triax fidelity SCENE_OR_CONFIG --out DIR [--packings N] [--axes A,B] [--threads N]`:
 //! the speed/accuracy ladder of one triaxial scene (docs/fidelity.md).
 
+use super::progress::Bar;
 use anyhow::Context;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use triax::Error;
+use triax::calibrate::config;
 use triax::fidelity::table::{table, write_all};
-use triax::fidelity::{Axis, Ladder, load_scene, run_ladder};
+use triax::fidelity::{Axis, Ladder, run_ladder};
+use triax::progress::{Observer, Silent};
+use triax::scene::triaxial::spec::TriaxialSpec;
 
 /// Arguments of `triax fidelity`.
 #[derive(Debug, clap::Args)]
@@ -41,7 +46,9 @@ pub fn run(args: FidelityArgs) -> anyhow::Result<()> {
     }
     let pool = pool.build().context("cannot start the thread pool")?;
     let ladder = Ladder::standard(&axes);
-    let outcome = pool.install(|| run_ladder(&scene, ladder, args.packings, !args.quiet))?;
+    let bar = Bar::default();
+    let observer: &dyn Observer = if args.quiet { &Silent } else { &bar };
+    let outcome = run_ladder(&scene, ladder, args.packings, &pool, observer)?;
     let t = table(&outcome)?;
     let names: Vec<&str> = axes.iter().map(|a| a.name()).collect();
     let command = format!(
@@ -72,4 +79,26 @@ pub fn run(args: FidelityArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// The triaxial spec of a scene file (`kind = "triaxial"`) or of a calibration config (its
+/// scene template with the `[fixed]` values applied, analysed by its `[analysis]` profile).
+fn load_scene(path: &Path) -> triax::Result<TriaxialSpec> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let table: toml::Table = config::parse_toml(path, &text)?;
+    match (table.get("kind"), table.get("scene")) {
+        (Some(_), _) => triax::scene::triaxial::read_scene(path, &text),
+        (None, Some(_)) => {
+            let cal = config::load(path)?;
+            let mut spec = cal.space.template.resolve()?;
+            spec.analysis = cal.analysis;
+            Ok(spec)
+        }
+        (None, None) => Err(Error::parse(
+            path,
+            None,
+            None,
+            "neither a triaxial scene (`kind = \"triaxial\"`) nor a calibration config (`scene = ...`)",
+        )),
+    }
 }

@@ -2,22 +2,21 @@
 //! around a base (resolution, strain rate, density scaling, damping, timestep safety, lateral
 //! boundary, the presets), each against the reference (the most accurate setting), over
 //! several packings. Every run is the scene's test through [`crate::scene::triaxial`], its
-//! curve analysed by [`crate::analysis::analyze_curves`] (the lab curves' code). [`table`]
-//! aggregates and writes `fidelity.csv`, `fidelity.md` and `fidelity.svg`.
+//! curve reduced and measured by the scene's analysis profile (the lab curves' code), the
+//! runs queued on the caller's pool by [`crate::study::runner`]. [`table`] aggregates and
+//! writes `fidelity.csv`, `fidelity.md` and `fidelity.svg`.
 
 pub mod table;
 
-use crate::analysis::analyze_curves;
-use crate::analysis::properties::PropertyOptions;
-use crate::analysis::reduce::{ReduceOptions, reduce};
-use crate::calibrate::targets::{poisson_ratio, youngs_modulus};
+use crate::analysis::select::{poisson_ratio, youngs_modulus};
 use crate::error::{Error, Result};
+use crate::progress::{Observer, Silent};
 use crate::scene::triaxial::fidelity::{Fidelity, Preset, resolution};
 use crate::scene::triaxial::spec::{LateralBoundary, TriaxialSpec};
+use crate::study::runner::run_jobs;
+use crate::study::scene::{PackingCache, RunOptions, run_triaxial};
 use std::fmt;
 use std::str::FromStr;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One axis of the ladder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -285,14 +284,15 @@ fn cost_estimate(spec: &TriaxialSpec) -> f64 {
             * spec.numerics.timestep_safety)
 }
 
-/// Runs `ladder` on `scene` over `packings` seeds, each run on one worker of the current
-/// rayon pool, long runs first; `progress` draws a bar over the runs. Results do not depend
-/// on the pool size (wall times aside).
+/// Runs `ladder` on `scene` over `packings` seeds, each run on one worker of `pool`, long
+/// runs first; `observer` hears the runs done. Results do not depend on the pool size (wall
+/// times aside).
 pub fn run_ladder(
     scene: &TriaxialSpec,
     ladder: Ladder,
     packings: usize,
-    progress: bool,
+    pool: &rayon::ThreadPool,
+    observer: &dyn Observer,
 ) -> Result<Outcome> {
     if packings == 0 {
         return Err(Error::parameter("packings", "must be at least 1"));
@@ -315,45 +315,23 @@ pub fn run_ladder(
         setting_spec.push(index);
     }
     let seeds: Vec<u64> = (0..packings as u64).map(|k| scene.seed + k).collect();
-    let mut jobs: Vec<(usize, u64)> = (0..specs.len())
+    let jobs: Vec<(usize, u64)> = (0..specs.len())
         .flat_map(|i| seeds.iter().map(move |&s| (i, s)))
         .collect();
-    jobs.sort_by(|a, b| cost_estimate(&specs[b.0]).total_cmp(&cost_estimate(&specs[a.0])));
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        let style = indicatif::ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs  elapsed {elapsed}  ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-        b.set_style(style);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    // A work queue: each worker takes the next job, so the long runs start first.
-    let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<RunResult>> = Mutex::new(Vec::with_capacity(jobs.len()));
-    rayon::scope(|scope| {
-        for _ in 0..rayon::current_num_threads().min(jobs.len()) {
-            scope.spawn(|_| {
-                while let Some(&(i, seed)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
-                    let metrics = run_one(&specs[i], seed).map_err(|e| e.to_string());
-                    let result = RunResult {
-                        spec: i,
-                        seed,
-                        metrics,
-                    };
-                    done.lock()
-                        .expect("no panics holding the results")
-                        .push(result);
-                    bar.inc(1);
-                }
-            });
-        }
-    });
-    bar.finish_and_clear();
-    let mut runs = done.into_inner().expect("no panics holding the results");
-    runs.sort_by_key(|r| (r.spec, r.seed));
+    let packing_cache = PackingCache::default();
+    observer.start(jobs.len() as u64, "runs");
+    let runs = run_jobs(
+        pool,
+        &jobs,
+        |&(i, _)| cost_estimate(&specs[i]),
+        observer,
+        |&(i, seed)| RunResult {
+            spec: i,
+            seed,
+            metrics: run_one(&specs[i], seed, &packing_cache).map_err(|e| e.to_string()),
+        },
+    );
+    observer.finish("");
     Ok(Outcome {
         ladder,
         specs,
@@ -363,10 +341,16 @@ pub fn run_ladder(
     })
 }
 
-fn run_one(spec: &TriaxialSpec, seed: u64) -> Result<Metrics> {
+fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Metrics> {
     let mut spec = spec.clone();
     spec.seed = seed;
-    let outcome = crate::scene::triaxial::run_triaxial(&spec, false).map_err(|e| {
+    let options = RunOptions {
+        observer: &Silent,
+        packings: Some(packings),
+        fidelity: None,
+        check_rate: false,
+    };
+    let outcome = run_triaxial(&spec, &options).map_err(|e| {
         Error::analysis(
             format!(
                 "fidelity run (D/d {:.2}, rate {}/s, seed {seed})",
@@ -376,12 +360,7 @@ fn run_one(spec: &TriaxialSpec, seed: u64) -> Result<Metrics> {
             e.to_string(),
         )
     })?;
-    let curve = reduce(&outcome.record, &ReduceOptions::default())?;
-    let analysis = analyze_curves(&[curve], &PropertyOptions::default())?;
-    let test = analysis
-        .tests
-        .first()
-        .ok_or_else(|| Error::analysis("fidelity run", "the analysis returned no test"))?;
+    let test = &outcome.properties;
     let s = &outcome.summary;
     Ok(Metrics {
         particles: s.particles,
@@ -392,26 +371,6 @@ fn run_one(spec: &TriaxialSpec, seed: u64) -> Result<Metrics> {
         poisson_ratio: poisson_ratio(test),
         inertial_number_max: s.inertial_number_max,
     })
-}
-
-/// The triaxial spec of a scene file (`kind = "triaxial"`) or of a calibration config (its
-/// scene template with the `[fixed]` values applied).
-pub fn load_scene(path: &std::path::Path) -> Result<TriaxialSpec> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let table: toml::Table = crate::calibrate::config::parse_toml(path, &text)?;
-    match (table.get("kind"), table.get("scene")) {
-        (Some(_), _) => crate::scene::triaxial::read_scene(path, &text),
-        (None, Some(_)) => crate::calibrate::config::load(path)?
-            .space
-            .template
-            .resolve(),
-        (None, None) => Err(Error::parse(
-            path,
-            None,
-            None,
-            "neither a triaxial scene (`kind = \"triaxial\"`) nor a calibration config (`scene = ...`)",
-        )),
-    }
 }
 
 #[cfg(test)]
@@ -447,7 +406,8 @@ mod tests {
                 ),
             ],
         );
-        let outcome = run_ladder(&scene, ladder, 2, false).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let outcome = run_ladder(&scene, ladder, 2, &pool, &Silent).unwrap();
         // base, reference (= rate 10/s), damping 0.5: three distinct specs, two seeds each.
         assert_eq!(outcome.specs.len(), 3);
         assert_eq!(outcome.setting_spec, vec![0, 1, 1, 2]);

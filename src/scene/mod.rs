@@ -5,7 +5,7 @@
 
 pub mod free;
 mod output;
-mod toml_error;
+pub(crate) mod toml_error;
 pub mod triaxial;
 
 pub use output::SceneSummary;

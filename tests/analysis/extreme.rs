@@ -6,9 +6,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use triax::analysis::properties::{PropertyOptions, test_properties};
-use triax::analysis::reduce::ReduceOptions;
 use triax::analysis::result::{Analysis, Curve, ModulusMethod, TestResult};
-use triax::analysis::{analyze, analyze_curves};
+use triax::analysis::{AnalysisProfile, analyze, analyze_curves};
 use triax::record::{Channel, Record, Specimen};
 
 const MPA: f64 = 1e6;
@@ -270,12 +269,7 @@ fn a_million_rows_are_analysed() {
         .collect(),
         ..Record::default()
     };
-    let (curves, a) = analyze(
-        &[rec],
-        &ReduceOptions::default(),
-        &PropertyOptions::default(),
-    )
-    .unwrap();
+    let (curves, a) = analyze(&[rec], &AnalysisProfile::default()).unwrap();
     assert!(
         curves[0].axial_strain.len() > 900_000,
         "rows kept: {}",
@@ -313,13 +307,9 @@ fn record_errors_name_the_source() {
         .collect(),
         ..Record::default()
     };
-    let err = analyze(
-        &[rec],
-        &ReduceOptions::default(),
-        &PropertyOptions::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    let err = analyze(&[rec], &AnalysisProfile::default())
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("short.csv") && err.contains("samples"),
         "{err}"

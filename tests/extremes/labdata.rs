@@ -4,10 +4,9 @@
 //! tests at the same confining pressure. Every analysis survives a JSON round trip unchanged,
 //! which no NaN or infinity can (JSON writes both as null).
 
-use triax::analysis::analyze;
-use triax::analysis::properties::PropertyOptions;
 use triax::analysis::reduce::{ReduceOptions, ZeroOffset};
 use triax::analysis::result::{Analysis, ModulusMethod};
+use triax::analysis::{AnalysisProfile, analyze};
 use triax::labdata::synth::{SynthSpec, synth_record, write_load_frame_file};
 use triax::labdata::{ImportOptions, import_bytes};
 use triax::record::Record;
@@ -38,7 +37,11 @@ fn analysis(records: &[Record], raw: bool) -> Analysis {
         },
         ..ReduceOptions::default()
     };
-    let (_, a) = analyze(records, &reduce, &PropertyOptions::default()).unwrap();
+    let profile = AnalysisProfile {
+        reduce,
+        ..AnalysisProfile::default()
+    };
+    let (_, a) = analyze(records, &profile).unwrap();
     let json = serde_json::to_string(&a).unwrap();
     let back: Analysis = serde_json::from_str(&json).unwrap();
     assert_eq!(back, a, "the analysis holds a NaN or an infinity");

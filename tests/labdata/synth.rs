@@ -3,10 +3,8 @@
 //! sync with the generator.
 
 use std::path::Path;
-use triax::analysis::analyze;
-use triax::analysis::properties::PropertyOptions;
-use triax::analysis::reduce::ReduceOptions;
 use triax::analysis::result::ModulusMethod;
+use triax::analysis::{AnalysisProfile, analyze};
 use triax::labdata::synth::{
     PRESETS, SynthSpec, preset, preset_readme, synth_record, write_load_frame_file,
 };
@@ -196,12 +194,7 @@ fn analyze_hydrostone_folder_recovers_the_seed_properties() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
     let records = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
     assert_eq!(records.len(), 4);
-    let (_, analysis) = analyze(
-        &records,
-        &ReduceOptions::default(),
-        &PropertyOptions::default(),
-    )
-    .unwrap();
+    let (_, analysis) = analyze(&records, &AnalysisProfile::default()).unwrap();
     let mc = analysis.envelope.mohr_coulomb.as_ref().unwrap();
     assert!(
         (mc.ucs_pa / (5846.0 * PSI) - 1.0).abs() < 0.01,

@@ -6,7 +6,7 @@
 //! [`genesis::generate_cached`]) -> assembly (materials per layer, walls, bonds) ->
 //! isotropic consolidation -> shearing -> the lab analysis of the simulated curve
 //! ([`crate::analysis::reduce::reduce`] and [`crate::analysis::properties::test_properties`]
-//! with their defaults, exactly what `triax analyze curve.csv` does). [`run_file`] adds the
+//! by the spec's profile, by default what `triax analyze curve.csv` does). [`run_file`] adds the
 //! scene file and the outputs (`curve.csv`, `summary.json`, `monitor.csv`, `packing.txt`,
 //! `vtk/`).
 
@@ -23,9 +23,9 @@ pub mod spec;
 #[cfg(test)]
 pub(crate) mod tests;
 
-use crate::analysis::properties::{PropertyOptions, test_properties};
-use crate::analysis::reduce::{ReduceOptions, reduce};
-use crate::analysis::result::{Modulus, Peak, Poisson};
+use crate::analysis::properties::test_properties;
+use crate::analysis::reduce::reduce;
+use crate::analysis::result::{Curve, Modulus, Peak, Poisson, TestResult};
 use crate::error::{Error, Result};
 use crate::record::Record;
 use genesis::{GenesisInput, GenesisStats, Packing};
@@ -151,6 +151,10 @@ pub struct TriaxialOutcome {
     pub record: Record,
     /// The summary (`summary.json`).
     pub summary: TriaxialSummary,
+    /// The record reduced by the spec's analysis profile.
+    pub curve: Curve,
+    /// The curve's properties by the same profile.
+    pub properties: TestResult,
     /// The packing the test started from (after genesis or import).
     pub packing: Arc<Packing>,
     /// Monitors of the shear stage (`monitor.csv`).
@@ -236,8 +240,8 @@ fn run_here(
         spec.seed
     );
     let record = output::record(spec, &run, &source);
-    let curve = reduce(&record, &ReduceOptions::default())?;
-    let props = test_properties(&curve, &PropertyOptions::default())?;
+    let curve = reduce(&record, &spec.analysis.reduce)?;
+    let props = test_properties(&curve, &spec.analysis.properties)?;
     let peak_sample = run
         .samples
         .iter()
@@ -307,6 +311,8 @@ fn run_here(
     Ok(TriaxialOutcome {
         record,
         summary,
+        curve,
+        properties: props,
         packing,
         run,
     })

@@ -384,6 +384,8 @@ pub struct TriaxialSpec {
     pub numerics: NumericsFile,
     /// Output.
     pub output: OutputFile,
+    /// How the simulated record is reduced and measured (a calibration sets its own).
+    pub analysis: crate::analysis::AnalysisProfile,
 }
 
 /// Mean sphere volume, m^3, for radii (m) drawn uniformly in [r_min, r_max]: (4/3) pi E[r^3]
@@ -569,6 +571,7 @@ impl TriaxialFile {
                 .transpose()?,
             numerics: n.clone(),
             output: self.output.clone(),
+            analysis: Default::default(),
         })
     }
 

@@ -5,6 +5,8 @@
 //! uninterrupted one does; bounds that exclude the target give an honest status; config errors
 //! name the field.
 
+mod profile;
+
 use std::path::{Path, PathBuf};
 use triax::calibrate::config::{self, Calibration};
 use triax::calibrate::outputs::Summary;
@@ -13,10 +15,11 @@ use triax::calibrate::surrogate::Surrogate;
 use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{Method, Options, Outcome, Stop, TriaxialModel, calibrate};
 use triax::labdata::synth::write_preset;
+use triax::progress::Silent;
 use triax::scene::triaxial::spec::TriaxialFile;
 
 /// Table 4.2 hydrostone micro-properties: the starting point of every calibration here.
-const SCENE: &str = include_str!("fixtures/table_4_2_hydrostone.toml");
+const SCENE: &str = include_str!("../fixtures/table_4_2_hydrostone.toml");
 
 /// Strengths, friction and both stiffnesses free; peaks and E are targets.
 const CONFIG: &str = r#"
@@ -61,15 +64,21 @@ fn setup(name: &str, config: &str) -> PathBuf {
     dir
 }
 
+/// A pool of `workers` threads (0: all cores).
+fn pool(workers: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .unwrap()
+}
+
 fn run(dir: &Path, cal: &Calibration, out: &str, resume: bool, workers: usize) -> Outcome {
     let lab = lab_targets(cal).unwrap();
     let opts = Options {
         out_dir: dir.join(out),
         resume,
-        workers,
-        progress: false,
     };
-    calibrate(cal, &lab, &Surrogate, &opts).unwrap()
+    calibrate(cal, &lab, &Surrogate, &opts, &pool(workers), &Silent).unwrap()
 }
 
 fn summary(dir: &Path, out: &str) -> Summary {
@@ -320,10 +329,8 @@ fn budget_smaller_than_one_evaluation_is_a_parameter_error() {
     let opts = Options {
         out_dir: dir.join("out"),
         resume: false,
-        workers: 1,
-        progress: false,
     };
-    let err = calibrate(&cal, &lab, &Surrogate, &opts)
+    let err = calibrate(&cal, &lab, &Surrogate, &opts, &pool(1), &Silent)
         .unwrap_err()
         .to_string();
     assert!(err.contains("budget.dem_runs"), "{err}");

@@ -1,0 +1,416 @@
+//! The physics-informed loop. The scaling relations of the linear + parallel-bond model
+//! (reference dem.md 3.4) fix two directions of the search without extra runs:
+//! - peaks are homogeneous of degree one in (bond strengths, sigma3), so scaling every free
+//!   strength by `exp(t)` changes sigma1 at fixed sigma3 by `d sigma1/dt = sigma1 - n sigma3`
+//!   (Euler's relation, n the slope of the simulated envelope);
+//! - E is linear in the stiffnesses at fixed ratios, so `d ln E/d ln(stiffness level) = 1`,
+//!   and the peaks do not depend on it.
+//!
+//! Only the shape coordinates (strength ratios, friction, kn/ks, ...) need finite
+//! differences, one evaluation each. The loop then takes Levenberg-Marquardt steps,
+//! updating the Jacobian with Broyden's rank-one formula after every evaluation;
+//! a coordinate pushed against a bound is frozen and the step re-solved without it.
+//! The free stiffnesses move together (their ratios stay at the template's values).
+
+mod layout;
+
+use super::Stop;
+use super::evaluate::{Evaluation, Evaluator, Refusal};
+use super::params::ParamSpace;
+use super::targets::LabTargets;
+use crate::error::Result;
+use layout::{Coord, Layout};
+use nalgebra::{DMatrix, DVector};
+
+/// Largest step of any coordinate in one iteration (a log step of 0.5 is a factor 1.65).
+const MAX_STEP: f64 = 0.5;
+/// Marquardt damping (relative to the diagonal of J^T J): start, smallest, and the value
+/// beyond which the loop gives up (the step has shrunk to nothing).
+const DAMPING_START: f64 = 1e-2;
+const DAMPING_MIN: f64 = 1e-6;
+const DAMPING_MAX: f64 = 1e4;
+/// The loop stalls after this many evaluations in a row that lower the best score by less
+/// than [`STALL_IMPROVEMENT`] (relative).
+const STALL_EVALUATIONS: usize = 4;
+const STALL_IMPROVEMENT: f64 = 0.01;
+/// Peak error above which the loop rescales the strength level before any finite difference.
+const LEVEL_FIRST_ABOVE: f64 = 0.1;
+/// Factor the damping grows by after a worse step and shrinks by after a better one.
+const DAMPING_FACTOR: f64 = 10.0;
+
+/// What the physics columns need to know about the residual layout.
+struct Rows<'a> {
+    lab_peaks: &'a [f64],
+    sigma3: &'a [f64],
+    /// Row and weight of the E residual, when E is a target.
+    youngs_modulus: Option<(usize, f64)>,
+}
+
+/// Sets the physics columns of the Jacobian from an evaluation.
+fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix<f64>) {
+    let slope = envelope_slope(e);
+    for (c, coord) in layout.coords.iter().enumerate() {
+        match coord {
+            Coord::StrengthLevel => {
+                for (i, (&lab, &s3)) in rows.lab_peaks.iter().zip(rows.sigma3).enumerate() {
+                    j[(i, c)] = (e.response.peaks_pa[i] - slope * s3) / lab;
+                }
+            }
+            Coord::StiffnessLevel => {
+                if let Some((row, w)) = rows.youngs_modulus {
+                    // residual w (E/E_lab - 1) with E linear in the level: derivative w E/E_lab.
+                    j[(row, c)] = e.residuals[row] + w;
+                }
+            }
+            Coord::StrengthRatio(_) | Coord::Shape(_) => {}
+        }
+    }
+}
+
+/// The change of ln(strength level) that best fits the lab peaks by homogeneity: with the
+/// simulated envelope's slope `n`, scaling the strengths by `lambda` moves each simulated
+/// peak to `lambda (sigma1 - n sigma3) + n sigma3`; `lambda` minimises the squared relative
+/// errors (a linear least-squares problem). Zero when the peaks give no usable answer.
+fn strength_level_step(lab_peaks: &[f64], sigma3: &[f64], peaks: &[f64], n: f64) -> f64 {
+    let (mut aa, mut ab) = (0.0, 0.0);
+    for ((&lab, &s3), &peak) in lab_peaks.iter().zip(sigma3).zip(peaks) {
+        let (a, b) = ((peak - n * s3) / lab, n * s3 / lab);
+        aa += a * a;
+        ab += a * (1.0 - b);
+    }
+    let lambda = ab / aa;
+    if aa > 0.0 && lambda > 0.0 && lambda.is_finite() {
+        lambda.ln()
+    } else {
+        0.0
+    }
+}
+
+/// The slope n of the simulated Mohr-Coulomb envelope (1 when there is none).
+fn envelope_slope(e: &Evaluation) -> f64 {
+    e.analysis
+        .envelope
+        .mohr_coulomb
+        .as_ref()
+        .map_or(1.0, |mc| mc.n)
+}
+
+/// The Levenberg-Marquardt step over the free coordinates (`frozen` ones stay), with no
+/// coordinate moving more than [`MAX_STEP`].
+fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], damping: f64) -> Vec<f64> {
+    let cols: Vec<usize> = (0..j.ncols()).filter(|&c| !frozen[c]).collect();
+    let mut d = vec![0.0; j.ncols()];
+    if cols.is_empty() {
+        return d;
+    }
+    let sub = DMatrix::from_fn(j.nrows(), cols.len(), |i, k| j[(i, cols[k])]);
+    let rv = DVector::from_column_slice(r);
+    let mut a = sub.transpose() * &sub;
+    let scale = (0..a.nrows())
+        .map(|i| a[(i, i)])
+        .fold(0.0f64, f64::max)
+        .max(1e-30);
+    for i in 0..a.nrows() {
+        a[(i, i)] += damping * a[(i, i)].max(1e-12 * scale);
+    }
+    let b = -(sub.transpose() * rv);
+    let Some(sol) = a.lu().solve(&b) else {
+        return d;
+    };
+    let largest = sol.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let shrink = if largest > MAX_STEP {
+        MAX_STEP / largest
+    } else {
+        1.0
+    };
+    for (k, &c) in cols.iter().enumerate() {
+        d[c] = sol[k] * shrink;
+    }
+    d
+}
+
+/// Broyden's rank-one update of the Jacobian after a step `dx` that changed the residuals by `dr`.
+fn broyden(j: &mut DMatrix<f64>, dx: &[f64], dr: &[f64]) {
+    let norm2: f64 = dx.iter().map(|x| x * x).sum();
+    if norm2 == 0.0 {
+        return;
+    }
+    let dxv = DVector::from_column_slice(dx);
+    let y = DVector::from_column_slice(dr) - &*j * &dxv;
+    *j += y * dxv.transpose() / norm2;
+}
+
+/// Runs the physics-informed loop from the template's values.
+pub fn run(
+    ev: &Evaluator,
+    space: &ParamSpace,
+    lab: &LabTargets,
+    youngs_weight: f64,
+    tolerance: f64,
+) -> Result<Stop> {
+    let v0 = space.initial()?;
+    let layout = Layout::new(space, v0.clone(), youngs_weight > 0.0);
+    let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
+    let sigma3: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
+    let rows = Rows {
+        lab_peaks: &lab_peaks,
+        sigma3: &sigma3,
+        youngs_modulus: (youngs_weight > 0.0).then_some((lab_peaks.len(), youngs_weight)),
+    };
+    let best = match ev.evaluate(&v0) {
+        Ok(e) => e,
+        Err(refusal) => return super::first_evaluation_refused(refusal),
+    };
+    let mut search = Search {
+        ev,
+        space,
+        x: layout.to_coords(space, &best.values),
+        layout,
+        rows,
+        tolerance,
+        best,
+    };
+    if search.best.score <= tolerance {
+        return Ok(Stop::Converged);
+    }
+    if let Some(stop) = search.strength_level_first()? {
+        return Ok(stop);
+    }
+    let m = search.layout.coords.len();
+    let mut jac = DMatrix::zeros(search.best.residuals.len(), m);
+    physics_columns(&search.layout, &search.rows, &search.best, &mut jac);
+    if let Some(stop) = search.finite_differences(&mut jac)? {
+        return Ok(stop);
+    }
+    search.quasi_newton(jac)
+}
+
+/// Evaluates `values`: the evaluation, or the stop a refusal means (`on_budget` when the
+/// budget ran out; a failed run is an error).
+fn evaluate_or_stop(
+    ev: &Evaluator,
+    values: &[f64],
+    on_budget: Stop,
+) -> Result<std::result::Result<Evaluation, Stop>> {
+    match ev.evaluate(values) {
+        Ok(e) => Ok(Ok(e)),
+        Err(Refusal::Budget) => Ok(Err(on_budget)),
+        Err(Refusal::Failed(err)) => Err(err),
+    }
+}
+
+/// The loop's state: the best evaluation so far and its coordinates.
+struct Search<'a> {
+    ev: &'a Evaluator<'a>,
+    space: &'a ParamSpace,
+    layout: Layout,
+    rows: Rows<'a>,
+    tolerance: f64,
+    best: Evaluation,
+    x: Vec<f64>,
+}
+
+impl Search<'_> {
+    /// The largest peak error of an evaluation.
+    fn peak_error(&self, e: &Evaluation) -> f64 {
+        e.residuals[..self.rows.lab_peaks.len()]
+            .iter()
+            .fold(0.0f64, |m, r| m.max(r.abs()))
+    }
+
+    /// The strength level first when the peaks are far off: homogeneity gives it in closed
+    /// form, so the finite differences of the shape coordinates are taken near the right level
+    /// instead of where the response is far from linear. Judged on the peaks alone: other
+    /// targets (E, nu) may dominate the score. `Some` when the loop stops here.
+    fn strength_level_first(&mut self) -> Result<Option<Stop>> {
+        let level = self
+            .layout
+            .coords
+            .iter()
+            .position(|c| *c == Coord::StrengthLevel);
+        let Some(c) = level.filter(|_| self.peak_error(&self.best) > LEVEL_FIRST_ABOVE) else {
+            return Ok(None);
+        };
+        let mut probe = self.x.clone();
+        let slope = envelope_slope(&self.best);
+        let rows = &self.rows;
+        probe[c] += strength_level_step(
+            rows.lab_peaks,
+            rows.sigma3,
+            &self.best.response.peaks_pa,
+            slope,
+        );
+        let values = self.layout.to_values(self.space, &probe);
+        let e = match evaluate_or_stop(self.ev, &values, Stop::BudgetExhausted)? {
+            Ok(e) => e,
+            Err(stop) => return Ok(Some(stop)),
+        };
+        if self.peak_error(&e) < self.peak_error(&self.best) {
+            self.x = self.layout.to_coords(self.space, &e.values);
+            self.best = e;
+        }
+        Ok((self.best.score <= self.tolerance).then_some(Stop::Converged))
+    }
+
+    /// One finite-difference evaluation per shape coordinate, into the Jacobian's columns.
+    /// `Some` when the loop stops here.
+    fn finite_differences(&self, jac: &mut DMatrix<f64>) -> Result<Option<Stop>> {
+        let (layout, space, x) = (&self.layout, self.space, &self.x);
+        for c in 0..layout.coords.len() {
+            if matches!(
+                layout.coords[c],
+                Coord::StrengthLevel | Coord::StiffnessLevel
+            ) {
+                continue;
+            }
+            let h = layout.fd_step(space, c);
+            let mut probe = x.clone();
+            probe[c] += h;
+            let mut values = layout.to_values(space, &probe);
+            if layout.to_coords(space, &values)[c] == x[c] {
+                probe[c] = x[c] - h;
+                values = layout.to_values(space, &probe);
+            }
+            let moved = layout.to_coords(space, &values)[c] - x[c];
+            let e = match evaluate_or_stop(self.ev, &values, Stop::BudgetExhausted)? {
+                Ok(e) => e,
+                Err(stop) => return Ok(Some(stop)),
+            };
+            if e.score <= self.tolerance {
+                return Ok(Some(Stop::Converged));
+            }
+            if moved != 0.0 {
+                for i in 0..jac.nrows() {
+                    jac[(i, c)] = (e.residuals[i] - self.best.residuals[i]) / moved;
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// The step of one iteration: coordinates the step pushes out of their bounds are frozen
+    /// and the step re-solved without them. Returns the step and whether any was frozen.
+    fn bounded_step(&self, jac: &DMatrix<f64>, damping: f64) -> (Vec<f64>, bool) {
+        let (layout, space, x) = (&self.layout, self.space, &self.x);
+        let m = layout.coords.len();
+        let mut frozen = vec![false; m];
+        let mut d = step(jac, &self.best.residuals, &frozen, damping);
+        let clamped = layout.to_coords(space, &layout.to_values(space, &add(x, &d)));
+        let mut pushed = false;
+        for c in 0..m {
+            if (clamped[c] - (x[c] + d[c])).abs() > 1e-12 && (clamped[c] - x[c]).abs() < 1e-12 {
+                frozen[c] = true;
+                pushed = true;
+            }
+        }
+        if pushed {
+            d = step(jac, &self.best.residuals, &frozen, damping);
+        }
+        (d, pushed)
+    }
+
+    /// Levenberg-Marquardt steps with Broyden updates until convergence, a stall or the budget.
+    fn quasi_newton(mut self, mut jac: DMatrix<f64>) -> Result<Stop> {
+        let mut damping = DAMPING_START;
+        let (mut progress_mark, mut stale) = (self.best.score, 0);
+        loop {
+            if self.best.score <= self.tolerance {
+                return Ok(Stop::Converged);
+            }
+            let (d, pushed) = self.bounded_step(&jac, damping);
+            let values = self.layout.to_values(self.space, &add(&self.x, &d));
+            let x_try = self.layout.to_coords(self.space, &values);
+            let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
+            if dx.iter().all(|v| v.abs() < 1e-12)
+                || damping > DAMPING_MAX
+                || stale >= STALL_EVALUATIONS
+            {
+                return Ok(blocked_or(pushed, Stop::Stalled));
+            }
+            let on_budget = blocked_or(pushed, Stop::BudgetExhausted);
+            let e = match evaluate_or_stop(self.ev, &values, on_budget)? {
+                Ok(e) => e,
+                Err(stop) => return Ok(stop),
+            };
+            let dr: Vec<f64> = e
+                .residuals
+                .iter()
+                .zip(&self.best.residuals)
+                .map(|(a, b)| a - b)
+                .collect();
+            broyden(&mut jac, &dx, &dr);
+            if e.score < self.best.score {
+                physics_columns(&self.layout, &self.rows, &e, &mut jac);
+                self.best = e;
+                self.x = x_try;
+                damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);
+            } else {
+                damping *= DAMPING_FACTOR;
+            }
+            if self.best.score < progress_mark * (1.0 - STALL_IMPROVEMENT) {
+                progress_mark = self.best.score;
+                stale = 0;
+            } else {
+                stale += 1;
+            }
+        }
+    }
+}
+
+/// Why the loop stopped short: a bound the step pushed against, or `other`.
+fn blocked_or(pushed: bool, other: Stop) -> Stop {
+    if pushed {
+        Stop::UnreachableWithinBounds
+    } else {
+        other
+    }
+}
+
+fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + y).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn broyden_update_satisfies_the_secant_condition() {
+        let mut j = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
+        let (dx, dr) = ([0.3, -0.1], [0.5, 0.7]);
+        broyden(&mut j, &dx, &dr);
+        let got = &j * DVector::from_column_slice(&dx);
+        assert!((got[0] - dr[0]).abs() < 1e-12 && (got[1] - dr[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn strength_level_step_is_exact_for_a_linear_envelope() {
+        // Simulated peaks 30 MPa + 3 sigma3, lab peaks 45 MPa + 3 sigma3: scaling the strengths
+        // by 1.5 scales the intercept only, so the step is ln 1.5 to rounding.
+        let sigma3 = [2e6, 3.5e6, 5e6, 7e6];
+        let sim: Vec<f64> = sigma3.iter().map(|s| 30e6 + 3.0 * s).collect();
+        let lab: Vec<f64> = sigma3.iter().map(|s| 45e6 + 3.0 * s).collect();
+        let t = strength_level_step(&lab, &sigma3, &sim, 3.0);
+        assert!((t - 1.5f64.ln()).abs() < 1e-12, "{t}");
+        // No information (every simulated peak equal to n sigma3): no step.
+        let flat: Vec<f64> = sigma3.iter().map(|s| 3.0 * s).collect();
+        assert_eq!(strength_level_step(&lab, &sigma3, &flat, 3.0), 0.0);
+    }
+
+    #[test]
+    fn step_solves_a_linear_problem_and_respects_frozen_coordinates() {
+        // r + J d = 0 with J = diag(2, 4), r = (-0.2, 0.4): d = (0.1, -0.1), up to the
+        // relative damping 1e-6 (the smallest the loop uses).
+        let j = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
+        let d = step(&j, &[-0.2, 0.4], &[false, false], DAMPING_MIN);
+        assert!(
+            (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6,
+            "{d:?}"
+        );
+        let d = step(&j, &[-0.2, 0.4], &[false, true], DAMPING_MIN);
+        assert_eq!(d[1], 0.0);
+        // A huge residual is capped at MAX_STEP.
+        let d = step(&j, &[-200.0, 0.0], &[false, false], DAMPING_MIN);
+        assert!((d[0] - MAX_STEP).abs() < 1e-12, "{d:?}");
+    }
+}
