@@ -5,6 +5,7 @@
 
 pub mod brittleness;
 pub mod envelope;
+pub mod membrane;
 pub mod profile;
 pub mod properties;
 pub mod reduce;

@@ -2,6 +2,10 @@
 //! offset at the start of deviatoric loading, strain measure, area and membrane corrections.
 //! Every step applied is written into [`Curve::corrections`]. Formulas: `docs/analysis.md`.
 
+pub use crate::analysis::membrane::{
+    MembraneCorrection, membrane_correction_pa, seed_eq15_membrane_correction_pa,
+};
+
 use crate::analysis::result::Curve;
 use crate::record::{Channel, Record};
 use crate::{Error, Result};
@@ -29,21 +33,6 @@ pub enum AreaCorrection {
     RightCylinder,
     /// Drained: A = A0 (1 - ev) / (1 - ea) (ASTM D7181, BS 1377-8); needs volumetric strain.
     Drained,
-}
-
-/// Membrane correction subtracted from the deviator stress.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MembraneCorrection {
-    /// BS 1377-8 / ASTM D4767: dq = 4 Em tm ea / D.
-    Astm {
-        /// Membrane Young's modulus Em, Pa (about 1.4e6 Pa for latex).
-        modulus_pa: f64,
-        /// Membrane thickness tm, m; `None` takes the specimen's.
-        thickness_m: Option<f64>,
-    },
-    /// The seed report's eq. 15: dq = (0.038/D - 0.0017 ea^2 + 0.1295 |ea| + 0.0517) kPa with
-    /// D in m and ea in percent (BS 1377-8 chart units; see `docs/analysis.md`).
-    SeedEq15,
 }
 
 /// Where the zero of strain and deviator is taken.
@@ -78,25 +67,14 @@ pub struct ReduceOptions {
 /// Fraction of the deviator range that marks the start of deviatoric loading.
 const LOADING_START_FRACTION: f64 = 0.02;
 
+/// A channel of the selected rows, if the record has it.
+type Take<'a> = dyn Fn(Channel) -> Option<Vec<f64>> + 'a;
+
 /// Reduces one record to its shear-stage stress-strain curve.
 pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
     let ctx = format!("reduce {}", record.source);
     let mut notes = Vec::new();
-    let n = record.len();
-    for (c, v) in &record.channels {
-        if v.len() != n {
-            return Err(Error::analysis(
-                &ctx,
-                format!("channel {c} has {} samples, others {n}", v.len()),
-            ));
-        }
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(Error::analysis(
-                &ctx,
-                format!("channel {c}, sample {i}: non-finite value {}", v[i]),
-            ));
-        }
-    }
+    check_channels(record, &ctx)?;
     let rows = select_stage(record, opts.stage, &mut notes, &ctx)?;
     if rows.len() < 2 {
         return Err(Error::analysis(
@@ -113,74 +91,19 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
     let l0 = record.specimen.height_m;
 
     let mut q: Vec<f64> = deviator(&take, d0, &mut notes, &ctx)?;
-    let mut ea: Vec<f64> = match (take(Channel::AxialStrain), take(Channel::AxialDisplacement)) {
-        (Some(e), _) => e,
-        (None, Some(d)) => {
-            let l0 = positive(l0, "height_m", &ctx)?;
-            notes.push(format!(
-                "axial strain = axial displacement / L0 (L0 = {l0} m)"
-            ));
-            d.iter().map(|x| x / l0).collect()
-        }
-        _ => {
-            return Err(Error::analysis(
-                &ctx,
-                "no axial_strain or axial_displacement channel",
-            ));
-        }
-    };
-    let mut er: Option<Vec<f64>> = match (
-        take(Channel::RadialStrain),
-        take(Channel::RadialDisplacement),
-    ) {
-        (Some(e), _) => Some(e),
-        (None, Some(d)) => {
-            let r0 = positive(d0, "diameter_m", &ctx)? / 2.0;
-            notes.push(format!(
-                "radial strain = radial displacement / (D0/2) (D0/2 = {r0} m)"
-            ));
-            Some(d.iter().map(|x| x / r0).collect())
-        }
-        _ => None,
-    };
-    let mut ev: Option<Vec<f64>> = match (take(Channel::VolumeChange), &er) {
-        (Some(dv), _) => {
-            let v0 = std::f64::consts::PI / 4.0
-                * positive(d0, "diameter_m", &ctx)?.powi(2)
-                * positive(l0, "height_m", &ctx)?;
-            notes.push(format!(
-                "volumetric strain = volume change / V0 (V0 = {v0:e} m^3)"
-            ));
-            Some(dv.iter().map(|x| x / v0).collect())
-        }
-        (None, Some(er)) => Some(ea.iter().zip(er).map(|(a, r)| a + 2.0 * r).collect()),
-        (None, None) => None,
-    };
+    let mut ea: Vec<f64> = axial_strain(&take, l0, &mut notes, &ctx)?;
+    let mut er: Option<Vec<f64>> = radial_strain(&take, d0, &mut notes, &ctx)?;
+    let mut ev: Option<Vec<f64>> = volumetric_strain(&take, (d0, l0), &ea, &er, &mut notes, &ctx)?;
     let sigma3 = confining(record, &take, &q, &mut notes);
     let start = zero_index(&q, opts.zero, &ctx)?;
     if let Some(start) = start {
-        notes.push(match opts.zero {
-            ZeroOffset::Index(_) => format!("zero offset at sample {start} (user choice)"),
-            _ => format!(
-                "zero offset at sample {start}: start of deviatoric loading (first rise above {} % of the deviator range)",
-                LOADING_START_FRACTION * 100.0
-            ),
-        });
-        // The deviator's zero is the median before loading, not the start sample alone:
-        // that sample is the last minimum, so on a noisy record it is a noise extreme.
-        let shift = |v: &mut Vec<f64>, v0: f64| {
-            v.drain(..start);
-            v.iter_mut().for_each(|x| *x -= v0);
-        };
-        let q0 = median(&q[..=start]);
-        shift(&mut q, q0);
-        for v in [Some(&mut ea), er.as_mut(), ev.as_mut()]
-            .into_iter()
-            .flatten()
-        {
-            let v0 = v[start];
-            shift(v, v0);
-        }
+        zero_at(
+            start,
+            opts.zero,
+            &mut q,
+            [Some(&mut ea), er.as_mut(), ev.as_mut()],
+            &mut notes,
+        );
     }
 
     if opts.strain == StrainMeasure::True {
@@ -210,6 +133,126 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
         provenance: record.provenance.clone(),
         warnings: record.warnings.clone(),
     })
+}
+
+/// Every channel has one finite value per sample.
+fn check_channels(record: &Record, ctx: &str) -> Result<()> {
+    let n = record.len();
+    for (c, v) in &record.channels {
+        if v.len() != n {
+            return Err(Error::analysis(
+                ctx,
+                format!("channel {c} has {} samples, others {n}", v.len()),
+            ));
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(Error::analysis(
+                ctx,
+                format!("channel {c}, sample {i}: non-finite value {}", v[i]),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The axial strain: the channel, or the axial displacement over L0.
+fn axial_strain(
+    take: &Take,
+    l0: Option<f64>,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<Vec<f64>> {
+    match (take(Channel::AxialStrain), take(Channel::AxialDisplacement)) {
+        (Some(e), _) => Ok(e),
+        (None, Some(d)) => {
+            let l0 = positive(l0, "height_m", ctx)?;
+            notes.push(format!(
+                "axial strain = axial displacement / L0 (L0 = {l0} m)"
+            ));
+            Ok(d.iter().map(|x| x / l0).collect())
+        }
+        _ => Err(Error::analysis(
+            ctx,
+            "no axial_strain or axial_displacement channel",
+        )),
+    }
+}
+
+/// The radial strain: the channel, the radial displacement over D0/2, or none.
+fn radial_strain(
+    take: &Take,
+    d0: Option<f64>,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<Option<Vec<f64>>> {
+    match (
+        take(Channel::RadialStrain),
+        take(Channel::RadialDisplacement),
+    ) {
+        (Some(e), _) => Ok(Some(e)),
+        (None, Some(d)) => {
+            let r0 = positive(d0, "diameter_m", ctx)? / 2.0;
+            notes.push(format!(
+                "radial strain = radial displacement / (D0/2) (D0/2 = {r0} m)"
+            ));
+            Ok(Some(d.iter().map(|x| x / r0).collect()))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The volumetric strain: volume change over V0 (specimen `(D0, L0)`), ea + 2 er, or none.
+fn volumetric_strain(
+    take: &Take,
+    (d0, l0): (Option<f64>, Option<f64>),
+    ea: &[f64],
+    er: &Option<Vec<f64>>,
+    notes: &mut Vec<String>,
+    ctx: &str,
+) -> Result<Option<Vec<f64>>> {
+    Ok(match (take(Channel::VolumeChange), er) {
+        (Some(dv), _) => {
+            let v0 = std::f64::consts::PI / 4.0
+                * positive(d0, "diameter_m", ctx)?.powi(2)
+                * positive(l0, "height_m", ctx)?;
+            notes.push(format!(
+                "volumetric strain = volume change / V0 (V0 = {v0:e} m^3)"
+            ));
+            Some(dv.iter().map(|x| x / v0).collect())
+        }
+        (None, Some(er)) => Some(ea.iter().zip(er).map(|(a, r)| a + 2.0 * r).collect()),
+        (None, None) => None,
+    })
+}
+
+/// Drops the samples before `start` and takes the zero there: the strains' values at
+/// `start`, the deviator's median up to it.
+fn zero_at(
+    start: usize,
+    zero: ZeroOffset,
+    q: &mut Vec<f64>,
+    strains: [Option<&mut Vec<f64>>; 3],
+    notes: &mut Vec<String>,
+) {
+    notes.push(match zero {
+        ZeroOffset::Index(_) => format!("zero offset at sample {start} (user choice)"),
+        _ => format!(
+            "zero offset at sample {start}: start of deviatoric loading (first rise above {} % of the deviator range)",
+            LOADING_START_FRACTION * 100.0
+        ),
+    });
+    // The deviator's zero is the median before loading, not the start sample alone:
+    // that sample is the last minimum, so on a noisy record it is a noise extreme.
+    let shift = |v: &mut Vec<f64>, v0: f64| {
+        v.drain(..start);
+        v.iter_mut().for_each(|x| *x -= v0);
+    };
+    let q0 = median(&q[..=start]);
+    shift(q, q0);
+    for v in strains.into_iter().flatten() {
+        let v0 = v[start];
+        shift(v, v0);
+    }
 }
 
 /// A positive finite specimen dimension, or an error naming it.
@@ -436,39 +479,6 @@ fn apply_area(
     Ok(())
 }
 
-/// The membrane correction dq at axial strain `ea` (fraction), Pa.
-pub fn membrane_correction_pa(
-    m: MembraneCorrection,
-    diameter_m: f64,
-    thickness_m: f64,
-    ea: f64,
-) -> f64 {
-    match m {
-        MembraneCorrection::Astm { modulus_pa, .. } => {
-            4.0 * modulus_pa * thickness_m * ea / diameter_m
-        }
-        MembraneCorrection::SeedEq15 => seed_eq15_membrane_correction_pa(diameter_m, ea),
-    }
-}
-
-/// Membrane correction stress sigma_bp of the source study's eq. 15, Pa: the same number
-/// corrects a lab curve and loads a simulated membrane.
-///
-/// The study writes `sigma_bp = 0.038/D - 0.0017 eps^2 + 0.1295 |eps| + 0.0517` with D the
-/// mean specimen diameter in metres, after BS 1377-8 (1990). It states no units for sigma_bp
-/// or eps; the BS 1377-8 correction chart it follows gives kPa against axial strain in
-/// percent, and that is how triax reads it: `axial_strain` (a fraction) is converted to
-/// percent and the result from kPa to Pa. Never negative: a membrane does not pull the
-/// specimen outward. For a 1 in specimen at 1 % strain this is about 1.7 kPa (0.25 psi),
-/// under 0.1 % of a 300 psi confinement.
-pub fn seed_eq15_membrane_correction_pa(diameter_m: f64, axial_strain: f64) -> f64 {
-    let eps_percent = 100.0 * axial_strain;
-    let kpa = 0.038 / diameter_m - 0.0017 * eps_percent * eps_percent
-        + 0.1295 * eps_percent.abs()
-        + 0.0517;
-    1e3 * kpa.max(0.0)
-}
-
 /// Subtracts the membrane correction from q.
 fn apply_membrane(
     q: &mut [f64],
@@ -526,27 +536,6 @@ fn to_true_strain(v: &mut [f64], ctx: &str) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn seed_eq_15_by_hand() {
-        // D = 0.0254 m, eps = 3 % (where a missing square or a strain left as a fraction
-        // changes the number): 0.038/0.0254 - 0.0017 * 9 + 0.1295 * 3 + 0.0517 kPa.
-        let expected = 1e3 * (0.038 / 0.0254 - 0.0017 * 9.0 + 0.1295 * 3.0 + 0.0517);
-        let got = seed_eq15_membrane_correction_pa(0.0254, 0.03);
-        assert!((got - expected).abs() < 1e-9, "{got} against {expected}");
-        // Symmetric in the sign of strain.
-        assert_eq!(
-            seed_eq15_membrane_correction_pa(0.0254, -0.03),
-            seed_eq15_membrane_correction_pa(0.0254, 0.03)
-        );
-        // At 100 % strain the quadratic is negative (-17 + 12.95 + 0.05 + 1.5 kPa): clamped.
-        assert_eq!(seed_eq15_membrane_correction_pa(0.0254, 1.0), 0.0);
-        // Through the reduction's correction type, the same number.
-        assert_eq!(
-            membrane_correction_pa(MembraneCorrection::SeedEq15, 0.0254, 0.0, 0.03),
-            got
-        );
-    }
 
     #[test]
     fn auto_zero_is_the_last_minimum_before_the_rise() {
