@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 /// Reduction and property options together. The default is the rock default (ASTM D7012:
 /// engineering strain, initial area, no membrane correction, auto zero, auto stage; the
 /// standard modulus windows, no tensile strength).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(try_from = "AnalysisFile")]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(try_from = "AnalysisFile", into = "AnalysisFile")]
 pub struct AnalysisProfile {
     /// How a record becomes a stress-strain curve.
     pub reduce: ReduceOptions,
@@ -41,6 +41,9 @@ pub struct AnalysisFile {
     /// Zero of strain and deviator at this sample of the analysed stage (0-based) instead of
     /// the auto-detected start of deviatoric loading.
     pub zero_at: Option<usize>,
+    /// No zero offset at all: strains and deviator as recorded (`zero_at` must be unset).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub no_zero: bool,
     /// Stage to analyse (value of the stage channel); default: the largest deviator rise.
     pub stage: Option<i64>,
     /// User window of the `window` modulus method, fractions of peak `LOW:HIGH`.
@@ -66,12 +69,22 @@ impl AnalysisFile {
             .as_ref()
             .map(|q| q.si(&name("tensile_strength"), Dimension::Pressure))
             .transpose()?;
+        let zero = match (self.no_zero, self.zero_at) {
+            (false, at) => at.map_or(ZeroOffset::Auto, ZeroOffset::Index),
+            (true, None) => ZeroOffset::None,
+            (true, Some(_)) => {
+                return Err(Error::parameter(
+                    name("no_zero"),
+                    "excludes a zero sample (`zero_at`)",
+                ));
+            }
+        };
         Ok(AnalysisProfile {
             reduce: ReduceOptions {
                 strain: self.strain,
                 area: self.area,
                 membrane,
-                zero: self.zero_at.map_or(ZeroOffset::Auto, ZeroOffset::Index),
+                zero,
                 stage: self.stage,
             },
             properties: PropertyOptions {
@@ -87,6 +100,40 @@ impl TryFrom<AnalysisFile> for AnalysisProfile {
 
     fn try_from(file: AnalysisFile) -> Result<AnalysisProfile> {
         file.resolve(&|key| format!("analysis.{key}"))
+    }
+}
+
+impl From<AnalysisProfile> for AnalysisFile {
+    /// The written form of a profile, SI values with their units: it resolves to the same
+    /// profile.
+    fn from(p: AnalysisProfile) -> AnalysisFile {
+        let membrane = match p.reduce.membrane {
+            None => "none".to_string(),
+            Some(MembraneCorrection::SeedEq15) => "seed-eq15".to_string(),
+            Some(MembraneCorrection::Astm {
+                modulus_pa,
+                thickness_m,
+            }) => match thickness_m {
+                Some(t) => format!("astm:{modulus_pa:e} Pa:{t:e} m"),
+                None => format!("astm:{modulus_pa:e} Pa"),
+            },
+        };
+        AnalysisFile {
+            strain: p.reduce.strain,
+            area: p.reduce.area,
+            membrane: Some(membrane),
+            zero_at: match p.reduce.zero {
+                ZeroOffset::Index(i) => Some(i),
+                ZeroOffset::Auto | ZeroOffset::None => None,
+            },
+            no_zero: p.reduce.zero == ZeroOffset::None,
+            stage: p.reduce.stage,
+            window: p
+                .properties
+                .modulus_window
+                .map(|(low, high)| format!("{low:e}:{high:e}")),
+            tensile_strength: p.properties.tensile_strength_pa.map(QuantityValue::Si),
+        }
     }
 }
 
@@ -172,6 +219,23 @@ mod tests {
             panic!("{:?}", p.reduce.membrane);
         };
         assert!((modulus_pa - 1.4e6).abs() < 1e-6 && (t - 3e-4).abs() < 1e-12);
+        // The written form of a profile resolves to the same profile.
+        let back: AnalysisProfile = toml::from_str(&toml::to_string(&p).unwrap()).unwrap();
+        assert_eq!(back, p);
+        let raw = AnalysisProfile {
+            reduce: ReduceOptions {
+                zero: ZeroOffset::None,
+                membrane: Some(MembraneCorrection::SeedEq15),
+                ..ReduceOptions::default()
+            },
+            ..AnalysisProfile::default()
+        };
+        let text = toml::to_string(&raw).unwrap();
+        assert_eq!(
+            toml::from_str::<AnalysisProfile>(&text).unwrap(),
+            raw,
+            "{text}"
+        );
         let err = toml::from_str::<AnalysisProfile>("membrane = \"rubber\"")
             .unwrap_err()
             .to_string();

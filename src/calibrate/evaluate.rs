@@ -7,10 +7,10 @@ use super::config::Calibration;
 use super::model::TriaxialModel;
 use super::runlog::{RunEntry, RunKey, RunLog};
 use super::targets::{LabTargets, Response, response_at};
-use crate::analysis::analyze_tests;
 use crate::analysis::properties::test_properties;
 use crate::analysis::result::{Analysis, Curve, TestResult};
 use crate::analysis::select::{poisson_ratio, youngs_modulus};
+use crate::analysis::{AnalysisProfile, analyze_tests};
 use crate::error::{Error, Result};
 use crate::progress::{Observer, Silent};
 use crate::scene::triaxial::spec::TriaxialSpec;
@@ -222,6 +222,8 @@ impl<'a> Evaluator<'a> {
                 seed,
                 fidelity: self.cal.fidelity.name().into(),
                 model: self.model.name().to_string(),
+                analysis: (self.cal.analysis != AnalysisProfile::default())
+                    .then_some(self.cal.analysis),
             })
             .collect()
     }

@@ -3,6 +3,7 @@
 //! On `--resume` the log is replayed: a run whose key is logged is not run again. A last line
 //! cut short by a kill is dropped (with a warning) and the file is truncated before it.
 
+use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Curve;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -28,6 +29,9 @@ pub struct RunKey {
     /// The model that ran it (`dem`, or `surrogate` for the test double).
     #[serde(default = "dem_model")]
     pub model: String,
+    /// The analysis profile the curve was reduced and measured by, when not the default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<AnalysisProfile>,
 }
 
 fn dem_model() -> String {
@@ -180,6 +184,7 @@ mod tests {
                 seed,
                 fidelity: "full".into(),
                 model: "dem".into(),
+                analysis: None,
             },
             peak_deviator_pa: 4e7,
             peak_sigma1_pa: 4.2e7,

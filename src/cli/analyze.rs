@@ -113,6 +113,7 @@ impl AnalyzeArgs {
             area: self.area,
             membrane: Some(self.membrane.clone()),
             zero_at: self.zero_at,
+            no_zero: false,
             stage: self.stage,
             window: self.window.clone(),
             tensile_strength: self.tensile_strength.clone().map(QuantityValue::Text),

@@ -8,6 +8,7 @@ use triax::analysis::result::Curve;
 use triax::analysis::{AnalysisProfile, analyze};
 use triax::calibrate::TriaxialModel;
 use triax::calibrate::config;
+use triax::calibrate::runlog::RUN_LOG_FILE;
 use triax::calibrate::surrogate::Surrogate;
 use triax::labdata::import_path;
 
@@ -77,6 +78,12 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
         let again = Surrogate.run(&spec, point.confining_pa, seed).unwrap();
         assert_eq!(*curve, again.curve);
     }
+    // Every logged run names its profile, so a resume under another profile reruns it.
+    let log = std::fs::read_to_string(dir.join("out").join(RUN_LOG_FILE)).unwrap();
+    assert!(
+        log.lines()
+            .all(|l| l.contains("\"membrane\":\"seed-eq15\""))
+    );
     // The peaks the loop matched are the corrected ones.
     let peak = |c: &Curve| {
         c.deviator_stress_pa
