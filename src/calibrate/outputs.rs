@@ -145,51 +145,8 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
     };
     let lab_props = properties(&lab.analysis, &lab.response);
     let dem_props = properties(&best.analysis, &best.response);
-    let mut warnings = outcome.warnings.clone();
-    for (name, l, d) in [
-        ("UCS", lab_props.ucs_pa, dem_props.ucs_pa),
-        (
-            "friction coefficient",
-            lab_props.friction_coefficient,
-            dem_props.friction_coefficient,
-        ),
-    ] {
-        if let (Some(l), Some(d)) = (l, d) {
-            let error = d / l - 1.0;
-            if error.abs() > cal.tolerance {
-                warnings.push(format!(
-                    "the envelope {name} is not a target and differs from the lab's by {:+.1} % (peaks over a narrow sigma3 range do not pin it)",
-                    100.0 * error
-                ));
-            }
-        }
-    }
-    let unbonded = cal
-        .space
-        .template
-        .materials
-        .values()
-        .all(|m| m.parallel_bond.is_none());
-    if let (true, Some(ucs)) = (unbonded, lab_props.ucs_pa.filter(|u| *u > 0.0)) {
-        warnings.push(format!(
-            "the lab envelope has an intercept (UCS {:.3} MPa) but the scene has no bonds: an unbonded packing is cohesionless, its envelope passes through the origin, so peaks over a range of sigma3 cannot all match (this contact model's limit)",
-            ucs / 1e6
-        ));
-    }
     let max_sd = spread.iter().fold(0.0f64, |m, &s| m.max(s));
-    if packings > 1 && max_sd > cal.tolerance {
-        warnings.push(format!(
-            "the peaks scatter by up to {:.1} % (relative sd over {packings} packings), more than the {:.1} % tolerance: the match holds for the calibration's packing(s), not for any packing",
-            100.0 * max_sd,
-            100.0 * cal.tolerance
-        ));
-    }
-    for t in best.analysis.tests.iter().filter(|t| t.peak.at_record_end) {
-        warnings.push(format!(
-            "the DEM test at sigma3 = {:.3} MPa ended before failure (its peak is the last sample, a lower bound): raise loading.axial_strain_limit in the scene template",
-            t.confining_pressure_pa / 1e6
-        ));
-    }
+    let warnings = warnings(cal, outcome, (&lab_props, &dem_props), packings, max_sd);
     Summary {
         status: outcome.stop,
         status_note: status_note(outcome.stop).into(),
@@ -227,6 +184,69 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             .collect(),
         warnings,
     }
+}
+
+/// The summary's warnings: the outcome's own, envelope properties off that are not targets,
+/// an unbonded scene against a cohesive lab envelope, packing scatter over the tolerance
+/// (`max_sd` over `packings`), and simulated tests that ended before failure.
+fn warnings(
+    cal: &Calibration,
+    outcome: &Outcome,
+    (lab_props, dem_props): (&Properties, &Properties),
+    packings: usize,
+    max_sd: f64,
+) -> Vec<String> {
+    let mut warnings = outcome.warnings.clone();
+    for (name, l, d) in [
+        ("UCS", lab_props.ucs_pa, dem_props.ucs_pa),
+        (
+            "friction coefficient",
+            lab_props.friction_coefficient,
+            dem_props.friction_coefficient,
+        ),
+    ] {
+        if let (Some(l), Some(d)) = (l, d) {
+            let error = d / l - 1.0;
+            if error.abs() > cal.tolerance {
+                warnings.push(format!(
+                    "the envelope {name} is not a target and differs from the lab's by {:+.1} % (peaks over a narrow sigma3 range do not pin it)",
+                    100.0 * error
+                ));
+            }
+        }
+    }
+    let unbonded = cal
+        .space
+        .template
+        .materials
+        .values()
+        .all(|m| m.parallel_bond.is_none());
+    if let (true, Some(ucs)) = (unbonded, lab_props.ucs_pa.filter(|u| *u > 0.0)) {
+        warnings.push(format!(
+            "the lab envelope has an intercept (UCS {:.3} MPa) but the scene has no bonds: an unbonded packing is cohesionless, its envelope passes through the origin, so peaks over a range of sigma3 cannot all match (this contact model's limit)",
+            ucs / 1e6
+        ));
+    }
+    if packings > 1 && max_sd > cal.tolerance {
+        warnings.push(format!(
+            "the peaks scatter by up to {:.1} % (relative sd over {packings} packings), more than the {:.1} % tolerance: the match holds for the calibration's packing(s), not for any packing",
+            100.0 * max_sd,
+            100.0 * cal.tolerance
+        ));
+    }
+    for t in outcome
+        .best
+        .analysis
+        .tests
+        .iter()
+        .filter(|t| t.peak.at_record_end)
+    {
+        warnings.push(format!(
+            "the DEM test at sigma3 = {:.3} MPa ended before failure (its peak is the last sample, a lower bound): raise loading.axial_strain_limit in the scene template",
+            t.confining_pressure_pa / 1e6
+        ));
+    }
+    warnings
 }
 
 /// The comparison table rows: (property, unit, lab, DEM), values in the unit shown.

@@ -134,96 +134,96 @@ impl Ladder {
     pub fn standard(axes: &[Axis]) -> Self {
         let base = Preset::Balanced.fidelity();
         let reference = Preset::Accurate.fidelity();
-        let at_rate = |f: Fidelity, factor: f64| {
-            let rate = f.strain_rate.expect("every preset sets the strain rate") * factor;
-            (
-                rate,
-                Fidelity {
-                    strain_rate: Some(rate),
-                    ..f
-                },
-            )
-        };
-        let mut steps = Vec::new();
-        for &axis in axes {
-            let mut add = |label: String, f: Fidelity| steps.push((axis, label, f));
-            match axis {
-                Axis::Resolution => {
-                    for r in [8.0, 12.0] {
-                        add(
-                            format!("D/d {r}"),
-                            Fidelity {
-                                resolution: Some(r),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Rate => {
-                    for f in [2.0, 0.5, 0.25] {
-                        let (rate, setting) = at_rate(base, f);
-                        add(format!("rate {rate}/s"), setting);
-                    }
-                    for f in [2.0, 0.5] {
-                        let (rate, setting) = at_rate(reference, f);
-                        add(format!("reference at {rate}/s"), setting);
-                    }
-                }
-                Axis::Density => {
-                    for s in [10.0, 100.0] {
-                        add(
-                            format!("density x{s}"),
-                            Fidelity {
-                                density_scale: Some(s),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Damping => {
-                    for d in [0.3, 0.5] {
-                        add(
-                            format!("damping {d}"),
-                            Fidelity {
-                                damping: Some(d),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Safety => {
-                    for s in [0.5, 0.95] {
-                        add(
-                            format!("safety {s}"),
-                            Fidelity {
-                                timestep_safety: Some(s),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Lateral => {
-                    for (name, l) in [
-                        ("servo", LateralBoundary::Servo),
-                        ("membrane", LateralBoundary::Membrane),
-                    ] {
-                        add(
-                            name.into(),
-                            Fidelity {
-                                lateral: Some(l),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Presets => {
-                    for p in Preset::ALL {
-                        add(format!("preset {p}"), p.fidelity());
-                    }
-                }
-            }
-        }
+        let steps = axes
+            .iter()
+            .flat_map(|&axis| {
+                axis_steps(axis, base, reference)
+                    .into_iter()
+                    .map(move |(label, f)| (axis, label, f))
+            })
+            .collect();
         Ladder::new(base, reference, steps)
+    }
+}
+
+/// The standard settings along one axis around `base` (the rate axis also around
+/// `reference`), labelled.
+fn axis_steps(axis: Axis, base: Fidelity, reference: Fidelity) -> Vec<(String, Fidelity)> {
+    let at_rate = |f: Fidelity, factor: f64| {
+        let rate = f.strain_rate.expect("every preset sets the strain rate") * factor;
+        (
+            rate,
+            Fidelity {
+                strain_rate: Some(rate),
+                ..f
+            },
+        )
+    };
+    match axis {
+        Axis::Resolution => [8.0, 12.0]
+            .map(|r| {
+                let f = Fidelity {
+                    resolution: Some(r),
+                    ..base
+                };
+                (format!("D/d {r}"), f)
+            })
+            .to_vec(),
+        Axis::Rate => {
+            let mut steps = Vec::new();
+            for f in [2.0, 0.5, 0.25] {
+                let (rate, setting) = at_rate(base, f);
+                steps.push((format!("rate {rate}/s"), setting));
+            }
+            for f in [2.0, 0.5] {
+                let (rate, setting) = at_rate(reference, f);
+                steps.push((format!("reference at {rate}/s"), setting));
+            }
+            steps
+        }
+        Axis::Density => [10.0, 100.0]
+            .map(|d| {
+                let f = Fidelity {
+                    density_scale: Some(d),
+                    ..base
+                };
+                (format!("density x{d}"), f)
+            })
+            .to_vec(),
+        Axis::Damping => [0.3, 0.5]
+            .map(|d| {
+                let f = Fidelity {
+                    damping: Some(d),
+                    ..base
+                };
+                (format!("damping {d}"), f)
+            })
+            .to_vec(),
+        Axis::Safety => [0.5, 0.95]
+            .map(|s| {
+                let f = Fidelity {
+                    timestep_safety: Some(s),
+                    ..base
+                };
+                (format!("safety {s}"), f)
+            })
+            .to_vec(),
+        Axis::Lateral => [
+            ("servo", LateralBoundary::Servo),
+            ("membrane", LateralBoundary::Membrane),
+        ]
+        .map(|(name, l)| {
+            let f = Fidelity {
+                lateral: Some(l),
+                ..base
+            };
+            (name.to_string(), f)
+        })
+        .to_vec(),
+        Axis::Presets => Preset::ALL
+            .iter()
+            .map(|p| (format!("preset {p}"), p.fidelity()))
+            .collect(),
     }
 }
 
@@ -383,31 +383,29 @@ mod tests {
         crate::scene::triaxial::read_scene(std::path::Path::new("tiny.toml"), text).unwrap()
     }
 
-    #[test]
-    fn the_table_holds_the_error_arithmetic_of_its_runs() {
-        let scene = tiny();
+    /// The tiny scene's default settings against half its rate, plus the same slow rate and
+    /// a damping step: three distinct specs.
+    fn small_ladder() -> Ladder {
         let base = Fidelity::default();
         let slow = Fidelity {
             strain_rate: Some(10.0),
             ..base
         };
-        let ladder = Ladder::new(
-            base,
-            slow,
-            vec![
-                (Axis::Rate, "rate 10/s".into(), slow),
-                (
-                    Axis::Damping,
-                    "damping 0.5".into(),
-                    Fidelity {
-                        damping: Some(0.5),
-                        ..base
-                    },
-                ),
-            ],
-        );
+        let damped = Fidelity {
+            damping: Some(0.5),
+            ..base
+        };
+        let steps = vec![
+            (Axis::Rate, "rate 10/s".into(), slow),
+            (Axis::Damping, "damping 0.5".into(), damped),
+        ];
+        Ladder::new(base, slow, steps)
+    }
+
+    #[test]
+    fn the_table_holds_the_error_arithmetic_of_its_runs() {
         let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
-        let outcome = run_ladder(&scene, ladder, 2, &pool, &Silent).unwrap();
+        let outcome = run_ladder(&tiny(), small_ladder(), 2, &pool, &Silent).unwrap();
         // base, reference (= rate 10/s), damping 0.5: three distinct specs, two seeds each.
         assert_eq!(outcome.specs.len(), 3);
         assert_eq!(outcome.setting_spec, vec![0, 1, 1, 2]);

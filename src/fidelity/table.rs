@@ -193,47 +193,64 @@ pub fn table(outcome: &Outcome) -> Result<Table> {
             warnings.push(format!("setting `{label}`, seed {}: {e}", r.seed));
         }
     }
-    let mut rows: Vec<Row> = Vec::new();
-    for (k, setting) in outcome.ladder.settings.iter().enumerate() {
-        let i = outcome.setting_spec[k];
-        let spec = &outcome.specs[i];
-        let m = by_seed(outcome, i);
-        let ok: Vec<&Metrics> = m.iter().flatten().copied().collect();
-        let same_as = outcome.setting_spec[..k]
-            .iter()
-            .position(|&j| j == i)
-            .map(|j| outcome.ladder.settings[j].label.clone());
-        let steps_per_s: Vec<f64> = ok
-            .iter()
-            .filter(|x| x.wall_time_s > 0.0)
-            .map(|x| x.particles as f64 * x.steps as f64 / x.wall_time_s)
-            .collect();
-        rows.push(Row {
-            axis: setting.axis.clone(),
-            label: setting.label.clone(),
-            same_as,
-            spec: i,
-            resolution: resolution(spec),
-            particles: spec.particles,
-            strain_rate: spec.strain_rate,
-            density_scale: spec.numerics.density_scale,
-            damping: spec.numerics.damping,
-            timestep_safety: spec.numerics.timestep_safety,
-            lateral: spec.lateral,
-            packings: ok.len(),
-            inertial_number_max: ok.iter().map(|x| x.inertial_number_max).reduce(f64::max),
-            wall_time_s: stat(&m, wall),
-            particle_steps_per_s: Stat::of(&steps_per_s).map(|s| s.mean),
-            peak_deviator_pa: stat(&m, peak),
-            youngs_modulus_pa: stat(&m, modulus),
-            poisson_ratio: stat(&m, poisson),
-            peak_error: relative(&m, &reference, peak),
-            youngs_modulus_error: relative(&m, &reference, modulus),
-            poisson_ratio_error: relative(&m, &reference, poisson),
-            pareto: false,
-        });
-    }
+    let mut rows: Vec<Row> = (0..outcome.ladder.settings.len())
+        .map(|k| row(outcome, k, &reference))
+        .collect();
     mark_pareto(&mut rows);
+    let rate_halvings = rate_halvings(outcome, &rows);
+    Ok(Table {
+        rows,
+        rate_halvings,
+        warnings,
+        seeds: outcome.seeds.clone(),
+    })
+}
+
+/// The row of setting `k`, its errors against `reference` (the reference's runs by seed).
+fn row(outcome: &Outcome, k: usize, reference: &[Option<&Metrics>]) -> Row {
+    let setting = &outcome.ladder.settings[k];
+    let i = outcome.setting_spec[k];
+    let spec = &outcome.specs[i];
+    let m = by_seed(outcome, i);
+    let ok: Vec<&Metrics> = m.iter().flatten().copied().collect();
+    let same_as = outcome.setting_spec[..k]
+        .iter()
+        .position(|&j| j == i)
+        .map(|j| outcome.ladder.settings[j].label.clone());
+    let steps_per_s: Vec<f64> = ok
+        .iter()
+        .filter(|x| x.wall_time_s > 0.0)
+        .map(|x| x.particles as f64 * x.steps as f64 / x.wall_time_s)
+        .collect();
+    Row {
+        axis: setting.axis.clone(),
+        label: setting.label.clone(),
+        same_as,
+        spec: i,
+        resolution: resolution(spec),
+        particles: spec.particles,
+        strain_rate: spec.strain_rate,
+        density_scale: spec.numerics.density_scale,
+        damping: spec.numerics.damping,
+        timestep_safety: spec.numerics.timestep_safety,
+        lateral: spec.lateral,
+        packings: ok.len(),
+        inertial_number_max: ok.iter().map(|x| x.inertial_number_max).reduce(f64::max),
+        wall_time_s: stat(&m, wall),
+        particle_steps_per_s: Stat::of(&steps_per_s).map(|s| s.mean),
+        peak_deviator_pa: stat(&m, peak),
+        youngs_modulus_pa: stat(&m, modulus),
+        poisson_ratio: stat(&m, poisson),
+        peak_error: relative(&m, reference, peak),
+        youngs_modulus_error: relative(&m, reference, modulus),
+        poisson_ratio_error: relative(&m, reference, poisson),
+        pareto: false,
+    }
+}
+
+/// Every pair of distinct rows where one halves the other's rate at the same settings, by
+/// resolution and then decreasing rate.
+fn rate_halvings(outcome: &Outcome, rows: &[Row]) -> Vec<RateHalving> {
     let mut rate_halvings = Vec::new();
     for (a, ra) in rows.iter().enumerate() {
         for rb in &rows[a + 1..] {
@@ -263,12 +280,7 @@ pub fn table(outcome: &Outcome) -> Result<Table> {
             .partial_cmp(&(b.resolution, -b.from_rate))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    Ok(Table {
-        rows,
-        rate_halvings,
-        warnings,
-        seeds: outcome.seeds.clone(),
-    })
+    rate_halvings
 }
 
 /// Marks the rows on the Pareto front: no other row has a smaller or equal mean wall time and
@@ -347,43 +359,47 @@ fn pm(s: Option<Stat>, factor: f64, decimals: usize) -> String {
     }
 }
 
+/// One row of the `fidelity.md` table.
+fn markdown_row(r: &Row) -> String {
+    let setting = match &r.same_as {
+        Some(s) => format!("{} (= {s})", r.label),
+        None => r.label.clone(),
+    };
+    format!(
+        "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+        r.axis,
+        setting,
+        r.particles,
+        r.resolution,
+        r.strain_rate,
+        r.density_scale,
+        r.damping,
+        r.timestep_safety,
+        lateral_name(r.lateral),
+        r.inertial_number_max
+            .map_or("-".into(), |i| format!("{i:.1e}")),
+        pm(r.wall_time_s, 1.0, 1),
+        pm(r.peak_deviator_pa, 1e-6, 2),
+        pm(r.peak_error, 100.0, 2),
+        pm(r.youngs_modulus_pa, 1e-9, 3),
+        pm(r.youngs_modulus_error, 100.0, 2),
+        pm(r.poisson_ratio, 1.0, 3),
+        pm(r.poisson_ratio_error, 100.0, 2),
+        if r.pareto { "yes" } else { "" }
+    )
+}
+
 /// `fidelity.md`: how it was made (`command`), the table, the rate halvings, the front.
 pub fn markdown(table: &Table, command: &str) -> String {
     let mut out = String::from("# Fidelity: speed against accuracy\n\n");
     let _ = writeln!(
         out,
-        "Generated by `{command}`; packing seeds {:?}. Errors are against the `reference` row, per packing seed (the same seed gives the same packing at the same resolution), then mean ± SD over the seeds. Wall time is consolidation and shearing of one run on one core (genesis excluded: it is cached per packing, as in a calibration). E and nu come from `analysis::analyze_curves` (the lab curves' code; first of linear_auto, tangent_50, secant_50).\n",
+        "Generated by `{command}`; packing seeds {:?}. Errors are against the `reference` row, per packing seed (the same seed gives the same packing at the same resolution), then mean ± SD over the seeds. Wall time is consolidation and shearing of one run on one core (genesis excluded: it is cached per packing, as in a calibration). E and nu come from the scene's analysis profile (`analysis::properties`, the lab curves' code; first of linear_auto, tangent_50, secant_50).\n",
         table.seeds
     );
     out.push_str("| axis | setting | balls | D/d | rate 1/s | density x | damping | safety | lateral | max I | wall s | peak q MPa | peak error % | E GPa | E error % | nu | nu error % | Pareto |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &table.rows {
-        let setting = match &r.same_as {
-            Some(s) => format!("{} (= {s})", r.label),
-            None => r.label.clone(),
-        };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            r.axis,
-            setting,
-            r.particles,
-            r.resolution,
-            r.strain_rate,
-            r.density_scale,
-            r.damping,
-            r.timestep_safety,
-            lateral_name(r.lateral),
-            r.inertial_number_max
-                .map_or("-".into(), |i| format!("{i:.1e}")),
-            pm(r.wall_time_s, 1.0, 1),
-            pm(r.peak_deviator_pa, 1e-6, 2),
-            pm(r.peak_error, 100.0, 2),
-            pm(r.youngs_modulus_pa, 1e-9, 3),
-            pm(r.youngs_modulus_error, 100.0, 2),
-            pm(r.poisson_ratio, 1.0, 3),
-            pm(r.poisson_ratio_error, 100.0, 2),
-            if r.pareto { "yes" } else { "" }
-        );
+        out.push_str(&markdown_row(r));
     }
     let _ = writeln!(
         out,
