@@ -68,89 +68,9 @@ const NO_RESIDUAL: &str = "no residual strength reached (see residual.reason)";
 pub fn per_test(x: &BrittlenessInputs) -> Vec<Brittleness> {
     let qp = x.peak_deviator_pa;
     let ep = x.strain_at_peak;
-    let elastic = x.unloading_modulus_pa.or(x.modulus.map(|m| m.0));
-    let elastic_src = if x.unloading_modulus_pa.is_some() {
-        "unloading"
-    } else {
-        "pre-peak"
-    };
-    let method = x.modulus.map(|m| format!("{:?}", m.1));
-    let drop = x.residual.map(|(qr, _)| (qp - qr) / qp);
-    // Post-peak modulus M: chord from the peak to the residual onset (signed: < 0 for Class I
-    // softening, > 0 for Class II snap-back).
-    let post_peak = x.residual.map(|(qr, er)| (qr, er, (qr - qp) / (er - ep)));
-    let m_ok = |p: Option<(f64, f64, f64)>| match p {
-        None => Err(NO_RESIDUAL.to_string()),
-        // er < ep is a Class II snap-back (M > 0): allowed.
-        Some((_, er, m)) if er != ep && m.is_finite() && m != 0.0 => Ok(m),
-        Some(_) => Err("post-peak drop at constant strain: post-peak modulus undefined".into()),
-    };
-    let res_inputs = json!({
-        "peak_deviator_pa": qp,
-        "residual_deviator_pa": x.residual.map(|r| r.0),
-        "strain_at_peak": ep,
-        "strain_at_residual": x.residual.map(|r| r.1),
-    });
-    let mut out = vec![
-        index(
-            "stress_drop_bishop",
-            map(res_inputs.clone()),
-            drop.ok_or(NO_RESIDUAL.into()),
-        ),
-        index(
-            "meng_bd",
-            map(res_inputs.clone()),
-            m_ok(post_peak).map(|m| drop.unwrap_or(0.0) * (m.abs() / 1e6).log10() / 10.0),
-        ),
-    ];
-    let strain_inputs = json!({
-        "peak_deviator_pa": qp, "strain_at_peak": ep, "elastic_modulus_pa": elastic,
-        "elastic_modulus_source": elastic_src, "modulus_method": method,
-        "energy_to_peak_j_per_m3": x.energy_to_peak_j_per_m3,
-    });
-    let need_e = || {
-        elastic
-            .filter(|e| *e > 0.0)
-            .ok_or_else(|| "no Young's modulus".to_string())
-    };
-    out.push(index(
-        "hucka_das_strain_ratio",
-        map(strain_inputs.clone()),
-        need_e().and_then(|e| {
-            (ep > 0.0)
-                .then(|| qp / e / ep)
-                .ok_or("strain at peak is not positive".into())
-        }),
-    ));
-    out.push(index(
-        "hucka_das_energy_ratio",
-        map(strain_inputs),
-        need_e().and_then(|e| {
-            (x.energy_to_peak_j_per_m3 > 0.0)
-                .then(|| qp * qp / (2.0 * e) / x.energy_to_peak_j_per_m3)
-                .ok_or("energy to peak is not positive".into())
-        }),
-    ));
-    let tp_inputs = map(json!({
-        "modulus_pa": x.modulus.map(|m| m.0), "modulus_method": method,
-        "post_peak_modulus_pa": post_peak.map(|p| p.2),
-    }));
-    let e_pre = x
-        .modulus
-        .map(|m| m.0)
-        .ok_or_else(|| "no Young's modulus".to_string());
-    out.push(index(
-        "tarasov_potvin_k",
-        tp_inputs.clone(),
-        e_pre
-            .clone()
-            .and_then(|e| m_ok(post_peak).map(|m| (m - e) / m)),
-    ));
-    out.push(index(
-        "tarasov_potvin_a",
-        tp_inputs,
-        e_pre.and_then(|e| m_ok(post_peak).map(|m| e / m)),
-    ));
+    let mut out = residual_indices(x);
+    out.extend(hucka_das_ratios(x));
+    out.extend(tarasov_potvin(x));
     let unconfined = x.confining_pressure_pa.abs() <= 1e-9 * qp;
     let ucs = match (x.tensile_strength_pa, unconfined) {
         (None, _) => Err("no tensile strength given (--tensile-strength)".to_string()),
@@ -174,6 +94,118 @@ pub fn per_test(x: &BrittlenessInputs) -> Vec<Brittleness> {
         Ok(ep),
     ));
     out
+}
+
+/// Post-peak modulus M: chord from the peak to the residual onset (signed: < 0 for Class I
+/// softening, > 0 for Class II snap-back), with the residual (deviator, strain).
+fn post_peak(x: &BrittlenessInputs) -> Option<(f64, f64, f64)> {
+    let (qp, ep) = (x.peak_deviator_pa, x.strain_at_peak);
+    x.residual.map(|(qr, er)| (qr, er, (qr - qp) / (er - ep)))
+}
+
+/// The post-peak modulus, or why there is none.
+fn post_peak_modulus(x: &BrittlenessInputs) -> Result<f64, String> {
+    match post_peak(x) {
+        None => Err(NO_RESIDUAL.to_string()),
+        // er < ep is a Class II snap-back (M > 0): allowed.
+        Some((_, er, m)) if er != x.strain_at_peak && m.is_finite() && m != 0.0 => Ok(m),
+        Some(_) => Err("post-peak drop at constant strain: post-peak modulus undefined".into()),
+    }
+}
+
+/// The stress drop (Bishop) and Meng's Bd, from the residual.
+fn residual_indices(x: &BrittlenessInputs) -> Vec<Brittleness> {
+    let qp = x.peak_deviator_pa;
+    let ep = x.strain_at_peak;
+    let drop = x.residual.map(|(qr, _)| (qp - qr) / qp);
+    let res_inputs = json!({
+        "peak_deviator_pa": qp,
+        "residual_deviator_pa": x.residual.map(|r| r.0),
+        "strain_at_peak": ep,
+        "strain_at_residual": x.residual.map(|r| r.1),
+    });
+    vec![
+        index(
+            "stress_drop_bishop",
+            map(res_inputs.clone()),
+            drop.ok_or(NO_RESIDUAL.into()),
+        ),
+        index(
+            "meng_bd",
+            map(res_inputs),
+            post_peak_modulus(x).map(|m| drop.unwrap_or(0.0) * (m.abs() / 1e6).log10() / 10.0),
+        ),
+    ]
+}
+
+/// The Hucka-Das strain and energy ratios (elastic over total).
+fn hucka_das_ratios(x: &BrittlenessInputs) -> Vec<Brittleness> {
+    let qp = x.peak_deviator_pa;
+    let ep = x.strain_at_peak;
+    let elastic = x.unloading_modulus_pa.or(x.modulus.map(|m| m.0));
+    let elastic_src = if x.unloading_modulus_pa.is_some() {
+        "unloading"
+    } else {
+        "pre-peak"
+    };
+    let method = x.modulus.map(|m| format!("{:?}", m.1));
+    let strain_inputs = json!({
+        "peak_deviator_pa": qp, "strain_at_peak": ep, "elastic_modulus_pa": elastic,
+        "elastic_modulus_source": elastic_src, "modulus_method": method,
+        "energy_to_peak_j_per_m3": x.energy_to_peak_j_per_m3,
+    });
+    let need_e = || {
+        elastic
+            .filter(|e| *e > 0.0)
+            .ok_or_else(|| "no Young's modulus".to_string())
+    };
+    vec![
+        index(
+            "hucka_das_strain_ratio",
+            map(strain_inputs.clone()),
+            need_e().and_then(|e| {
+                (ep > 0.0)
+                    .then(|| qp / e / ep)
+                    .ok_or("strain at peak is not positive".into())
+            }),
+        ),
+        index(
+            "hucka_das_energy_ratio",
+            map(strain_inputs),
+            need_e().and_then(|e| {
+                (x.energy_to_peak_j_per_m3 > 0.0)
+                    .then(|| qp * qp / (2.0 * e) / x.energy_to_peak_j_per_m3)
+                    .ok_or("energy to peak is not positive".into())
+            }),
+        ),
+    ]
+}
+
+/// Tarasov-Potvin K and A, from the pre-peak and post-peak moduli.
+fn tarasov_potvin(x: &BrittlenessInputs) -> Vec<Brittleness> {
+    let method = x.modulus.map(|m| format!("{:?}", m.1));
+    let tp_inputs = map(json!({
+        "modulus_pa": x.modulus.map(|m| m.0), "modulus_method": method,
+        "post_peak_modulus_pa": post_peak(x).map(|p| p.2),
+    }));
+    let e_pre = x
+        .modulus
+        .map(|m| m.0)
+        .ok_or_else(|| "no Young's modulus".to_string());
+    vec![
+        index(
+            "tarasov_potvin_k",
+            tp_inputs.clone(),
+            e_pre
+                .clone()
+                .and_then(|e| post_peak_modulus(x).map(|m| (m - e) / m)),
+        ),
+        index(
+            "tarasov_potvin_a",
+            tp_inputs,
+            e_pre.and_then(|e| post_peak_modulus(x).map(|m| e / m)),
+        ),
+    ]
 }
 
 /// Hucka-Das B1 = sigma_c/sigma_t and B2 = (sigma_c - sigma_t)/(sigma_c + sigma_t).

@@ -5,6 +5,7 @@
 
 pub mod brittleness;
 pub mod envelope;
+mod loops;
 pub mod membrane;
 pub mod profile;
 pub mod properties;

@@ -3,6 +3,7 @@
 //! the per-test brittleness indices. Algorithms: `docs/analysis.md`.
 
 use crate::analysis::brittleness::{self, BrittlenessInputs};
+use crate::analysis::loops::{find_loops, loading_branch, unloading_moduli};
 use crate::analysis::regression::LinearFit;
 use crate::analysis::result::{
     Curve, Modulus, ModulusMethod, Peak, Poisson, Residual, TestResult, Window, WindowBasis,
@@ -29,8 +30,6 @@ const AUTO_STEP: f64 = 0.05;
 const AUTO_R2: f64 = 0.995;
 /// Relative slope change allowed when extending the linear window.
 const AUTO_SLOPE_TOL: f64 = 0.02;
-/// A drop below the running maximum of this fraction of peak starts an unloading branch.
-const LOOP_DROP: f64 = 0.1;
 /// The residual window: this last fraction of the post-peak strain range.
 const RESIDUAL_TAIL: f64 = 0.1;
 /// Largest deviator change across the residual window, fraction of peak, for a residual.
@@ -43,30 +42,8 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
     let q = &curve.deviator_stress_pa;
     let ea = &curve.axial_strain;
     let mut warnings = Vec::new();
-
-    let peak_idx = (0..q.len())
-        .max_by(|&a, &b| q[a].total_cmp(&q[b]).then(b.cmp(&a)))
-        .unwrap_or(0);
-    let qp = q[peak_idx];
-    let q_min = q.iter().copied().fold(f64::INFINITY, f64::min);
-    if qp <= 0.0 || qp - q_min <= 1e-9 * qp.abs() {
-        return Err(Error::analysis(
-            &ctx,
-            "the deviator stress never rises (constant or non-positive): no peak",
-        ));
-    }
-    let peak = Peak {
-        deviator_stress_pa: qp,
-        sigma1_pa: qp + curve.confining_pressure_pa,
-        axial_strain: ea[peak_idx],
-        index: peak_idx,
-        at_record_end: peak_idx + 1 == q.len(),
-    };
-    if peak.at_record_end {
-        warnings.push(
-            "the peak is the last sample: the record ends before failure, so the true peak may be higher".into(),
-        );
-    }
+    let peak = peak(curve, &ctx, &mut warnings)?;
+    let (peak_idx, qp) = (peak.index, peak.deviator_stress_pa);
     let loops = find_loops(q, ea, peak_idx, qp);
     let loading = loading_branch(peak_idx, &loops);
     let branch = Branch {
@@ -80,25 +57,7 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         warnings.push("no radial strain: no Poisson's ratio".into());
     }
 
-    let mut unloading_moduli = Vec::new();
-    for lp in &loops {
-        let (x, y) = (&ea[lp.top..=lp.bottom], &q[lp.top..=lp.bottom]);
-        match LinearFit::fit(x, y).filter(|f| f.slope > 0.0) {
-            Some(fit) => unloading_moduli.push(Modulus {
-                method: ModulusMethod::Unloading,
-                window: Window {
-                    basis: WindowBasis::SampleIndex,
-                    lower: lp.top as f64,
-                    upper: lp.bottom as f64,
-                },
-                value_pa: fit.slope,
-            }),
-            None => warnings.push(format!(
-                "unload-reload loop at samples {}-{}: no positive unloading slope",
-                lp.top, lp.bottom
-            )),
-        }
-    }
+    let unloading_moduli = unloading_moduli(curve, &loops, &mut warnings);
 
     let residual = residual(curve, peak_idx, qp);
     let crack_damage_pa = crack_damage(curve, &loading, peak_idx, &mut warnings);
@@ -139,6 +98,36 @@ pub fn test_properties(curve: &Curve, opts: &PropertyOptions) -> Result<TestResu
         channels: curve.provenance.clone(),
         warnings: curve.warnings.iter().cloned().chain(warnings).collect(),
     })
+}
+
+/// The peak: the largest deviator (the first of equals), with a warning when it is the last
+/// sample; an error when the deviator never rises.
+fn peak(curve: &Curve, ctx: &str, warnings: &mut Vec<String>) -> Result<Peak> {
+    let q = &curve.deviator_stress_pa;
+    let peak_idx = (0..q.len())
+        .max_by(|&a, &b| q[a].total_cmp(&q[b]).then(b.cmp(&a)))
+        .unwrap_or(0);
+    let qp = q[peak_idx];
+    let q_min = q.iter().copied().fold(f64::INFINITY, f64::min);
+    if qp <= 0.0 || qp - q_min <= 1e-9 * qp.abs() {
+        return Err(Error::analysis(
+            ctx,
+            "the deviator stress never rises (constant or non-positive): no peak",
+        ));
+    }
+    let peak = Peak {
+        deviator_stress_pa: qp,
+        sigma1_pa: qp + curve.confining_pressure_pa,
+        axial_strain: curve.axial_strain[peak_idx],
+        index: peak_idx,
+        at_record_end: peak_idx + 1 == q.len(),
+    };
+    if peak.at_record_end {
+        warnings.push(
+            "the peak is the last sample: the record ends before failure, so the true peak may be higher".into(),
+        );
+    }
+    Ok(peak)
 }
 
 /// Young's modulus and Poisson's ratio by each method, with a warning for each that fails.
@@ -244,64 +233,6 @@ fn validate(curve: &Curve, opts: &PropertyOptions, ctx: &str) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// One unload-reload loop: turning point, bottom, and where the reload regains the top.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Loop {
-    top: usize,
-    bottom: usize,
-    regained: usize,
-}
-
-/// Finds the unload-reload loops before the peak in one pass: a drop of 10 % of peak below
-/// the running maximum, closed where the reload exceeds that maximum (it must, the peak
-/// being the global maximum).
-fn find_loops(q: &[f64], ea: &[f64], peak_idx: usize, qp: f64) -> Vec<Loop> {
-    let drop = LOOP_DROP * qp;
-    let mut loops = Vec::new();
-    let mut top = 0;
-    let mut i = 0;
-    while i < peak_idx {
-        i += 1;
-        if q[i] >= q[top] {
-            top = i;
-            continue;
-        }
-        // A drop without strain recovery is noise or softening, not an unloading.
-        if q[top] - q[i] < drop || ea[i] >= ea[top] {
-            continue;
-        }
-        // Unloading: the bottom is the minimum before the reload exceeds the turning point.
-        let mut bottom = i;
-        let mut j = i;
-        while j < peak_idx && q[j] <= q[top] {
-            if q[j] < q[bottom] {
-                bottom = j;
-            }
-            j += 1;
-        }
-        loops.push(Loop {
-            top,
-            bottom,
-            regained: j,
-        });
-        top = j;
-        i = j;
-    }
-    loops
-}
-
-/// Indices of the monotonic loading branch up to the peak, loops cut out.
-fn loading_branch(peak_idx: usize, loops: &[Loop]) -> Vec<usize> {
-    let mut rows = Vec::with_capacity(peak_idx + 1);
-    let mut next = 0;
-    for lp in loops {
-        rows.extend(next..=lp.top);
-        next = lp.regained;
-    }
-    rows.extend(next..=peak_idx);
-    rows
 }
 
 /// A least-squares fit over a window of the loading branch.
@@ -557,30 +488,4 @@ fn energy(curve: &Curve, loading: &[usize]) -> f64 {
         .windows(2)
         .map(|w| 0.5 * (q[w[0]] + q[w[1]]) * (e[w[1]] - e[w[0]]))
         .sum()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn loops_are_found_and_cut_from_the_loading_branch() {
-        // 0..10 up, 10..6 down, 6..10 up, then on to the peak 20.
-        let q = [0.0, 5.0, 10.0, 8.0, 6.0, 8.0, 10.0, 15.0, 20.0];
-        let ea = [0.0, 1.0, 2.0, 1.9, 1.8, 1.9, 2.0, 3.0, 4.0];
-        let loops = find_loops(&q, &ea, 8, 20.0);
-        // The same stress drop at rising strain (noise, softening) is no loop.
-        let rising: Vec<f64> = (0..9).map(f64::from).collect();
-        assert!(find_loops(&q, &rising, 8, 20.0).is_empty());
-        assert_eq!(
-            loops,
-            vec![Loop {
-                top: 2,
-                bottom: 4,
-                regained: 7
-            }]
-        );
-        // The reload is left out until it exceeds the turning point.
-        assert_eq!(loading_branch(8, &loops), vec![0, 1, 2, 7, 8]);
-    }
 }
