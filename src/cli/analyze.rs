@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use triax::analysis::analyze;
 use triax::analysis::profile::{AnalysisFile, AnalysisProfile};
 use triax::analysis::reduce::{AreaCorrection, StrainMeasure};
-use triax::analysis::result::{Analysis, ModulusMethod};
+use triax::analysis::result::{Analysis, Envelope, ModulusMethod};
 use triax::labdata::{ImportOptions, import_path};
 use triax::record::Record;
 use triax::units::{
@@ -223,7 +223,16 @@ pub fn table(analysis: &Analysis, units: StressUnits) -> String {
             out += &format!("  warning: {w}\n");
         }
     }
-    let env = &analysis.envelope;
+    out += &envelope_table(&analysis.envelope, units);
+    out
+}
+
+/// The envelope lines of the table: Mohr-Coulomb (with its intervals and alternatives),
+/// Hoek-Brown, and the fit warnings.
+fn envelope_table(env: &Envelope, units: StressUnits) -> String {
+    let u = units.unit();
+    let s = |pa: f64| format!("{:.1}", u.from_si(pa));
+    let mut out = String::new();
     if let Some(mc) = &env.mohr_coulomb {
         out += &format!(
             "\nMohr-Coulomb ({}): UCS {} {u}, n {:.3}, f {:.3}, phi {:.1} deg, c {} {u}, r2 {:.4}\n",
