@@ -7,8 +7,9 @@
 //!
 //! The pipeline, one module per stage:
 //! [`labdata`] (import) -> [`analysis`] (reduction, properties, envelopes) -> [`dem`]
-//! (the particle engine) -> [`scene`] (scene descriptions and protocols) -> [`calibrate`]
-//! -> [`report`] (figures and tables). [`record::Record`] is the canonical test record
+//! (the particle engine) -> [`scene`] (scene descriptions and protocols) -> [`study`] (many
+//! scenes on the caller's pool: [`calibrate`] and [`fidelity`], siblings) -> [`report`]
+//! (figures and tables). [`record::Record`] is the canonical test record
 //! shared by lab files and simulations; [`units`] is the only place unit strings are known.
 //!
 //! SI units are used everywhere inside; every struct field states its unit.

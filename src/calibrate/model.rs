@@ -66,3 +66,37 @@ impl TriaxialModel for DemModel {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::properties::test_properties;
+    use crate::analysis::reduce::MembraneCorrection;
+
+    #[test]
+    fn the_dem_model_reduces_and_measures_by_the_specs_profile() {
+        let text = crate::scene::triaxial::tests::TINY;
+        let mut spec =
+            crate::scene::triaxial::read_scene(std::path::Path::new("tiny.toml"), text).unwrap();
+        let model = DemModel {
+            fidelity: Preset::Fast,
+            packings: PackingCache::default(),
+        };
+        let plain = model.run(&spec, spec.confining_pa, spec.seed).unwrap();
+        spec.analysis.reduce.membrane = Some(MembraneCorrection::SeedEq15);
+        let corrected = model.run(&spec, spec.confining_pa, spec.seed).unwrap();
+        assert!(
+            corrected
+                .curve
+                .corrections
+                .iter()
+                .any(|n| n.contains("membrane correction (seed eq. 15)"))
+        );
+        assert!(
+            corrected.properties.peak.deviator_stress_pa < plain.properties.peak.deviator_stress_pa
+        );
+        // The properties are the curve's by the same profile, as the lab code gives them.
+        let again = test_properties(&corrected.curve, &spec.analysis.properties).unwrap();
+        assert_eq!(corrected.properties, again);
+    }
+}
