@@ -369,3 +369,18 @@ fn value_si(path: &ParamPath, value: &QuantityValue, field: &str) -> Result<f64>
     }
     Ok(v)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_errors_count_columns_in_characters() {
+        // `ü` is two bytes: the stray `5` is character 13 of its line, byte 14.
+        let text = "# config\nscene = \"ü\" 5\n";
+        let err = parse_toml::<CalibrationFile>(Path::new("c.toml"), text)
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("c.toml:2:13:"), "{err}");
+    }
+}
