@@ -66,30 +66,7 @@ pub fn stress_strain_chart(curves: &[Curve], units: StressUnits) -> Result<Chart
             any_volumetric = true;
         }
     }
-    if any_radial || any_volumetric {
-        series.push(Series::new(
-            "axial strain (solid)",
-            FIT_COLOR,
-            Mark::Line,
-            vec![],
-        ));
-    }
-    if any_radial {
-        series.push(Series::new(
-            "radial strain (dashed)",
-            FIT_COLOR,
-            Mark::Dashed,
-            vec![],
-        ));
-    }
-    if any_volumetric {
-        series.push(Series::new(
-            "volumetric strain (dotted)",
-            FIT_COLOR,
-            Mark::Dotted,
-            vec![],
-        ));
-    }
+    series.extend(style_keys(any_radial, any_volumetric));
     let x_label = match (any_radial, any_volumetric) {
         (false, false) => "Axial strain (%)",
         (true, false) => "Strain (%): axial > 0, radial < 0",
@@ -104,4 +81,22 @@ pub fn stress_strain_chart(curves: &[Curve], units: StressUnits) -> Result<Chart
         legend: Some(LegendCorner::LowerRight),
         ..Chart::default()
     })
+}
+
+/// The legend keys of the line styles: solid axial with any other strain, dashed radial,
+/// dotted volumetric.
+fn style_keys(any_radial: bool, any_volumetric: bool) -> Vec<Series> {
+    let keys = [
+        (
+            any_radial || any_volumetric,
+            "axial strain (solid)",
+            Mark::Line,
+        ),
+        (any_radial, "radial strain (dashed)", Mark::Dashed),
+        (any_volumetric, "volumetric strain (dotted)", Mark::Dotted),
+    ];
+    keys.into_iter()
+        .filter(|(shown, ..)| *shown)
+        .map(|(_, name, mark)| Series::new(name, FIT_COLOR, mark, vec![]))
+        .collect()
 }
