@@ -2,23 +2,21 @@
 //! around a base (resolution, strain rate, density scaling, damping, timestep safety, lateral
 //! boundary, the presets), each against the reference (the most accurate setting), over
 //! several packings. Every run is the scene's test through [`crate::scene::triaxial`], its
-//! curve analysed by [`crate::analysis::analyze_curves`] (the lab curves' code). [`table`]
-//! aggregates and writes `fidelity.csv`, `fidelity.md` and `fidelity.svg`.
+//! curve reduced and measured by the scene's analysis profile (the lab curves' code), the
+//! runs queued on the caller's pool by [`crate::study::runner`]. [`table`] aggregates and
+//! writes `fidelity.csv`, `fidelity.md` and `fidelity.svg`.
 
 pub mod table;
 
-use crate::analysis::analyze_curves;
-use crate::analysis::properties::PropertyOptions;
-use crate::analysis::reduce::{ReduceOptions, reduce};
-use crate::calibrate::targets::{poisson_ratio, youngs_modulus};
+use crate::analysis::select::{poisson_ratio, youngs_modulus};
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use crate::scene::triaxial::fidelity::{Fidelity, Preset, resolution};
 use crate::scene::triaxial::genesis::PackingCache;
 use crate::scene::triaxial::spec::{LateralBoundary, TriaxialSpec};
+use crate::study::runner::run_jobs;
 use std::fmt;
 use std::str::FromStr;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One axis of the ladder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -136,96 +134,96 @@ impl Ladder {
     pub fn standard(axes: &[Axis]) -> Self {
         let base = Preset::Balanced.fidelity();
         let reference = Preset::Accurate.fidelity();
-        let at_rate = |f: Fidelity, factor: f64| {
-            let rate = f.strain_rate.expect("every preset sets the strain rate") * factor;
-            (
-                rate,
-                Fidelity {
-                    strain_rate: Some(rate),
-                    ..f
-                },
-            )
-        };
-        let mut steps = Vec::new();
-        for &axis in axes {
-            let mut add = |label: String, f: Fidelity| steps.push((axis, label, f));
-            match axis {
-                Axis::Resolution => {
-                    for r in [8.0, 12.0] {
-                        add(
-                            format!("D/d {r}"),
-                            Fidelity {
-                                resolution: Some(r),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Rate => {
-                    for f in [2.0, 0.5, 0.25] {
-                        let (rate, setting) = at_rate(base, f);
-                        add(format!("rate {rate}/s"), setting);
-                    }
-                    for f in [2.0, 0.5] {
-                        let (rate, setting) = at_rate(reference, f);
-                        add(format!("reference at {rate}/s"), setting);
-                    }
-                }
-                Axis::Density => {
-                    for s in [10.0, 100.0] {
-                        add(
-                            format!("density x{s}"),
-                            Fidelity {
-                                density_scale: Some(s),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Damping => {
-                    for d in [0.3, 0.5] {
-                        add(
-                            format!("damping {d}"),
-                            Fidelity {
-                                damping: Some(d),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Safety => {
-                    for s in [0.5, 0.95] {
-                        add(
-                            format!("safety {s}"),
-                            Fidelity {
-                                timestep_safety: Some(s),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Lateral => {
-                    for (name, l) in [
-                        ("servo", LateralBoundary::Servo),
-                        ("membrane", LateralBoundary::Membrane),
-                    ] {
-                        add(
-                            name.into(),
-                            Fidelity {
-                                lateral: Some(l),
-                                ..base
-                            },
-                        );
-                    }
-                }
-                Axis::Presets => {
-                    for p in Preset::ALL {
-                        add(format!("preset {p}"), p.fidelity());
-                    }
-                }
-            }
-        }
+        let steps = axes
+            .iter()
+            .flat_map(|&axis| {
+                axis_steps(axis, base, reference)
+                    .into_iter()
+                    .map(move |(label, f)| (axis, label, f))
+            })
+            .collect();
         Ladder::new(base, reference, steps)
+    }
+}
+
+/// The standard settings along one axis around `base` (the rate axis also around
+/// `reference`), labelled.
+fn axis_steps(axis: Axis, base: Fidelity, reference: Fidelity) -> Vec<(String, Fidelity)> {
+    let at_rate = |f: Fidelity, factor: f64| {
+        let rate = f.strain_rate.expect("every preset sets the strain rate") * factor;
+        (
+            rate,
+            Fidelity {
+                strain_rate: Some(rate),
+                ..f
+            },
+        )
+    };
+    match axis {
+        Axis::Resolution => [8.0, 12.0]
+            .map(|r| {
+                let f = Fidelity {
+                    resolution: Some(r),
+                    ..base
+                };
+                (format!("D/d {r}"), f)
+            })
+            .to_vec(),
+        Axis::Rate => {
+            let mut steps = Vec::new();
+            for f in [2.0, 0.5, 0.25] {
+                let (rate, setting) = at_rate(base, f);
+                steps.push((format!("rate {rate}/s"), setting));
+            }
+            for f in [2.0, 0.5] {
+                let (rate, setting) = at_rate(reference, f);
+                steps.push((format!("reference at {rate}/s"), setting));
+            }
+            steps
+        }
+        Axis::Density => [10.0, 100.0]
+            .map(|d| {
+                let f = Fidelity {
+                    density_scale: Some(d),
+                    ..base
+                };
+                (format!("density x{d}"), f)
+            })
+            .to_vec(),
+        Axis::Damping => [0.3, 0.5]
+            .map(|d| {
+                let f = Fidelity {
+                    damping: Some(d),
+                    ..base
+                };
+                (format!("damping {d}"), f)
+            })
+            .to_vec(),
+        Axis::Safety => [0.5, 0.95]
+            .map(|s| {
+                let f = Fidelity {
+                    timestep_safety: Some(s),
+                    ..base
+                };
+                (format!("safety {s}"), f)
+            })
+            .to_vec(),
+        Axis::Lateral => [
+            ("servo", LateralBoundary::Servo),
+            ("membrane", LateralBoundary::Membrane),
+        ]
+        .map(|(name, l)| {
+            let f = Fidelity {
+                lateral: Some(l),
+                ..base
+            };
+            (name.to_string(), f)
+        })
+        .to_vec(),
+        Axis::Presets => Preset::ALL
+            .iter()
+            .map(|p| (format!("preset {p}"), p.fidelity()))
+            .collect(),
     }
 }
 
@@ -286,14 +284,15 @@ fn cost_estimate(spec: &TriaxialSpec) -> f64 {
             * spec.numerics.timestep_safety)
 }
 
-/// Runs `ladder` on `scene` over `packings` seeds, each run on one worker of the current
-/// rayon pool, long runs first; `progress` draws a bar over the runs. Results do not depend
-/// on the pool size (wall times aside).
+/// Runs `ladder` on `scene` over `packings` seeds, each run on one worker of `pool`, long
+/// runs first; `observer` hears the runs done. Results do not depend on the pool size (wall
+/// times aside).
 pub fn run_ladder(
     scene: &TriaxialSpec,
     ladder: Ladder,
     packings: usize,
-    progress: bool,
+    pool: &rayon::ThreadPool,
+    observer: &dyn Observer,
 ) -> Result<Outcome> {
     if packings == 0 {
         return Err(Error::parameter("packings", "must be at least 1"));
@@ -316,46 +315,23 @@ pub fn run_ladder(
         setting_spec.push(index);
     }
     let seeds: Vec<u64> = (0..packings as u64).map(|k| scene.seed + k).collect();
-    let mut jobs: Vec<(usize, u64)> = (0..specs.len())
+    let jobs: Vec<(usize, u64)> = (0..specs.len())
         .flat_map(|i| seeds.iter().map(move |&s| (i, s)))
         .collect();
-    jobs.sort_by(|a, b| cost_estimate(&specs[b.0]).total_cmp(&cost_estimate(&specs[a.0])));
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        let style = indicatif::ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs  elapsed {elapsed}  ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-        b.set_style(style);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let packings = PackingCache::new();
-    // A work queue: each worker takes the next job, so the long runs start first.
-    let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<RunResult>> = Mutex::new(Vec::with_capacity(jobs.len()));
-    rayon::scope(|scope| {
-        for _ in 0..rayon::current_num_threads().min(jobs.len()) {
-            scope.spawn(|_| {
-                while let Some(&(i, seed)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
-                    let metrics = run_one(&specs[i], seed, &packings).map_err(|e| e.to_string());
-                    let result = RunResult {
-                        spec: i,
-                        seed,
-                        metrics,
-                    };
-                    done.lock()
-                        .expect("no panics holding the results")
-                        .push(result);
-                    bar.inc(1);
-                }
-            });
-        }
-    });
-    bar.finish_and_clear();
-    let mut runs = done.into_inner().expect("no panics holding the results");
-    runs.sort_by_key(|r| (r.spec, r.seed));
+    let packing_cache = PackingCache::default();
+    observer.start(jobs.len() as u64, "runs");
+    let runs = run_jobs(
+        pool,
+        &jobs,
+        |&(i, _)| cost_estimate(&specs[i]),
+        observer,
+        |&(i, seed)| RunResult {
+            spec: i,
+            seed,
+            metrics: run_one(&specs[i], seed, &packing_cache).map_err(|e| e.to_string()),
+        },
+    );
+    observer.finish("");
     Ok(Outcome {
         ladder,
         specs,
@@ -372,13 +348,7 @@ fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Me
         packings: Some(packings),
         ..Default::default()
     };
-    // The ladder runs its tests side by side; each test takes one worker.
-    let outcome = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| Error::parameter("threads", e.to_string()))?
-        .install(|| crate::scene::triaxial::run_triaxial(&spec, &options));
-    let outcome = outcome.map_err(|e| {
+    let outcome = crate::scene::triaxial::run_triaxial(&spec, &options).map_err(|e| {
         Error::analysis(
             format!(
                 "fidelity run (D/d {:.2}, rate {}/s, seed {seed})",
@@ -388,12 +358,7 @@ fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Me
             e.to_string(),
         )
     })?;
-    let curve = reduce(&outcome.record, &ReduceOptions::default())?;
-    let analysis = analyze_curves(&[curve], &PropertyOptions::default())?;
-    let test = analysis
-        .tests
-        .first()
-        .ok_or_else(|| Error::analysis("fidelity run", "the analysis returned no test"))?;
+    let test = &outcome.properties;
     let s = &outcome.summary;
     Ok(Metrics {
         particles: s.particles,
@@ -406,60 +371,40 @@ fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Me
     })
 }
 
-/// The triaxial spec of a scene file (`kind = "triaxial"`) or of a calibration config (its
-/// scene template with the `[fixed]` values applied).
-pub fn load_scene(path: &std::path::Path) -> Result<TriaxialSpec> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let table: toml::Table = crate::calibrate::config::parse_toml(path, &text)?;
-    match (table.get("kind"), table.get("scene")) {
-        (Some(_), _) => crate::scene::triaxial::read_scene(path, &text),
-        (None, Some(_)) => crate::calibrate::config::load(path)?
-            .space
-            .template
-            .resolve(),
-        (None, None) => Err(Error::parse(
-            path,
-            None,
-            None,
-            "neither a triaxial scene (`kind = \"triaxial\"`) nor a calibration config (`scene = ...`)",
-        )),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::table::{Stat, csv, markdown, table};
     use super::*;
+    use crate::progress::Silent;
 
     fn tiny() -> TriaxialSpec {
         let text = crate::scene::triaxial::tests::TINY;
         crate::scene::triaxial::read_scene(std::path::Path::new("tiny.toml"), text).unwrap()
     }
 
-    #[test]
-    fn the_table_holds_the_error_arithmetic_of_its_runs() {
-        let scene = tiny();
+    /// The tiny scene's default settings against half its rate, plus the same slow rate and
+    /// a damping step: three distinct specs.
+    fn small_ladder() -> Ladder {
         let base = Fidelity::default();
         let slow = Fidelity {
             strain_rate: Some(10.0),
             ..base
         };
-        let ladder = Ladder::new(
-            base,
-            slow,
-            vec![
-                (Axis::Rate, "rate 10/s".into(), slow),
-                (
-                    Axis::Damping,
-                    "damping 0.5".into(),
-                    Fidelity {
-                        damping: Some(0.5),
-                        ..base
-                    },
-                ),
-            ],
-        );
-        let outcome = run_ladder(&scene, ladder, 2, false).unwrap();
+        let damped = Fidelity {
+            damping: Some(0.5),
+            ..base
+        };
+        let steps = vec![
+            (Axis::Rate, "rate 10/s".into(), slow),
+            (Axis::Damping, "damping 0.5".into(), damped),
+        ];
+        Ladder::new(base, slow, steps)
+    }
+
+    #[test]
+    fn the_table_holds_the_error_arithmetic_of_its_runs() {
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let outcome = run_ladder(&tiny(), small_ladder(), 2, &pool, &Silent).unwrap();
         // base, reference (= rate 10/s), damping 0.5: three distinct specs, two seeds each.
         assert_eq!(outcome.specs.len(), 3);
         assert_eq!(outcome.setting_spec, vec![0, 1, 1, 2]);

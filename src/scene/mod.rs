@@ -7,7 +7,7 @@ pub mod free;
 pub mod material;
 mod output;
 pub mod packing;
-mod toml_error;
+pub(crate) mod toml_error;
 pub mod triaxial;
 
 pub use output::SceneSummary;

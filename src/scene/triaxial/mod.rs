@@ -6,7 +6,7 @@
 //! genesis input) -> assembly (materials per layer, walls, bonds) ->
 //! isotropic consolidation -> shearing -> the lab analysis of the simulated curve
 //! ([`crate::analysis::reduce::reduce`] and [`crate::analysis::properties::test_properties`]
-//! with their defaults, exactly what `triax analyze curve.csv` does). [`run_file`] adds the
+//! by the spec's profile, by default what `triax analyze curve.csv` does). [`run_file`] adds the
 //! scene file and the outputs (`curve.csv`, `summary.json`, `monitor.csv`, `packing.txt`,
 //! `vtk/`).
 
@@ -28,8 +28,9 @@ pub use summary::{
     BondSummary, ConfiningSummary, CrackSummary, RATE_CHECK_TOLERANCE, RateCheck, TriaxialSummary,
 };
 
-use crate::analysis::properties::{PropertyOptions, test_properties};
-use crate::analysis::reduce::{ReduceOptions, reduce};
+use crate::analysis::properties::test_properties;
+use crate::analysis::reduce::reduce;
+use crate::analysis::result::{Curve, TestResult};
 use crate::dem::{ContactLaw, HertzMindlin, Linear};
 use crate::error::{Error, Result};
 use crate::progress::{Observer, Silent};
@@ -83,6 +84,10 @@ pub struct TriaxialOutcome {
     pub record: Record,
     /// The summary (`summary.json`).
     pub summary: TriaxialSummary,
+    /// The record reduced by the spec's analysis profile.
+    pub curve: Curve,
+    /// The curve's properties by the same profile.
+    pub properties: TestResult,
     /// The packing the test started from (after genesis or import).
     pub packing: Arc<Packing>,
     /// Monitors of the shear stage (`monitor.csv`).
@@ -152,8 +157,8 @@ fn run_here<L: ContactLaw>(
     let (run, world) = protocol::run(spec, assembly, observer, snapshot)?;
     let source = output::source(spec);
     let record = output::record(spec, &run, &source);
-    let curve = reduce(&record, &ReduceOptions::default())?;
-    let props = test_properties(&curve, &PropertyOptions::default())?;
+    let curve = reduce(&record, &spec.analysis.reduce)?;
+    let props = test_properties(&curve, &spec.analysis.properties)?;
     let peak_sample = run
         .samples
         .iter()
@@ -178,6 +183,8 @@ fn run_here<L: ContactLaw>(
     Ok(TriaxialOutcome {
         record,
         summary,
+        curve,
+        properties: props,
         packing,
         run,
     })

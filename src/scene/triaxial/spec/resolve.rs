@@ -95,6 +95,7 @@ impl TriaxialFile {
                 .transpose()?,
             numerics: n.clone(),
             output: self.output.clone(),
+            analysis: Default::default(),
         })
     }
 
