@@ -84,7 +84,7 @@ pub struct BenchReport {
     /// The engine's array bytes times timed steps per second (B/s): the traffic if every
     /// array were touched once per step (the passes touch the contact arrays at least once).
     pub engine_bytes_per_s: f64,
-    /// What this machine streams on the same threads through a buffer as large as the
+    /// What the host streams on the same threads through a buffer as large as the
     /// engine's arrays (B/s, read plus write, measured right after the timed steps; see
     /// [`stream_bytes_per_s`]). Where the engine's rate falls as the scene grows while
     /// `engine_bytes_per_s` nears this, the passes are bound by memory traffic.

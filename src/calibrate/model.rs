@@ -48,17 +48,15 @@ impl TriaxialModel for DemModel {
         let mut spec = self.fidelity.apply(spec)?;
         spec.confining_pa = confining_pa;
         spec.seed = seed;
+        // The calibration runs its tests side by side on the caller's pool; each takes one
+        // thread.
+        spec.numerics.threads = 1;
         let start = std::time::Instant::now();
         let options = crate::scene::triaxial::RunOptions {
             packings: Some(&self.packings),
             ..Default::default()
         };
-        // The calibration runs its tests side by side; each test takes one worker.
-        let outcome = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .map_err(|e| crate::Error::parameter("threads", e.to_string()))?
-            .install(|| crate::scene::triaxial::run_triaxial(&spec, &options))?;
+        let outcome = crate::scene::triaxial::run_triaxial(&spec, &options)?;
         Ok(ModelRun {
             curve: outcome.curve,
             properties: outcome.properties,

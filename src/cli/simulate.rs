@@ -16,8 +16,8 @@ pub struct SimulateArgs {
     /// Output directory for history.csv, contacts.csv, cracks.csv and summary.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Worker threads (default: a triaxial scene's `numerics.threads`, else all cores).
-    /// Results do not depend on it.
+    /// Worker threads (default: all cores; a triaxial scene's non-zero `numerics.threads`
+    /// sets its own). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// No progress bar.
@@ -35,17 +35,12 @@ pub struct SimulateArgs {
 
 /// Runs the scene and prints a one-line summary.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
         anyhow::ensure!(n > 0, "--threads must be at least 1");
+        pool = pool.num_threads(n);
     }
-    let threads = match args.threads {
-        Some(n) => n,
-        None => triax::scene::requested_threads(&args.scene)?,
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the thread pool")?;
+    let pool = pool.build().context("cannot start the thread pool")?;
     let bar = Bar::default();
     let options = RunOptions {
         observer: if args.quiet { &Silent } else { &bar },

@@ -20,6 +20,9 @@ pub struct Params {
     pub rotation: bool,
     /// Keep the energy books (contact strain, slip, works); off saves some time per step.
     pub track_energy: bool,
+    /// Threads that run a step's passes; `None`: as many as the rayon pool the world is
+    /// stepped in. Results do not depend on it.
+    pub threads: Option<usize>,
 }
 
 impl Default for Params {
@@ -33,14 +36,19 @@ impl Default for Params {
             skin: None,
             rotation: true,
             track_energy: true,
+            threads: None,
         }
     }
 }
 
 impl Params {
-    /// Checks the safety factor (in (0, 1]), a given timestep (positive and finite) and the
-    /// local damping coefficient (in [0, 1)); the error names the parameter.
+    /// Checks the safety factor (in (0, 1]), a given timestep (positive and finite), the
+    /// local damping coefficient (in [0, 1)) and the thread count (at least 1); the error
+    /// names the parameter.
     pub fn validate(&self) -> Result<()> {
+        if self.threads == Some(0) {
+            return Err(Error::parameter("threads", "must be at least 1"));
+        }
         match self.timestep {
             TimestepMode::Auto { safety } | TimestepMode::Scaled { safety, .. }
                 if !(safety > 0.0 && safety <= 1.0) =>

@@ -47,16 +47,6 @@ pub fn simulate(path: &Path, out: &Path, options: &triaxial::RunOptions) -> Resu
     }
 }
 
-/// The worker threads the scene at `path` asks for: a triaxial scene's `numerics.threads`
-/// (0 means all cores), 0 for other kinds. The caller builds the pool the run goes on.
-pub fn requested_threads(path: &Path) -> Result<usize> {
-    let (text, kind) = read_kind(path)?;
-    match kind.as_str() {
-        "triaxial" => Ok(triaxial::read_scene(path, &text)?.numerics.threads),
-        _ => Ok(0),
-    }
-}
-
 /// Reads the `free` scene at `path`, runs it and writes `history.csv`, `contacts.csv`,
 /// `cracks.csv` and `summary.json` into `out` (created if needed), reporting its steps to
 /// `observer`. Other kinds are refused (use [`simulate`]).

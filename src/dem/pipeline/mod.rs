@@ -155,11 +155,14 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    /// The team that runs the passes of a step: as many threads as the rayon pool the world
-    /// is stepped in, one (no helper thread) while a single chunk holds every particle.
+    /// The team that runs the passes of a step: [`super::Params::threads`] threads (by
+    /// default as many as the rayon pool the world is stepped in), one (no helper thread)
+    /// while a single chunk holds every particle.
     fn team(&mut self) -> Arc<Team> {
         let threads = if self.particles.len() > CHUNK {
-            rayon::current_num_threads()
+            self.params
+                .threads
+                .unwrap_or_else(rayon::current_num_threads)
         } else {
             1
         };

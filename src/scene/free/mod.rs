@@ -199,6 +199,7 @@ fn params(r: &RunSpec) -> Result<Params> {
         skin: r.skin,
         rotation: r.rotation.unwrap_or(true),
         track_energy: true,
+        threads: None,
     })
 }
 

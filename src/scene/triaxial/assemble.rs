@@ -64,6 +64,7 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
             safety: spec.numerics.timestep_safety,
         },
         track_energy: false,
+        threads: spec.numerics.world_threads(),
         ..Params::default()
     };
     let mut world: World<L> = World::new(materials, params)?;

@@ -37,6 +37,9 @@ pub struct GenesisInput {
     pub kn: f64,
     /// Isotropic stress installed at the end of genesis, Pa.
     pub stress_pa: f64,
+    /// Threads of the genesis world ([`crate::dem::Params::threads`]); not part of a
+    /// packing's identity, since the packing does not depend on it.
+    pub threads: Option<usize>,
 }
 
 /// What genesis achieved.
@@ -141,6 +144,7 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
         rotation: false,
         track_energy: false,
         timestep: TimestepMode::Auto { safety: 0.8 },
+        threads: input.threads,
         ..Params::default()
     };
     let mut world: World<Linear> = World::new(vec![material.clone()], params)?;

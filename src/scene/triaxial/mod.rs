@@ -104,6 +104,7 @@ pub fn genesis_input(spec: &TriaxialSpec) -> GenesisInput {
         seed: spec.seed,
         kn: spec.numerics.genesis_kn,
         stress_pa: spec.numerics.genesis_stress_pa,
+        threads: spec.numerics.world_threads(),
     }
 }
 

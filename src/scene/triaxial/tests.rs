@@ -143,6 +143,7 @@ fn small_genesis() -> GenesisInput {
         seed: 7,
         kn: 2e7,
         stress_pa: 1e5,
+        threads: None,
     }
 }
 

@@ -236,7 +236,8 @@ pub struct NumericsFile {
     /// Density (inertial mass) scaling factor, 1 = none.
     #[serde(default = "default_density_scale")]
     pub density_scale: f64,
-    /// Worker threads (0 = all cores).
+    /// Threads of the run's worlds (0: as many as the pool the scene is run in, by default
+    /// all cores). Results do not depend on it.
     #[serde(default)]
     pub threads: usize,
     /// Ball and vessel normal stiffness during genesis, N/m (Table 4.2 Knn). Genesis depends
@@ -269,6 +270,13 @@ fn default_safety() -> f64 {
 }
 fn default_density_scale() -> f64 {
     1.0
+}
+
+impl NumericsFile {
+    /// The thread count of the run's worlds: `threads`, or `None` (the pool's) for 0.
+    pub fn world_threads(&self) -> Option<usize> {
+        (self.threads > 0).then_some(self.threads)
+    }
 }
 
 impl Default for NumericsFile {
