@@ -101,6 +101,15 @@ impl ContactSet {
         self.starts[p] as usize..self.starts[p + 1] as usize
     }
 
+    /// Re-sorts the states by key after their keys were edited in place (a renumbering, a
+    /// removed wall) and rebuilds the slots from them, history kept; `index_b` as in
+    /// [`ContactSet::rebuild`].
+    pub fn reindex(&mut self, n_particles: usize, index_b: bool) {
+        self.states.sort_by_key(|c| (c.i, c.j));
+        let keys: Vec<_> = self.states.iter().map(|c| (c.i, c.j)).collect();
+        self.rebuild(&keys, n_particles, index_b);
+    }
+
     /// Replaces the candidate list by `keys` (sorted, unique), carrying over the history of
     /// contacts that stay and keeping every bonded contact even if it left the list. One
     /// sorted merge, no hashing, into reused buffers. `index_b`: also list the B ends in

@@ -178,14 +178,7 @@ impl<L: ContactLaw> World<L> {
                 c.j -= 1;
             }
         }
-        let keys: Vec<_> = self
-            .wall_contacts
-            .states
-            .iter()
-            .map(|c| (c.i, c.j))
-            .collect();
-        self.wall_contacts
-            .rebuild(&keys, self.particles.len(), false);
+        self.wall_contacts.reindex(self.particles.len(), false);
         self.pipeline.invalidate_pairs();
         self.pipeline.invalidate_neighbors();
     }

@@ -30,20 +30,11 @@ impl<L: ContactLaw> World<L> {
                 c.shear = -c.shear;
             }
         }
-        self.contacts.states.sort_by_key(|c| (c.i, c.j));
-        let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
-        self.contacts.rebuild(&keys, n, true);
+        self.contacts.reindex(n, true);
         for c in &mut self.wall_contacts.states {
             c.i = new_of_old[c.i as usize];
         }
-        self.wall_contacts.states.sort_by_key(|c| (c.i, c.j));
-        let keys: Vec<_> = self
-            .wall_contacts
-            .states
-            .iter()
-            .map(|c| (c.i, c.j))
-            .collect();
-        self.wall_contacts.rebuild(&keys, n, false);
+        self.wall_contacts.reindex(n, false);
         for b in &mut self.bonds {
             let (x, y) = (new_of_old[b.i as usize], new_of_old[b.j as usize]);
             (b.i, b.j) = (x.min(y), x.max(y));
