@@ -1,5 +1,5 @@
 //! Force-loop throughput of the DEM core on ~15 000-particle dense packings: unbonded sand
-//! (seed Table 4.3) and parallel-bonded hydrostone (Table 4.2), one and two threads.
+//! (source study Table 4.3) and parallel-bonded hydrostone (Table 4.2), one and two threads.
 //! Reported as particle-steps per second (criterion "elements").
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

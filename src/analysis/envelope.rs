@@ -1,5 +1,5 @@
 //! Failure envelopes over several (sigma3, sigma1) points: Mohr-Coulomb by least squares of
-//! sigma1 on sigma3 (seed eq. 5-6), tangent to the Mohr circles (s-t regression) and through
+//! sigma1 on sigma3 (source study eq. 5-6), tangent to the Mohr circles (s-t regression) and through
 //! the origin; Hoek-Brown by Hoek's linear regression and by non-linear least squares
 //! (Nelder-Mead). Degenerate data give warnings and `None`, never a silent number.
 

@@ -12,7 +12,7 @@ pub enum MembraneCorrection {
         /// Membrane thickness tm, m; `None` takes the specimen's.
         thickness_m: Option<f64>,
     },
-    /// The seed report's eq. 15: dq = (0.038/D - 0.0017 ea^2 + 0.1295 |ea| + 0.0517) kPa with
+    /// The source study's eq. 15: dq = (0.038/D - 0.0017 ea^2 + 0.1295 |ea| + 0.0517) kPa with
     /// D in m and ea in percent (BS 1377-8 chart units; see `docs/analysis.md`).
     SeedEq15,
 }
@@ -28,7 +28,7 @@ pub fn membrane_correction_pa(
         MembraneCorrection::Astm { modulus_pa, .. } => {
             4.0 * modulus_pa * thickness_m * ea / diameter_m
         }
-        MembraneCorrection::SeedEq15 => seed_eq15_membrane_correction_pa(diameter_m, ea),
+        MembraneCorrection::SeedEq15 => eq15_membrane_correction_pa(diameter_m, ea),
     }
 }
 
@@ -42,7 +42,7 @@ pub fn membrane_correction_pa(
 /// percent and the result from kPa to Pa. Never negative: a membrane does not pull the
 /// specimen outward. For a 1 in specimen at 1 % strain this is about 1.7 kPa (0.25 psi),
 /// under 0.1 % of a 300 psi confinement.
-pub fn seed_eq15_membrane_correction_pa(diameter_m: f64, axial_strain: f64) -> f64 {
+pub fn eq15_membrane_correction_pa(diameter_m: f64, axial_strain: f64) -> f64 {
     let eps_percent = 100.0 * axial_strain;
     let kpa = 0.038 / diameter_m - 0.0017 * eps_percent * eps_percent
         + 0.1295 * eps_percent.abs()
@@ -59,15 +59,15 @@ mod tests {
         // D = 0.0254 m, eps = 3 % (where a missing square or a strain left as a fraction
         // changes the number): 0.038/0.0254 - 0.0017 * 9 + 0.1295 * 3 + 0.0517 kPa.
         let expected = 1e3 * (0.038 / 0.0254 - 0.0017 * 9.0 + 0.1295 * 3.0 + 0.0517);
-        let got = seed_eq15_membrane_correction_pa(0.0254, 0.03);
+        let got = eq15_membrane_correction_pa(0.0254, 0.03);
         assert!((got - expected).abs() < 1e-9, "{got} against {expected}");
         // Symmetric in the sign of strain.
         assert_eq!(
-            seed_eq15_membrane_correction_pa(0.0254, -0.03),
-            seed_eq15_membrane_correction_pa(0.0254, 0.03)
+            eq15_membrane_correction_pa(0.0254, -0.03),
+            eq15_membrane_correction_pa(0.0254, 0.03)
         );
         // At 100 % strain the quadratic is negative (-17 + 12.95 + 0.05 + 1.5 kPa): clamped.
-        assert_eq!(seed_eq15_membrane_correction_pa(0.0254, 1.0), 0.0);
+        assert_eq!(eq15_membrane_correction_pa(0.0254, 1.0), 0.0);
         // Through the reduction's correction type, the same number.
         assert_eq!(
             membrane_correction_pa(MembraneCorrection::SeedEq15, 0.0254, 0.0, 0.03),

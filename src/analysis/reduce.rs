@@ -3,7 +3,7 @@
 //! Every step applied is written into [`Curve::corrections`]. Formulas: `docs/analysis.md`.
 
 pub use crate::analysis::membrane::{
-    MembraneCorrection, membrane_correction_pa, seed_eq15_membrane_correction_pa,
+    MembraneCorrection, eq15_membrane_correction_pa, membrane_correction_pa,
 };
 
 use crate::analysis::result::Curve;
@@ -509,7 +509,7 @@ fn apply_membrane(
             t
         }
         MembraneCorrection::SeedEq15 => {
-            notes.push(format!("membrane correction (seed eq. 15) dq = (0.038/D - 0.0017 ea% ^2 + 0.1295 |ea%| + 0.0517) kPa (D = {d:e} m)"));
+            notes.push(format!("membrane correction (source study eq. 15) dq = (0.038/D - 0.0017 ea% ^2 + 0.1295 |ea%| + 0.0517) kPa (D = {d:e} m)"));
             0.0
         }
     };

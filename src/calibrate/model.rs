@@ -88,7 +88,7 @@ mod tests {
                 .curve
                 .corrections
                 .iter()
-                .any(|n| n.contains("membrane correction (seed eq. 15)"))
+                .any(|n| n.contains("membrane correction (source study eq. 15)"))
         );
         assert!(
             corrected.properties.peak.deviator_stress_pa < plain.properties.peak.deviator_stress_pa

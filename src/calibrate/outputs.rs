@@ -1,6 +1,6 @@
 //! The outputs of a calibration in its folder: `calibrated.toml` (the full triaxial scene,
 //! the template with the calibrated values), `summary.json`, the comparison table
-//! (`table.md`, `table.csv`, like the seed's Table 4.4) and the SVG figures.
+//! (`table.md`, `table.csv`, like the source study's Table 4.4) and the SVG figures.
 
 use super::config::Calibration;
 use super::evaluate::Evaluation;

@@ -1,4 +1,4 @@
-//! Envelope fits reproduce the public peak tables of labdata.md section 5 and the seed's
+//! Envelope fits reproduce the public peak tables of labdata.md section 5 and the source study's
 //! hydrostone numbers; tolerances are half the last published digit.
 
 use triax::analysis::envelope::{fit_envelope, friction_angle_deg, n_from_friction};
@@ -129,7 +129,7 @@ fn frio_sand_through_the_origin() {
 
 #[test]
 fn seed_hydrostone_line_gives_back_f_and_ucs() {
-    // Points exactly on sigma1 = n sigma3 + 5846 psi with f = 0.56 (seed eq. 5-6) at the seed's
+    // Points exactly on sigma1 = n sigma3 + 5846 psi with f = 0.56 (source study eq. 5-6) at the source study's
     // confining pressures; exact data, so only round-off separates the fit from the input.
     let n = n_from_friction(0.56);
     let s3 = [300.0, 500.0, 700.0, 1000.0];

@@ -125,7 +125,7 @@ fn membrane_corrections_match_hand_values() {
         thickness_m: None,
     };
     close(membrane_correction_pa(astm, D, 0.3e-3, 0.02), 672.0, 1e-12);
-    // Seed eq. 15 at D = 38 mm, ea = 10 %: 1 - 0.17 + 1.295 + 0.0517 = 2.1767 kPa.
+    // Source study eq. 15 at D = 38 mm, ea = 10 %: 1 - 0.17 + 1.295 + 0.0517 = 2.1767 kPa.
     close(
         membrane_correction_pa(MembraneCorrection::SeedEq15, 0.038, 0.0, 0.1),
         2176.7,

@@ -20,7 +20,7 @@ fn assert_membrane_corrected(corrected: &Curve, uncorrected: &Curve, d: f64) {
         corrected
             .corrections
             .iter()
-            .any(|n| n.contains("membrane correction (seed eq. 15)")),
+            .any(|n| n.contains("membrane correction (source study eq. 15)")),
         "{}: {:?}",
         corrected.source,
         corrected.corrections

@@ -72,7 +72,7 @@ fn confining_stress_from_ucs_to_100_mpa() {
     let confined = |p: &str| edit(&scene(), "\"300 psi\"", p);
     let ucs = peak(&confined("0"), "UCS");
     let low = peak(&scene(), "300 psi");
-    // With the seed's soft walls (W_stiff 1e6 N/m) 100 MPa pushes balls through the wall:
+    // With the source study's soft walls (W_stiff 1e6 N/m) 100 MPa pushes balls through the wall:
     // a clear error naming the stiffness, not a curve.
     let err = run(&confined("\"100 MPa\"")).unwrap_err().to_string();
     assert!(

@@ -1,4 +1,4 @@
-//! Hertz-Mindlin contact (seed eq. 11-12, in the E*, R*, G* form of Chung & Ooi 2011):
+//! Hertz-Mindlin contact (source study eq. 11-12, in the E*, R*, G* form of Chung & Ooi 2011):
 //! F^n = 4/3 E* sqrt(R*) U^{3/2}, tangent shear stiffness k^s = 8 G* sqrt(R* U).
 //! For two equal balls this is exactly PFC's eq. 11-12. A wall without a shear modulus is
 //! rigid. The normal spring carries no tension, so contact bonds are not available.

@@ -122,7 +122,7 @@ pub enum Preset {
     /// The calibration default: about 1800 balls at 10/s (one hydrostone run at 300 psi: about
     /// 4 s of one core, docs/fidelity.md).
     Balanced,
-    /// The seed's Table 4.1 resolution (15102 balls) at 2.5/s: the fidelity reference (the rate
+    /// The source study's Table 4.1 resolution (15102 balls) at 2.5/s: the fidelity reference (the rate
     /// halvings of the hydrostone peak are in docs/fidelity.md).
     Accurate,
 }

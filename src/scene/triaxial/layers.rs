@@ -1,6 +1,6 @@
 //! Which material a particle belongs to: the layer containing its centre. Interfaces are the
 //! planes z = z_k, or with roughness (amplitude A, wavelength w) the surfaces
-//! z = z_k + A sin(2 pi x / w) (seed 5.5.2).
+//! z = z_k + A sin(2 pi x / w) (source study 5.5.2).
 
 use super::spec::Layer;
 use crate::dem::Vec3;

@@ -91,7 +91,9 @@ fn channels(spec: &TriaxialSpec, s: &[Sample]) -> Vec<(Channel, Vec<f64>, &'stat
             column(|x| x.confining_pa),
             match spec.lateral {
                 LateralBoundary::Servo => "measured stress on the servo wall",
-                LateralBoundary::Membrane => "membrane pressure P + sigma_bp (seed eq. 14-15)",
+                LateralBoundary::Membrane => {
+                    "membrane pressure P + sigma_bp (source study eq. 14-15)"
+                }
             },
         ),
         (

@@ -1,8 +1,8 @@
 //! The test protocol on an assembled world: isotropic consolidation to the confining stress
 //! (platens and lateral boundary servo-controlled), then shearing with the platens moving
-//! toward each other at v = L0 rate / 2 each (seed eq. 17, half-cosine start) while the
+//! toward each other at v = L0 rate / 2 each (source study eq. 17, half-cosine start) while the
 //! lateral boundary holds the confinement: the servo cylinder (displacement boundary) or the
-//! membrane forces of seed eq. 14-17 on the ring particles (stress boundary).
+//! membrane forces of source study eq. 14-17 on the ring particles (stress boundary).
 //!
 //! Measured every `output.curve_every` steps: axial stress (mean platen force over the
 //! current area), axial strain (platen displacement over L0), radial strain (wall radius, or
@@ -85,7 +85,7 @@ const RAMP_STRAIN: f64 = 2e-4;
 const SERVO_STEP_LIMIT: f64 = 5e-4;
 /// Deepest ball-wall overlap accepted, as a fraction of the ball's radius: beyond it the
 /// ball's centre is within half a radius of the wall, the walls no longer bound the specimen
-/// and the stresses and strains measured at them mean nothing (at the seed's W_stiff the
+/// and the stresses and strains measured at them mean nothing (at the source study's W_stiff the
 /// consolidation overlaps are 0.03 r at 300 psi on a 300-ball specimen, so about 0.1 r at
 /// 1000 psi, and smaller with smaller balls).
 const WALL_OVERLAP_LIMIT: f64 = 0.5;

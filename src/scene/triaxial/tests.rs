@@ -30,7 +30,7 @@ axial_strain_limit = 0.004
 curve_every = 20
 "#;
 
-/// The seed's Table 4.1 specimen of Table 4.2 hydrostone at 300 psi (15102 balls).
+/// The source study's Table 4.1 specimen of Table 4.2 hydrostone at 300 psi (15102 balls).
 const HYDROSTONE: &str = include_str!("../../../tests/fixtures/table_4_2_hydrostone.toml");
 
 fn parse(text: &str) -> TriaxialFile {
@@ -292,7 +292,7 @@ fn membrane_applies_seed_eq_14_15() {
         // consolidation strain (< 1e-3), which moves 0.038/D kPa (1.5 kPa) by under 2 Pa:
         // a relative tolerance of 1e-5 on 2 MPa.
         let expected = spec.confining_pa
-            + crate::analysis::reduce::seed_eq15_membrane_correction_pa(d * (1.0 - er), e);
+            + crate::analysis::reduce::eq15_membrane_correction_pa(d * (1.0 - er), e);
         assert!((c - expected).abs() < 1e-5 * expected, "{c} vs {expected}");
     }
     // Total ring force over the lateral area: the ring of thickness 2 r_max holds about one

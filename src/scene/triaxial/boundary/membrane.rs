@@ -1,21 +1,21 @@
 //! The flexible membrane (a stress boundary): inward pressure forces on the particles of the
-//! outer ring (seed eq. 14-17), the pressure raised by the membrane's own stiffness (seed
-//! eq. 15, [`seed_eq15_membrane_correction_pa`]); the radius is the ring's mean radial
+//! outer ring (source study eq. 14-17), the pressure raised by the membrane's own stiffness
+//! (source study eq. 15, [`eq15_membrane_correction_pa`]); the radius is the ring's mean radial
 //! position, scaled to the specimen's.
 
 use super::{Boundary, Lateral, Specimen, Stage};
-use crate::analysis::reduce::seed_eq15_membrane_correction_pa;
+use crate::analysis::reduce::eq15_membrane_correction_pa;
 use crate::dem::{ContactLaw, Vec3, World};
 use crate::error::Result;
 use std::f64::consts::PI;
 
-/// Seed eq. 14: the inward force on a membrane particle of radius `radius_m`,
+/// Source study eq. 14: the inward force on a membrane particle of radius `radius_m`,
 /// `F = (P + sigma_bp) * 2 sqrt(3) r^2` (the particle's hexagonal tributary area), N.
 pub fn membrane_force(pressure_pa: f64, correction_pa: f64, radius_m: f64) -> f64 {
     (pressure_pa + correction_pa) * 2.0 * 3f64.sqrt() * radius_m * radius_m
 }
 
-/// Seed eq. 16-17: the x and y components of a radially inward force of magnitude `force`
+/// Source study eq. 16-17: the x and y components of a radially inward force of magnitude `force`
 /// on a particle at (x, y) from the specimen axis. Zero on the axis itself.
 pub fn radially_inward(x: f64, y: f64, force: f64) -> (f64, f64) {
     let r = x.hypot(y);
@@ -68,7 +68,7 @@ impl Membrane {
 impl<L: ContactLaw> Boundary<L> for Membrane {
     fn control(&mut self, world: &mut World<L>, specimen: &Specimen, _stage: Stage) -> Result<()> {
         let correction =
-            seed_eq15_membrane_correction_pa(2.0 * specimen.radius_m, specimen.axial_strain);
+            eq15_membrane_correction_pa(2.0 * specimen.radius_m, specimen.axial_strain);
         let p = &mut world.particles;
         for &q in &self.ring {
             let f = membrane_force(self.pressure_pa, correction, p.radius[q]);
@@ -80,7 +80,7 @@ impl<L: ContactLaw> Boundary<L> for Membrane {
 
     fn delivered_pa(&self, _world: &World<L>, specimen: &Specimen) -> f64 {
         self.pressure_pa
-            + seed_eq15_membrane_correction_pa(2.0 * specimen.radius_m, specimen.axial_strain)
+            + eq15_membrane_correction_pa(2.0 * specimen.radius_m, specimen.axial_strain)
     }
 
     fn start_shearing(&mut self, world: &mut World<L>) {

@@ -1,12 +1,12 @@
 //! The two platens: servo-controlled to the axial target during consolidation, then driven
-//! toward each other at the speed of seed eq. 17 (half-cosine start) during shearing.
+//! toward each other at the speed of source study eq. 17 (half-cosine start) during shearing.
 
 use super::{Boundary, Specimen, Stage, servo_gain, servo_velocity};
 use crate::dem::{ContactLaw, Vec3, WallId, WallShape, World};
 use crate::error::Result;
 use std::f64::consts::PI;
 
-/// Seed eq. 17 with a smooth start: each platen's speed `v0 = L0 strain_rate / 2`, reached
+/// Source study eq. 17 with a smooth start: each platen's speed `v0 = L0 strain_rate / 2`, reached
 /// through a half-cosine ramp over `ramp_s` seconds, m/s.
 pub fn platen_speed(initial_length_m: f64, strain_rate: f64, time_s: f64, ramp_s: f64) -> f64 {
     let full = 0.5 * initial_length_m * strain_rate;

@@ -190,7 +190,7 @@ impl Default for WallsFile {
 pub enum LateralBoundary {
     /// Rigid cylindrical wall servo-controlled to the confining stress (displacement boundary).
     Servo,
-    /// Pressure forces on the outer ring of particles (seed eq. 14-17; stress boundary).
+    /// Pressure forces on the outer ring of particles (source study eq. 14-17; stress boundary).
     Membrane,
 }
 
