@@ -3,7 +3,7 @@
 //! Every variant names where the trouble is: a file with its line and column, a
 //! parameter, or a scene field. The CLI prints it as `error: ...` and exits non-zero.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Result alias used across the library.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
@@ -68,6 +68,21 @@ pub enum Error {
 }
 
 impl Error {
+    /// A TOML error in `text` (read from `path`) as an [`Error::Parse`] at its 1-based line
+    /// and column (counted in characters); the one place TOML errors are located.
+    pub fn toml(path: &Path, text: &str, e: &toml::de::Error) -> Self {
+        let (line, column) = match e.span() {
+            Some(span) => {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                (Some(line), Some(column))
+            }
+            None => (None, None),
+        };
+        Error::parse(path, line, column, e.message().trim().to_string())
+    }
+
     /// Shorthand for a [`Error::Parameter`].
     pub fn parameter(name: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Parameter {

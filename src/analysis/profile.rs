@@ -53,6 +53,11 @@ pub struct AnalysisFile {
 }
 
 impl AnalysisFile {
+    /// Whether every key is at its default (nothing written).
+    pub fn is_default(&self) -> bool {
+        *self == AnalysisFile::default()
+    }
+
     /// Validates into a profile; `name` turns a key (`membrane`, `zero_at`) into the parameter
     /// name used in errors (`--membrane`, `analysis.membrane`).
     pub fn resolve(&self, name: &dyn Fn(&str) -> String) -> Result<AnalysisProfile> {

@@ -8,7 +8,6 @@ use crate::analysis::AnalysisProfile;
 use crate::analysis::profile::AnalysisFile;
 use crate::error::{Error, Result};
 use crate::labdata::ImportOptions;
-use crate::scene::toml_error;
 use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialFile;
 use crate::units::{Dimension, QuantityValue};
@@ -194,7 +193,7 @@ pub fn load(path: &Path) -> Result<Calibration> {
 
 /// Parses TOML text, mapping syntax and schema errors to the file's line and column.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
-    toml::from_str(text).map_err(|e| toml_error::convert(path, text, &e))
+    toml::from_str(text).map_err(|e| Error::toml(path, text, &e))
 }
 
 /// Validates a parsed config against its scene template (paths are left as written).

@@ -47,16 +47,8 @@ impl TriaxialModel for DemModel {
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
         let mut spec = self.fidelity.apply(spec)?;
         spec.confining_pa = confining_pa;
-        spec.seed = seed;
-        // The calibration runs its tests side by side on the caller's pool; each takes one
-        // thread.
-        spec.numerics.threads = 1;
         let start = std::time::Instant::now();
-        let options = crate::scene::triaxial::RunOptions {
-            packings: Some(&self.packings),
-            ..Default::default()
-        };
-        let outcome = crate::scene::triaxial::run_triaxial(&spec, &options)?;
+        let outcome = crate::study::runner::run_test(&spec, seed, &self.packings)?;
         Ok(ModelRun {
             curve: outcome.curve,
             properties: outcome.properties,

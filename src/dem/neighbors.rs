@@ -5,8 +5,10 @@
 use super::math::Vec3;
 use super::team::Team;
 
-/// Particles per parallel work item (fixed, so the output order never depends on threads).
-const CHUNK: usize = 512;
+/// Interactions (or particles) per parallel work item, for the step's passes and the
+/// neighbour search; fixed so that partial sums and output orders, and therefore results,
+/// do not depend on the number of threads.
+pub(crate) const CHUNK: usize = 512;
 
 /// Sorted, unique pairs (i < j) with gap below `skin` (m), searched on `team`.
 pub fn candidate_pairs(team: &Team, pos: &[Vec3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {

@@ -14,7 +14,7 @@ use crate::progress::Observer;
 use crate::scene::triaxial::fidelity::{Fidelity, Preset, resolution};
 use crate::scene::triaxial::genesis::PackingCache;
 use crate::scene::triaxial::spec::{LateralBoundary, TriaxialSpec};
-use crate::study::runner::run_jobs;
+use crate::study::runner::{run_jobs, run_test};
 use std::fmt;
 use std::str::FromStr;
 
@@ -342,17 +342,11 @@ pub fn run_ladder(
 }
 
 fn run_one(spec: &TriaxialSpec, seed: u64, packings: &PackingCache) -> Result<Metrics> {
-    let mut spec = spec.clone();
-    spec.seed = seed;
-    let options = crate::scene::triaxial::RunOptions {
-        packings: Some(packings),
-        ..Default::default()
-    };
-    let outcome = crate::scene::triaxial::run_triaxial(&spec, &options).map_err(|e| {
+    let outcome = run_test(spec, seed, packings).map_err(|e| {
         Error::analysis(
             format!(
                 "fidelity run (D/d {:.2}, rate {}/s, seed {seed})",
-                resolution(&spec),
+                resolution(spec),
                 spec.strain_rate
             ),
             e.to_string(),

@@ -35,12 +35,9 @@ pub(crate) fn read_sidecar(data: &Path) -> Result<Option<ImportOptions>> {
 
 /// Parses sidecar text; errors name the sidecar file and the key.
 pub(crate) fn parse_sidecar(path: &Path, text: &str) -> Result<ImportOptions> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-        Error::parse(path, line.or(Some(1)), None, e.message().to_string())
-    })?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::toml(path, text, &e))?;
     let bad = |key: &str, msg: String| {
         Error::parse(
             path,

@@ -7,7 +7,6 @@ pub mod free;
 pub mod material;
 mod output;
 pub mod packing;
-pub(crate) mod toml_error;
 pub mod triaxial;
 
 pub use output::SceneSummary;
@@ -58,8 +57,7 @@ pub fn run_scene_file(path: &Path, out: &Path, observer: &dyn Observer) -> Resul
 /// The file's text and its `kind`.
 fn read_kind(path: &Path) -> Result<(String, String)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let table: toml::Table =
-        toml::from_str(&text).map_err(|e| toml_error::convert(path, &text, &e))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| Error::toml(path, &text, &e))?;
     let kind = match table.get("kind") {
         Some(toml::Value::String(k)) => k.clone(),
         Some(_) => return Err(Error::parse(path, None, None, "`kind` must be a string")),
@@ -85,7 +83,7 @@ fn run_free(
     match kind {
         "free" => {
             let scene: free::FreeScene =
-                toml::from_str(text).map_err(|e| toml_error::convert(path, text, &e))?;
+                toml::from_str(text).map_err(|e| Error::toml(path, text, &e))?;
             free::run(&scene, path, out, observer)
         }
         other => Err(Error::parse(

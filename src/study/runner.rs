@@ -1,8 +1,29 @@
 //! The "run many scenes" service: a work queue of jobs on a caller's thread pool.
 
+use crate::error::Result;
 use crate::progress::Observer;
+use crate::scene::triaxial::genesis::PackingCache;
+use crate::scene::triaxial::spec::TriaxialSpec;
+use crate::scene::triaxial::{RunOptions, TriaxialOutcome, run_triaxial};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One triaxial test of a study: `spec` with packing `seed`, on one thread (a study runs its
+/// tests side by side on the caller's pool), its genesis through the study's `packings`.
+pub fn run_test(
+    spec: &TriaxialSpec,
+    seed: u64,
+    packings: &PackingCache,
+) -> Result<TriaxialOutcome> {
+    let mut spec = spec.clone();
+    spec.seed = seed;
+    spec.numerics.threads = 1;
+    let options = RunOptions {
+        packings: Some(packings),
+        ..Default::default()
+    };
+    run_triaxial(&spec, &options)
+}
 
 /// Runs `work` on every job on `pool`, one job per worker at a time; jobs start in order of
 /// decreasing `cost` (ties keep their order), so the long ones do not finish last. Returns the

@@ -27,6 +27,11 @@ impl ContactLaw for Linear {
     const NEEDS_RADIUS: bool = false;
     const TENSION: bool = true;
 
+    /// A linear-law wall without stiffness would let balls pass straight through it.
+    fn check_wall_stiffness(field: &str, kn: f64) -> crate::error::Result<()> {
+        crate::dem::material::positive(field, kn)
+    }
+
     fn pair(a: &Surface, b: &Surface) -> LinearPair {
         LinearPair {
             kn: series(a.kn, b.kn),

@@ -32,6 +32,11 @@ pub trait ContactLaw: Send + Sync + 'static {
     fn check_material(_m: &Material) -> crate::error::Result<()> {
         Ok(())
     }
+    /// Checks a wall's normal stiffness `kn` (N/m; `field` names it): non-negative unless
+    /// the law says otherwise (Hertz: 0 is a rigid wall).
+    fn check_wall_stiffness(field: &str, kn: f64) -> crate::error::Result<()> {
+        crate::dem::material::non_negative(field, kn)
+    }
     /// Combines the two sides of a contact.
     fn pair(a: &Surface, b: &Surface) -> Self::Pair;
     /// Friction coefficient of the pair.

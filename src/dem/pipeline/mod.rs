@@ -30,9 +30,7 @@ use crate::error::{Error, Result};
 use motion_pass::MotionSums;
 use std::sync::Arc;
 
-/// Interactions (or particles) per parallel work item; fixed so that partial sums, and
-/// therefore results, do not depend on the number of threads.
-const CHUNK: usize = 512;
+use crate::dem::neighbors::CHUNK;
 
 /// What the cycle derives from a world's data and keeps between steps (pair tables, the
 /// Verlet reference positions, the timestep), and the world's thread team. A clone starts

@@ -153,7 +153,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
         return Err(Error::parameter("particles", "the scene has no particles"));
     }
     for (k, w) in scene.walls.iter().enumerate() {
-        world.add_wall(wall(k, w, &scene.law)?);
+        world.add_wall(wall::<L>(k, w)?);
     }
     // Cell order for memory locality; listed indices (bonds, outputs) are original ids.
     world.sort_spatially();
@@ -256,7 +256,7 @@ fn fixity_bits(field: &str, names: &[String]) -> Result<u8> {
     Ok(bits)
 }
 
-fn wall(k: usize, w: &WallSpec, law: &str) -> Result<Wall> {
+fn wall<L: ContactLaw>(k: usize, w: &WallSpec) -> Result<Wall> {
     let field = |f: &str| format!("walls[{k}].{f}");
     let shape = match w.shape.as_str() {
         "plane" => WallShape::Plane {
@@ -281,12 +281,7 @@ fn wall(k: usize, w: &WallSpec, law: &str) -> Result<Wall> {
             ));
         }
     };
-    if law == "linear" {
-        // A linear-law wall without stiffness would let balls pass straight through it.
-        crate::dem::material::positive(&field("kn"), w.kn)?;
-    } else {
-        crate::dem::material::non_negative(&field("kn"), w.kn)?;
-    }
+    L::check_wall_stiffness(&field("kn"), w.kn)?;
     crate::dem::material::non_negative(&field("ks"), w.ks)?;
     crate::dem::material::non_negative(&field("friction"), w.friction)?;
     let surface = Surface {

@@ -238,8 +238,7 @@ fn packing_porosity(spec: &TriaxialSpec, packing: &Packing) -> f64 {
 /// Parses and resolves a triaxial scene file; a relative `specimen.packing` path is taken
 /// next to the scene file.
 pub fn read_scene(path: &Path, text: &str) -> Result<TriaxialSpec> {
-    let file: TriaxialFile =
-        toml::from_str(text).map_err(|e| super::toml_error::convert(path, text, &e))?;
+    let file: TriaxialFile = toml::from_str(text).map_err(|e| Error::toml(path, text, &e))?;
     let mut spec = file.resolve()?;
     if let Some(p) = &spec.packing {
         let dir = path.parent().unwrap_or(Path::new("."));

@@ -38,6 +38,24 @@ fn parse(text: &str) -> TriaxialFile {
 }
 
 #[test]
+fn a_scene_sets_its_analysis_profile_and_writes_it_back_only_when_set() {
+    use crate::analysis::reduce::MembraneCorrection;
+    let plain = parse(TINY);
+    assert_eq!(plain.resolve().unwrap().analysis, Default::default());
+    assert!(!toml::to_string(&plain).unwrap().contains("[analysis]"));
+    let with = format!("{TINY}\n[analysis]\nmembrane = \"seed-eq15\"\n");
+    let file = parse(&with);
+    assert_eq!(
+        file.resolve().unwrap().analysis.reduce.membrane,
+        Some(MembraneCorrection::SeedEq15)
+    );
+    assert!(toml::to_string(&file).unwrap().contains("[analysis]"));
+    let bad = format!("{TINY}\n[analysis]\nmembrane = \"rubber\"\n");
+    let e = parse(&bad).resolve().err().unwrap().to_string();
+    assert!(e.contains("analysis.membrane"), "{e}");
+}
+
+#[test]
 fn table_4_2_scene_resolves_to_si() {
     let spec = parse(HYDROSTONE).resolve().unwrap();
     assert!((spec.diameter_m - 0.0254).abs() < 1e-15 && (spec.height_m - 0.0508).abs() < 1e-15);

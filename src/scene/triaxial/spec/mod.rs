@@ -5,6 +5,7 @@
 
 mod resolve;
 
+use crate::analysis::profile::AnalysisFile;
 pub use crate::scene::material::{Law, MaterialSpec, ParallelBondSpec};
 use crate::units::QuantityValue;
 use serde::{Deserialize, Serialize};
@@ -43,6 +44,11 @@ pub struct TriaxialFile {
     /// Output settings.
     #[serde(default)]
     pub output: OutputFile,
+    /// `[analysis]`: how the simulated record is reduced and measured, with the keys of a
+    /// calibration config's `[analysis]` (and the `triax analyze` flags); default: the
+    /// default profile. A calibration sets its own.
+    #[serde(default, skip_serializing_if = "AnalysisFile::is_default")]
+    pub analysis: AnalysisFile,
 }
 
 /// `[specimen]`.

@@ -95,7 +95,7 @@ impl TriaxialFile {
                 .transpose()?,
             numerics: n.clone(),
             output: self.output.clone(),
-            analysis: Default::default(),
+            analysis: self.analysis.resolve(&|key| format!("analysis.{key}"))?,
         })
     }
 
