@@ -6,6 +6,7 @@ use super::config::Calibration;
 use super::evaluate::Evaluation;
 use super::targets::{LabTargets, Response};
 use super::{Outcome, Stop};
+use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
 use crate::error::{Error, Result};
 use crate::report::calibration::calibration_figures;
@@ -335,7 +336,12 @@ pub fn write_outputs(
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let s = summary(cal, lab, outcome);
-    let scene = cal.space.scene(&outcome.best.values)?;
+    let mut scene = cal.space.scene(&outcome.best.values)?;
+    // The calibrated scene reduces its runs as the calibration did (the default profile
+    // needs no table).
+    if cal.analysis != AnalysisProfile::default() {
+        scene.analysis = cal.analysis.into();
+    }
     let scene_text =
         toml::to_string(&scene).map_err(|e| Error::analysis("calibrated.toml", e.to_string()))?;
     let header = format!(

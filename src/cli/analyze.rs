@@ -51,6 +51,9 @@ pub struct AnalyzeArgs {
     /// instead of the auto-detected start of deviatoric loading.
     #[arg(long, value_name = "SAMPLE")]
     zero_at: Option<usize>,
+    /// No zero offset at all: strains and deviator as recorded (not with --zero-at).
+    #[arg(long, conflicts_with = "zero_at")]
+    no_zero: bool,
     /// Stage to analyse (value of the stage channel); default: the stage with the largest
     /// deviator rise.
     #[arg(long)]
@@ -113,7 +116,7 @@ impl AnalyzeArgs {
             area: self.area,
             membrane: Some(self.membrane.clone()),
             zero_at: self.zero_at,
-            no_zero: false,
+            no_zero: self.no_zero,
             stage: self.stage,
             window: self.window.clone(),
             tensile_strength: self.tensile_strength.clone().map(QuantityValue::Text),

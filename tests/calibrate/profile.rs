@@ -78,6 +78,12 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
         let again = Surrogate.run(&spec, point.confining_pa, seed).unwrap();
         assert_eq!(*curve, again.curve);
     }
+    // The calibrated scene carries the profile, so `triax simulate calibrated.toml` reduces
+    // its run as the calibration did.
+    let calibrated = dir.join("out").join("calibrated.toml");
+    let text = std::fs::read_to_string(&calibrated).unwrap();
+    let scene = triax::scene::triaxial::read_scene(&calibrated, &text).unwrap();
+    assert_eq!(scene.analysis, cal.analysis);
     // Every logged run names its profile, so a resume under another profile reruns it.
     let log = std::fs::read_to_string(dir.join("out").join(RUN_LOG_FILE)).unwrap();
     assert!(
