@@ -59,18 +59,18 @@ impl Surrogate {
             .ok_or_else(|| Error::parameter("materials", "the scene has no material"))?;
         let pb = material.parallel_bond.as_ref().ok_or_else(|| {
             Error::parameter(
-                format!("materials.{}.parallel_bond", material.name),
+                format!("materials.{}.parallel_bond", material.material.name),
                 "the surrogate needs a bonded material",
             )
         })?;
         let ratio = pb.shear_strength_pa / pb.normal_strength_pa;
-        let mu = material.friction;
+        let mu = material.material.friction;
         let strength_factor = (2.0 * ratio / (1.0 + ratio)).powf(0.6) * (0.8 + 0.36 * mu);
         let n0 = 1.0 + 2.5 * mu.powf(0.7) * ratio.powf(0.4);
         let radius = 0.5 * (spec.radius_range_m.0 + spec.radius_range_m.1);
-        let e_ball = material.kn / (4.0 * radius);
+        let e_ball = material.material.kn / (4.0 * radius);
         let e_bond = pb.kn * 2.0 * radius * pb.radius_multiplier.powi(2);
-        let kn_over_ks = material.kn / material.ks;
+        let kn_over_ks = material.material.kn / material.material.ks;
         Ok(SurrogateResponse {
             ucs_pa: pb.normal_strength_pa * strength_factor,
             m: 2.0 * (n0 - 1.0),

@@ -29,25 +29,12 @@ impl Law {
     }
 }
 
-/// A resolved material, SI.
+/// A resolved material, SI: the engine's ball material and, for a bonded material, its
+/// parallel bond.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MaterialSpec {
-    /// Material name.
-    pub name: String,
-    /// Ball normal stiffness, N/m (linear law).
-    pub kn: f64,
-    /// Ball shear stiffness, N/m (linear law).
-    pub ks: f64,
-    /// Friction coefficient.
-    pub friction: f64,
-    /// Density, kg/m^3.
-    pub density: f64,
-    /// Shear modulus, Pa (Hertz-Mindlin law).
-    pub shear_modulus: Option<f64>,
-    /// Poisson's ratio (Hertz-Mindlin law).
-    pub poisson: Option<f64>,
-    /// Critical-damping ratio of the normal dashpot (0 = none).
-    pub normal_damping: f64,
+    /// The ball material (name, density, stiffnesses, friction, Hertz moduli, dashpot).
+    pub material: Material,
     /// Parallel bond between touching particles of the material, when it is bonded.
     pub parallel_bond: Option<ParallelBondSpec>,
 }
@@ -67,22 +54,6 @@ pub struct ParallelBondSpec {
     pub shear_strength_pa: f64,
     /// Strength standard deviation as a fraction of the mean.
     pub strength_sd_fraction: f64,
-}
-
-impl MaterialSpec {
-    /// The engine's material.
-    pub fn material(&self) -> Material {
-        Material {
-            name: self.name.clone(),
-            density: self.density,
-            kn: self.kn,
-            ks: self.ks,
-            friction: self.friction,
-            shear_modulus: self.shear_modulus,
-            poisson: self.poisson,
-            normal_damping: self.normal_damping,
-        }
-    }
 }
 
 impl ParallelBondSpec {

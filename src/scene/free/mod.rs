@@ -118,7 +118,7 @@ pub fn build<L: ContactLaw>(scene: &FreeScene, path: &Path) -> Result<World<L>> 
     let materials: Vec<Material> = scene
         .materials
         .iter()
-        .map(|(name, m)| m.resolve(name).material())
+        .map(|(name, m)| m.resolve(name).material)
         .collect();
     let material_index = |field: &str, name: &str| -> Result<usize> {
         names

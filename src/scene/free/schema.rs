@@ -1,5 +1,6 @@
 //! The `free` scene file's schema (documented in `docs/scenes.md`).
 
+use crate::dem::Material;
 use crate::scene::material::MaterialSpec;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -119,14 +120,16 @@ impl MaterialFile {
     /// The material `name`, SI (a free scene bonds with `[[bonds]]`, not per material).
     pub fn resolve(&self, name: &str) -> MaterialSpec {
         MaterialSpec {
-            name: name.to_string(),
-            density: self.density,
-            kn: self.kn,
-            ks: self.ks,
-            friction: self.friction,
-            shear_modulus: self.shear_modulus,
-            poisson: self.poisson,
-            normal_damping: self.normal_damping,
+            material: Material {
+                name: name.to_string(),
+                density: self.density,
+                kn: self.kn,
+                ks: self.ks,
+                friction: self.friction,
+                shear_modulus: self.shear_modulus,
+                poisson: self.poisson,
+                normal_damping: self.normal_damping,
+            },
             parallel_bond: None,
         }
     }

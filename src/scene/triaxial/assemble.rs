@@ -6,7 +6,7 @@
 
 use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
-use super::spec::{LateralBoundary, MaterialSpec, TriaxialSpec};
+use super::spec::{LateralBoundary, TriaxialSpec};
 use crate::dem::{ContactLaw, Material, Params, Surface, TimestepMode, WallId, World};
 use crate::error::{Error, Result};
 
@@ -57,7 +57,7 @@ pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Re
 
 /// Builds the test world (see the module doc).
 pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result<Assembly<L>> {
-    let materials: Vec<Material> = spec.materials.iter().map(MaterialSpec::material).collect();
+    let materials: Vec<Material> = spec.materials.iter().map(|m| m.material.clone()).collect();
     let params = Params {
         local_damping: spec.numerics.damping,
         timestep: TimestepMode::Auto {
@@ -135,7 +135,7 @@ fn install_bonds<L: ContactLaw>(
                             "interface.bonded",
                             format!(
                                 "neither `{}` nor `{}` has a parallel bond to bond their interface with",
-                                spec.materials[a].name, spec.materials[b].name
+                                spec.materials[a].material.name, spec.materials[b].material.name
                             ),
                         )
                     })?;

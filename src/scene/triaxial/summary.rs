@@ -122,7 +122,7 @@ pub(crate) fn summarize<L: ContactLaw>(
     let mut by_material = BTreeMap::new();
     for &m in &world.particles.material {
         *by_material
-            .entry(spec.materials[m as usize].name.clone())
+            .entry(spec.materials[m as usize].material.name.clone())
             .or_insert(0) += 1;
     }
     let count = |k: CrackKind| world.cracks.iter().filter(|c| c.kind == k).count();

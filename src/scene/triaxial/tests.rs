@@ -62,7 +62,7 @@ fn table_4_2_scene_resolves_to_si() {
     assert_eq!(spec.particles, 15102);
     assert!((spec.confining_pa - 300.0 * crate::units::PSI).abs() < 1e-6);
     let m = &spec.materials[0];
-    assert!((m.ks - 2e7 / 3.5).abs() < 1e-6);
+    assert!((m.material.ks - 2e7 / 3.5).abs() < 1e-6);
     let pb = m.parallel_bond.as_ref().unwrap();
     assert_eq!((pb.normal_strength_pa, pb.shear_strength_pa), (4e7, 4e7));
     assert_eq!(spec.layers.len(), 1);
@@ -86,7 +86,7 @@ fn alternating_layers_split_the_height_evenly() {
     let h = spec
         .materials
         .iter()
-        .position(|m| m.name == "hydrostone")
+        .position(|m| m.material.name == "hydrostone")
         .unwrap();
     assert_eq!(spec.layers[0].material, h);
     assert_ne!(spec.layers[1].material, h);
@@ -222,8 +222,8 @@ fn genesis_ignores_strengths_and_friction() {
     // Calibration edits these between runs: the genesis input, hence the packing, must not move.
     let base = parse(&coarse("servo")).resolve().unwrap();
     let mut edited = base.clone();
-    edited.materials[0].friction = 0.9;
-    edited.materials[0].kn = 5e7;
+    edited.materials[0].material.friction = 0.9;
+    edited.materials[0].material.kn = 5e7;
     edited.materials[0]
         .parallel_bond
         .as_mut()
@@ -261,7 +261,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
     let hydro = spec
         .materials
         .iter()
-        .position(|m| m.name == "hydrostone")
+        .position(|m| m.material.name == "hydrostone")
         .unwrap() as u32;
     let half = 0.5 * spec.height_m;
     for (x, &m) in w.particles.pos.iter().zip(&w.particles.material) {

@@ -5,6 +5,7 @@ use super::{
     Law, Layer, MaterialFile, MaterialSpec, NumericsFile, ParallelBondSpec, TriaxialFile,
     TriaxialSpec, mean_sphere_volume,
 };
+use crate::dem::Material;
 use crate::error::{Error, Result};
 use crate::units::{Dimension, require_non_negative as non_negative, require_positive as positive};
 
@@ -173,7 +174,7 @@ impl TriaxialFile {
             Some(f) => non_negative("interface.friction", f)?,
             None => materials
                 .iter()
-                .map(|m| m.friction)
+                .map(|m| m.material.friction)
                 .fold(f64::INFINITY, f64::min),
         };
         let interface_roughness_m = match (
@@ -346,14 +347,16 @@ fn resolve_material(name: &str, m: &MaterialFile, law: Law) -> Result<MaterialSp
         _ => Ok(v),
     };
     Ok(MaterialSpec {
-        name: name.to_string(),
-        kn,
-        ks,
-        friction: non_negative(&field("friction"), m.friction)?,
-        density: positive(&field("density"), m.density)?,
-        shear_modulus: hertz("shear_modulus", m.shear_modulus)?,
-        poisson: hertz("poisson", m.poisson)?,
-        normal_damping: 0.0,
+        material: Material {
+            name: name.to_string(),
+            kn,
+            ks,
+            friction: non_negative(&field("friction"), m.friction)?,
+            density: positive(&field("density"), m.density)?,
+            shear_modulus: hertz("shear_modulus", m.shear_modulus)?,
+            poisson: hertz("poisson", m.poisson)?,
+            normal_damping: 0.0,
+        },
         parallel_bond,
     })
 }
