@@ -241,22 +241,7 @@ impl Quantity {
     /// Parses `"<number><unit>"` or `"<number> <unit>"`, e.g. `"1in"`, `"25.4 mm"`, `"300 psi"`.
     pub fn parse(text: &str) -> Result<Quantity> {
         let trimmed = text.trim();
-        let split = trimmed
-            .char_indices()
-            .find(|&(i, c)| {
-                !(c.is_ascii_digit()
-                    || c == '.'
-                    || c == '+'
-                    || c == '-'
-                    || ((c == 'e' || c == 'E')
-                        && trimmed[i + 1..]
-                            .chars()
-                            .next()
-                            .is_some_and(|n| n.is_ascii_digit() || n == '-' || n == '+')))
-            })
-            .map(|(i, _)| i)
-            .unwrap_or(trimmed.len());
-        let (number, unit) = trimmed.split_at(split);
+        let (number, unit) = split_number(trimmed);
         let value: f64 = number.parse().map_err(|_| Error::Unit {
             message: format!("`{trimmed}` does not start with a number"),
         })?;
@@ -276,6 +261,26 @@ impl Quantity {
             dimension: unit.dimension,
         })
     }
+}
+
+/// Splits `"25.4 mm"` into its leading number text (`"25.4"`) and the rest (`" mm"`).
+pub fn split_number(text: &str) -> (&str, &str) {
+    let split = text
+        .char_indices()
+        .find(|&(i, c)| {
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '+'
+                || c == '-'
+                || ((c == 'e' || c == 'E')
+                    && text[i + 1..]
+                        .chars()
+                        .next()
+                        .is_some_and(|n| n.is_ascii_digit() || n == '-' || n == '+')))
+        })
+        .map(|(i, _)| i)
+        .unwrap_or(text.len());
+    text.split_at(split)
 }
 
 /// Parses a quantity that must have the `expected` dimension and returns its SI value.

@@ -8,4 +8,5 @@ mod dem;
 mod extremes;
 mod labdata;
 mod report;
+mod study;
 mod triaxial;

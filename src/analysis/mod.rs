@@ -13,6 +13,7 @@ pub mod reduce;
 pub mod regression;
 pub mod result;
 pub mod select;
+pub mod stats;
 
 pub use profile::AnalysisProfile;
 

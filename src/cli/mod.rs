@@ -7,6 +7,7 @@ mod fidelity;
 mod fit;
 mod progress;
 mod simulate;
+mod study;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -36,6 +37,10 @@ enum Command {
     Synth(synth::SynthArgs),
     /// Run a DEM scene file and write its history and summary.
     Simulate(simulate::SimulateArgs),
+    /// Sweep scene fields over packings: tables, figures and trends (docs/studies.md).
+    Study(study::StudyArgs),
+    /// Run one Slurm array task of a study (written into the array script by `study`).
+    StudyTask(study::StudyTaskArgs),
 }
 
 /// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
@@ -49,6 +54,8 @@ pub fn run() -> ExitCode {
         Command::Fit(args) => fit::run(args),
         Command::Synth(args) => synth::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Study(args) => study::run(args),
+        Command::StudyTask(args) => study::run_task(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

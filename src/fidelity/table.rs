@@ -4,6 +4,7 @@
 //! and `fidelity.svg` (error against wall time, log x, the front marked).
 
 use super::{Metrics, Outcome};
+pub use crate::analysis::stats::Stat;
 use crate::error::{Error, Result};
 use crate::report::fidelity::{CostPoint, fidelity_svg};
 use crate::scene::triaxial::fidelity::resolution;
@@ -12,30 +13,6 @@ use crate::scene::triaxial::spec::{LateralBoundary, TriaxialSpec};
 use crate::scene::triaxial::{RATE_CHECK_TOLERANCE, output::write};
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// Mean and sample standard deviation over packings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stat {
-    /// Mean.
-    pub mean: f64,
-    /// Sample standard deviation (n - 1); `None` for a single value.
-    pub sd: Option<f64>,
-}
-
-impl Stat {
-    /// The statistic of `values`; `None` when there are none.
-    pub fn of(values: &[f64]) -> Option<Stat> {
-        let n = values.len();
-        if n == 0 {
-            return None;
-        }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let sd = (n > 1).then(|| {
-            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-        });
-        Some(Stat { mean, sd })
-    }
-}
 
 /// One row: a setting of the ladder.
 #[derive(Debug, Clone, PartialEq)]
@@ -352,8 +329,10 @@ pub fn csv(table: &Table) -> String {
 fn pm(s: Option<Stat>, factor: f64, decimals: usize) -> String {
     match s {
         None => "-".into(),
-        Some(Stat { mean, sd: None }) => format!("{:.decimals$}", mean * factor),
-        Some(Stat { mean, sd: Some(sd) }) => {
+        Some(Stat { mean, sd: None, .. }) => format!("{:.decimals$}", mean * factor),
+        Some(Stat {
+            mean, sd: Some(sd), ..
+        }) => {
             format!("{:.decimals$} ± {:.decimals$}", mean * factor, sd * factor)
         }
     }

@@ -10,6 +10,7 @@ pub mod fidelity;
 pub mod mohr;
 pub mod palette;
 pub mod stress_strain;
+pub mod study;
 mod write;
 
 pub use brittleness::brittleness_svg;

@@ -10,7 +10,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Settings to override; `None` keeps the scene's value.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Fidelity {
     /// Resolution: specimen diameter over mean particle diameter (dimensionless). The radius
     /// ratio and the porosity of the scene are kept, so the particle count follows.

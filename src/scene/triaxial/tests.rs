@@ -313,14 +313,37 @@ fn membrane_applies_seed_eq_14_15() {
             + crate::analysis::reduce::eq15_membrane_correction_pa(d * (1.0 - er), e);
         assert!((c - expected).abs() < 1e-5 * expected, "{c} vs {expected}");
     }
-    // Total ring force over the lateral area: the ring of thickness 2 r_max holds about one
-    // layer of balls, each loaded with P times its hexagon, so the same order as P (a random
-    // surface layer is looser than the honeycomb: below P at coarse resolution).
+    // The ring carries P (plus eq. 15) over the whole lateral area.
     let eff = out.summary.confining.membrane_effective_pa.unwrap();
+    let delivered = out.summary.confining.mean_applied_pa;
     assert!(
-        eff > 0.5 * spec.confining_pa && eff < 2.0 * spec.confining_pa,
-        "{eff}"
+        (eff - delivered).abs() < 1e-2 * delivered,
+        "{eff} vs {delivered}"
     );
+}
+
+#[test]
+fn the_membrane_carries_p_over_the_lateral_area_at_every_preset_resolution() {
+    use super::fidelity::Preset;
+    for preset in [Preset::Fast, Preset::Balanced, Preset::Accurate] {
+        let base = parse(
+            &coarse("membrane")
+                .replace("axial_strain_limit = 0.006", "axial_strain_limit = 0.0002"),
+        )
+        .resolve()
+        .unwrap();
+        let spec = preset.apply(&base).unwrap();
+        let out = run_triaxial(&spec, &Default::default()).unwrap();
+        let c = &out.summary.confining;
+        let eff = c.membrane_effective_pa.unwrap();
+        // Within 1 % of P times the lateral area (the eq. 15 term is under 0.1 % at this strain).
+        assert!(
+            (eff - spec.confining_pa).abs() < 1e-2 * spec.confining_pa,
+            "{}: {eff} vs {}",
+            preset.name(),
+            spec.confining_pa
+        );
+    }
 }
 
 #[test]

@@ -2,6 +2,12 @@
 //! outer ring (source study eq. 14-17), the pressure raised by the membrane's own stiffness
 //! (source study eq. 15, [`eq15_membrane_correction_pa`]); the radius is the ring's mean radial
 //! position, scaled to the specimen's.
+//!
+//! Eq. 14 gives each ring particle the hexagon 2 sqrt(3) r^2 as its share of the lateral
+//! area. A random surface layer is looser than a honeycomb, so those hexagons cover only about
+//! 90 % of the lateral area at the presets' resolutions, and the membrane would carry 10 %
+//! less than P. The shares are therefore kept in eq. 14's proportion (r^2) and scaled to tile
+//! the lateral area 2 pi R H exactly: the ring carries P over the whole lateral area.
 
 use super::{Boundary, Lateral, Specimen, Stage};
 use crate::analysis::reduce::eq15_membrane_correction_pa;
@@ -9,10 +15,18 @@ use crate::dem::{ContactLaw, Vec3, World};
 use crate::error::Result;
 use std::f64::consts::PI;
 
-/// Source study eq. 14: the inward force on a membrane particle of radius `radius_m`,
-/// `F = (P + sigma_bp) * 2 sqrt(3) r^2` (the particle's hexagonal tributary area), N.
-pub fn membrane_force(pressure_pa: f64, correction_pa: f64, radius_m: f64) -> f64 {
-    (pressure_pa + correction_pa) * 2.0 * 3f64.sqrt() * radius_m * radius_m
+/// Source study eq. 14 scaled to the lateral area: the inward force on each ring particle of
+/// radius `radii_m[i]`, `F_i = p A r_i^2 / sum r_j^2` (eq. 14's share 2 sqrt(3) r_i^2 of the
+/// surface, scaled so the shares sum to `area_m2`), N; the forces sum to `p A`.
+pub fn membrane_forces(pressure_pa: f64, area_m2: f64, radii_m: &[f64]) -> Vec<f64> {
+    let sum_r2: f64 = radii_m.iter().map(|r| r * r).sum();
+    if sum_r2 <= 0.0 {
+        return vec![0.0; radii_m.len()];
+    }
+    radii_m
+        .iter()
+        .map(|r| pressure_pa * area_m2 * r * r / sum_r2)
+        .collect()
 }
 
 /// Source study eq. 16-17: the x and y components of a radially inward force of magnitude `force`
@@ -70,8 +84,10 @@ impl<L: ContactLaw> Boundary<L> for Membrane {
         let correction =
             eq15_membrane_correction_pa(2.0 * specimen.radius_m, specimen.axial_strain);
         let p = &mut world.particles;
-        for &q in &self.ring {
-            let f = membrane_force(self.pressure_pa, correction, p.radius[q]);
+        let radii: Vec<f64> = self.ring.iter().map(|&q| p.radius[q]).collect();
+        let area = 2.0 * PI * specimen.radius_m * specimen.height_m;
+        let forces = membrane_forces(self.pressure_pa + correction, area, &radii);
+        for (&q, f) in self.ring.iter().zip(forces) {
             let (fx, fy) = radially_inward(p.pos[q].x, p.pos[q].y, f);
             p.ext_force[q] = Vec3::new(fx, fy, 0.0);
         }
@@ -110,11 +126,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn membrane_force_is_pressure_times_hexagon_area() {
-        // A hexagon inscribing a circle of radius r has area 2 sqrt(3) r^2.
-        let r = 6e-4;
-        let hexagon = 6.0 * r * r / 3f64.sqrt();
-        assert!((membrane_force(2e6, 0.0, r) - 2e6 * hexagon).abs() < 1e-9);
+    fn membrane_forces_keep_eq14_proportions_and_sum_to_pressure_times_area() {
+        let radii = [5e-4, 1e-3, 7.5e-4];
+        let f = membrane_forces(2e6, 3e-3, &radii);
+        let total: f64 = f.iter().sum();
+        assert!((total - 2e6 * 3e-3).abs() < 1e-9 * total);
+        // Eq. 14's shares go as r^2: twice the radius, four times the force.
+        assert!((f[1] / f[0] - 4.0).abs() < 1e-12);
+        assert_eq!(membrane_forces(2e6, 3e-3, &[]), Vec::<f64>::new());
         let (fx, fy) = radially_inward(3.0, 4.0, 10.0);
         assert!((fx + 6.0).abs() < 1e-12 && (fy + 8.0).abs() < 1e-12);
         assert_eq!(radially_inward(0.0, 0.0, 10.0), (0.0, 0.0));

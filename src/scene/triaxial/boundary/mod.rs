@@ -7,7 +7,7 @@ pub mod membrane;
 pub mod platens;
 pub mod servo_wall;
 
-pub use membrane::{Membrane, membrane_force, radially_inward};
+pub use membrane::{Membrane, membrane_forces, radially_inward};
 pub use platens::{Platens, platen_speed};
 pub use servo_wall::{ServoWall, cylinder_stress};
 
