@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::labdata::ImportOptions;
 use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::spec::TriaxialFile;
+use crate::study::slurm::SlurmFile;
 use crate::units::{Dimension, QuantityValue};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -58,6 +59,10 @@ pub struct CalibrationFile {
     pub tolerance: f64,
     /// When to stop.
     pub budget: BudgetFile,
+    /// `[slurm]`: how `triax calibrate --backend slurm` submits the runs (the keys of a
+    /// study's `[slurm]`, docs/studies.md).
+    #[serde(default)]
+    pub slurm: SlurmFile,
 }
 
 /// `[lab]`: the lab records and import options.
@@ -156,6 +161,8 @@ pub struct Calibration {
     pub method: Method,
     /// Fidelity preset of the DEM runs.
     pub fidelity: Preset,
+    /// How runs are submitted with `--backend slurm`.
+    pub slurm: SlurmFile,
     /// Relative tolerance of every target.
     pub tolerance: f64,
     /// Most DEM runs.
@@ -234,6 +241,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
         method: file.method,
         fidelity,
+        slurm: file.slurm.clone(),
         tolerance: file.tolerance,
         max_runs: file.budget.dem_runs,
         max_wall_time_s,

@@ -83,6 +83,16 @@ pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
     }))
 }
 
+/// The DEM triaxial runner on Slurm at the config's preset, with the config's `[slurm]`
+/// settings; the runs' folders go under `dir`.
+pub fn slurm_model(config: &Calibration, dir: std::path::PathBuf) -> Box<dyn TriaxialModel> {
+    Box::new(model::SlurmModel {
+        fidelity: config.fidelity,
+        config: config.slurm.clone(),
+        dir,
+    })
+}
+
 /// Runs a calibration with `model` and writes its outputs into `opts.out_dir`. The runs of
 /// one evaluation share `pool`; `observer` hears the DEM runs used out of the budget and the
 /// best error so far.

@@ -1,10 +1,16 @@
 //! The interface between the calibration loop and whatever simulates a triaxial test.
 
 use crate::analysis::result::{Curve, TestResult};
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::progress::Silent;
 use crate::scene::triaxial::fidelity::Preset;
 use crate::scene::triaxial::genesis::PackingCache;
 use crate::scene::triaxial::spec::TriaxialSpec;
+use crate::study::execute::prepare;
+use crate::study::plan::Plan;
+use crate::study::result::{RunOutcome, read_result};
+use crate::study::slurm::{SlurmFile, run_slurm};
+use std::path::PathBuf;
 
 /// One simulated triaxial test's outcome.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,6 +60,51 @@ impl TriaxialModel for DemModel {
             properties: outcome.properties,
             wall_time_s: start.elapsed().as_secs_f64(),
         })
+    }
+}
+
+/// The DEM triaxial runner on a Slurm cluster: each run is a one-run study plan in its own
+/// folder under `dir` (named by the run's content hash), submitted and waited for by the
+/// study's Slurm backend; the result file it writes is the same as a local run's, so a run
+/// log is shared with [`DemModel`]. Runs of one evaluation are in the queue together when the
+/// calibration's pool has a worker per run.
+#[derive(Debug)]
+pub struct SlurmModel {
+    /// The preset applied to every spec before it runs.
+    pub fidelity: Preset,
+    /// How runs are submitted.
+    pub config: SlurmFile,
+    /// The folder of the runs' plans and results (on a filesystem the nodes share).
+    pub dir: PathBuf,
+}
+
+impl TriaxialModel for SlurmModel {
+    fn name(&self) -> &'static str {
+        "dem"
+    }
+
+    fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
+        let mut spec = self.fidelity.apply(spec)?;
+        spec.confining_pa = confining_pa;
+        let plan = Plan::single("calibration", spec, seed);
+        let run = &plan.runs[0];
+        let out = self.dir.join(&run.hash);
+        prepare(&out, &plan, true)?;
+        run_slurm(&plan, &self.config, &out, &Silent)?;
+        let result = read_result(&out, run).ok_or_else(|| Error::Numerical {
+            message: format!(
+                "the Slurm run in {} left no result (see its slurm/ logs)",
+                out.display()
+            ),
+        })?;
+        match result.outcome {
+            RunOutcome::Ok(m) => Ok(ModelRun {
+                curve: m.curve,
+                properties: m.properties,
+                wall_time_s: m.wall_time_s + m.genesis_wall_time_s,
+            }),
+            RunOutcome::Failed { error } => Err(Error::Numerical { message: error }),
+        }
     }
 }
 

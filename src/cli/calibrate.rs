@@ -7,8 +7,11 @@ use std::path::PathBuf;
 use triax::calibrate::outputs::{summary, table_markdown};
 use triax::calibrate::surrogate::Surrogate;
 use triax::calibrate::targets::lab_targets;
-use triax::calibrate::{Method, Options, TriaxialModel, calibrate, config, default_model};
+use triax::calibrate::{
+    Method, Options, TriaxialModel, calibrate, config, default_model, slurm_model,
+};
 use triax::scene::triaxial::fidelity::Preset;
+use triax::study::Backend;
 
 /// Calibrate DEM micro-properties against lab peak stresses (and optionally E and nu).
 #[derive(Debug, Args)]
@@ -36,6 +39,11 @@ pub struct CalibrateArgs {
     /// for trying the loop out; its numbers are not rock behaviour.
     #[arg(long, value_enum, default_value_t = ModelArg::Dem)]
     model: ModelArg,
+    /// Where the DEM runs execute: `local` (this machine) or `slurm` (each run a Slurm job
+    /// through the config's `[slurm]` settings; its plan and result in DIR/slurm_runs/, which
+    /// the nodes must share; `--workers` runs are queued at once).
+    #[arg(long, default_value = "local")]
+    backend: Backend,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -54,6 +62,11 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         cal.method = m;
     }
     let model: Box<dyn TriaxialModel> = match args.model {
+        ModelArg::Dem if args.backend == Backend::Slurm => {
+            let dir = std::path::absolute(args.out.join("slurm_runs"))
+                .context("parameter `--out`: cannot make it absolute")?;
+            slurm_model(&cal, dir)
+        }
         ModelArg::Dem => default_model(&cal)?,
         ModelArg::Surrogate => {
             eprintln!("warning: --model surrogate is a closed-form test double, not a DEM");

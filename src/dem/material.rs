@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 
 /// A ball material, PFC 4.0 style: ball stiffnesses in N/m combined in series at a contact.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     /// Name used in scenes and error messages.
     pub name: String,

@@ -4,9 +4,11 @@
 
 use crate::dem::{Material, ParallelBondParams};
 use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
 
 /// The contact law a scene names in its `law` key.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Law {
     /// `linear`: linear springs (PFC's linear contact model).
     #[default]
@@ -31,7 +33,7 @@ impl Law {
 
 /// A resolved material, SI: the engine's ball material and, for a bonded material, its
 /// parallel bond.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MaterialSpec {
     /// The ball material (name, density, stiffnesses, friction, Hertz moduli, dashpot).
     pub material: Material,
@@ -40,7 +42,7 @@ pub struct MaterialSpec {
 }
 
 /// A resolved parallel bond, SI.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ParallelBondSpec {
     /// Normal stiffness per area, N/m^3.
     pub kn: f64,

@@ -16,10 +16,7 @@ pub const PLAN_FILE: &str = "plan.json";
 /// a rerun would repeat (numerical trouble, an invalid parameter set) is written as a failed
 /// result; trouble reading or writing files is returned, and no result is written.
 pub fn run_one(plan: &Plan, run: &Run, out: &Path, packings: &PackingCache) -> Result<RunResult> {
-    let outcome = match plan
-        .spec(run)
-        .and_then(|spec| run_test(&spec, run.seed, packings))
-    {
+    let outcome = match run_test(&plan.spec(run), run.seed, packings) {
         Ok(o) => RunOutcome::Ok(Box::new(Measured::of(&o))),
         Err(e @ Error::Io { .. }) => return Err(e),
         Err(e) => RunOutcome::Failed {
@@ -115,8 +112,8 @@ pub fn run_local(
         done: done as u64,
     };
     let cost = |r: &&Run| {
-        plan.spec(r)
-            .map_or(0.0, |s| s.particles as f64 / s.strain_rate)
+        let s = &plan.points[r.point].spec;
+        s.particles as f64 / s.strain_rate
     };
     let results = run_jobs(pool, &todo, cost, &offset, |r| {
         run_one(plan, r, out, &packings)

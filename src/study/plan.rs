@@ -1,6 +1,7 @@
 //! A study's plan: its axes, its points (the base scene with each combination of axis values
-//! set), and its runs (every point at every packing seed). `plan.json` in the output folder
-//! is the plan; a run is rebuilt from it alone, on this machine or on a cluster node.
+//! set, resolved, the preset applied), and its runs (every point at every packing seed).
+//! `plan.json` in the output folder is the plan; a run needs nothing else, on this machine or
+//! on a cluster node.
 
 use super::file::{AxisFile, StudyFile};
 use crate::error::{Error, Result};
@@ -30,8 +31,8 @@ pub struct Axis {
 pub struct Point {
     /// Level of each axis (index into its labels).
     pub levels: Vec<usize>,
-    /// The point's scene file (TOML), every edit applied.
-    pub scene: String,
+    /// The point's resolved scene, every edit and the preset applied (its seed is the base's).
+    pub spec: TriaxialSpec,
 }
 
 /// One run: a point at one packing seed.
@@ -43,7 +44,7 @@ pub struct Run {
     pub point: usize,
     /// Packing seed.
     pub seed: u64,
-    /// Content hash of everything the run depends on (scene, fidelity, seed), hex.
+    /// Content hash of everything the run depends on (resolved scene and seed), hex.
     pub hash: String,
 }
 
@@ -56,8 +57,6 @@ pub struct Plan {
     pub title: String,
     /// The fidelity preset's name, if any.
     pub preset: Option<String>,
-    /// The preset's overrides left after the fields the study sets itself.
-    pub fidelity: Fidelity,
     /// The axes.
     pub axes: Vec<Axis>,
     /// The points, first axis outermost.
@@ -67,17 +66,32 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The resolved spec of `run`: its point's scene at its seed, the fidelity applied.
-    pub fn spec(&self, run: &Run) -> Result<TriaxialSpec> {
-        let file: TriaxialFile = toml::from_str(&self.points[run.point].scene).map_err(|e| {
-            Error::parameter(
-                format!("point {}", self.point_label(run.point)),
-                e.message(),
-            )
-        })?;
-        let mut spec = self.fidelity.apply(&file.resolve()?)?;
+    /// The resolved spec of `run`: its point's at its seed.
+    pub fn spec(&self, run: &Run) -> TriaxialSpec {
+        let mut spec = self.points[run.point].spec.clone();
         spec.seed = run.seed;
-        Ok(spec)
+        spec
+    }
+
+    /// A plan of one run of `spec` at `seed` (a calibration's evaluation on a backend).
+    pub fn single(name: &str, spec: TriaxialSpec, seed: u64) -> Plan {
+        let hash = run_hash(&spec, seed);
+        Plan {
+            name: name.to_string(),
+            title: String::new(),
+            preset: None,
+            axes: Vec::new(),
+            points: vec![Point {
+                levels: Vec::new(),
+                spec,
+            }],
+            runs: vec![Run {
+                index: 0,
+                point: 0,
+                seed,
+                hash,
+            }],
+        }
     }
 
     /// `axis=label, axis=label` of a point.
@@ -165,7 +179,6 @@ fn build(file: &StudyFile, name: String, base: &Table) -> Result<Plan> {
         name,
         title: file.title.clone(),
         preset,
-        fidelity,
         axes,
         points: Vec::new(),
         runs: Vec::new(),
@@ -184,17 +197,18 @@ fn build(file: &StudyFile, name: String, base: &Table) -> Result<Plan> {
             .map(|(&l, a)| format!("{}={}", a.name, a.labels[l]))
             .collect::<Vec<_>>()
             .join(", ");
-        keep_porosity(&mut table, &base_spec, &label)?;
-        let scene = toml::to_string(&table)
+        let spec = keep_porosity(&mut table, &base_spec, &label)?;
+        let spec = fidelity
+            .apply(&spec)
             .map_err(|e| Error::parameter(format!("point {label}"), e.to_string()))?;
-        plan.points.push(Point { levels, scene });
+        plan.points.push(Point { levels, spec });
     }
     let seed0 = base_spec.seed;
     for point in 0..plan.points.len() {
         for k in 0..file.packings as u64 {
             let index = plan.runs.len();
             let seed = seed0 + k;
-            let hash = run_hash(&plan.points[point].scene, &plan.fidelity, seed);
+            let hash = run_hash(&plan.points[point].spec, seed);
             plan.runs.push(Run {
                 index,
                 point,
@@ -202,9 +216,6 @@ fn build(file: &StudyFile, name: String, base: &Table) -> Result<Plan> {
                 hash,
             });
         }
-    }
-    for run in &plan.runs {
-        plan.spec(run)?;
     }
     Ok(plan)
 }
@@ -364,15 +375,16 @@ fn resolve_point(table: &Table, label: &str) -> Result<TriaxialSpec> {
 }
 
 /// Keeps the base scene's porosity where a point changes the specimen's size or radii and
-/// the base gives a particle count: the count is replaced by the base's porosity.
-fn keep_porosity(table: &mut Table, base: &TriaxialSpec, label: &str) -> Result<()> {
+/// the base gives a particle count: the count is replaced by the base's porosity. Returns
+/// the point's resolved spec.
+fn keep_porosity(table: &mut Table, base: &TriaxialSpec, label: &str) -> Result<TriaxialSpec> {
     let spec = resolve_point(table, &format!("point {label}"))?;
     let same = spec.diameter_m == base.diameter_m
         && spec.height_m == base.height_m
         && spec.radius_range_m == base.radius_range_m;
     let specimen = table.get_mut("specimen").and_then(Value::as_table_mut);
     let Some(specimen) = specimen.filter(|s| !same && s.contains_key("particles")) else {
-        return Ok(());
+        return Ok(spec);
     };
     let volume = std::f64::consts::PI * (0.5 * base.diameter_m).powi(2) * base.height_m;
     let (r_min, r_max) = base.radius_range_m;
@@ -380,7 +392,7 @@ fn keep_porosity(table: &mut Table, base: &TriaxialSpec, label: &str) -> Result<
         base.particles as f64 * crate::scene::triaxial::spec::mean_sphere_volume(r_min, r_max);
     specimen.remove("particles");
     specimen.insert("porosity".into(), Value::Float(1.0 - solid / volume));
-    resolve_point(table, &format!("point {label}")).map(|_| ())
+    resolve_point(table, &format!("point {label}"))
 }
 
 /// Sets `path` (`a.b`, `layers[1].thickness`) in `table` to `value`, creating tables on the
@@ -434,16 +446,12 @@ pub fn set_path(table: &mut Table, path: &str, value: Value) -> std::result::Res
     Err(format!("empty path `{path}`"))
 }
 
-/// FNV-1a (64 bit) of the run's scene, fidelity and seed, as 16 hex digits: stable across
-/// builds and machines, so a result written on a cluster node is recognised here.
-fn run_hash(scene: &str, fidelity: &Fidelity, seed: u64) -> String {
-    let fidelity = serde_json::to_string(fidelity).unwrap_or_default();
+/// FNV-1a (64 bit) of the run's resolved scene (as JSON) and seed, as 16 hex digits: stable
+/// across builds and machines, so a result written on a cluster node is recognised here.
+fn run_hash(spec: &TriaxialSpec, seed: u64) -> String {
+    let scene = serde_json::to_string(spec).unwrap_or_default();
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in scene
-        .bytes()
-        .chain(fidelity.bytes())
-        .chain(seed.to_le_bytes())
-    {
+    for byte in scene.bytes().chain(seed.to_le_bytes()) {
         h ^= u64::from(byte);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
@@ -507,16 +515,17 @@ mod tests {
     }
 
     #[test]
-    fn the_hash_changes_with_scene_fidelity_and_seed() {
-        let f = Fidelity::default();
-        let h = run_hash("a", &f, 1);
-        assert_eq!(h, run_hash("a", &f, 1));
-        assert_ne!(h, run_hash("b", &f, 1));
-        assert_ne!(h, run_hash("a", &f, 2));
-        let g = Fidelity {
-            strain_rate: Some(5.0),
-            ..f
+    fn the_hash_changes_with_the_scene_and_the_seed() {
+        let file: TriaxialFile =
+            toml::from_str(include_str!("../../tests/fixtures/study_tiny_scene.toml")).unwrap();
+        let spec = file.resolve().unwrap();
+        let h = run_hash(&spec, 1);
+        assert_eq!(h, run_hash(&spec.clone(), 1));
+        assert_ne!(h, run_hash(&spec, 2));
+        let faster = TriaxialSpec {
+            strain_rate: 2.0 * spec.strain_rate,
+            ..spec.clone()
         };
-        assert_ne!(h, run_hash("a", &g, 1));
+        assert_ne!(h, run_hash(&faster, 1));
     }
 }

@@ -3,15 +3,12 @@
 //! files, not a scheduler's job states, say which runs are done.
 
 use super::plan::{Plan, Run};
-use crate::analysis::result::Curve;
+use crate::analysis::result::{Curve, TestResult};
 use crate::analysis::select;
 use crate::error::{Error, Result};
 use crate::scene::triaxial::TriaxialOutcome;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Most samples of a stored curve (enough for a figure).
-const CURVE_SAMPLES: usize = 200;
 
 /// What one run gave.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,8 +71,10 @@ pub struct Measured {
     pub genesis_wall_time_s: f64,
     /// Warnings of the run.
     pub warnings: Vec<String>,
-    /// The reduced curve, thinned to at most 200 samples.
+    /// The reduced curve.
     pub curve: Curve,
+    /// Its properties (every modulus method and window, brittleness...).
+    pub properties: TestResult,
 }
 
 impl Measured {
@@ -97,23 +96,9 @@ impl Measured {
             wall_time_s: s.wall_time_s,
             genesis_wall_time_s: s.genesis.wall_time_s,
             warnings: s.warnings.clone(),
-            curve: thin(&outcome.curve, CURVE_SAMPLES),
+            curve: outcome.curve.clone(),
+            properties: outcome.properties.clone(),
         }
-    }
-}
-
-/// Every `k`-th sample of `curve` (and its last) so that at most about `max` remain.
-fn thin(curve: &Curve, max: usize) -> Curve {
-    let n = curve.axial_strain.len();
-    let step = n.div_ceil(max.max(1)).max(1);
-    let keep: Vec<usize> = (0..n).filter(|i| i % step == 0 || i + 1 == n).collect();
-    let pick = |v: &Vec<f64>| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-    Curve {
-        axial_strain: pick(&curve.axial_strain),
-        deviator_stress_pa: pick(&curve.deviator_stress_pa),
-        radial_strain: curve.radial_strain.as_ref().map(pick),
-        volumetric_strain: curve.volumetric_strain.as_ref().map(pick),
-        ..curve.clone()
     }
 }
 
@@ -167,25 +152,4 @@ pub fn collect(out: &Path, plan: &Plan) -> Vec<RunResult> {
         .iter()
         .filter_map(|r| read_result(out, r))
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn thinning_keeps_the_ends_and_at_most_about_max_samples() {
-        let n = 1001;
-        let curve = Curve {
-            axial_strain: (0..n).map(|i| i as f64).collect(),
-            deviator_stress_pa: (0..n).map(|i| 2.0 * i as f64).collect(),
-            ..Curve::default()
-        };
-        let t = thin(&curve, 200);
-        assert!(t.axial_strain.len() <= 202, "{}", t.axial_strain.len());
-        assert_eq!(t.axial_strain.first(), Some(&0.0));
-        assert_eq!(t.axial_strain.last(), Some(&1000.0));
-        assert_eq!(t.deviator_stress_pa.last(), Some(&2000.0));
-        assert_eq!(thin(&t, 1000), t);
-    }
 }

@@ -33,6 +33,9 @@ pub struct SlurmFile {
     /// Resubmissions of tasks whose runs left no result.
     #[serde(default = "default_retries")]
     pub retries: usize,
+    /// The triax executable the tasks run (default: the one submitting), e.g. a build on the
+    /// cluster's shared filesystem.
+    pub program: Option<PathBuf>,
     /// Largest array index the cluster accepts (`MaxArraySize` - 1); larger studies are
     /// split into several arrays with an index offset.
     #[serde(default = "default_max_index")]
@@ -60,6 +63,7 @@ impl Default for SlurmFile {
             time_minutes: None,
             poll_s: default_poll(),
             retries: default_retries(),
+            program: None,
             max_array_index: default_max_index(),
         }
     }
@@ -159,7 +163,10 @@ fn array_list(indices: &[usize]) -> String {
 
 /// The array script: each task runs `triax study-task` on its bundle.
 fn array_script(plan: &Plan, config: &SlurmFile, out: &Path) -> Result<String> {
-    let exe = std::env::current_exe().map_err(|e| Error::io("the triax executable", e))?;
+    let exe = match &config.program {
+        Some(p) => p.clone(),
+        None => std::env::current_exe().map_err(|e| Error::io("the triax executable", e))?,
+    };
     let quote = |p: &Path| format!("'{}'", p.display().to_string().replace('\'', "'\\''"));
     let mut s = String::from("#!/bin/bash\n");
     s += &format!("#SBATCH --job-name=triax-{}\n", plan.name.replace(' ', "_"));

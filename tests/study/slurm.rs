@@ -153,3 +153,37 @@ fn a_killed_slurm_study_resumes_to_every_result_once_equal_to_a_local_run() {
         results_without_timing(&dir.join("local"))
     );
 }
+
+#[test]
+fn a_calibration_run_on_slurm_equals_the_same_run_here() {
+    use triax::calibrate::model::{DemModel, SlurmModel, TriaxialModel};
+    use triax::scene::triaxial::fidelity::Preset;
+    if !cluster() {
+        return;
+    }
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/study_tiny_scene.toml");
+    let file: triax::scene::triaxial::spec::TriaxialFile =
+        toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
+    let mut spec = file.resolve().unwrap();
+    spec.axial_strain_limit = 0.004;
+    // The tiny scene is coarser than every preset; `fast` rescales it to D/d 8.
+    let dir = study_dir("slurm-model", "", "");
+    let on_slurm = SlurmModel {
+        fidelity: Preset::Fast,
+        config: triax::study::slurm::SlurmFile {
+            poll_s: 0.5,
+            program: Some(env!("CARGO_BIN_EXE_triax").into()),
+            ..Default::default()
+        },
+        dir: dir.join("runs"),
+    };
+    let here = DemModel {
+        fidelity: Preset::Fast,
+        packings: Default::default(),
+    };
+    let a = on_slurm.run(&spec, 2e6, 4).unwrap();
+    let b = here.run(&spec, 2e6, 4).unwrap();
+    assert_eq!(a.curve, b.curve);
+    assert_eq!(a.properties, b.properties);
+    assert!(a.properties.peak.deviator_stress_pa > 0.0);
+}

@@ -325,7 +325,7 @@ impl Default for OutputFile {
 }
 
 /// One resolved layer: material index and its vertical extent, m from the bottom platen.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Layer {
     /// Index into [`TriaxialSpec::materials`].
     pub material: usize,
@@ -335,8 +335,8 @@ pub struct Layer {
     pub top_m: f64,
 }
 
-/// The validated scene, SI throughout.
-#[derive(Debug, Clone, PartialEq)]
+/// The validated scene, SI throughout (serialised in a study's `plan.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TriaxialSpec {
     /// Specimen diameter, m.
     pub diameter_m: f64,
