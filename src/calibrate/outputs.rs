@@ -323,8 +323,7 @@ pub fn table_csv(s: &Summary) -> String {
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
-    let path = dir.join(name);
-    std::fs::write(&path, text).map_err(|e| Error::io(&path, e))
+    crate::atomic::write_atomically(&dir.join(name), text)
 }
 
 /// Writes every output of a calibration into `dir`.

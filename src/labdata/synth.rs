@@ -512,11 +512,11 @@ pub fn write_preset(name: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (file, spec) in files {
         let path = dir.join(file);
-        std::fs::write(&path, write_load_frame_file(&spec)).map_err(|e| Error::io(&path, e))?;
+        crate::atomic::write_atomically(&path, write_load_frame_file(&spec))?;
         written.push(path);
     }
     let readme = dir.join("README.md");
-    std::fs::write(&readme, preset_readme(name)?).map_err(|e| Error::io(&readme, e))?;
+    crate::atomic::write_atomically(&readme, preset_readme(name)?)?;
     written.push(readme);
     Ok(written)
 }

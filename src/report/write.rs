@@ -43,7 +43,7 @@ pub fn write_report(
         .zip(contents)
         .map(|(name, text)| {
             let path = dir.join(name);
-            std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+            crate::atomic::write_atomically(&path, text)?;
             Ok(path)
         })
         .collect()

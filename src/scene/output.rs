@@ -301,7 +301,7 @@ impl SceneSummary {
         let path = out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary)
             .map_err(|e| Error::analysis("summary.json", e.to_string()))?;
-        std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))?;
+        crate::atomic::write_atomically(&path, text + "\n")?;
         Ok(summary)
     }
 }

@@ -51,7 +51,7 @@ pub fn prepare(out: &Path, plan: &Plan, resume: bool) -> Result<()> {
     std::fs::create_dir_all(&runs).map_err(|e| Error::io(&runs, e))?;
     let json =
         serde_json::to_string_pretty(plan).map_err(|e| Error::parameter("plan", e.to_string()))?;
-    super::result::write_atomically(&path, &json)
+    crate::atomic::write_atomically(&path, &json)
 }
 
 /// Reads the plan written by [`prepare`].

@@ -18,12 +18,13 @@ pub mod slurm;
 pub mod tables;
 pub mod trend;
 
+use crate::atomic::write_atomically;
 use crate::error::{Error, Result};
 use crate::progress::Observer;
 use crate::report::study::{curves_svg, peak_svg};
 use crate::units::StressUnits;
 use plan::Plan;
-use result::{RunOutcome, write_atomically};
+use result::RunOutcome;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;

@@ -5,6 +5,7 @@
 use super::plan::{Plan, Run};
 use crate::analysis::result::{Curve, TestResult};
 use crate::analysis::select;
+use crate::atomic::write_atomically;
 use crate::error::{Error, Result};
 use crate::scene::triaxial::TriaxialOutcome;
 use serde::{Deserialize, Serialize};
@@ -118,16 +119,6 @@ pub fn write_result(out: &Path, result: &RunResult) -> Result<()> {
     let json = serde_json::to_string_pretty(result)
         .map_err(|e| Error::parameter("result", e.to_string()))?;
     write_atomically(&path, &json)
-}
-
-/// Writes `bytes` to `path` through a temporary file renamed into place.
-pub fn write_atomically(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
-    let name = path
-        .file_name()
-        .map_or("file".into(), |n| n.to_string_lossy());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// The result of `run` if its file exists, parses and carries the run's hash.

@@ -7,7 +7,8 @@
 
 use super::execute::bundle_runs;
 use super::plan::Plan;
-use super::result::{read_result, write_atomically};
+use super::result::read_result;
+use crate::atomic::write_atomically;
 use crate::error::{Error, Result};
 use crate::progress::Observer;
 use serde::{Deserialize, Serialize};

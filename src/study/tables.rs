@@ -2,9 +2,10 @@
 //! and `points` (mean, standard deviation, standard error and count per point).
 
 use super::plan::Plan;
-use super::result::{Measured, RunOutcome, RunResult, write_atomically};
+use super::result::{Measured, RunOutcome, RunResult};
 use super::trend::PointStats;
 use crate::analysis::stats::Stat;
+use crate::atomic::write_atomically;
 use crate::error::{Error, Result};
 use polars::prelude::{Column, CsvWriter, DataFrame, ParquetWriter, SerWriter};
 use std::path::Path;

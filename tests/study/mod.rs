@@ -191,3 +191,40 @@ fn bad_study_files_are_refused_naming_the_field() {
     let e = run(&dir, "out", 1, false).unwrap_err().to_string();
     assert!(e.contains("unknown preset `fastest`"), "{e}");
 }
+
+#[test]
+fn a_study_killed_while_it_writes_leaves_only_whole_results_and_resumes() {
+    let dir = study_dir("kill", "", "");
+    let out = dir.join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_triax"))
+        .args(["study", dir.join("study.toml").to_str().unwrap()])
+        .args(["--out", out.to_str().unwrap(), "--threads", "1", "--quiet"])
+        .spawn()
+        .unwrap();
+    let results = |out: &Path| -> Vec<PathBuf> {
+        std::fs::read_dir(out.join("runs"))
+            .map(|d| {
+                d.map(|e| e.unwrap().path())
+                    .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("run_"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let start = std::time::Instant::now();
+    while results(&out).len() < 3 {
+        assert!(start.elapsed().as_secs() < 60, "no results appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = results(&out);
+    assert!(left.len() < 8, "the study finished before it was killed");
+    for file in &left {
+        let text = std::fs::read_to_string(file).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text)
+            .unwrap_or_else(|e| panic!("{} is not whole: {e}", file.display()));
+    }
+    let summary = run(&dir, "out", 2, true).unwrap();
+    assert_eq!(summary.ran, Some(8 - left.len()));
+    assert!(summary.missing.is_empty());
+}

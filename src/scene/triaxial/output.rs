@@ -4,7 +4,7 @@
 
 use super::protocol::{Frame, Run, Sample};
 use super::spec::{LateralBoundary, TriaxialSpec};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::record::{Channel, ChannelSource, Record, Specimen};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -134,9 +134,9 @@ pub fn monitor_csv(run: &Run) -> String {
     out
 }
 
-/// Writes `text` to `path`.
+/// Writes `text` to `path` atomically.
 pub fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    crate::atomic::write_atomically(path, text)
 }
 
 /// A legacy-ASCII VTK polydata snapshot: particles as vertices with radius, material,
