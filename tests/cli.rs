@@ -183,3 +183,52 @@ fn import_warnings_and_conventions_reach_the_user() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn scenes_that_cannot_run_are_refused_before_they_start_naming_the_parameter() {
+    let dir = std::env::temp_dir().join(format!("triax_cli_refuse_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/study_tiny_scene.toml"),
+    )
+    .unwrap();
+    let cases = [
+        (
+            "particles = 250",
+            "particles = 1000000000000",
+            "specimen.particles",
+        ),
+        ("kn = 2e7", "kn = 1e300", "materials.hydrostone.kn"),
+        (
+            "confining = \"300 psi\"",
+            "confining = \"1e30 psi\"",
+            "loading.confining",
+        ),
+    ];
+    for (from, to, parameter) in cases {
+        let scene = dir.join("scene.toml");
+        assert!(base.contains(from), "{from}");
+        std::fs::write(&scene, base.replace(from, to)).unwrap();
+        let start = std::time::Instant::now();
+        let out = triax(&[
+            "simulate",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{to}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(parameter),
+            "{to}: {err}"
+        );
+        // Refused at validation, not after a run: well under a second.
+        assert!(
+            start.elapsed().as_secs_f64() < 5.0,
+            "{to}: {:?}",
+            start.elapsed()
+        );
+    }
+}

@@ -286,7 +286,9 @@ mod tests {
             path.set(&mut scene, value).unwrap();
             assert_eq!(path.get(&scene).unwrap(), value, "{field}");
         }
-        // The strengths went in as SI numbers and resolve to the same Pa.
+        // The strengths went in as SI numbers and resolve to the same Pa (unconfined: springs
+        // of 0.1 N/m carry no confinement, which validation refuses).
+        scene.loading.confining = 0.0.into();
         let spec = scene.resolve().unwrap();
         let pb = spec.materials[0].parallel_bond.as_ref().unwrap();
         assert_eq!(pb.normal_strength_pa, 0.1 + 7.0 * 0.01);

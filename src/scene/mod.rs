@@ -5,6 +5,7 @@
 
 pub mod free;
 pub mod material;
+pub mod memory;
 mod output;
 pub mod packing;
 pub mod triaxial;

@@ -130,6 +130,7 @@ pub fn vessel_stress(
 
 /// Runs genesis (see the module doc).
 pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
+    crate::scene::memory::check_particles("specimen.particles", input.particles)?;
     let start = std::time::Instant::now();
     let radius = 0.5 * input.diameter_m;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(input.seed);

@@ -294,6 +294,17 @@ fn servo_holds_the_confining_stress_within_half_a_percent() {
 }
 
 #[test]
+fn a_timestep_that_would_never_end_the_test_is_refused_naming_the_stiffness() {
+    let text = coarse("servo").replace("kn = 2e7", "kn = 1e300");
+    let e = parse(&text).resolve().unwrap_err().to_string();
+    assert!(
+        e.contains("materials.hydrostone.kn") && e.contains("steps"),
+        "{e}"
+    );
+    parse(&coarse("servo")).resolve().unwrap();
+}
+
+#[test]
 fn membrane_applies_seed_eq_14_15() {
     let spec = parse(&coarse("membrane")).resolve().unwrap();
     let out = run_triaxial(&spec, &Default::default()).unwrap();
@@ -347,9 +358,18 @@ fn the_membrane_carries_p_over_the_lateral_area_at_every_preset_resolution() {
 }
 
 #[test]
-fn unreachable_confinement_is_a_numerical_error_naming_the_wall() {
+fn unreachable_confinement_is_refused_at_validation_and_by_the_servo() {
     let text = coarse("servo").replace("\"300 psi\"", "\"1e13 Pa\"");
-    let spec = parse(&text).resolve().unwrap();
+    let e = parse(&text).resolve().unwrap_err().to_string();
+    // The coarse hydrostone contact (ball springs 1e7 N/m in series plus the bond's 5.2e7 N/m)
+    // carries about 4e9 Pa at half a radius of overlap.
+    assert!(
+        e.contains("loading.confining") && e.contains("at most about 4."),
+        "{e}"
+    );
+    // Past validation (a spec edited after it), the servo still finds the wall cannot get there.
+    let mut spec = parse(&coarse("servo")).resolve().unwrap();
+    spec.confining_pa = 1e13;
     let err = run_triaxial(&spec, &Default::default()).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, crate::Error::Numerical { .. }), "{msg}");

@@ -3,6 +3,7 @@
 //!
 //! Every field error names the field path (`specimen.radius_max`, `layers[1].thickness`).
 
+pub mod reach;
 mod resolve;
 
 use crate::analysis::profile::AnalysisFile;

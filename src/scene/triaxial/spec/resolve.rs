@@ -68,7 +68,7 @@ impl TriaxialFile {
         if self.output.curve_every == 0 {
             return Err(Error::parameter("output.curve_every", "must be at least 1"));
         }
-        Ok(TriaxialSpec {
+        let spec = TriaxialSpec {
             diameter_m: diameter,
             height_m: height,
             radius_range_m: (r_min, r_max),
@@ -97,7 +97,9 @@ impl TriaxialFile {
             numerics: n.clone(),
             output: self.output.clone(),
             analysis: self.analysis.resolve(&|key| format!("analysis.{key}"))?,
-        })
+        };
+        super::reach::check(&spec)?;
+        Ok(spec)
     }
 
     /// The specimen's size, radius range and particle count.
