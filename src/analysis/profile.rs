@@ -44,6 +44,9 @@ pub struct AnalysisFile {
     /// No zero offset at all: strains and deviator as recorded (`zero_at` must be unset).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub no_zero: bool,
+    /// Subtract the deviator before loading too (by default it is kept unless negative).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub zero_stress: bool,
     /// Stage to analyse (value of the stage channel); default: the largest deviator rise.
     pub stage: Option<i64>,
     /// User window of the `window` modulus method, fractions of peak `LOW:HIGH`.
@@ -90,6 +93,7 @@ impl AnalysisFile {
                 area: self.area,
                 membrane,
                 zero,
+                zero_stress: self.zero_stress,
                 stage: self.stage,
             },
             properties: PropertyOptions {
@@ -132,6 +136,7 @@ impl From<AnalysisProfile> for AnalysisFile {
                 ZeroOffset::Auto | ZeroOffset::None => None,
             },
             no_zero: p.reduce.zero == ZeroOffset::None,
+            zero_stress: p.reduce.zero_stress,
             stage: p.reduce.stage,
             window: p
                 .properties

@@ -59,6 +59,9 @@ pub struct ReduceOptions {
     pub membrane: Option<MembraneCorrection>,
     /// Zero offset.
     pub zero: ZeroOffset,
+    /// Also subtract the deviator before loading (a tare the user knows of); by default it
+    /// is kept unless negative (a load-cell offset): it is load the specimen carried.
+    pub zero_stress: bool,
     /// Stage to analyse (value of the `stage` channel); `None` picks the stage with the largest
     /// deviator rise.
     pub stage: Option<i64>,
@@ -99,7 +102,7 @@ pub fn reduce(record: &Record, opts: &ReduceOptions) -> Result<Curve> {
     if let Some(start) = start {
         zero_at(
             start,
-            opts.zero,
+            opts,
             &mut q,
             [Some(&mut ea), er.as_mut(), ev.as_mut()],
             &mut notes,
@@ -225,16 +228,19 @@ fn volumetric_strain(
     })
 }
 
-/// Drops the samples before `start` and takes the zero there: the strains' values at
-/// `start`, the deviator's median up to it.
+/// Drops the samples before `start` and takes the strains' zero there. The deviator before
+/// loading (its median up to `start`) is load the specimen carried (a seating load: ASTM
+/// D7012's strength is the largest load over the initial area) and is kept, unless it is
+/// negative (a load-cell offset: a specimen in compression carries no tension) or
+/// `opts.zero_stress` asks for it to go; either way a note gives its size against the peak.
 fn zero_at(
     start: usize,
-    zero: ZeroOffset,
+    opts: &ReduceOptions,
     q: &mut Vec<f64>,
     strains: [Option<&mut Vec<f64>>; 3],
     notes: &mut Vec<String>,
 ) {
-    notes.push(match zero {
+    notes.push(match opts.zero {
         ZeroOffset::Index(_) => format!("zero offset at sample {start} (user choice)"),
         _ => format!(
             "zero offset at sample {start}: start of deviatoric loading (first rise above {} % of the deviator range)",
@@ -248,9 +254,30 @@ fn zero_at(
         v.iter_mut().for_each(|x| *x -= v0);
     };
     let q0 = median(&q[..=start]);
-    shift(q, q0);
-    for v in strains.into_iter().flatten() {
+    let peak = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let share = if peak > 0.0 { 100.0 * q0 / peak } else { 0.0 };
+    if q0 < 0.0 || opts.zero_stress {
+        notes.push(format!(
+            "deviator offset {q0:.4e} Pa removed ({share:.2} % of the peak): {}",
+            if opts.zero_stress {
+                "zero_stress requested"
+            } else {
+                "negative before loading, a load-cell offset"
+            }
+        ));
+        shift(q, q0);
+    } else {
+        notes.push(format!(
+            "deviator before loading {q0:.4e} Pa ({share:.2} % of the peak) kept: load the specimen carried"
+        ));
+        shift(q, 0.0);
+    }
+    for (k, v) in strains.into_iter().flatten().enumerate() {
         let v0 = v[start];
+        if v0 != 0.0 {
+            let name = ["axial strain", "radial strain", "volumetric strain"][k];
+            notes.push(format!("{name} offset {v0:.4e} removed"));
+        }
         shift(v, v0);
     }
 }

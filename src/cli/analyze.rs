@@ -54,6 +54,10 @@ pub struct AnalyzeArgs {
     /// No zero offset at all: strains and deviator as recorded (not with --zero-at).
     #[arg(long, conflicts_with = "zero_at")]
     no_zero: bool,
+    /// Subtract the deviator before loading as well (a known tare). By default it is kept
+    /// (a seating load the specimen carried) unless it is negative (a load-cell offset).
+    #[arg(long, conflicts_with = "no_zero")]
+    zero_stress: bool,
     /// Stage to analyse (value of the stage channel); default: the stage with the largest
     /// deviator rise.
     #[arg(long)]
@@ -117,6 +121,7 @@ impl AnalyzeArgs {
             membrane: Some(self.membrane.clone()),
             zero_at: self.zero_at,
             no_zero: self.no_zero,
+            zero_stress: self.zero_stress,
             stage: self.stage,
             window: self.window.clone(),
             tensile_strength: self.tensile_strength.clone().map(QuantityValue::Text),

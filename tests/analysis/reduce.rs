@@ -41,11 +41,23 @@ fn force_and_displacement_become_stress_and_strain_from_the_loading_start() {
         (Channel::AxialDisplacement, disp),
     ]);
     let c = reduce(&rec, &ReduceOptions::default()).unwrap();
-    // The last sample before the rise (index 2) is the zero: 4 samples remain.
+    // The last sample before the rise (index 2) is the zero of the strain: 4 samples remain.
+    // The 100 N seating load is load the specimen carried: kept.
     assert_eq!(c.axial_strain.len(), 4);
     close(c.axial_strain[3], 0.3e-3 / L, 1e-12);
-    close(c.deviator_stress_pa[3], 3000.0 / a0, 1e-12);
-    assert_eq!(c.deviator_stress_pa[0], 0.0);
+    close(c.deviator_stress_pa[3], 3100.0 / a0, 1e-12);
+    close(c.deviator_stress_pa[0], 100.0 / a0, 1e-12);
+    // On request (a known tare) it goes.
+    let tared = reduce(
+        &rec,
+        &ReduceOptions {
+            zero_stress: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    close(tared.deviator_stress_pa[3], 3000.0 / a0, 1e-12);
+    assert_eq!(tared.deviator_stress_pa[0], 0.0);
     assert_eq!(c.confining_pressure_pa, 2e6);
     assert!(
         c.corrections
@@ -157,7 +169,8 @@ fn the_stage_with_the_largest_deviator_rise_is_analysed() {
     ]);
     let c = reduce(&rec, &ReduceOptions::default()).unwrap();
     assert_eq!(c.deviator_stress_pa.len(), 3);
-    close(c.deviator_stress_pa[2], 5.0e6, 1e-12);
+    // The 0.1 MPa the specimen carried when shearing began is kept.
+    close(c.deviator_stress_pa[2], 5.1e6, 1e-12);
     close(c.axial_strain[2], 0.004, 1e-12);
     let one = reduce(
         &rec,
@@ -256,4 +269,54 @@ fn radial_displacement_and_volume_change_use_the_specimen_geometry() {
     )
     .unwrap();
     close(c.confining_pressure_pa, 2.1e6, 1e-12);
+}
+
+#[test]
+fn a_seating_load_stays_in_the_strength_and_a_negative_tare_is_removed() {
+    // A UCS record: 2 % of the peak load as a seating load while the piston closes, then
+    // loading to 50 kN. ASTM D7012: the strength is the largest load over the initial area.
+    let a0 = PI / 4.0 * D * D;
+    let force = vec![1000.0, 1000.0, 1000.0, 20e3, 40e3, 50e3, 45e3];
+    let disp = vec![0.0, 0.02e-3, 0.04e-3, 0.1e-3, 0.2e-3, 0.3e-3, 0.35e-3];
+    let seated = record(&[
+        (Channel::AxialForce, force.clone()),
+        (Channel::AxialDisplacement, disp.clone()),
+    ]);
+    let c = reduce(&seated, &ReduceOptions::default()).unwrap();
+    let peak = c
+        .deviator_stress_pa
+        .iter()
+        .copied()
+        .fold(f64::MIN, f64::max);
+    close(peak, 50e3 / a0, 1e-12);
+    assert!(
+        c.corrections
+            .iter()
+            .any(|n| n.contains("kept") && n.contains("2.00 % of the peak")),
+        "{:?}",
+        c.corrections
+    );
+    // A load cell reading -500 N before loading is an offset: removed, and said so.
+    let tare: Vec<f64> = force
+        .iter()
+        .map(|f| if *f == 1000.0 { -500.0 } else { f - 1500.0 })
+        .collect();
+    let offset = record(&[
+        (Channel::AxialForce, tare),
+        (Channel::AxialDisplacement, disp),
+    ]);
+    let c = reduce(&offset, &ReduceOptions::default()).unwrap();
+    let peak = c
+        .deviator_stress_pa
+        .iter()
+        .copied()
+        .fold(f64::MIN, f64::max);
+    close(peak, 49e3 / a0, 1e-12);
+    assert!(
+        c.corrections
+            .iter()
+            .any(|n| n.contains("removed") && n.contains("load-cell offset")),
+        "{:?}",
+        c.corrections
+    );
 }
