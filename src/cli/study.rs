@@ -70,7 +70,7 @@ pub fn run(args: StudyArgs) -> anyhow::Result<()> {
     println!(
         "{} runs ({} run now) in {:.1} s; outputs in {}",
         summary.runs,
-        summary.ran.map_or("?".into(), |n| n.to_string()),
+        summary.ran,
         summary.wall_time_s,
         args.out.display()
     );

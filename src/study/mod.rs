@@ -102,8 +102,9 @@ pub struct StudySummary {
     pub runs: usize,
     /// Runs with no result (the study is incomplete when not empty).
     pub missing: Vec<usize>,
-    /// Runs this invocation executed (0: everything came from earlier result files).
-    pub ran: Option<usize>,
+    /// Runs that got their result during this invocation (0: everything came from earlier
+    /// result files).
+    pub ran: usize,
     /// Wall time of this invocation, s.
     pub wall_time_s: f64,
     /// Sum of the runs' own wall times, s (the study's cost on one core).
@@ -127,12 +128,13 @@ pub fn run_study(
     execute::prepare(out, &plan, options.resume)?;
     let (ran, backend) = match options.backend {
         Backend::Local => (
-            Some(execute::run_local(&plan, out, pool, options.observer)?),
+            execute::run_local(&plan, out, pool, options.observer)?,
             "local",
         ),
         Backend::Slurm => {
-            slurm::run_slurm(&plan, &file.slurm, out, options.observer)?;
-            (None, "slurm")
+            let before = result::missing(out, &plan).len();
+            let after = slurm::run_slurm(&plan, &file.slurm, out, options.observer)?.len();
+            (before.saturating_sub(after), "slurm")
         }
     };
     finish(out, &plan, backend, ran, start.elapsed().as_secs_f64())
@@ -143,7 +145,7 @@ pub fn finish(
     out: &Path,
     plan: &Plan,
     backend: &str,
-    ran: Option<usize>,
+    ran: usize,
     wall_time_s: f64,
 ) -> Result<StudySummary> {
     let results = result::collect(out, plan);

@@ -84,7 +84,7 @@ fn a_study_writes_tables_figures_and_trends_and_resume_reruns_only_missing_runs(
     let summary = run(&dir, "out", 2, false).unwrap();
     let out = dir.join("out");
     assert_eq!(summary.runs, 8);
-    assert_eq!(summary.ran, Some(8));
+    assert_eq!(summary.ran, 8);
     assert!(summary.missing.is_empty());
     // One row per run, one per point; Parquet files carry the format's magic bytes.
     let results = std::fs::read_to_string(out.join("results.csv")).unwrap();
@@ -152,7 +152,7 @@ fn a_study_writes_tables_figures_and_trends_and_resume_reruns_only_missing_runs(
     let before = results_without_timing(&out);
     std::fs::remove_file(out.join("runs/run_00005.json")).unwrap();
     let again = run(&dir, "out", 2, true).unwrap();
-    assert_eq!(again.ran, Some(1));
+    assert_eq!(again.ran, 1);
     assert_eq!(results_without_timing(&out), before);
 
     // One worker gives the same results as two.
@@ -225,6 +225,6 @@ fn a_study_killed_while_it_writes_leaves_only_whole_results_and_resumes() {
             .unwrap_or_else(|e| panic!("{} is not whole: {e}", file.display()));
     }
     let summary = run(&dir, "out", 2, true).unwrap();
-    assert_eq!(summary.ran, Some(8 - left.len()));
+    assert_eq!(summary.ran, 8 - left.len());
     assert!(summary.missing.is_empty());
 }
