@@ -34,6 +34,13 @@ pub trait TriaxialModel: Sync {
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun>;
 }
 
+/// `spec` at the `fidelity` preset and the confining pressure `confining_pa`.
+fn at_pressure(fidelity: Preset, spec: &TriaxialSpec, confining_pa: f64) -> Result<TriaxialSpec> {
+    let mut spec = fidelity.apply(spec)?;
+    spec.confining_pa = confining_pa;
+    Ok(spec)
+}
+
 /// The DEM triaxial runner: one triaxial scene run per call on the spec with the fidelity
 /// preset applied (genesis runs once per packing, kept in `packings`); the scene reduces and
 /// measures the simulated record by the spec's profile, the code the lab records go through.
@@ -51,8 +58,7 @@ impl TriaxialModel for DemModel {
     }
 
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
-        let mut spec = self.fidelity.apply(spec)?;
-        spec.confining_pa = confining_pa;
+        let spec = at_pressure(self.fidelity, spec, confining_pa)?;
         let start = std::time::Instant::now();
         let outcome = crate::study::runner::run_test(&spec, seed, &self.packings)?;
         Ok(ModelRun {
@@ -84,9 +90,11 @@ impl TriaxialModel for SlurmModel {
     }
 
     fn run(&self, spec: &TriaxialSpec, confining_pa: f64, seed: u64) -> Result<ModelRun> {
-        let mut spec = self.fidelity.apply(spec)?;
-        spec.confining_pa = confining_pa;
-        let plan = Plan::single("calibration", spec, seed);
+        let plan = Plan::single(
+            "calibration",
+            at_pressure(self.fidelity, spec, confining_pa)?,
+            seed,
+        );
         let run = &plan.runs[0];
         let out = self.dir.join(&run.hash);
         prepare(&out, &plan, true)?;

@@ -43,6 +43,16 @@ enum Command {
     StudyTask(study::StudyTaskArgs),
 }
 
+/// The worker pool of `--threads N` (default: all cores).
+fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        anyhow::ensure!(n > 0, "--threads must be at least 1");
+        pool = pool.num_threads(n);
+    }
+    anyhow::Context::context(pool.build(), "cannot start the thread pool")
+}
+
 /// Parses the command line, runs the command and maps errors to `error: ...` and exit code 1.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();

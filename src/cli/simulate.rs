@@ -2,7 +2,6 @@
 //! runs a scene file.
 
 use super::progress::Bar;
-use anyhow::Context;
 use std::path::PathBuf;
 use triax::progress::Silent;
 use triax::scene::triaxial::RunOptions;
@@ -35,12 +34,7 @@ pub struct SimulateArgs {
 
 /// Runs the scene and prints a one-line summary.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = args.threads {
-        anyhow::ensure!(n > 0, "--threads must be at least 1");
-        pool = pool.num_threads(n);
-    }
-    let pool = pool.build().context("cannot start the thread pool")?;
+    let pool = super::thread_pool(args.threads)?;
     let bar = Bar::default();
     let options = RunOptions {
         observer: if args.quiet { &Silent } else { &bar },

@@ -2,7 +2,6 @@
 //! `triax study-task --out DIR --task N --bundle B`.
 
 use super::progress::Bar;
-use anyhow::Context;
 use std::path::PathBuf;
 use triax::progress::Silent;
 use triax::study::{Backend, StudyOptions, execute, run_study};
@@ -35,12 +34,7 @@ pub struct StudyArgs {
 
 /// Runs the study and prints each trend on one line.
 pub fn run(args: StudyArgs) -> anyhow::Result<()> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = args.threads {
-        anyhow::ensure!(n > 0, "--threads must be at least 1");
-        pool = pool.num_threads(n);
-    }
-    let pool = pool.build().context("cannot start the thread pool")?;
+    let pool = super::thread_pool(args.threads)?;
     let bar = Bar::default();
     let options = StudyOptions {
         backend: args.backend,

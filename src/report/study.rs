@@ -38,22 +38,13 @@ pub fn peak_chart(
     let span = axis.x.iter().copied().fold(f64::NEG_INFINITY, f64::max)
         - axis.x.iter().copied().fold(f64::INFINITY, f64::min);
     let cap = CAP * if span > 0.0 { span } else { 1.0 };
-    let mut slices: Vec<Vec<usize>> = Vec::new();
-    let others = |p: usize| {
-        let mut l = plan.points[p].levels.clone();
-        l.remove(a);
-        l
-    };
-    for p in 0..plan.points.len() {
-        match slices.iter_mut().find(|s| others(s[0]) == others(p)) {
-            Some(s) => s.push(p),
-            None => slices.push(vec![p]),
-        }
-    }
     let mut series = Vec::new();
-    for (k, points) in slices.iter().enumerate() {
+    for (k, points) in plan.slices(a).iter().enumerate() {
         let color = test_color(k);
-        let name = slice_name(plan, points[0], a);
+        let name = match plan.slice_label(points[0], a) {
+            other if other.is_empty() => plan.name.clone(),
+            other => other,
+        };
         let dots: Vec<(f64, f64)> = results
             .iter()
             .filter(|r| points.contains(&r.point))
@@ -116,22 +107,6 @@ pub fn peak_chart(
         },
         legend: Some(LegendCorner::LowerRight),
         ..Chart::default()
-    }
-}
-
-fn slice_name(plan: &Plan, point: usize, skip: usize) -> String {
-    let levels = &plan.points[point].levels;
-    let parts: Vec<String> = plan
-        .axes
-        .iter()
-        .enumerate()
-        .filter(|&(i, _)| i != skip)
-        .map(|(i, ax)| format!("{}={}", ax.name, ax.labels[levels[i]]))
-        .collect();
-    if parts.is_empty() {
-        plan.name.clone()
-    } else {
-        parts.join(", ")
     }
 }
 

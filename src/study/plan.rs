@@ -94,6 +94,36 @@ impl Plan {
         }
     }
 
+    /// The points grouped by the levels of every axis but `axis`: each group holds the points
+    /// along `axis` at one combination of the others, in level order.
+    pub fn slices(&self, axis: usize) -> Vec<Vec<usize>> {
+        let others = |p: usize| {
+            let mut l = self.points[p].levels.clone();
+            l.remove(axis);
+            l
+        };
+        let mut slices: Vec<Vec<usize>> = Vec::new();
+        for p in 0..self.points.len() {
+            match slices.iter_mut().find(|s| others(s[0]) == others(p)) {
+                Some(s) => s.push(p),
+                None => slices.push(vec![p]),
+            }
+        }
+        slices
+    }
+
+    /// `axis=label, ...` of a point's levels on every axis but `skip` (empty for one axis).
+    pub fn slice_label(&self, point: usize, skip: usize) -> String {
+        let levels = &self.points[point].levels;
+        self.axes
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != skip)
+            .map(|(i, a)| format!("{}={}", a.name, a.labels[levels[i]]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// `axis=label, axis=label` of a point.
     pub fn point_label(&self, point: usize) -> String {
         let levels = &self.points[point].levels;

@@ -99,35 +99,12 @@ pub struct Trend {
 pub fn trends(plan: &Plan, stats: &[PointStats], results: &[RunResult]) -> Vec<Trend> {
     let mut out = Vec::new();
     for a in 0..plan.axes.len() {
-        let mut slices: Vec<Vec<usize>> = Vec::new();
-        let key = |q: usize| {
-            let mut l = plan.points[q].levels.clone();
-            l.remove(a);
-            l
-        };
-        for p in 0..plan.points.len() {
-            match slices.iter_mut().find(|s| key(s[0]) == key(p)) {
-                Some(s) => s.push(p),
-                None => slices.push(vec![p]),
-            }
-        }
-        for points in slices {
-            let slice = slice_label(plan, points[0], a);
+        for points in plan.slices(a) {
+            let slice = plan.slice_label(points[0], a);
             out.push(trend_of(plan, a, &points, stats, results, slice));
         }
     }
     out
-}
-
-fn slice_label(plan: &Plan, point: usize, skip: usize) -> String {
-    let levels = &plan.points[point].levels;
-    plan.axes
-        .iter()
-        .enumerate()
-        .filter(|&(i, _)| i != skip)
-        .map(|(i, ax)| format!("{}={}", ax.name, ax.labels[levels[i]]))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// The trend along axis `a` over `points` (one per level, in level order).
