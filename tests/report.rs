@@ -75,6 +75,8 @@ fn test_result(k: usize) -> TestResult {
             axial_strain: 0.01,
             index: 40,
             at_record_end: false,
+            noise_pa: 0.0,
+            smoothed_deviator_pa: (s1 - s3) * MPA,
         },
         residual: Residual {
             deviator_stress_pa: None,

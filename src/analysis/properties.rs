@@ -8,6 +8,7 @@ use crate::analysis::regression::LinearFit;
 use crate::analysis::result::{
     Curve, Modulus, ModulusMethod, Peak, Poisson, Residual, TestResult, Window, WindowBasis,
 };
+use crate::analysis::stats::noise_sd;
 use crate::{Error, Result};
 
 /// Options of [`test_properties`].
@@ -121,13 +122,45 @@ fn peak(curve: &Curve, ctx: &str, warnings: &mut Vec<String>) -> Result<Peak> {
         axial_strain: curve.axial_strain[peak_idx],
         index: peak_idx,
         at_record_end: peak_idx + 1 == q.len(),
+        noise_pa: noise_sd(q),
+        smoothed_deviator_pa: smoothed_peak(q),
     };
     if peak.at_record_end {
         warnings.push(
             "the peak is the last sample: the record ends before failure, so the true peak may be higher".into(),
         );
     }
+    let excess = (qp - peak.smoothed_deviator_pa) / qp;
+    if excess > NOISY_PEAK_EXCESS {
+        warnings.push(format!(
+            "the recorded maximum is {:.1} % above the smoothed peak {:.4e} Pa: load noise (sd {:.3e} Pa) raises a recorded maximum; the peak is the recorded maximum (ASTM D7012), peak.smoothed_deviator_pa the noise-averaged one",
+            100.0 * excess,
+            peak.smoothed_deviator_pa,
+            peak.noise_pa
+        ));
+    }
     Ok(peak)
+}
+
+/// Above this fraction of the peak, the recorded maximum's excess over the smoothed peak is
+/// reported as noise.
+const NOISY_PEAK_EXCESS: f64 = 0.01;
+
+/// The largest centred moving mean of `q` over 2h + 1 samples, h = n / 200 within 2..=25
+/// (a window short against the peak's width on records of hundreds to thousands of samples).
+pub fn smoothed_peak(q: &[f64]) -> f64 {
+    let h = (q.len() / 200).clamp(2, 25);
+    if q.len() < 2 * h + 1 {
+        return q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    }
+    let width = (2 * h + 1) as f64;
+    let mut sum: f64 = q[..2 * h + 1].iter().sum();
+    let mut best = sum;
+    for i in 2 * h + 1..q.len() {
+        sum += q[i] - q[i - 2 * h - 1];
+        best = best.max(sum);
+    }
+    best / width
 }
 
 /// Young's modulus and Poisson's ratio by each method, with a warning for each that fails.

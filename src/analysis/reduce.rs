@@ -7,6 +7,7 @@ pub use crate::analysis::membrane::{
 };
 
 use crate::analysis::result::Curve;
+use crate::analysis::stats::median;
 use crate::record::{Channel, Record};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -415,18 +416,6 @@ fn confining(
         ));
     }
     sigma3
-}
-
-/// The median of a non-empty slice.
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
 }
 
 /// The index where deviatoric loading starts, or `None` for no zeroing.

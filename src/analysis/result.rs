@@ -82,6 +82,14 @@ pub struct Peak {
     /// peak may be higher (a lower bound, not a strength).
     #[serde(default)]
     pub at_record_end: bool,
+    /// The noise band of the peak: the deviator's sample noise (standard deviation), Pa,
+    /// estimated from second differences (0 on a smooth record).
+    #[serde(default)]
+    pub noise_pa: f64,
+    /// The largest centred moving mean of the deviator, Pa: the peak with the noise averaged
+    /// out (a noisy record's recorded maximum is biased upward by the noise).
+    #[serde(default)]
+    pub smoothed_deviator_pa: f64,
 }
 
 /// Residual strength, or why there is none.

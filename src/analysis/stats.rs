@@ -31,6 +31,31 @@ impl Stat {
     }
 }
 
+/// The median of a non-empty slice (the mean of the two middle values for an even count).
+pub fn median(values: &[f64]) -> f64 {
+    let mut s = values.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// The sample noise of `q` (standard deviation): 1.4826 MAD of its second differences over
+/// sqrt(6) (a second difference of white noise has variance 6 sigma^2; the MAD ignores the
+/// few differences at the curve's kinks and the slope's change).
+pub fn noise_sd(q: &[f64]) -> f64 {
+    if q.len() < 5 {
+        return 0.0;
+    }
+    let d2: Vec<f64> = q.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
+    let centre = median(&d2);
+    let deviations: Vec<f64> = d2.iter().map(|d| (d - centre).abs()).collect();
+    1.4826 * median(&deviations) / 6f64.sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -273,11 +273,22 @@ fn radial_displacement_and_volume_change_use_the_specimen_geometry() {
 
 #[test]
 fn a_seating_load_stays_in_the_strength_and_a_negative_tare_is_removed() {
-    // A UCS record: 2 % of the peak load as a seating load while the piston closes, then
-    // loading to 50 kN. ASTM D7012: the strength is the largest load over the initial area.
+    // A UCS record: 2 % of the peak load as a seating load while the piston closes (10
+    // samples), then loading to 50 kN and a drop (linear pieces, 40 samples). ASTM D7012: the
+    // strength is the largest load over the initial area.
     let a0 = PI / 4.0 * D * D;
-    let force = vec![1000.0, 1000.0, 1000.0, 20e3, 40e3, 50e3, 45e3];
-    let disp = vec![0.0, 0.02e-3, 0.04e-3, 0.1e-3, 0.2e-3, 0.3e-3, 0.35e-3];
+    let mut force = vec![1000.0; 10];
+    force.extend((1..=25).map(|i| 1000.0 + 49e3 * i as f64 / 25.0));
+    force.extend((1..=15).map(|i| 50e3 - 10e3 * i as f64 / 15.0));
+    let disp: Vec<f64> = (0..force.len())
+        .map(|i| {
+            if i < 10 {
+                0.002e-3 * i as f64
+            } else {
+                0.02e-3 + 0.01e-3 * (i - 9) as f64
+            }
+        })
+        .collect();
     let seated = record(&[
         (Channel::AxialForce, force.clone()),
         (Channel::AxialDisplacement, disp.clone()),
@@ -296,11 +307,9 @@ fn a_seating_load_stays_in_the_strength_and_a_negative_tare_is_removed() {
         "{:?}",
         c.corrections
     );
-    // A load cell reading -500 N before loading is an offset: removed, and said so.
-    let tare: Vec<f64> = force
-        .iter()
-        .map(|f| if *f == 1000.0 { -500.0 } else { f - 1500.0 })
-        .collect();
+    // A load cell reading -500 N before loading (on a record without noise) is an offset:
+    // removed, and said so.
+    let tare: Vec<f64> = force.iter().map(|f| f - 1500.0).collect();
     let offset = record(&[
         (Channel::AxialForce, tare),
         (Channel::AxialDisplacement, disp),

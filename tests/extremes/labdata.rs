@@ -74,10 +74,18 @@ fn a_record_cut_at_its_peak_has_no_residual_and_says_why() {
     assert!((t.peak.deviator_stress_pa / want - 1.0).abs() < 1e-6);
 }
 
+/// How close the smoothed peak of a 5 %-noise record comes to the clean peak.
+const SMOOTHED_PEAK_TOLERANCE: f64 = 0.04;
+
 #[test]
 fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
     let clean = analysis(&[imported(&spec(300.0, 0.0, 1), "clean.txt")], false);
     let (q0, e0) = (clean.tests[0].peak.deviator_stress_pa, linear_e(&clean, 0));
+    // A clean record has no noise and its smoothed peak is its peak (within the curvature of
+    // the top over a few samples).
+    let p = &clean.tests[0].peak;
+    assert!(p.noise_pa < 1e-3 * q0, "clean noise {:e}", p.noise_pa);
+    assert!((p.smoothed_deviator_pa / q0 - 1.0).abs() < 1e-3);
     for seed in 1..=4 {
         let noisy = imported(&spec(300.0, 0.05, seed), "noisy.txt");
         // The synthetic shear stage starts at q = 0: the raw curve needs no zeroing.
@@ -89,14 +97,35 @@ fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
             (q / q0 - 1.0).abs() < 0.2,
             "seed {seed}: peak {q:e} vs {q0:e}"
         );
+        // The noise band: the noise estimate recovers the generator's sigma (5 % of the peak)
+        // and the smoothed peak, a moving mean over 2h + 1 samples, averages it out: the
+        // recorded maximum's bias of about 3 sigma falls to a few per cent.
+        let p = &a.tests[0].peak;
+        assert!(
+            (p.noise_pa / (0.05 * q0) - 1.0).abs() < 0.15,
+            "seed {seed}: noise {:e}",
+            p.noise_pa
+        );
+        assert!(p.smoothed_deviator_pa <= q, "seed {seed}");
+        assert!(
+            (p.smoothed_deviator_pa / q0 - 1.0).abs() < SMOOTHED_PEAK_TOLERANCE,
+            "seed {seed}: smoothed peak {:e} vs {q0:e}",
+            p.smoothed_deviator_pa
+        );
+        assert!(
+            a.tests[0]
+                .warnings
+                .iter()
+                .any(|w| w.contains("smoothed peak")),
+            "seed {seed}"
+        );
         // A least-squares slope over the ~600-row linear portion: its standard error is about
         // 2 % of E; 10 % is 5 of them.
         assert!((e / e0 - 1.0).abs() < 0.1, "seed {seed}: E {e:e} vs {e0:e}");
-        // The default automatic zero references q to the median of the samples up to the
-        // start of loading. The start is the last minimum before the rise, so that median is
-        // still biased low by noise (about 1 sigma): measured +13 to +22 % on these seeds
-        // against +11 to +16 % without zeroing (referencing to the start sample alone gave up
-        // to +37 %); 30 % is 6 sigma.
+        // The default automatic zero: the median of the samples up to the start (the last
+        // minimum before the rise) is biased low by the noise, reads as a negative offset and
+        // is removed, which raises the curve by about a sigma: +13 to +22 % on these seeds
+        // against +11 to +16 % raw; 30 % is 6 sigma. A noise-aware start would remove it.
         let q_auto = analysis(&[noisy], false).tests[0].peak.deviator_stress_pa;
         assert!(
             (q_auto / q0 - 1.0).abs() < 0.3,
