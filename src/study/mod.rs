@@ -172,7 +172,12 @@ pub fn finish(
         preset: plan.preset.clone(),
         backend: backend.to_string(),
         runs: plan.runs.len(),
-        missing: result::missing(out, plan),
+        missing: plan
+            .runs
+            .iter()
+            .map(|r| r.index)
+            .filter(|i| !results.iter().any(|r| r.run == *i))
+            .collect(),
         ran,
         wall_time_s,
         run_time_s_total: results
