@@ -219,6 +219,51 @@ impl fmt::Display for Unit {
     }
 }
 
+impl Unit {
+    /// An SI value in this unit to four significant figures, with the symbol: `2.068 MPa`.
+    pub fn show(&self, si: f64) -> String {
+        format!("{} {}", sig4(self.from_si(si)), self.symbol)
+    }
+}
+
+/// A number for people, to four significant figures (whole numbers below 1e6 keep all their
+/// digits): plain notation between 1e-3 and 1e6, trailing zeros dropped; exponent outside.
+pub fn sig4(v: f64) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let magnitude = v.abs().log10().floor();
+    if !(-3.0..6.0).contains(&magnitude) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3.0 - magnitude).max(0.0) as usize;
+    let text = format!("{v:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+/// An SI value to four significant figures in its dimension's everyday unit (MPa, kN, mm,
+/// cm3, s, %): for messages where the user chose no unit.
+pub fn show(si: f64, dimension: Dimension) -> String {
+    let symbol = match dimension {
+        Dimension::Pressure => "MPa",
+        Dimension::Force => "kN",
+        Dimension::Length => "mm",
+        Dimension::Volume => "cm3",
+        Dimension::Time => "s",
+        Dimension::Strain => "%",
+    };
+    Unit::parse(symbol)
+        .expect("everyday units are in the table")
+        .show(si)
+}
+
 /// The canonical symbols of all known units, for error messages.
 pub fn known_units() -> String {
     TABLE
@@ -381,6 +426,20 @@ impl StressUnits {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_for_people_have_four_significant_figures() {
+        assert_eq!(sig4(2.068_427_187_950_508_2e6), "2.068e6");
+        assert_eq!(sig4(206_842.718_795), "206843");
+        assert_eq!(sig4(2.068_427_187_950_508_2), "2.068");
+        assert_eq!(sig4(-0.001_234_6), "-0.001235");
+        assert_eq!(sig4(300.0), "300");
+        assert_eq!(sig4(1.234_6e7), "1.235e7");
+        assert_eq!(sig4(0.0), "0");
+        assert_eq!(show(2.068_427_187_950_508_2e6, Dimension::Pressure), "2.068 MPa");
+        assert_eq!(show(0.0254, Dimension::Length), "25.4 mm");
+        assert_eq!(Unit::parse("psi").unwrap().show(300.0 * PSI), "300 psi");
+    }
 
     #[test]
     fn psi_matches_its_definition() {
