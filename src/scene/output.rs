@@ -1,7 +1,8 @@
 //! Scene outputs: `history.csv` (one row per output step: time, chosen particles' state,
 //! walls, contact count, energies), `contacts.csv` (long format: one row per active contact
-//! per output step), `cracks.csv` (the crack log) and `summary.json`. All values in SI units,
-//! named in the column headers.
+//! per output step), `cracks.csv` (the crack log) and `summary.json` (with the extremes of
+//! the contacts and the first impact). All values in SI units, named in the column headers
+//! and keys.
 
 use crate::dem::{ContactLaw, Crack, Energy, World};
 use crate::error::{Error, Result};
@@ -19,6 +20,23 @@ pub struct HistoryWriter {
     out: PathBuf,
 }
 
+/// Creates the output folder `out` and its parents; a file in the way is an error naming it.
+pub(crate) fn create_out_dir(out: &Path) -> Result<()> {
+    if let Some(file) = out.ancestors().find(|a| a.is_file()) {
+        let what = if file == out {
+            "is a file, not a folder".to_string()
+        } else {
+            format!("{} is a file, not a folder", file.display())
+        };
+        let cause = std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("{what} (the outputs of a run go into a folder)"),
+        );
+        return Err(Error::io(out, cause));
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))
+}
+
 fn create(path: &Path) -> Result<BufWriter<File>> {
     File::create(path)
         .map(BufWriter::new)
@@ -33,7 +51,7 @@ impl HistoryWriter {
         chosen: Vec<usize>,
         contacts: bool,
     ) -> Result<Self> {
-        std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+        create_out_dir(out)?;
         let history_path = out.join("history.csv");
         let mut history = create(&history_path)?;
         let mut header = vec![
@@ -220,6 +238,39 @@ pub struct WallSummary {
     pub contacts: usize,
 }
 
+/// What the contacts of a run did, watched after every step.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Impact {
+    /// Largest overlap of any contact (ball-ball or ball-wall) over the run, m.
+    pub max_overlap_m: f64,
+    /// Largest elastic normal force of any contact over the run, N.
+    pub max_contact_force_n: f64,
+    /// The first contact to close between bodies neither bonded nor touching at the start,
+    /// followed until it opens (`null`: none closed).
+    pub first_contact: Option<FirstContact>,
+}
+
+/// The first contact of a run to close between bodies neither bonded nor touching at the
+/// start: an impact.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FirstContact {
+    /// Ids of its particles: two balls, or one ball touching `wall`.
+    pub particles: Vec<u32>,
+    /// The wall's name, for a ball-wall contact.
+    pub wall: Option<String>,
+    /// Simulated time at the end of the step in which it closed, s.
+    pub start_time_s: f64,
+    /// How long it stayed closed, s (`null`: still closed at the end).
+    pub contact_duration_s: Option<f64>,
+    /// Normal closing speed of its two bodies as it closed, m/s.
+    pub impact_speed_m_s: f64,
+    /// Normal separation speed as it opened, m/s.
+    pub rebound_speed_m_s: Option<f64>,
+    /// Rebound speed over impact speed (`null`: still closed, or the bodies were not
+    /// separating as it opened).
+    pub restitution_coefficient: Option<f64>,
+}
+
 /// What `summary.json` holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct SceneSummary {
@@ -253,17 +304,21 @@ pub struct SceneSummary {
     pub wall_clock_s: f64,
     /// Particle-steps per second of wall-clock time.
     pub particle_steps_per_s: f64,
+    /// Largest overlap and contact force, and the first contact (keys at the top level).
+    #[serde(flatten)]
+    pub impact: Impact,
 }
 
 impl SceneSummary {
-    /// Builds the summary of a finished run and writes `summary.json` into `out`.
+    /// Builds the summary of a finished run (what its contacts did: `impact`) and writes
+    /// `summary.json` into `out`.
     pub fn write<L: ContactLaw>(
         out: &Path,
         kind: &str,
         law: &str,
         world: &World<L>,
-        steps: u64,
-        elapsed: f64,
+        (steps, elapsed): (u64, f64),
+        impact: Impact,
     ) -> Result<Self> {
         let count =
             |k: crate::dem::CrackKind| world.cracks.iter().filter(|c: &&Crack| c.kind == k).count();
@@ -297,6 +352,7 @@ impl SceneSummary {
             } else {
                 0.0
             },
+            impact,
         };
         let path = out.join("summary.json");
         let text = serde_json::to_string_pretty(&summary)

@@ -7,4 +7,5 @@ mod chain;
 mod chung_ooi;
 mod determinism;
 mod energy;
+mod impact;
 mod scene;

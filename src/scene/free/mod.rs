@@ -1,6 +1,7 @@
 //! The `free` scene: explicit materials, particles (listed or from a packing file), bonds and
 //! walls, run for a number of steps or a duration. Schema documented in `docs/scenes.md`.
 
+mod impact;
 mod schema;
 
 pub use schema::{
@@ -16,6 +17,7 @@ use crate::dem::{
 };
 use crate::error::{Error, Result};
 use crate::progress::Observer;
+use crate::units::{Dimension, show};
 use std::path::Path;
 
 /// Builds the world of `scene` (read from `path`) and runs it, writing outputs to `out`.
@@ -66,20 +68,27 @@ fn run_with<L: ContactLaw>(
     let chosen = ids.iter().map(|&id| index[id] as usize).collect();
     let mut history =
         HistoryWriter::create(out, &world, chosen, scene.output.contacts.unwrap_or(true))?;
-    observer.start(steps, "steps");
+    observer.start(steps, "running");
     let start = std::time::Instant::now();
+    let mut watch = impact::Watch::new(&world);
     history.record(&world)?;
     for s in 1..=steps {
         world.step()?;
+        watch.observe(&world);
         if s % every == 0 || s == steps {
             history.record(&world)?;
-            observer.advance(s, "");
+            let t = show(world.time, Dimension::Time);
+            observer.advance(s, &format!("step {s} of {steps}, t = {t}"));
         }
     }
-    observer.finish("");
+    observer.finish(&format!(
+        "{steps} steps to t = {}",
+        show(world.time, Dimension::Time)
+    ));
     let elapsed = start.elapsed().as_secs_f64();
     history.finish(&world)?;
-    SceneSummary::write(out, "free", L::NAME, &world, steps, elapsed)
+    let impact = watch.finish(&world);
+    SceneSummary::write(out, "free", L::NAME, &world, (steps, elapsed), impact)
 }
 
 fn step_count(run: &RunSpec, dt: f64) -> Result<u64> {
