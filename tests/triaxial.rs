@@ -1,9 +1,12 @@
 //! The triaxial scene end to end: `curve.csv` is canonical (the lab importer reads it back and
-//! the lab analysis finds the summary's peak in it), `simulate` dispatches on `kind`, packings
-//! written by a run can be read back as the `specimen.packing` of another, and every example
-//! scene resolves.
+//! the lab analysis finds the summary's peak in it), the run draws the figures of its own
+//! curve, its snapshots are a ParaView series holding the peak and the end (and replace those
+//! of an earlier run), its progress names each phase and ends full, `simulate` dispatches on
+//! `kind`, packings written by a run can be read back as the `specimen.packing` of another,
+//! and every example scene resolves.
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use triax::analysis::properties::{PropertyOptions, test_properties};
 use triax::analysis::reduce::{ReduceOptions, reduce};
 use triax::labdata::{ImportOptions, import_file};
@@ -110,8 +113,184 @@ fn curve_csv_is_read_back_by_the_lab_importer() {
     }
     let monitor = std::fs::read_to_string(out.join("monitor.csv")).unwrap();
     assert_eq!(monitor.lines().count(), q.len() + 1);
-    let vtk = std::fs::read_to_string(out.join("vtk/step_00000000.vtk")).unwrap();
-    assert!(vtk.starts_with("# vtk DataFile Version 3.0") && vtk.contains("POINTS 560 double"));
+    let vtk = std::fs::read_to_string(out.join("vtk/step_00000000.vtp")).unwrap();
+    assert!(vtk.starts_with("<?xml") && vtk.contains("<Piece NumberOfPoints=\"560\""));
+    // The figures of `analyze --report`, from the run's own analysis: the same peak.
+    for figure in triax::report::FIGURE_FILES {
+        let svg = std::fs::read_to_string(out.join("report").join(figure)).unwrap();
+        assert!(svg.contains("<svg"), "{figure}");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["tests"][0]["peak"], json["peak"]);
+}
+
+/// A 250-ball scene with weak bonds at 50 psi and room to fail: its post-peak drop ends it
+/// well before the strain limit, with bonds still breaking.
+fn brittle() -> String {
+    include_str!("fixtures/study_tiny_scene.toml")
+        .replace("confining = \"300 psi\"", "confining = \"50 psi\"")
+        .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05")
+}
+
+fn brittle_with_snapshots_every(steps: u64) -> String {
+    brittle().replace(
+        "curve_every = 20",
+        &format!("curve_every = 20\nvtk_every = {steps}"),
+    )
+}
+
+/// The value of attribute `name` in an XML element's `line`.
+fn attribute<'a>(line: &'a str, name: &str) -> &'a str {
+    let key = format!("{name}=\"");
+    let start = line.find(&key).map(|k| k + key.len()).unwrap();
+    &line[start..start + line[start..].find('"').unwrap()]
+}
+
+/// The data sets of `snapshots.pvd`: (time in s, file relative to `out`).
+fn collection(out: &Path) -> Vec<(f64, String)> {
+    std::fs::read_to_string(out.join("snapshots.pvd"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("<DataSet"))
+        .map(|l| {
+            let time = attribute(l, "timestep").parse().unwrap();
+            (time, attribute(l, "file").to_string())
+        })
+        .collect()
+}
+
+/// `monitor.csv` as rows of numbers (step, time_s, strain, confinement, tensile, shear, ...).
+fn monitor(out: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(out.join("monitor.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn points_in(file: &Path) -> usize {
+    let text = std::fs::read_to_string(file).unwrap();
+    let piece = text.lines().find(|l| l.starts_with("<Piece")).unwrap();
+    attribute(piece, "NumberOfPoints").parse().unwrap()
+}
+
+/// Checks the series in `out`: every listed file exists and nothing else is in `vtk/`, two
+/// parts per time, times strictly increasing, and the peak and final samples are listed,
+/// the peak's cracks those of the peak sample (the state then, not a later one).
+fn check_series(out: &Path, summary: &triax::scene::triaxial::TriaxialSummary) {
+    let sets = collection(out);
+    let mut listed: Vec<PathBuf> = sets.iter().map(|(_, f)| out.join(f)).collect();
+    listed.sort();
+    let mut present: Vec<PathBuf> = std::fs::read_dir(out.join("vtk"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    present.sort();
+    assert_eq!(present, listed, "vtk/ holds exactly the listed snapshots");
+    assert!(sets.chunks(2).all(|p| p[0].0 == p[1].0 && p.len() == 2));
+    let times: Vec<f64> = sets.iter().step_by(2).map(|s| s.0).collect();
+    assert!(times.windows(2).all(|w| w[0] < w[1]), "{times:?}");
+    let rows = monitor(out);
+    let record = import_file(&out.join("curve.csv"), &ImportOptions::default()).unwrap();
+    let q = record.channel(Channel::DeviatorStress).unwrap();
+    let peak = (0..q.len()).fold(0, |best, k| if q[k] > q[best] { k } else { best });
+    let cracks = |row: &[f64]| (row[4] + row[5]) as usize;
+    for (row, cracks_then) in [
+        (&rows[peak], cracks(&rows[peak])),
+        (
+            rows.last().unwrap(),
+            summary.cracks.tensile + summary.cracks.shear,
+        ),
+    ] {
+        let step = row[0] as u64;
+        assert!(times.contains(&row[1]), "step {step} at {} s", row[1]);
+        let file = out.join(format!("vtk/cracks_{step:08}.vtp"));
+        assert!(listed.contains(&file), "{}", file.display());
+        assert_eq!(points_in(&file), cracks_then, "{}", file.display());
+    }
+    assert!(
+        cracks(rows.last().unwrap()) > cracks(&rows[peak]),
+        "the scene must crack after its peak for the peak snapshot to tell"
+    );
+}
+
+#[test]
+fn snapshots_are_a_paraview_series_with_the_peak_and_the_end_and_replace_earlier_ones() {
+    let dir = out_dir("series");
+    // Every 70 steps, then into the same folder only the start, the peak and the end (no
+    // regular step in range): the peak can only come from the state kept when it was reached,
+    // and the first run's files must be gone.
+    let first = run(&dir, &brittle_with_snapshots_every(70));
+    let out = dir.join("out");
+    check_series(&out, &first);
+    let many = collection(&out).len();
+    let second = run(&dir, &brittle_with_snapshots_every(1_000_000));
+    check_series(&out, &second);
+    assert_eq!(collection(&out).len(), 2 * 3);
+    assert!(many > 2 * 3);
+    // A run without snapshots leaves none of the earlier run's.
+    run(&dir, &brittle());
+    assert!(!out.join("snapshots.pvd").exists() && !out.join("vtk").exists());
+}
+
+/// Records what a run reports: (event, count, text).
+#[derive(Default)]
+struct Recorder(Mutex<Vec<(&'static str, u64, String)>>);
+
+impl Recorder {
+    fn push(&self, event: &'static str, n: u64, text: &str) {
+        self.0.lock().unwrap().push((event, n, text.to_string()));
+    }
+}
+
+impl triax::progress::Observer for Recorder {
+    fn start(&self, total: u64, unit: &str) {
+        self.push("start", total, unit);
+    }
+    fn advance(&self, done: u64, status: &str) {
+        self.push("advance", done, status);
+    }
+    fn finish(&self, note: &str) {
+        self.push("finish", 0, note);
+    }
+}
+
+#[test]
+fn progress_names_each_phase_and_ends_full_when_the_post_peak_drop_stops_the_run() {
+    let spec = triax::scene::triaxial::read_scene(Path::new("brittle.toml"), &brittle()).unwrap();
+    let recorder = Recorder::default();
+    let options = triax::scene::triaxial::RunOptions {
+        observer: &recorder,
+        ..Default::default()
+    };
+    let outcome = triax::scene::triaxial::run_triaxial(&spec, &options).unwrap();
+    let events = recorder.0.into_inner().unwrap();
+    let phases: Vec<&str> = events
+        .iter()
+        .filter(|e| e.0 == "start")
+        .map(|e| e.2.as_str())
+        .collect();
+    assert_eq!(phases, ["genesis", "consolidation", "shearing"]);
+    let shearing = events.iter().position(|e| e.2 == "shearing").unwrap();
+    let total = events[shearing].1;
+    let tail = &events[events.len() - 2..];
+    // The post-peak drop ended the test before the strain limit, yet the bar ends full and
+    // says why it stopped, at the last sample's strain.
+    let last = outcome.run.samples.last().unwrap().axial_strain;
+    assert!(last < spec.axial_strain_limit, "{last}");
+    assert_eq!((tail[0].0, tail[0].1), ("advance", total));
+    let strain = triax::units::show(last, triax::units::Dimension::Strain);
+    assert_eq!(tail[1].0, "finish");
+    assert!(
+        tail[1]
+            .2
+            .starts_with(&format!("stopped after the peak at {strain} axial strain")),
+        "{}",
+        tail[1].2
+    );
 }
 
 #[test]

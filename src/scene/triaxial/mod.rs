@@ -8,7 +8,7 @@
 //! ([`crate::analysis::reduce::reduce`] and [`crate::analysis::properties::test_properties`]
 //! by the spec's profile, by default what `triax analyze curve.csv` does). [`run_file`] adds the
 //! scene file and the outputs (`curve.csv`, `summary.json`, `monitor.csv`, `packing.txt`,
-//! `vtk/`).
+//! `report/`, and with `output.vtk_every` `snapshots.pvd` and `vtk/`).
 
 pub mod assemble;
 pub mod boundary;
@@ -35,6 +35,7 @@ use crate::dem::{ContactLaw, HertzMindlin, Linear};
 use crate::error::{Error, Result};
 use crate::progress::{Observer, Silent};
 use crate::record::Record;
+use crate::units::{StressUnits, sig4};
 use genesis::{GenesisInput, GenesisStats, Packing, PackingCache};
 use spec::{Law, TriaxialFile, TriaxialSpec};
 use std::path::Path;
@@ -45,7 +46,9 @@ use std::sync::Arc;
 /// rayon pool (results do not depend on its size).
 #[derive(Clone, Copy)]
 pub struct RunOptions<'a> {
-    /// Receives the progress of the shear stage (and of a `free` scene's steps).
+    /// Receives the progress of each stage as a task (`genesis` or `packing`,
+    /// `consolidation`, `shearing`, those of the rate check's rerun prefixed `rate check`),
+    /// or of a `free` scene's steps.
     pub observer: &'a dyn Observer,
     /// Packings to reuse and keep; without one, a cache for this run only (the rate check's
     /// rerun reuses its packing).
@@ -127,7 +130,7 @@ fn run_with_snapshots(
     };
     let mut outcome = run_law(&spec, options.observer, packings, snapshot)?;
     if options.check_rate {
-        check_rate(&spec, packings, &mut outcome.summary)?;
+        check_rate(&spec, packings, options.observer, &mut outcome.summary)?;
     }
     Ok(outcome)
 }
@@ -152,9 +155,19 @@ fn run_here<L: ContactLaw>(
     snapshot: &mut protocol::Snapshot,
 ) -> Result<TriaxialOutcome> {
     let start = std::time::Instant::now();
+    let phase = match spec.packing {
+        Some(_) => "packing",
+        None => "genesis",
+    };
+    observer.start(0, phase);
     let (packing, genesis) = starting_packing(spec, packings)?;
     let assembly = assemble::assemble::<L>(spec, &packing)?;
     let bonds_installed = assembly.bonds_installed;
+    observer.finish(&format!(
+        "{} particles, porosity {}, {bonds_installed} bonds",
+        packing.radii.len(),
+        sig4(genesis.porosity)
+    ));
     let (run, world) = protocol::run(spec, assembly, observer, snapshot)?;
     let source = output::source(spec);
     let record = output::record(spec, &run, &source);
@@ -247,17 +260,44 @@ pub fn read_scene(path: &Path, text: &str) -> Result<TriaxialSpec> {
     Ok(spec)
 }
 
-/// Reruns `spec` at half its strain rate (genesis reused from `packings`, progress not
-/// reported) and compares the peak deviator with `summary`'s; warns in
-/// `summary.warnings` when it changes by more than [`RATE_CHECK_TOLERANCE`].
+/// An observer that passes everything on with each task's name prefixed.
+struct Prefixed<'a> {
+    inner: &'a dyn Observer,
+    prefix: &'a str,
+}
+
+impl Observer for Prefixed<'_> {
+    fn start(&self, total: u64, unit: &str) {
+        self.inner.start(total, &format!("{}{unit}", self.prefix));
+    }
+    fn advance(&self, done: u64, status: &str) {
+        self.inner.advance(done, status);
+    }
+    fn replayed(&self, done: u64) {
+        self.inner.replayed(done);
+    }
+    fn finish(&self, note: &str) {
+        self.inner.finish(note);
+    }
+}
+
+/// Reruns `spec` at half its strain rate (genesis reused from `packings`, its stages
+/// reported to `observer` as `rate check, ...`) and compares the peak deviator with
+/// `summary`'s; warns in `summary.warnings` when it changes by more than
+/// [`RATE_CHECK_TOLERANCE`].
 fn check_rate(
     spec: &TriaxialSpec,
     packings: &PackingCache,
+    observer: &dyn Observer,
     summary: &mut TriaxialSummary,
 ) -> Result<()> {
     let mut half = spec.clone();
     half.strain_rate = 0.5 * spec.strain_rate;
-    let rerun = run_law(&half, &Silent, packings, &mut |_| Ok(()))?.summary;
+    let observer = Prefixed {
+        inner: observer,
+        prefix: "rate check, ",
+    };
+    let rerun = run_law(&half, &observer, packings, &mut |_| Ok(()))?.summary;
     let peak = summary.peak.deviator_stress_pa;
     let half_peak = rerun.peak.deviator_stress_pa;
     let peak_change = if peak != 0.0 {
@@ -282,9 +322,14 @@ fn check_rate(
     Ok(())
 }
 
+/// The folder of the figures of a run, inside its output folder.
+pub const REPORT_DIR: &str = "report";
+
 /// Runs the scene in `path` (its text already read) with `options` and writes into `out`
 /// (created): `curve.csv` (canonical channels, what `triax analyze` reads), `summary.json`,
-/// `monitor.csv`, `packing.txt` and, with `output.vtk_every`, `vtk/step_NNNNNNNN.vtk`.
+/// `monitor.csv`, `packing.txt`, the figures of `triax analyze --report` for the run's curve
+/// in `report/`, and with `output.vtk_every` the snapshots (`snapshots.pvd`, `vtk/`; those of
+/// an earlier run into `out` are removed first in any case).
 pub fn run_file(
     path: &Path,
     text: &str,
@@ -296,26 +341,21 @@ pub fn run_file(
         Some(f) => f.apply(&scene)?,
         None => scene,
     };
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let vtk_dir = out.join("vtk");
-    if spec.output.vtk_every > 0 {
-        std::fs::create_dir_all(&vtk_dir).map_err(|e| Error::io(&vtk_dir, e))?;
-    }
-    let every = spec.output.vtk_every;
-    let mut snapshot = |frame: &protocol::Frame| -> Result<()> {
-        if every == 0 {
-            return Ok(());
-        }
-        output::write(
-            &vtk_dir.join(format!("step_{:08}.vtk", frame.step)),
-            &output::vtk(frame),
-        )
+    crate::scene::output::create_out_dir(out)?;
+    output::Series::clear(out)?;
+    let mut series = match spec.output.vtk_every {
+        0 => None,
+        _ => Some(output::Series::new(out)?),
     };
+    let mut snapshot = |frame: &output::Frame| series.as_mut().map_or(Ok(()), |s| s.write(frame));
     let applied = RunOptions {
         fidelity: None,
         ..*options
     };
     let outcome = run_with_snapshots(&spec, &applied, &mut snapshot)?;
+    if let Some(series) = series {
+        series.finish()?;
+    }
     output::write(&out.join("curve.csv"), &outcome.record.to_canonical_csv())?;
     output::write(&out.join("monitor.csv"), &output::monitor_csv(&outcome.run))?;
     output::write(
@@ -325,5 +365,16 @@ pub fn run_file(
     let json = serde_json::to_string_pretty(&outcome.summary)
         .map_err(|e| Error::analysis("summary.json", e.to_string()))?;
     output::write(&out.join("summary.json"), &(json + "\n"))?;
+    write_figures(&out.join(REPORT_DIR), &spec, &outcome)?;
     Ok(outcome.summary)
+}
+
+/// The report of `triax analyze --report` for the run's own curve, by the spec's profile:
+/// the figures and the analysis's `summary.json` in `dir`.
+fn write_figures(dir: &Path, spec: &TriaxialSpec, outcome: &TriaxialOutcome) -> Result<()> {
+    let props = &spec.analysis.properties;
+    let analysis = crate::analysis::analyze_tests(vec![outcome.properties.clone()], props);
+    let curves = std::slice::from_ref(&outcome.curve);
+    crate::report::write_report(dir, curves, &analysis, StressUnits::default())?;
+    Ok(())
 }

@@ -12,10 +12,11 @@
 use super::assemble::Assembly;
 use super::boundary::{Boundary, Lateral, Membrane, Platens, ServoWall, Specimen, Stage};
 use super::measure::{inertial_number, unbalanced_ratio};
+use super::output::{Frame, Moment, State};
 use super::spec::TriaxialSpec;
-use crate::dem::{ContactLaw, CrackKind, ParallelBond, ParticleSet, Vec3, World};
+use crate::dem::{ContactLaw, CrackKind, Vec3, World};
 use crate::error::{Error, Result};
-use crate::progress::Observer;
+use crate::progress::{Observer, Silent};
 use std::f64::consts::PI;
 
 /// One measurement during shearing (SI, compression positive).
@@ -97,23 +98,13 @@ const CHECKS_OK: usize = 5;
 const UNBALANCED_OK: f64 = 1e-2;
 /// Consolidation step limit.
 const CONSOLIDATION_LIMIT: u64 = 200_000;
-/// The unit of the shear stage's progress.
-const STRAIN_UNIT: &str = "1e-5 axial strain";
+/// The shear stage's progress counts axial strain in units of this.
+const STRAIN_STEP: f64 = 1e-5;
 
-/// What a snapshot sees of the world during shearing.
-#[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
-    /// Steps since the start of shearing.
-    pub step: u64,
-    /// The particles.
-    pub particles: &'a ParticleSet,
-    /// The parallel bonds, intact or broken.
-    pub bonds: &'a [ParallelBond],
-    /// Particle positions at the start of shearing, m.
-    pub start: &'a [Vec3],
-}
-
-/// A hook called at the start of shearing (step 0) and every `output.vtk_every` steps of it.
+/// With `output.vtk_every`, a hook called with the state at the start of shearing (step 0),
+/// every `output.vtk_every` steps of it, at the sample of the largest deviator (the state
+/// kept when it was reached) and at the end; the peak and the end come after the run, and
+/// may fall on a step already shown.
 pub type Snapshot<'a> = dyn FnMut(&Frame) -> Result<()> + Send + 'a;
 
 /// The world and its boundaries.
@@ -185,12 +176,17 @@ impl PeakTracker {
         }
     }
 
-    /// Takes deviator `q` at `strain`; true once it is `drop` below the peak
-    /// [`POST_PEAK_STRAIN`] past it.
-    fn dropped(&mut self, q: f64, strain: f64, drop: Option<f64>) -> bool {
-        if q > self.q_peak {
+    /// Takes deviator `q` at `strain`; true if it is a new peak.
+    fn take(&mut self, q: f64, strain: f64) -> bool {
+        let new = q > self.q_peak;
+        if new {
             (self.q_peak, self.strain_at_peak) = (q, strain);
         }
+        new
+    }
+
+    /// True once deviator `q` at `strain` is `drop` below the peak [`POST_PEAK_STRAIN`] past it.
+    fn dropped(&self, q: f64, strain: f64, drop: Option<f64>) -> bool {
         drop.is_some_and(|d| {
             self.q_peak > 0.0
                 && q < (1.0 - d) * self.q_peak
@@ -204,6 +200,18 @@ struct Shear {
     samples: Vec<Sample>,
     stats: ConfinementStats,
     wall_warning: Option<String>,
+    peak: PeakTracker,
+    /// With snapshots: the state at the largest deviator so far.
+    peak_state: Option<State>,
+}
+
+impl Shear {
+    /// The progress note: the last sample and the peak so far.
+    fn status(&self, spec: &TriaxialSpec) -> String {
+        self.samples.last().map_or(String::new(), |last| {
+            super::output::shear_status(last, spec.axial_strain_limit, self.peak.q_peak)
+        })
+    }
 }
 
 impl<'a, L: ContactLaw> Test<'a, L> {
@@ -298,25 +306,36 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         }
     }
 
-    fn consolidate(&mut self) -> Result<u64> {
+    /// Consolidates to the targets, reporting the steps taken to `observer`.
+    fn consolidate(&mut self, observer: &dyn Observer) -> Result<u64> {
         let target = self.spec.confining_pa;
         let axial_target = self.platens.target_pa();
         let tol = |measured: f64, goal: f64| {
             (measured - goal).abs() <= CONSOLIDATION_TOLERANCE * goal.max(1e3)
         };
+        observer.start(0, "consolidation");
         let mut ok = 0;
         let start = self.world.step_count;
         while self.world.step_count - start < CONSOLIDATION_LIMIT {
             self.control(0.0, Stage::Consolidation)?;
             self.world.step()?;
             if self.world.step_count.is_multiple_of(CHECK_EVERY) {
-                let good = tol(self.confining(0.0), target)
-                    && tol(self.axial_stress(), axial_target)
+                let (lateral, axial) = (self.confining(0.0), self.axial_stress());
+                let good = tol(lateral, target)
+                    && tol(axial, axial_target)
                     && unbalanced_ratio(&self.world) < UNBALANCED_OK;
                 ok = if good { ok + 1 } else { 0 };
+                let steps = self.world.step_count - start;
                 if ok >= CHECKS_OK {
-                    return Ok(self.world.step_count - start);
+                    observer.finish(&format!("{steps} steps"));
+                    return Ok(steps);
                 }
+                let status = super::output::consolidation_status(
+                    steps,
+                    (lateral, target),
+                    (axial, axial_target),
+                );
+                observer.advance(steps, &status);
             }
         }
         Err(Error::Numerical {
@@ -352,13 +371,28 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         }
     }
 
-    fn frame<'b>(&'b self, step: u64, refs: &'b Reference) -> Frame<'b> {
-        Frame {
-            step,
+    /// The state of the specimen now, `step` steps into shearing.
+    fn state(&self, step: u64, refs: &Reference) -> State {
+        State::of(&self.world, step, self.world.time - refs.t0)
+    }
+
+    /// Shows `state` to `snapshot` as the `moment` of the run.
+    fn snap(
+        &self,
+        state: &State,
+        refs: &Reference,
+        moment: Moment,
+        snapshot: &mut Snapshot,
+    ) -> Result<()> {
+        snapshot(&Frame {
+            state,
+            moment,
             particles: &self.world.particles,
             bonds: &self.world.bonds,
+            cracks: &self.world.cracks,
             start: &refs.start_pos,
-        }
+            shear_start: (refs.s0, refs.t0),
+        })
     }
 
     fn strain(&self, l0: f64) -> f64 {
@@ -398,8 +432,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     }
 
     /// Consolidates and checks the walls held the specimen.
-    fn consolidated(&mut self) -> Result<u64> {
-        let steps = self.consolidate()?;
+    fn consolidated(&mut self, observer: &dyn Observer) -> Result<u64> {
+        let steps = self.consolidate(observer)?;
         if let Some(deep) = self.deep_wall_overlap("after consolidation") {
             return Err(Error::parameter("walls.kn", deep));
         }
@@ -407,7 +441,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     }
 
     /// Shears to the strain limit or the post-peak drop, sampling every `output.curve_every`
-    /// steps.
+    /// steps; reports the axial strain reached (in units of [`STRAIN_STEP`]) to `observer`,
+    /// whose bar ends full whichever way the test ends.
     fn shear(
         &mut self,
         refs: &Reference,
@@ -415,54 +450,78 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         snapshot: &mut Snapshot,
     ) -> Result<Shear> {
         let spec = self.spec;
-        let target = spec.confining_pa;
-        observer.start((spec.axial_strain_limit * 1e5).ceil() as u64, STRAIN_UNIT);
+        let total = (spec.axial_strain_limit / STRAIN_STEP).ceil() as u64;
+        observer.start(total, "shearing");
         let mut shear = Shear {
             samples: Vec::new(),
             stats: ConfinementStats::default(),
             wall_warning: None,
+            peak: PeakTracker::new(),
+            peak_state: None,
         };
-        let mut peak = PeakTracker::new();
         let vtk_every = spec.output.vtk_every as u64;
-        snapshot(&self.frame(0, refs))?;
-        loop {
+        if vtk_every > 0 {
+            self.snap(&self.state(0, refs), refs, Moment::Start, snapshot)?;
+        }
+        let stop = loop {
             self.shear_step(refs)?;
             let step = self.world.step_count - refs.s0;
             let strain = self.strain(refs.l0);
             let confining = self.confining(strain);
             if strain > ERROR_FROM_STRAIN {
-                shear.stats.add(confining, target);
+                shear.stats.add(confining, spec.confining_pa);
             }
             if vtk_every > 0 && step.is_multiple_of(vtk_every) {
-                snapshot(&self.frame(step, refs))?;
+                self.snap(&self.state(step, refs), refs, Moment::Every, snapshot)?;
             }
-            let done = strain >= spec.axial_strain_limit;
-            if step.is_multiple_of(spec.output.curve_every as u64) || done {
-                if shear.wall_warning.is_none() {
-                    shear.wall_warning = self
-                        .deep_wall_overlap(&format!("at {:.3} % axial strain", 100.0 * strain))
-                        .map(|deep| format!("walls.kn: {deep}"));
-                }
-                let sample = self.sample(refs, strain, confining, step);
-                shear.samples.push(sample);
-                let dropped = peak.dropped(
-                    sample.axial_stress_pa - confining,
-                    strain,
-                    spec.post_peak_drop,
-                );
-                observer.advance((strain.max(0.0) * 1e5) as u64, "");
-                if done || dropped {
-                    break;
+            let limit = strain >= spec.axial_strain_limit;
+            if step.is_multiple_of(spec.output.curve_every as u64) || limit {
+                let dropped = self.take_sample(&mut shear, refs, (strain, confining, step));
+                let done = ((strain.max(0.0) / STRAIN_STEP) as u64).min(total);
+                observer.advance(done, &shear.status(spec));
+                match (limit, dropped) {
+                    (true, _) => break None,
+                    (false, true) => break Some(strain),
+                    _ => {}
                 }
             }
+        };
+        if vtk_every > 0 {
+            if let Some(peak) = &shear.peak_state {
+                self.snap(peak, refs, Moment::Peak, snapshot)?;
+            }
+            let step = self.world.step_count - refs.s0;
+            self.snap(&self.state(step, refs), refs, Moment::End, snapshot)?;
         }
-        observer.finish("");
+        observer.advance(total, &shear.status(spec));
+        let peak = (shear.peak.q_peak, shear.peak.strain_at_peak);
+        observer.finish(&super::output::shear_note(spec, stop, peak));
         Ok(shear)
+    }
+
+    /// Records the sample at (strain, confinement in Pa, step), keeping the state at a new
+    /// peak when snapshots are taken; true once the post-peak drop ends the test.
+    fn take_sample(&self, shear: &mut Shear, refs: &Reference, at: (f64, f64, u64)) -> bool {
+        let (strain, confining, step) = at;
+        let spec = self.spec;
+        if shear.wall_warning.is_none() {
+            shear.wall_warning = self
+                .deep_wall_overlap(&format!("at {:.3} % axial strain", 100.0 * strain))
+                .map(|deep| format!("walls.kn: {deep}"));
+        }
+        let sample = self.sample(refs, strain, confining, step);
+        shear.samples.push(sample);
+        let q = sample.axial_stress_pa - confining;
+        if shear.peak.take(q, strain) && spec.output.vtk_every > 0 {
+            shear.peak_state = Some(self.state(step, refs));
+        }
+        shear.peak.dropped(q, strain, spec.post_peak_drop)
     }
 }
 
-/// Consolidates and shears `assembly`, reporting the axial strain reached (in units of 1e-5)
-/// to `observer`.
+/// Consolidates and shears `assembly`, reporting each stage to `observer` as a task:
+/// `consolidation` (steps, of unknown number) and `shearing` (axial strain, in units of
+/// 1e-5, up to the strain limit).
 pub fn run<L: ContactLaw>(
     spec: &TriaxialSpec,
     assembly: Assembly<L>,
@@ -470,7 +529,7 @@ pub fn run<L: ContactLaw>(
     snapshot: &mut Snapshot,
 ) -> Result<(Run, World<L>)> {
     let mut test = Test::new(spec, assembly)?;
-    let consolidation_steps = test.consolidated()?;
+    let consolidation_steps = test.consolidated(observer)?;
     let consolidation_cracks = test.world.cracks.len();
     let refs = test.start_shearing();
     let shear = test.shear(&refs, observer, snapshot)?;
@@ -503,7 +562,7 @@ impl<'a, L: ContactLaw> Shearing<'a, L> {
     /// Consolidates `assembly` as [`run`] does and starts shearing.
     pub fn start(spec: &'a TriaxialSpec, assembly: Assembly<L>) -> Result<Self> {
         let mut test = Test::new(spec, assembly)?;
-        test.consolidated()?;
+        test.consolidated(&Silent)?;
         let refs = test.start_shearing();
         Ok(Shearing { test, refs })
     }
