@@ -232,3 +232,57 @@ fn scenes_that_cannot_run_are_refused_before_they_start_naming_the_parameter() {
         );
     }
 }
+
+#[test]
+fn simulate_help_says_what_each_kind_of_scene_writes() {
+    let out = triax(&["simulate", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    let free = help.find("free scenes").expect("a line on free scenes");
+    let triaxial = help
+        .find("triaxial scenes")
+        .expect("a line on triaxial scenes");
+    let (free, triaxial) = (&help[free..triaxial], &help[triaxial..]);
+    for file in ["history.csv", "contacts.csv", "cracks.csv", "summary.json"] {
+        assert!(free.contains(file), "free: {file} in {help}");
+    }
+    for file in [
+        "curve.csv",
+        "summary.json",
+        "monitor.csv",
+        "packing.txt",
+        "report/",
+        "snapshots.pvd",
+    ] {
+        assert!(triaxial.contains(file), "triaxial: {file} in {help}");
+    }
+    assert!(!triaxial.contains("history.csv"), "{help}");
+}
+
+#[test]
+fn simulate_into_a_file_says_it_is_a_file_not_a_folder() {
+    let dir = std::env::temp_dir().join(format!("triax_cli_out_file_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("taken.txt");
+    std::fs::write(&file, "not a folder\n").unwrap();
+    for out in [file.clone(), file.join("inside")] {
+        let run = triax(&[
+            "simulate",
+            "tests/fixtures/study_tiny_scene.toml",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        let named = format!("{} is a file, not a folder", file.display());
+        assert!(
+            err.starts_with("error: ")
+                && (err.contains(&named)
+                    || err.contains(&format!("{}: is a file, not a folder", file.display())))
+                && !err.contains("os error"),
+            "{err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,46 +1,121 @@
 //! The terminal rendering of library progress: an indicatif bar per task.
+//!
+//! A plain [`Bar`] shows each task as `done/total unit` (a calibration's DEM runs, a study's
+//! runs). A [`Bar::labelled`] one shows the tasks of one job under its name, each task a
+//! phase of it (a scene's genesis, consolidation, shearing): the phase, the percentage, the
+//! ETA and the library's note; a task of unknown length is a spinner with its elapsed time.
+//! Finished phases stay on screen with their closing note.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::sync::Mutex;
+use std::time::Duration;
 use triax::progress::Observer;
+
+/// How often a spinner redraws itself.
+const SPINNER_TICK: Duration = Duration::from_millis(200);
 
 /// Draws each task the library starts as a progress bar on standard error.
 #[derive(Default)]
-pub struct Bar(Mutex<Option<ProgressBar>>);
+pub struct Bar {
+    label: Option<String>,
+    task: Mutex<Option<Task>>,
+}
+
+/// The task being drawn: its bar, what it counts and how many (0: unknown).
+struct Task {
+    bar: ProgressBar,
+    unit: String,
+    total: u64,
+}
 
 impl Bar {
-    fn with(&self, f: impl FnOnce(&ProgressBar)) {
-        if let Some(bar) = self.0.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
-            f(bar);
+    /// A bar whose tasks are the phases of the job `label` (a scene's name).
+    pub fn labelled(label: impl Into<String>) -> Self {
+        Bar {
+            label: Some(label.into()),
+            task: Mutex::default(),
         }
+    }
+
+    fn with(&self, f: impl FnOnce(&Task)) {
+        if let Some(task) = self.task.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+            f(task);
+        }
+    }
+
+    /// The style of a task of `total` units (0: unknown) named `unit`, running or `done`.
+    fn style(&self, total: u64, unit: &str, done: bool) -> Option<ProgressStyle> {
+        let head = match self.label {
+            Some(_) => format!("{{prefix}}  {unit}  "),
+            None => String::new(),
+        };
+        let body = match (total > 0, self.label.is_some(), done) {
+            (false, _, false) => "{spinner} {elapsed}  {msg}".to_string(),
+            (false, _, true) => "done in {elapsed}  {msg}".to_string(),
+            (true, false, false) => {
+                format!("{{bar:30}} {{pos}}/{{len}} {unit}  {{msg}}  ETA {{eta}}")
+            }
+            (true, false, true) => {
+                format!("{{bar:30}} {{pos}}/{{len}} {unit}  {{msg}}  in {{elapsed}}")
+            }
+            (true, true, false) => "{bar:30} {percent:>3} %  ETA {eta}  {msg}".to_string(),
+            (true, true, true) => "{bar:30} {percent:>3} %  in {elapsed}  {msg}".to_string(),
+        };
+        ProgressStyle::with_template(&(head + &body)).ok()
     }
 }
 
 impl Observer for Bar {
     fn start(&self, total: u64, unit: &str) {
-        let bar = ProgressBar::new(total);
-        let template = format!("{{bar:30}} {{pos}}/{{len}} {unit}  {{msg}}  ETA {{eta}}");
-        if let Ok(style) = ProgressStyle::with_template(&template) {
+        let bar = if total > 0 {
+            ProgressBar::new(total)
+        } else {
+            ProgressBar::new_spinner()
+        };
+        if let Some(style) = self.style(total, unit, false) {
             bar.set_style(style);
         }
-        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(bar);
+        if let Some(label) = &self.label {
+            bar.set_prefix(label.clone());
+        }
+        if total == 0 {
+            bar.enable_steady_tick(SPINNER_TICK);
+        }
+        let task = Task {
+            bar,
+            unit: unit.to_string(),
+            total,
+        };
+        let previous = self
+            .task
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .replace(task);
+        if let Some(previous) = previous.filter(|p| !p.bar.is_finished()) {
+            previous.bar.abandon();
+        }
     }
 
     fn advance(&self, done: u64, status: &str) {
-        self.with(|bar| {
-            bar.set_position(done);
-            bar.set_message(status.to_string());
+        self.with(|task| {
+            task.bar.set_position(done);
+            task.bar.set_message(status.to_string());
         });
     }
 
     fn replayed(&self, done: u64) {
-        self.with(|bar| {
-            bar.set_position(done);
-            bar.reset_eta();
+        self.with(|task| {
+            task.bar.set_position(done);
+            task.bar.reset_eta();
         });
     }
 
     fn finish(&self, note: &str) {
-        self.with(|bar| bar.finish_with_message(note.to_string()));
+        self.with(|task| {
+            if let Some(style) = self.style(task.total, &task.unit, true) {
+                task.bar.set_style(style);
+            }
+            task.bar.finish_with_message(note.to_string());
+        });
     }
 }
