@@ -34,6 +34,20 @@ pub enum Error {
         message: String,
     },
 
+    /// A file that holds no table at all (empty, binary, prose): an error when the file is
+    /// named, skipped with a warning when it sits in a folder of records.
+    #[error("{path}{}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default(), column.map(|c| format!(":{c}")).unwrap_or_default())]
+    NotATable {
+        /// The file at fault.
+        path: PathBuf,
+        /// 1-based line number, if known.
+        line: Option<usize>,
+        /// 1-based column number, if known.
+        column: Option<usize>,
+        /// Why it is not a table.
+        message: String,
+    },
+
     /// A unit or quantity string that cannot be understood.
     #[error("unit: {message}")]
     Unit {
@@ -107,6 +121,21 @@ impl Error {
         message: impl Into<String>,
     ) -> Self {
         Error::Parse {
+            path: path.into(),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    /// Shorthand for an [`Error::NotATable`].
+    pub fn not_a_table(
+        path: impl Into<PathBuf>,
+        line: Option<usize>,
+        column: Option<usize>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::NotATable {
             path: path.into(),
             line,
             column,

@@ -161,6 +161,10 @@ pub struct Record {
     pub specimen: Specimen,
     /// Nominal confining pressure from metadata or the command line, Pa.
     pub confining_pressure_pa: Option<f64>,
+    /// Whether the user gave `confining_pressure_pa` (command line or sidecar): it then wins
+    /// over a recorded confining-pressure channel as the test's sigma3.
+    #[serde(default)]
+    pub confining_pressure_given: bool,
     /// Key/value metadata found in the file, verbatim.
     pub metadata: BTreeMap<String, String>,
     /// The channels, SI, all of the same length.

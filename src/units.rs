@@ -248,6 +248,36 @@ pub fn sig4(v: f64) -> String {
     }
 }
 
+/// A message with every pressure written by [`show`] (`<number> MPa`) restated in `unit`,
+/// four significant figures: the edge where a user who chose psi reads psi.
+pub fn restate_pressures(text: &str, unit: Unit) -> String {
+    if unit.symbol == "MPa" {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find(" MPa") {
+        let head = &rest[..at];
+        let start = head
+            .rfind(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | 'e' | '+')))
+            .map_or(0, |i| i + 1);
+        let after = &rest[at + " MPa".len()..];
+        let whole_word = !after.starts_with(|c: char| c.is_alphanumeric());
+        match head[start..].parse::<f64>() {
+            Ok(v) if start < head.len() && whole_word => {
+                out.push_str(&head[..start]);
+                out.push_str(&unit.show(v * 1e6));
+            }
+            _ => {
+                out.push_str(head);
+                out.push_str(" MPa");
+            }
+        }
+        rest = &rest[at + " MPa".len()..];
+    }
+    out + rest
+}
+
 /// An SI value to four significant figures in its dimension's everyday unit (MPa, kN, mm,
 /// cm3, s, %): for messages where the user chose no unit.
 pub fn show(si: f64, dimension: Dimension) -> String {
@@ -284,12 +314,16 @@ pub struct Quantity {
 
 impl Quantity {
     /// Parses `"<number><unit>"` or `"<number> <unit>"`, e.g. `"1in"`, `"25.4 mm"`, `"300 psi"`.
+    /// A decimal comma is read as a point (`"25,4 mm"`); a comma before exactly three digits
+    /// (`"1,000 psi"`) is refused as ambiguous.
     pub fn parse(text: &str) -> Result<Quantity> {
         let trimmed = text.trim();
         let (number, unit) = split_number(trimmed);
-        let value: f64 = number.parse().map_err(|_| Error::Unit {
-            message: format!("`{trimmed}` does not start with a number"),
-        })?;
+        let value: f64 = decimal_point(number)
+            .and_then(|n| n.parse().ok())
+            .ok_or_else(|| Error::Unit {
+                message: format!("`{trimmed}` does not start with a number"),
+            })?;
         if !value.is_finite() {
             return Err(Error::Unit {
                 message: format!("`{trimmed}` is not a finite number"),
@@ -297,7 +331,9 @@ impl Quantity {
         }
         if unit.trim().is_empty() {
             return Err(Error::Unit {
-                message: format!("`{trimmed}` has no unit; write e.g. `{trimmed} mm`"),
+                message: format!(
+                    "`{trimmed}` has no unit; write it with one (`{trimmed} psi`, `{trimmed} mm`...)"
+                ),
             });
         }
         let unit = Unit::parse(unit)?;
@@ -315,6 +351,7 @@ pub fn split_number(text: &str) -> (&str, &str) {
         .find(|&(i, c)| {
             !(c.is_ascii_digit()
                 || c == '.'
+                || c == ','
                 || c == '+'
                 || c == '-'
                 || ((c == 'e' || c == 'E')
@@ -328,9 +365,42 @@ pub fn split_number(text: &str) -> (&str, &str) {
     text.split_at(split)
 }
 
+/// The number text with a decimal comma made a point; `None` when a comma is ambiguous (a
+/// thousands separator before exactly three digits, or several commas).
+fn decimal_point(number: &str) -> Option<std::borrow::Cow<'_, str>> {
+    match number.split_once(',') {
+        None => Some(number.into()),
+        Some((_, after)) if after.contains(',') || number.contains('.') => None,
+        Some((_, after)) if after.chars().take_while(char::is_ascii_digit).count() == 3 => None,
+        Some(_) => Some(number.replace(',', ".").into()),
+    }
+}
+
+/// An everyday unit of a dimension, for examples in messages.
+fn example_unit(dimension: Dimension) -> &'static str {
+    match dimension {
+        Dimension::Pressure => "psi",
+        Dimension::Force => "kN",
+        Dimension::Length => "mm",
+        Dimension::Volume => "cm3",
+        Dimension::Time => "s",
+        Dimension::Strain => "%",
+    }
+}
+
 /// Parses a quantity that must have the `expected` dimension and returns its SI value.
 /// `name` is the parameter being read (e.g. `--diameter`), used in the error.
 pub fn parse_quantity(name: &str, text: &str, expected: Dimension) -> Result<f64> {
+    let trimmed = text.trim();
+    if !trimmed.is_empty() && split_number(trimmed).1.trim().is_empty() {
+        return Err(Error::parameter(
+            name,
+            format!(
+                "`{trimmed}` has no unit; write the {expected} with its unit, e.g. `{trimmed} {}`",
+                example_unit(expected)
+            ),
+        ));
+    }
     let quantity = Quantity::parse(text).map_err(|e| Error::parameter(name, e.to_string()))?;
     if quantity.dimension != expected {
         return Err(Error::parameter(
@@ -344,6 +414,34 @@ pub fn parse_quantity(name: &str, text: &str, expected: Dimension) -> Result<f64
         ));
     }
     Ok(quantity.si)
+}
+
+/// Parses a quantity of the `expected` dimension that must be positive (a length...);
+/// errors quote the text as written.
+pub fn parse_positive(name: &str, text: &str, expected: Dimension) -> Result<f64> {
+    let v = parse_quantity(name, text, expected)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::parameter(
+            name,
+            format!("`{}` must be positive", text.trim()),
+        ))
+    }
+}
+
+/// Parses a quantity of the `expected` dimension that must not be negative (a confining
+/// pressure...); errors quote the text as written.
+pub fn parse_non_negative(name: &str, text: &str, expected: Dimension) -> Result<f64> {
+    let v = parse_quantity(name, text, expected)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::parameter(
+            name,
+            format!("`{}` must not be negative", text.trim()),
+        ))
+    }
 }
 
 /// A quantity as written in a TOML file: a bare number (taken as SI) or a string with its unit
@@ -361,12 +459,47 @@ impl QuantityValue {
     /// The SI value, checking the dimension; `name` is the field path used in errors.
     pub fn si(&self, name: &str, expected: Dimension) -> Result<f64> {
         match self {
-            QuantityValue::Si(v) if v.is_finite() => Ok(*v),
+            QuantityValue::Si(v) if v.is_finite() => bare_si(name, *v, expected),
             QuantityValue::Si(v) => Err(Error::parameter(
                 name,
                 format!("{v} is not a finite number"),
             )),
             QuantityValue::Text(text) => parse_quantity(name, text, expected),
+        }
+    }
+}
+
+/// A bare number is SI; refused where SI makes no sense for a lab value, naming what it would
+/// have been: a pressure between 0 and 1 kPa (300 meant as psi), a length of 1 m or more
+/// (25.4 meant as mm).
+fn bare_si(name: &str, v: f64, expected: Dimension) -> Result<f64> {
+    let implausible = match expected {
+        Dimension::Pressure => v != 0.0 && v.abs() < 1e3,
+        Dimension::Length => v.abs() >= 1.0,
+        _ => false,
+    };
+    if implausible {
+        return Err(Error::parameter(
+            name,
+            format!(
+                "the bare number {v} would be {v} {} (bare numbers are SI), which no lab specimen has; write the unit, e.g. \"{v} {}\"",
+                expected.si_symbol(),
+                example_unit(expected)
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+impl QuantityValue {
+    /// An SI value written with `unit` (`"61.755443636642374 MPa"`), exactly: when the number
+    /// in `unit` does not convert back to the same SI value, it is written in the SI unit.
+    pub fn exact_in(si: f64, unit: Unit) -> QuantityValue {
+        let v = unit.from_si(si);
+        if unit.to_si(v) == si {
+            QuantityValue::Text(format!("{v} {}", unit.symbol))
+        } else {
+            QuantityValue::Text(format!("{si} {}", unit.dimension.si_symbol()))
         }
     }
 }
@@ -436,7 +569,10 @@ mod tests {
         assert_eq!(sig4(300.0), "300");
         assert_eq!(sig4(1.234_6e7), "1.235e7");
         assert_eq!(sig4(0.0), "0");
-        assert_eq!(show(2.068_427_187_950_508_2e6, Dimension::Pressure), "2.068 MPa");
+        assert_eq!(
+            show(2.068_427_187_950_508_2e6, Dimension::Pressure),
+            "2.068 MPa"
+        );
         assert_eq!(show(0.0254, Dimension::Length), "25.4 mm");
         assert_eq!(Unit::parse("psi").unwrap().show(300.0 * PSI), "300 psi");
     }
@@ -526,6 +662,13 @@ mod tests {
             );
         }
         assert_eq!(require_non_negative("--confining", 0.0).unwrap(), 0.0);
+        let err = parse_non_negative("--confining", "-300psi", Dimension::Pressure).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "parameter `--confining`: `-300psi` must not be negative"
+        );
+        let err = parse_positive("--diameter", "0 mm", Dimension::Length).unwrap_err();
+        assert!(err.to_string().contains("`0 mm` must be positive"), "{err}");
         assert!(require_non_negative("--confining", -1.0).is_err());
     }
 
@@ -547,11 +690,77 @@ mod tests {
     }
 
     #[test]
+    fn pressures_in_messages_are_restated_in_the_chosen_unit() {
+        let psi = Unit::parse("psi").unwrap();
+        let text = "sigma3 2.068 MPa to 2.095 MPa (-1.5e3 MPa); 3 MPas are not a unit";
+        assert_eq!(
+            restate_pressures(text, psi),
+            "sigma3 299.9 psi to 303.9 psi (-217557 psi); 3 MPas are not a unit"
+        );
+        let mpa = Unit::parse("MPa").unwrap();
+        assert_eq!(restate_pressures(text, mpa), text);
+    }
+
+    #[test]
+    fn decimal_commas_are_read_and_thousands_separators_refused() {
+        let d = parse_quantity("--diameter", "25,4mm", Dimension::Length).unwrap();
+        assert!((d - 0.0254).abs() < 1e-15);
+        assert_eq!(
+            parse_quantity("--confining", "2,5 MPa", Dimension::Pressure).unwrap(),
+            2.5e6
+        );
+        for ambiguous in ["1,000 psi", "1,2,3 psi", "1.2,5 psi"] {
+            let err = parse_quantity("--confining", ambiguous, Dimension::Pressure).unwrap_err();
+            assert!(err.to_string().contains("number"), "{ambiguous}: {err}");
+        }
+    }
+
+    #[test]
+    fn exact_quantities_read_back_to_the_same_si_value() {
+        let mpa = Unit::parse("MPa").unwrap();
+        for si in [61_755_443.636_642_374, 4e7, 1.0 / 3.0 * 1e7, 6.894_757e6] {
+            let q = QuantityValue::exact_in(si, mpa);
+            assert_eq!(q.si("x", Dimension::Pressure).unwrap(), si, "{q:?}");
+        }
+        assert_eq!(
+            QuantityValue::exact_in(4e7, mpa),
+            QuantityValue::Text("40 MPa".into())
+        );
+    }
+
+    #[test]
+    fn bare_numbers_where_si_makes_no_sense_are_refused() {
+        let bare = |v: f64, d| QuantityValue::Si(v).si("loading.confining", d);
+        let err = bare(300.0, Dimension::Pressure).unwrap_err().to_string();
+        assert!(
+            err.contains("loading.confining")
+                && err.contains("300 Pa")
+                && err.contains("\"300 psi\""),
+            "{err}"
+        );
+        assert!(
+            bare(25.4, Dimension::Length)
+                .unwrap_err()
+                .to_string()
+                .contains("25.4 m ")
+        );
+        assert_eq!(bare(0.0, Dimension::Pressure).unwrap(), 0.0);
+        assert_eq!(bare(2.0e6, Dimension::Pressure).unwrap(), 2.0e6);
+        assert_eq!(bare(0.0254, Dimension::Length).unwrap(), 0.0254);
+        assert_eq!(bare(600.0, Dimension::Time).unwrap(), 600.0);
+    }
+
+    #[test]
     fn bad_quantities_name_the_parameter() {
         let err = parse_quantity("--diameter", "1 psi", Dimension::Length).unwrap_err();
         assert!(err.to_string().contains("--diameter"), "{err}");
         let err = parse_quantity("--height", "2", Dimension::Length).unwrap_err();
-        assert!(err.to_string().contains("no unit"), "{err}");
+        assert!(
+            err.to_string().contains("no unit") && err.to_string().contains("`2 mm`"),
+            "{err}"
+        );
+        let err = parse_quantity("--confining", "300", Dimension::Pressure).unwrap_err();
+        assert!(err.to_string().contains("`300 psi`"), "{err}");
         let err = parse_quantity("--height", "two inches", Dimension::Length).unwrap_err();
         assert!(err.to_string().contains("number"), "{err}");
         let err = Unit::parse("furlong").unwrap_err();

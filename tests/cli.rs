@@ -60,18 +60,94 @@ fn analyze_json_carries_the_documented_keys() {
 
 #[test]
 fn analyze_table_speaks_the_chosen_unit() {
-    let out = triax(&["analyze", "lab_data/hydrostone", "--units", "psi"]);
+    let out = triax(&["analyze", "lab_data/hydrostone", "--units", "PSI"]);
     assert!(out.status.success());
     let table = String::from_utf8(out.stdout).unwrap();
     assert!(
-        table.contains("s3 (psi)") && table.contains("UCS 58"),
+        table.contains("sigma3 (psi)") && table.contains("UCS 58") && table.contains("E (ksi)"),
         "{table}"
     );
-    // Provenance goes to standard error: which column became which channel, and why.
+    // File names, not whole paths, name the tests; the E method is stated.
+    assert!(
+        table.contains("\nhydrostone_300psi.txt ") && !table.contains("lab_data/"),
+        "{table}"
+    );
+    assert!(table.contains("E, nu: linear_auto"), "{table}");
+    // Warnings speak the chosen unit too (the cohesion caveat names the UCS in psi).
+    assert!(
+        table.contains("least-squares UCS is 58") && !table.contains("MPa"),
+        "{table}"
+    );
+    // Standard error: one line per file saying which column became which channel...
     let notes = String::from_utf8(out.stderr).unwrap();
+    let files = std::fs::read_dir("lab_data/hydrostone")
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "txt")
+        })
+        .count();
+    assert_eq!(
+        notes.lines().filter(|l| l.contains("rows;")).count(),
+        files,
+        "{notes}"
+    );
+    assert!(notes.contains("axial_force `Load (lbf)` [lbf]"), "{notes}");
+    // ... the reasons with --verbose, nothing but warnings with --quiet.
+    let verbose = triax(&["analyze", "lab_data/hydrostone", "--verbose"]);
+    let notes = String::from_utf8(verbose.stderr).unwrap();
     assert!(
         notes.contains("`Load (lbf)` -> axial_force [lbf]"),
         "{notes}"
+    );
+    let quiet = triax(&["analyze", "lab_data/hydrostone", "--quiet"]);
+    let notes = String::from_utf8(quiet.stderr).unwrap();
+    assert!(notes.lines().all(|l| l.contains("warning")), "{notes}");
+}
+
+#[test]
+fn analyze_flags_win_over_the_file_and_hint_at_what_was_meant() {
+    let file = "lab_data/hydrostone/hydrostone_300psi.txt";
+    let out = triax(&["analyze", file, "--confining", "1000psi", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s3 = doc["tests"][0]["confining_pressure_pa"].as_f64().unwrap();
+    assert!(
+        (s3 / 6_894_757.293_168_361 - 1.0).abs() < 1e-12,
+        "sigma3 {s3}"
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the given confining pressure 6.895 MPa is used"),
+        "{stderr}"
+    );
+    for (args, hint) in [
+        (&["--confining", "300"][..], "e.g. `300 psi`"),
+        (&["--unit", "psi"][..], "`--units psi|mpa`"),
+        (
+            &["--confining=-300psi"][..],
+            "`-300psi` must not be negative",
+        ),
+    ] {
+        let out = triax(&[&["analyze", file][..], args].concat());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && stderr.contains(hint),
+            "{args:?}: {stderr}"
+        );
+    }
+    let comma = triax(&["analyze", file, "--diameter", "25,4mm", "--json"]);
+    assert!(
+        comma.status.success(),
+        "{}",
+        String::from_utf8_lossy(&comma.stderr)
     );
 }
 
@@ -95,6 +171,23 @@ fn fit_reads_a_peak_table_with_units_in_the_header() {
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let ucs = doc["envelope"]["mohr_coulomb"]["ucs_pa"].as_f64().unwrap();
     assert!((ucs / 23.4e6 - 1.0).abs() < 0.003, "UCS {ucs}");
+    // The points read are echoed in the chosen unit; --report writes the envelope page.
+    let report = dir.join("report");
+    let out = triax(&[
+        "fit",
+        path.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("5 points") && stderr.contains("sigma3 27.5 MPa, sigma1 102 MPa"),
+        "{stderr}"
+    );
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    assert_eq!(html.matches("<svg").count(), 1, "the envelope");
+    assert!(report.join("envelope.svg").is_file() && !report.join("stress_strain.svg").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -156,6 +249,7 @@ fn import_warnings_and_conventions_reach_the_user() {
         "--confining",
         "1psi",
         "--json",
+        "--verbose",
     ]);
     assert!(
         out.status.success(),

@@ -2,6 +2,7 @@
 //! Each module opens with the invariant or behaviour it checks.
 
 mod analysis;
+mod browser;
 mod calibrate;
 mod cli;
 mod dem;

@@ -11,8 +11,9 @@ use triax::report::envelope::{confidence_band, envelope_chart, envelope_fit, fit
 use triax::report::mohr::{mohr_chart, mohr_half_circle};
 use triax::report::stress_strain::stress_strain_chart;
 use triax::report::{
-    Chart, FIGURE_FILES, Mark, SUMMARY_FILE, Series, brittleness::brittleness_panels,
-    brittleness_svg, envelope_svg, mohr_svg, series_chart, stress_strain_svg, write_report,
+    Chart, FIGURE_FILES, HTML_FILE, Mark, SUMMARY_FILE, Series, TABLE_FILE,
+    brittleness::brittleness_panels, brittleness_svg, envelope_svg, mohr_svg, series_chart,
+    stress_strain_svg, write_report,
 };
 use triax::units::StressUnits;
 
@@ -419,8 +420,18 @@ fn write_report_writes_the_files_it_returns() {
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    let expected: Vec<&str> = FIGURE_FILES.iter().copied().chain([SUMMARY_FILE]).collect();
+    let expected: Vec<&str> = FIGURE_FILES
+        .iter()
+        .copied()
+        .chain([SUMMARY_FILE, TABLE_FILE, HTML_FILE])
+        .collect();
     assert_eq!(names, expected);
+    // The HTML page holds every figure inline and the per-test table; the CSV one row a test.
+    let html = std::fs::read_to_string(&paths[6]).unwrap();
+    assert_eq!(html.matches("<svg").count(), 4);
+    assert!(html.contains("<th>sigma1 peak (MPa)</th>"), "{html}");
+    let csv = std::fs::read_to_string(&paths[5]).unwrap();
+    assert_eq!(csv.lines().count(), 1 + analysis.tests.len(), "{csv}");
     for path in &paths[..4] {
         let text = std::fs::read_to_string(path).unwrap();
         assert!(

@@ -76,9 +76,9 @@ pub fn per_test(x: &BrittlenessInputs) -> Vec<Brittleness> {
         (None, _) => Err("no tensile strength given (--tensile-strength)".to_string()),
         (Some(_), true) => Ok(qp),
         (Some(_), false) => Err(format!(
-            "confined test (sigma3 = {:e} Pa): its peak is not the UCS; the Mohr-Coulomb UCS \
+            "confined test (sigma3 = {}): its peak is not the UCS; the Mohr-Coulomb UCS \
              replaces it when an envelope can be fitted over several tests",
-            x.confining_pressure_pa
+            crate::units::show(x.confining_pressure_pa, crate::units::Dimension::Pressure)
         )),
     };
     let ucs_source = if unconfined {

@@ -5,6 +5,7 @@
 
 use crate::analysis::regression::{LinearFit, student_t_975};
 use crate::analysis::result::{Envelope, FailurePoint, HoekBrown, MohrCoulomb};
+use crate::units::{Dimension, show, sig4};
 use argmin::core::{CostFunction, Executor};
 use argmin::solver::neldermead::NelderMead;
 
@@ -72,25 +73,7 @@ pub fn fit_envelope(points: &[FailurePoint]) -> Envelope {
         ));
         return env;
     }
-    let mut sorted = s3.clone();
-    sorted.sort_by(f64::total_cmp);
-    let scale = sorted.iter().chain(&s1).fold(0.0f64, |m, v| m.max(v.abs()));
-    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * scale;
-    let total = sorted.len();
-    sorted.dedup_by(|a, b| same(*a, *b));
-    if sorted.len() < total {
-        let repeated: Vec<String> = sorted
-            .iter()
-            .filter(|v| s3.iter().filter(|x| same(**x, **v)).count() > 1)
-            .map(|v| format!("{v:e}"))
-            .collect();
-        w.push(format!(
-            "several tests at the same sigma3 = {} Pa",
-            repeated.join(", ")
-        ));
-    }
-    if sorted.len() < 2 {
-        w.push("all tests at the same confining pressure: no envelope".into());
+    if distinct_confinements(&s3, &s1, w) < 2 {
         return env;
     }
     env.mohr_coulomb = mc_least_squares(&s3, &s1, w);
@@ -101,6 +84,7 @@ pub fn fit_envelope(points: &[FailurePoint]) -> Envelope {
     .into_iter()
     .flatten()
     .collect();
+    cohesion_warning(&env.mohr_coulomb, w);
     if good.len() < 5 {
         w.push(format!(
             "{} tests: Hoek recommends at least 5 for a Hoek-Brown fit",
@@ -114,6 +98,63 @@ pub fn fit_envelope(points: &[FailurePoint]) -> Envelope {
     env
 }
 
+/// Confining pressures closer than this fraction of the largest stress are replicates of one
+/// confinement: over such a spread, friction (n of 2 to 10) moves sigma1 by 1 to 5 % of its
+/// value, within the scatter of replicate peaks, so it cannot determine the slope.
+pub const REPLICATE_SPREAD: f64 = 0.005;
+
+/// The number of distinct confining pressures (groups of sigma3 within [`REPLICATE_SPREAD`]
+/// of the largest stress), warning about replicates, and that no envelope follows from one.
+fn distinct_confinements(s3: &[f64], s1: &[f64], w: &mut Vec<String>) -> usize {
+    let scale = s3.iter().chain(s1).fold(0.0f64, |m, v| m.max(v.abs()));
+    let tolerance = REPLICATE_SPREAD * scale;
+    let mut sorted = s3.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mut groups: Vec<Vec<f64>> = Vec::new();
+    for v in sorted {
+        match groups.last_mut() {
+            Some(g) if v - g[g.len() - 1] <= tolerance => g.push(v),
+            _ => groups.push(vec![v]),
+        }
+    }
+    let shown = |v: f64| show(v, Dimension::Pressure);
+    for g in groups.iter().filter(|g| g.len() > 1) {
+        w.push(format!(
+            "{} tests at about the same sigma3 ({} to {}): replicates of one confinement",
+            g.len(),
+            shown(g[0]),
+            shown(g[g.len() - 1])
+        ));
+    }
+    if groups.len() < 2 {
+        w.push(format!(
+            "all tests at about the same confining pressure: no envelope (sigma3 {} to {}, a spread under {} % of the largest stress {}, does not determine a slope; test other confining pressures)",
+            shown(groups[0][0]),
+            shown(groups[0][groups[0].len() - 1]),
+            100.0 * REPLICATE_SPREAD,
+            shown(scale)
+        ));
+    }
+    groups.len()
+}
+
+/// Warns that the through-origin line assumes no cohesion when the least-squares fit finds
+/// a UCS above zero (beyond its 95 % interval when it has one).
+fn cohesion_warning(least_squares: &Option<MohrCoulomb>, w: &mut Vec<String>) {
+    let Some(mc) = least_squares else { return };
+    let cohesive = match mc.ucs_ci95_pa {
+        Some([low, _]) => low > 0.0,
+        None => mc.ucs_pa > 0.0,
+    };
+    if cohesive {
+        w.push(format!(
+            "through_origin assumes a cohesionless material (UCS 0), but the least-squares UCS is {}{}: use it for sands and gouges, not for this rock",
+            show(mc.ucs_pa, Dimension::Pressure),
+            if mc.ucs_ci95_pa.is_some() { ", its 95 % interval above zero" } else { "" }
+        ));
+    }
+}
+
 /// Builds a Mohr-Coulomb result from UCS and n; `None` (with a warning) when n <= 0.
 fn mohr_coulomb(
     method: &str,
@@ -124,18 +165,21 @@ fn mohr_coulomb(
 ) -> Option<MohrCoulomb> {
     if !(n > 0.0 && n.is_finite() && ucs.is_finite()) {
         w.push(format!(
-            "{method}: slope n = {n} is not positive: no Mohr-Coulomb parameters"
+            "{method}: slope n = {} is not positive: no Mohr-Coulomb parameters",
+            sig4(n)
         ));
         return None;
     }
     if n < 1.0 {
         w.push(format!(
-            "{method}: n = {n} < 1 gives a negative friction angle"
+            "{method}: n = {} < 1 gives a negative friction angle",
+            sig4(n)
         ));
     }
     if ucs < 0.0 {
         w.push(format!(
-            "{method}: negative UCS ({ucs:e} Pa) gives a negative cohesion"
+            "{method}: negative UCS ({}) gives a negative cohesion",
+            show(ucs, Dimension::Pressure)
         ));
     }
     Some(MohrCoulomb {
@@ -186,7 +230,8 @@ fn mc_tangent_to_circles(s3: &[f64], s1: &[f64], w: &mut Vec<String>) -> Option<
     let sin_phi = fit.slope;
     if !(sin_phi > -1.0 && sin_phi < 1.0) {
         w.push(format!(
-            "tangent_to_circles: tan(alpha) = {sin_phi} outside (-1, 1): no friction angle"
+            "tangent_to_circles: tan(alpha) = {} outside (-1, 1): no friction angle",
+            sig4(sin_phi)
         ));
         return None;
     }
@@ -247,8 +292,8 @@ fn hb_linear(s3: &[f64], s1: &[f64]) -> HoekBrown {
     };
     if fit.intercept <= 0.0 {
         hb.warnings.push(format!(
-            "negative sigma_ci^2 intercept ({:e} Pa^2): the data are linear in this sigma3 range, Hoek-Brown is ill-conditioned",
-            fit.intercept
+            "negative sigma_ci^2 intercept (-({})^2): the data are linear in this sigma3 range, Hoek-Brown is ill-conditioned",
+            show(fit.intercept.abs().sqrt(), Dimension::Pressure)
         ));
         return hb;
     }
@@ -256,7 +301,8 @@ fn hb_linear(s3: &[f64], s1: &[f64]) -> HoekBrown {
     let mi = fit.slope / sci;
     if mi <= 0.0 {
         hb.warnings.push(format!(
-            "mi = {mi} is not positive: strength falls with confinement"
+            "mi = {} is not positive: strength falls with confinement",
+            sig4(mi)
         ));
         return hb;
     }
@@ -271,7 +317,9 @@ fn range_warning(s3: &[f64], sci: f64, w: &mut Vec<String>) {
     let max = s3.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if max > 0.5 * sci {
         w.push(format!(
-            "sigma3 up to {max:e} Pa exceeds 0.5 sigma_ci (Hoek's recommended range)"
+            "sigma3 up to {} exceeds 0.5 sigma_ci = {} (Hoek's recommended range)",
+            show(max, Dimension::Pressure),
+            show(0.5 * sci, Dimension::Pressure)
         ));
     }
 }
@@ -352,7 +400,9 @@ fn hb_nonlinear(s3: &[f64], s1: &[f64], start: Option<(f64, f64)>) -> HoekBrown 
     let sci = sci * scale;
     if !(sci > 1e-3 * scale && mi > 0.0 && mi <= MI_MAX && sci.is_finite()) {
         hb.warnings.push(format!(
-            "the fit drifts (sigma_ci = {sci:e} Pa, mi = {mi:e}): the data are linear in this sigma3 range, Hoek-Brown is ill-conditioned"
+            "the fit drifts (sigma_ci = {}, mi = {}): the data are linear in this sigma3 range, Hoek-Brown is ill-conditioned",
+            show(sci, Dimension::Pressure),
+            sig4(mi)
         ));
         return hb;
     }

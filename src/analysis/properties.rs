@@ -9,6 +9,7 @@ use crate::analysis::result::{
     Curve, Modulus, ModulusMethod, Peak, Poisson, Residual, TestResult, Window, WindowBasis,
 };
 use crate::analysis::stats::noise_sd;
+use crate::units::{Dimension, show};
 use crate::{Error, Result};
 
 /// Options of [`test_properties`].
@@ -133,10 +134,10 @@ fn peak(curve: &Curve, ctx: &str, warnings: &mut Vec<String>) -> Result<Peak> {
     let excess = (qp - peak.smoothed_deviator_pa) / qp;
     if excess > NOISY_PEAK_EXCESS {
         warnings.push(format!(
-            "the recorded maximum is {:.1} % above the smoothed peak {:.4e} Pa: load noise (sd {:.3e} Pa) raises a recorded maximum; the peak is the recorded maximum (ASTM D7012), peak.smoothed_deviator_pa the noise-averaged one",
+            "the recorded maximum is {:.1} % above the smoothed peak {}: load noise (sd {}) raises a recorded maximum; the peak is the recorded maximum (ASTM D7012), peak.smoothed_deviator_pa the noise-averaged one",
             100.0 * excess,
-            peak.smoothed_deviator_pa,
-            peak.noise_pa
+            show(peak.smoothed_deviator_pa, Dimension::Pressure),
+            show(peak.noise_pa, Dimension::Pressure)
         ));
     }
     Ok(peak)

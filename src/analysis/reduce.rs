@@ -9,6 +9,7 @@ pub use crate::analysis::membrane::{
 use crate::analysis::result::Curve;
 use crate::analysis::stats::median;
 use crate::record::{Channel, Record};
+use crate::units::{Dimension, show};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -259,7 +260,8 @@ fn zero_at(
     let share = if peak > 0.0 { 100.0 * q0 / peak } else { 0.0 };
     if q0 < 0.0 || opts.zero_stress {
         notes.push(format!(
-            "deviator offset {q0:.4e} Pa removed ({share:.2} % of the peak): {}",
+            "deviator offset {} removed ({share:.2} % of the peak): {}",
+            show(q0, Dimension::Pressure),
             if opts.zero_stress {
                 "zero_stress requested"
             } else {
@@ -269,7 +271,8 @@ fn zero_at(
         shift(q, q0);
     } else {
         notes.push(format!(
-            "deviator before loading {q0:.4e} Pa ({share:.2} % of the peak) kept: load the specimen carried"
+            "deviator before loading {} ({share:.2} % of the peak) kept: load the specimen carried",
+            show(q0, Dimension::Pressure)
         ));
         shift(q, 0.0);
     }
@@ -390,19 +393,30 @@ fn confining(
     notes: &mut Vec<String>,
 ) -> f64 {
     let peak = (0..q.len()).max_by(|&a, &b| q[a].total_cmp(&q[b]).then(b.cmp(&a)));
+    let given = record
+        .confining_pressure_pa
+        .filter(|_| record.confining_pressure_given);
     let mut sigma3 = match (
+        given,
         take(Channel::ConfiningPressure),
         record.confining_pressure_pa,
         peak,
     ) {
-        (Some(s3), _, Some(p)) => {
+        (Some(p), Some(_), _, _) => {
             notes.push(format!(
-                "confining pressure = the channel at the peak deviator ({:e} Pa)",
-                s3[p]
+                "confining pressure = the given value ({}), not the recorded channel",
+                show(p, Dimension::Pressure)
+            ));
+            p
+        }
+        (_, Some(s3), _, Some(p)) => {
+            notes.push(format!(
+                "confining pressure = the channel at the peak deviator ({})",
+                show(s3[p], Dimension::Pressure)
             ));
             s3[p]
         }
-        (_, Some(p), _) => p,
+        (_, _, Some(p), _) => p,
         _ => {
             notes.push("confining pressure unknown: 0 Pa assumed".into());
             0.0
@@ -411,8 +425,8 @@ fn confining(
     if let (Some(u), Some(p)) = (take(Channel::PorePressure), peak) {
         sigma3 -= u[p];
         notes.push(format!(
-            "effective confining pressure sigma3' = sigma3 - u at the peak (u = {:e} Pa)",
-            u[p]
+            "effective confining pressure sigma3' = sigma3 - u at the peak (u = {})",
+            show(u[p], Dimension::Pressure)
         ));
     }
     sigma3

@@ -49,16 +49,23 @@ pub struct LabTargets {
     pub points: Vec<TargetPoint>,
     /// The lab response (means per pressure, E, nu).
     pub response: Response,
+    /// Files of the lab folders skipped as holding no table, with why.
+    pub skipped: Vec<String>,
 }
 
 /// Imports the lab records named by the config and analyses them by its profile.
 pub fn lab_targets(cal: &Calibration) -> Result<LabTargets> {
     let mut records = Vec::new();
+    let mut skipped = Vec::new();
     for path in &cal.lab_paths {
-        records.extend(import_path(path, &cal.import)?);
+        let imported = import_path(path, &cal.import)?;
+        records.extend(imported.records);
+        skipped.extend(imported.skipped);
     }
     let (curves, analysis) = analyze(&records, &cal.analysis)?;
-    targets_from(curves, analysis)
+    let mut targets = targets_from(curves, analysis)?;
+    targets.skipped = skipped;
+    Ok(targets)
 }
 
 /// Groups analysed lab tests by confining pressure into targets.
@@ -90,6 +97,7 @@ pub fn targets_from(curves: Vec<Curve>, analysis: Analysis) -> Result<LabTargets
         analysis,
         points,
         response,
+        skipped: Vec::new(),
     })
 }
 

@@ -6,11 +6,12 @@ use std::path::PathBuf;
 use triax::analysis::analyze;
 use triax::analysis::profile::{AnalysisFile, AnalysisProfile};
 use triax::analysis::reduce::{AreaCorrection, StrainMeasure};
-use triax::analysis::result::{Analysis, Envelope, ModulusMethod};
+use triax::analysis::result::Analysis;
 use triax::labdata::{ImportOptions, import_path};
 use triax::record::Record;
+use triax::report::tables;
 use triax::units::{
-    Dimension, QuantityValue, StressUnits, parse_quantity, require_non_negative, require_positive,
+    Dimension, QuantityValue, StressUnits, parse_non_negative, parse_positive, restate_pressures,
 };
 
 /// Import load-frame records (files or folders) and derive peak, moduli, Poisson's ratio,
@@ -37,10 +38,10 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "PRESSURE")]
     confining: Option<String>,
     /// Strain measure.
-    #[arg(long, value_enum, default_value_t = StrainMeasure::Engineering)]
+    #[arg(long, value_enum, ignore_case = true, default_value_t = StrainMeasure::Engineering)]
     strain: StrainMeasure,
     /// Cross-section area correction.
-    #[arg(long, value_enum, default_value_t = AreaCorrection::None)]
+    #[arg(long, value_enum, ignore_case = true, default_value_t = AreaCorrection::None)]
     area: AreaCorrection,
     /// Membrane correction: `none`, `seed-eq15`, or the ASTM D4767 form with the membrane's
     /// modulus and optionally its thickness, `astm:<modulus>[:<thickness>]` (e.g.
@@ -69,7 +70,7 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "PRESSURE")]
     tensile_strength: Option<String>,
     /// Stress unit of the printed table (JSON is always SI).
-    #[arg(long, value_enum, default_value_t = StressUnits::Mpa)]
+    #[arg(long, value_enum, ignore_case = true, default_value_t = StressUnits::Mpa)]
     units: StressUnits,
     /// Print one JSON document (SI units) instead of the table.
     #[arg(long)]
@@ -77,13 +78,19 @@ pub struct AnalyzeArgs {
     /// Write SVG figures and summary.json into this folder.
     #[arg(long, value_name = "DIR")]
     report: Option<PathBuf>,
+    /// Standard error: the importer's warnings only (no per-file summary line).
+    #[arg(long, short, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Standard error: every column's channel, unit and reason, and every convention applied.
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 impl AnalyzeArgs {
     fn import_options(&self) -> Result<ImportOptions> {
         let length = |name: &str, v: &Option<String>| {
             v.as_deref()
-                .map(|t| require_positive(name, parse_quantity(name, t, Dimension::Length)?))
+                .map(|t| parse_positive(name, t, Dimension::Length))
                 .transpose()
         };
         Ok(ImportOptions {
@@ -104,10 +111,7 @@ impl AnalyzeArgs {
             confining_pa: self
                 .confining
                 .as_deref()
-                .map(|t| {
-                    let p = parse_quantity("--confining", t, Dimension::Pressure)?;
-                    require_non_negative("--confining", p)
-                })
+                .map(|t| parse_non_negative("--confining", t, Dimension::Pressure))
                 .transpose()?,
         })
     }
@@ -135,7 +139,11 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     let import = args.import_options()?;
     let mut records = Vec::new();
     for input in &args.inputs {
-        records.extend(import_path(input, &import)?);
+        let imported = import_path(input, &import)?;
+        for why in &imported.skipped {
+            eprintln!("warning: skipped {why}");
+        }
+        records.extend(imported.records);
     }
     let (curves, analysis) = analyze(&records, &args.profile()?)?;
     if let Some(dir) = &args.report {
@@ -146,7 +154,10 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
         }
     }
     for record in &records {
-        eprint!("{}", import_report(record));
+        eprint!(
+            "{}",
+            restate_pressures(&import_report(record, args.verbosity()), args.units.unit())
+        );
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&analysis)?);
@@ -156,18 +167,59 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     Ok(())
 }
 
-/// What the importer did with one file, for standard error: which column became which channel
-/// (unit, reason), the conventions applied and the import warnings.
-fn import_report(record: &Record) -> String {
-    let mut out = String::new();
-    for note in &record.provenance {
-        out += &format!(
-            "{}: column `{}` -> {} [{}] ({})\n",
-            record.source, note.column, note.channel, note.unit, note.reason
-        );
+/// How much of the importer's report goes to standard error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verbosity {
+    Quiet,
+    Normal,
+    Verbose,
+}
+
+impl AnalyzeArgs {
+    fn verbosity(&self) -> Verbosity {
+        match (self.quiet, self.verbose) {
+            (true, _) => Verbosity::Quiet,
+            (_, true) => Verbosity::Verbose,
+            _ => Verbosity::Normal,
+        }
     }
-    for convention in &record.conventions {
-        out += &format!("{}: convention: {convention}\n", record.source);
+}
+
+/// What the importer did with one file, for standard error: one line of channels and units
+/// (verbose: each column's channel, unit and reason, and the conventions applied), then the
+/// import warnings.
+fn import_report(record: &Record, verbosity: Verbosity) -> String {
+    let mut out = String::new();
+    match verbosity {
+        Verbosity::Quiet => {}
+        Verbosity::Normal => {
+            let channels: Vec<String> = record
+                .provenance
+                .iter()
+                .map(|n| match (n.column.as_str(), n.unit.as_str()) {
+                    ("derived", _) => format!("{} (derived)", n.channel),
+                    (column, "") => format!("{} `{column}`", n.channel),
+                    (column, unit) => format!("{} `{column}` [{unit}]", n.channel),
+                })
+                .collect();
+            out += &format!(
+                "{}: {} rows; {} (--verbose for why)\n",
+                record.source,
+                record.len(),
+                channels.join(", ")
+            );
+        }
+        Verbosity::Verbose => {
+            for note in &record.provenance {
+                out += &format!(
+                    "{}: column `{}` -> {} [{}] ({})\n",
+                    record.source, note.column, note.channel, note.unit, note.reason
+                );
+            }
+            for convention in &record.conventions {
+                out += &format!("{}: convention: {convention}\n", record.source);
+            }
+        }
     }
     for warning in &record.warnings {
         out += &format!("{}: warning: {warning}\n", record.source);
@@ -175,120 +227,24 @@ fn import_report(record: &Record) -> String {
     out
 }
 
-/// The human-readable table of `triax analyze`.
+/// The human-readable table of `triax analyze`: the per-test table, what its E and nu are,
+/// and the envelopes.
 pub fn table(analysis: &Analysis, units: StressUnits) -> String {
-    let u = units.unit();
-    let s = |pa: f64| format!("{:.1}", u.from_si(pa));
-    let e_unit = match units {
-        StressUnits::Psi => triax::units::Unit::parse("ksi").expect("ksi is a known unit"),
-        StressUnits::Mpa => triax::units::Unit::parse("GPa").expect("GPa is a known unit"),
-    };
     let mut out = String::new();
     if !analysis.tests.is_empty() {
-        out += &format!(
-            "{:<40} {:>10} {:>10} {:>10} {:>9} {:>10} {:>7} {:>10}\n",
-            "test",
-            format!("s3 ({u})"),
-            format!("q ({u})"),
-            format!("s1 ({u})"),
-            "e_peak %",
-            format!("E ({e_unit})"),
-            "nu",
-            format!("resid ({u})"),
-        );
-    }
-    for t in &analysis.tests {
-        let e = t
-            .youngs_modulus
-            .iter()
-            .find(|m| m.method == ModulusMethod::LinearAuto)
-            .map_or("-".into(), |m| {
-                let e = e_unit.from_si(m.value_pa);
-                if e < 100.0 {
-                    format!("{e:.2}")
-                } else {
-                    format!("{e:.0}")
-                }
-            });
-        let nu = t
-            .poisson_ratio
-            .iter()
-            .find(|p| p.method == ModulusMethod::LinearAuto)
-            .map_or("-".into(), |p| format!("{:.3}", p.value));
-        let residual = t.residual.deviator_stress_pa.map_or("-".into(), s);
-        out += &format!(
-            "{:<40} {:>10} {:>10} {:>10} {:>9.3} {:>10} {:>7} {:>10}\n",
-            t.source,
-            s(t.confining_pressure_pa),
-            s(t.peak.deviator_stress_pa),
-            s(t.peak.sigma1_pa),
-            100.0 * t.peak.axial_strain,
-            e,
-            nu,
-            residual
-        );
-        for w in &t.warnings {
-            out += &format!("  warning: {w}\n");
-        }
-    }
-    out += &envelope_table(&analysis.envelope, units);
-    out
-}
-
-/// The envelope lines of the table: Mohr-Coulomb (with its intervals and alternatives),
-/// Hoek-Brown, and the fit warnings.
-fn envelope_table(env: &Envelope, units: StressUnits) -> String {
-    let u = units.unit();
-    let s = |pa: f64| format!("{:.1}", u.from_si(pa));
-    let mut out = String::new();
-    if let Some(mc) = &env.mohr_coulomb {
-        out += &format!(
-            "\nMohr-Coulomb ({}): UCS {} {u}, n {:.3}, f {:.3}, phi {:.1} deg, c {} {u}, r2 {:.4}\n",
-            mc.method,
-            s(mc.ucs_pa),
-            mc.n,
-            mc.friction_coefficient,
-            mc.friction_angle_deg,
-            s(mc.cohesion_pa),
-            mc.r2
-        );
-        if let (Some(ucs), Some(n)) = (mc.ucs_ci95_pa, mc.n_ci95) {
-            out += &format!(
-                "  95 % intervals: UCS [{}, {}] {u}, n [{:.3}, {:.3}]\n",
-                s(ucs[0]),
-                s(ucs[1]),
-                n[0],
-                n[1]
-            );
-        }
-    }
-    for mc in &env.mohr_coulomb_alternatives {
-        out += &format!(
-            "Mohr-Coulomb ({}): UCS {} {u}, f {:.3}, phi {:.1} deg\n",
-            mc.method,
-            s(mc.ucs_pa),
-            mc.friction_coefficient,
-            mc.friction_angle_deg
-        );
-    }
-    for hb in env.hoek_brown.iter().chain(&env.hoek_brown_alternatives) {
-        match (hb.sigma_ci_pa, hb.mi) {
-            (Some(sci), Some(mi)) => {
-                out += &format!(
-                    "Hoek-Brown ({}): sigma_ci {} {u}, mi {:.2}\n",
-                    hb.method,
-                    s(sci),
-                    mi
-                )
+        out += &tables::test_table(analysis, units).text();
+        for t in &analysis.tests {
+            for w in &t.warnings {
+                let w = restate_pressures(w, units.unit());
+                out += &format!("warning ({}): {w}\n", t.source);
             }
-            _ => out += &format!("Hoek-Brown ({}): no values\n", hb.method),
         }
-        for w in &hb.warnings {
-            out += &format!("  warning: {w}\n");
-        }
+        out += tables::MODULUS_NOTE;
+        out += "\n\n";
     }
-    for w in &env.warnings {
-        out += &format!("warning: {w}\n");
+    for line in tables::envelope_lines(&analysis.envelope, units) {
+        out += &line;
+        out.push('\n');
     }
     out
 }

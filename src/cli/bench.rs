@@ -37,8 +37,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{} particles ({} scene), {} threads, timestep {:.3e} s, build {:.1} s",
-        r.particles, r.scene, r.threads, r.timestep_s, r.build_s
+        "{} particles ({} scene), {} thread{}, timestep {:.3e} s, build {:.1} s",
+        r.particles,
+        r.scene,
+        r.threads,
+        if r.threads == 1 { "" } else { "s" },
+        r.timestep_s,
+        r.build_s
     );
     println!(
         "{} steps in {:.2} s ({:.2} s CPU): {:.1} steps/s, {:.3e} particle-steps/s",
@@ -52,7 +57,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         r.peak_rss_bytes as f64 / 1048576.0
     );
     println!(
-        "engine arrays x steps/s {:.2} GB/s, streaming rate at that size {:.2} GB/s",
+        "memory traffic: the engine's arrays once per step {:.2} GB/s, against {:.2} GB/s that this host streams through a buffer of that size on the same threads (near it, the passes are bound by memory)",
         r.engine_bytes_per_s / 1e9,
         r.stream_bytes_per_s / 1e9
     );

@@ -43,8 +43,14 @@ pub(crate) fn labels(layout: &Layout) -> Vec<String> {
     }
 }
 
-/// Finds the column a [`ColumnRef`] names; `parameter` is for the error.
-fn find(column: &ColumnRef, labels: &[String], parameter: &str) -> Result<usize> {
+/// Finds the column a [`ColumnRef`] names; the error names the file, its header line and
+/// `parameter`.
+fn find(
+    column: &ColumnRef,
+    labels: &[String],
+    parameter: &str,
+    (path, header_line): (&Path, usize),
+) -> Result<usize> {
     let found = match column {
         ColumnRef::Index(i) => (*i < labels.len()).then_some(*i),
         ColumnRef::Name(n) => labels.iter().position(|l| {
@@ -54,10 +60,12 @@ fn find(column: &ColumnRef, labels: &[String], parameter: &str) -> Result<usize>
         }),
     };
     found.ok_or_else(|| {
-        Error::parameter(
-            parameter,
+        Error::parse(
+            path,
+            Some(header_line),
+            None,
             format!(
-                "no column {column} in the file; columns are: {}",
+                "`{parameter}` names column {column}, which the file lacks; columns are: {}",
                 labels.join(", ")
             ),
         )
@@ -73,9 +81,13 @@ pub(crate) fn assign(
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Assigned>> {
     let labels = labels(layout);
+    let header_line = layout
+        .header
+        .as_ref()
+        .map_or(layout.data_start + 1, |h| h.0);
     let mut chosen: Vec<(usize, Channel, String)> = Vec::new();
     for (column, channel) in &opts.map {
-        let index = find(column, &labels, "--map")?;
+        let index = find(column, &labels, "--map", (path, header_line))?;
         chosen.retain(|(i, c, _)| *i != index && c != channel);
         chosen.push((
             index,
@@ -107,10 +119,6 @@ pub(crate) fn assign(
             unused.join(", ")
         ));
     }
-    let header_line = layout
-        .header
-        .as_ref()
-        .map_or(layout.data_start + 1, |h| h.0);
     chosen.sort_by_key(|(i, ..)| *i);
     let source = Source {
         path,
@@ -164,7 +172,7 @@ impl Source<'_> {
         };
         let label = &labels[index];
         for (column, unit) in &opts.units {
-            if find(column, labels, "--unit")? == index {
+            if find(column, labels, "--unit", (path, header_line))? == index {
                 return self
                     .check(header_line, index, unit.symbol, dimension)
                     .map(|u| (Some(u), format!("unit `{}` from --unit/sidecar", u.symbol)));

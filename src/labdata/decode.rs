@@ -39,7 +39,7 @@ fn check_text(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     let head = &bytes[..bytes.len().min(HEAD)];
     match head.iter().position(|&b| b == 0) {
-        Some(offset) => Err(Error::parse(
+        Some(offset) => Err(Error::not_a_table(
             path,
             Some(1 + head[..offset].iter().filter(|&&b| b == b'\n').count()),
             Some(

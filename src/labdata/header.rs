@@ -41,14 +41,14 @@ pub(crate) fn layout(path: &Path, lines: &[&str]) -> Result<Layout> {
         .filter(|&i| !lines[i].trim().is_empty())
         .collect();
     let Some(&first) = non_blank.first() else {
-        return Err(Error::parse(path, Some(1), None, "the file is empty"));
+        return Err(Error::not_a_table(path, Some(1), None, "the file is empty"));
     };
     let sample: Vec<&str> = non_blank[non_blank.len().saturating_sub(SAMPLE)..]
         .iter()
         .map(|&i| lines[i])
         .collect();
     let sniffed = sniff(&sample).ok_or_else(|| {
-        Error::parse(
+        Error::not_a_table(
             path,
             Some(first + 1),
             None,

@@ -25,6 +25,7 @@ pub use peaks::read_failure_table;
 
 use crate::error::{Error, Result};
 use crate::record::{Channel, ChannelSource, Record};
+use crate::units::{Dimension, show};
 use assign::Assigned;
 use sniff::{Cell, classify, split_fields};
 use std::path::Path;
@@ -32,11 +33,25 @@ use std::path::Path;
 /// File extensions imported from a directory.
 const DATA_EXTENSIONS: [&str; 4] = ["csv", "tsv", "txt", "dat"];
 
+/// The records of a file or folder, and the folder's files that hold no table.
+#[derive(Debug, Clone, Default)]
+pub struct Imported {
+    /// One record per imported file, in natural name order.
+    pub records: Vec<Record>,
+    /// Why each skipped file is not a table (`path:line: message`).
+    pub skipped: Vec<String>,
+}
+
 /// Imports a file, or every `.csv/.tsv/.txt/.dat` file of a directory in natural name order
-/// (`300psi` before `1000psi`; READMEs skipped), one record per file.
-pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Vec<Record>> {
+/// (`300psi` before `1000psi`; READMEs skipped), one record per file. In a directory a file
+/// that holds no table (empty, binary, prose) is skipped and listed; any other error in any
+/// file is an error.
+pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Imported> {
     if !path.is_dir() {
-        return import_file(path, opts).map(|r| vec![r]);
+        return Ok(Imported {
+            records: vec![import_file(path, opts)?],
+            skipped: Vec::new(),
+        });
     }
     let mut files: Vec<_> = std::fs::read_dir(path)
         .map_err(|e| Error::io(path, e))?
@@ -46,15 +61,26 @@ pub fn import_path(path: &Path, opts: &ImportOptions) -> Result<Vec<Record>> {
         .filter(|p| p.is_file() && is_data_file(p))
         .collect();
     files.sort_by_cached_key(|p| natural_key(&p.to_string_lossy()));
-    if files.is_empty() {
-        return Err(Error::parse(
-            path,
-            Some(1),
-            None,
-            "directory holds no .csv/.tsv/.txt/.dat files",
-        ));
+    let mut imported = Imported::default();
+    for file in &files {
+        match import_file(file, opts) {
+            Ok(record) => imported.records.push(record),
+            Err(e @ Error::NotATable { .. }) => imported.skipped.push(e.to_string()),
+            Err(e) => return Err(e),
+        }
     }
-    files.iter().map(|f| import_file(f, opts)).collect()
+    if imported.records.is_empty() {
+        let why = if files.is_empty() {
+            "directory holds no .csv/.tsv/.txt/.dat files".to_string()
+        } else {
+            format!(
+                "no file in the directory holds a table: {}",
+                imported.skipped.join("; ")
+            )
+        };
+        return Err(Error::parse(path, Some(1), None, why));
+    }
+    Ok(imported)
 }
 
 /// A sort key that orders runs of digits by their value: `a2` < `a10`.
@@ -121,6 +147,8 @@ pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<R
         &mut record.warnings,
     )?;
     fill_channels(&mut record, &assigned, &columns, table.marker_stages, &keep);
+    record.confining_pressure_given = opts.confining_pa.is_some();
+    given_confinement_warning(&mut record);
     if record.is_empty() {
         return Err(Error::parse(
             path,
@@ -278,6 +306,34 @@ fn complete_rows(
         ));
     }
     Ok(keep)
+}
+
+/// Warns when a given confining pressure differs by more than 1 % from the median of the
+/// recorded confining-pressure channel, which it replaces as the test's sigma3.
+fn given_confinement_warning(record: &mut Record) {
+    let (Some(given), Some(channel)) = (
+        record
+            .confining_pressure_pa
+            .filter(|_| record.confining_pressure_given),
+        record.channel(Channel::ConfiningPressure),
+    ) else {
+        return;
+    };
+    let recorded = crate::analysis::stats::median(channel);
+    if (given - recorded).abs() > 0.01 * given.abs().max(recorded.abs()) {
+        let column = record
+            .provenance
+            .iter()
+            .find(|s| s.channel == Channel::ConfiningPressure)
+            .map_or("confining pressure".to_string(), |s| {
+                format!("`{}`", s.column)
+            });
+        record.warnings.push(format!(
+            "the given confining pressure {} is used as sigma3; column {column} records {} (median)",
+            show(given, Dimension::Pressure),
+            show(recorded, Dimension::Pressure)
+        ));
+    }
 }
 
 /// Warns about constant columns and consecutive duplicated rows (kept).

@@ -64,6 +64,14 @@ impl ImportOptions {
 
     /// Parses `--unit` text: `SOURCE=unit,SOURCE=unit`, e.g. `1=lbf,Disp=in`.
     pub fn parse_units(text: &str) -> Result<Vec<(ColumnRef, Unit)>> {
+        if !text.contains('=') && Unit::parse(text).is_ok() {
+            return Err(Error::parameter(
+                "--unit",
+                format!(
+                    "`{text}` is a unit without a column: `--unit` takes `SOURCE=unit,...` (e.g. `Load={text}`); the table's stress unit is `--units psi|mpa`"
+                ),
+            ));
+        }
         pairs("--unit", text)?
             .into_iter()
             .map(|(source, value)| {
@@ -117,5 +125,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("--unit") && err.contains("furlong"), "{err}");
+        let err = ImportOptions::parse_units("psi").unwrap_err().to_string();
+        assert!(err.contains("--units psi|mpa"), "{err}");
     }
 }

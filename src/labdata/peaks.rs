@@ -56,9 +56,23 @@ fn strip_affix(key: &str, affixes: &[&str]) -> Option<String> {
     })
 }
 
+/// Column names (normalised) that hold a sample's name, put into its point's `source`.
+const SAMPLE_ID: &[&str] = &[
+    "id",
+    "sample",
+    "sampleid",
+    "specimen",
+    "specimenid",
+    "test",
+    "testid",
+    "name",
+];
+
 /// Reads a peak table. With a pore-pressure column the points are effective stresses
-/// (sigma' = sigma - u), which each point's `source` states.
-pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
+/// (sigma' = sigma - u), which each point's `source` states; a sample-id column (`id`,
+/// `sample`, `specimen`, `test`, `name`) names each point. `default_unit` is the pressure
+/// unit of stress columns whose header gives none (`triax fit --unit`).
+pub fn read_failure_table(path: &Path, default_unit: Option<Unit>) -> Result<Vec<FailurePoint>> {
     let bytes = decode::read_text_file(path)?;
     let decoded = decode::decode(path, &bytes)?;
     let lines = decode::lines(&decoded.text);
@@ -77,7 +91,11 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
         layout: &layout,
         header_line,
         labels: &labels,
+        default_unit,
     };
+    let id_column = labels
+        .iter()
+        .position(|l| SAMPLE_ID.contains(&normalise_name(&split_name_unit(l).0).as_str()));
     let plan = table.plan()?;
     let data = table::read_table(path, &lines, &layout)?;
     (0..data.lines.len())
@@ -90,8 +108,15 @@ pub fn read_failure_table(path: &Path) -> Result<Vec<FailurePoint>> {
             } else {
                 major
             };
+            let line = data.lines[row];
+            let id = id_column.map_or(String::new(), |i| {
+                let fields = split_fields(lines[line - 1], layout.sniffed.separator);
+                fields
+                    .get(i)
+                    .map_or(String::new(), |f| format!(" {}", f.trim()))
+            });
             Ok(FailurePoint {
-                source: format!("{}:{}{}", path.display(), data.lines[row], plan.note),
+                source: format!("{}:{line}{id}{}", path.display(), plan.note),
                 sigma3_pa: sigma3 - u,
                 sigma1_pa: sigma1 - u,
             })
@@ -119,6 +144,7 @@ struct PeakTable<'a> {
     layout: &'a Layout,
     header_line: usize,
     labels: &'a [String],
+    default_unit: Option<Unit>,
 }
 
 impl PeakTable<'_> {
@@ -185,19 +211,19 @@ impl PeakTable<'_> {
             .units_row
             .as_ref()
             .and_then(|(_, cells)| cells.get(i).and_then(|c| unit_text(c)));
-        let text = unit_cell
-            .or_else(|| split_name_unit(&labels[i]).1)
-            .ok_or_else(|| {
+        let Some(text) = unit_cell.or_else(|| split_name_unit(&labels[i]).1) else {
+            return self.default_unit.map(|u| (i, u)).ok_or_else(|| {
                 Error::parse(
                     self.path,
                     Some(self.header_line),
                     Some(i + 1),
                     format!(
-                        "column `{}` has no unit, e.g. `{} (MPa)`",
+                        "column `{}` has no unit: write it in the header, e.g. `{} (MPa)`, or pass `--unit MPa`",
                         labels[i], labels[i]
                     ),
                 )
-            })?;
+            });
+        };
         let unit = Unit::parse_as(&text, Dimension::Pressure).map_err(|e| {
             Error::parse(
                 self.path,

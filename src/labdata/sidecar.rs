@@ -60,11 +60,11 @@ pub(crate) fn parse_sidecar(path: &Path, text: &str) -> Result<ImportOptions> {
                 format!("`{text}` is a {}, expected a {dim}", q.dimension),
             ));
         }
-        let in_range = match dim {
-            Dimension::Length => crate::units::require_positive(key, q.si),
-            _ => crate::units::require_non_negative(key, q.si),
-        };
-        in_range.map(Some).map_err(|e| bad(key, e.to_string()))
+        match dim {
+            Dimension::Length if q.si <= 0.0 => Err(bad(key, format!("`{text}` must be positive"))),
+            _ if q.si < 0.0 => Err(bad(key, format!("`{text}` must not be negative"))),
+            _ => Ok(Some(q.si)),
+        }
     };
     let mut opts = ImportOptions {
         diameter_m: quantity("diameter", Dimension::Length)?,

@@ -7,10 +7,12 @@ pub mod calibration;
 pub mod chart;
 pub mod envelope;
 pub mod fidelity;
+pub mod html;
 pub mod mohr;
 pub mod palette;
 pub mod stress_strain;
 pub mod study;
+pub mod tables;
 mod write;
 
 pub use brittleness::brittleness_svg;
@@ -18,7 +20,7 @@ pub use chart::{Band, Chart, LegendCorner, Mark, Note, Series, series_chart};
 pub use envelope::envelope_svg;
 pub use mohr::mohr_svg;
 pub use stress_strain::stress_strain_svg;
-pub use write::{FIGURE_FILES, SUMMARY_FILE, write_report};
+pub use write::{FIGURE_FILES, HTML_FILE, SUMMARY_FILE, TABLE_FILE, write_report};
 
 /// A number to four significant digits, without float noise (`12.35`, `0.0001235`, `1235`).
 fn significant(value: f64) -> String {

@@ -125,6 +125,25 @@ fn frio_sand_through_the_origin() {
     close(mc.n, 3.86, 0.005);
     close(mc.friction_angle_deg, 36.0, 0.05);
     assert_eq!(mc.ucs_pa, 0.0);
+    // The sand's least-squares intercept is below zero: no cohesion caveat.
+    assert!(!env.warnings.iter().any(|w| w.contains("cohesionless")));
+}
+
+#[test]
+fn a_cohesive_rock_is_warned_off_the_through_origin_line() {
+    let s3 = [300.0, 500.0, 700.0, 1000.0];
+    let s1: Vec<f64> = s3
+        .iter()
+        .map(|x| n_from_friction(0.56) * x + 5846.0)
+        .collect();
+    let env = fit_envelope(&points(&s3, &s1, PSI));
+    assert!(
+        env.warnings
+            .iter()
+            .any(|w| w.contains("through_origin assumes a cohesionless material")),
+        "{:?}",
+        env.warnings
+    );
 }
 
 #[test]
@@ -149,6 +168,39 @@ fn seed_hydrostone_line_gives_back_f_and_ucs() {
     close(tc.n, n, 1e-9);
     close(tc.ucs_pa / PSI, 5846.0, 1e-6);
     assert!(friction_angle_deg(n) > 29.0);
+}
+
+#[test]
+fn near_equal_confinements_are_replicates_not_an_envelope() {
+    // Three servo-controlled 300 psi tests (sigma3 2.068-2.095 MPa) once gave
+    // UCS -657 MPa, n 335; 300 and 306 psi replicates gave phi 8.9 deg.
+    let servo = fit_envelope(&points(&[2.068, 2.080, 2.095], &[31.2, 33.6, 29.1], MPA));
+    let replicates = fit_envelope(&points(&[300.0, 306.0], &[7000.0, 7100.0], PSI));
+    for env in [servo, replicates] {
+        assert!(env.mohr_coulomb.is_none() && env.hoek_brown.is_none());
+        assert!(env.mohr_coulomb_alternatives.is_empty());
+        assert!(
+            env.warnings
+                .iter()
+                .any(|w| w.contains("same confining pressure: no envelope")),
+            "{:?}",
+            env.warnings
+        );
+    }
+    // A low but real spread (0-2 MPa under sigma1 up to 60 MPa, 3.3 %) still fits, and a
+    // replicate pair beside other confinements is named and kept.
+    let low = fit_envelope(&points(&[0.0, 1.0, 2.0], &[50.0, 55.0, 60.0], MPA));
+    close(low.mohr_coulomb.expect("a fit").n, 5.0, 1e-9);
+    let mixed = fit_envelope(&points(&[2.068, 2.095, 6.9], &[30.0, 30.2, 50.0], MPA));
+    assert!(mixed.mohr_coulomb.is_some());
+    assert!(
+        mixed
+            .warnings
+            .iter()
+            .any(|w| w.contains("2 tests at about the same sigma3")),
+        "{:?}",
+        mixed.warnings
+    );
 }
 
 #[test]

@@ -51,7 +51,7 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
     );
 
     // The lab side: the calibration's lab curves against the same records without correction.
-    let records = import_path(&dir.join("lab"), &cal.import).unwrap();
+    let records = import_path(&dir.join("lab"), &cal.import).unwrap().records;
     let (plain, _) = analyze(&records, &AnalysisProfile::default()).unwrap();
     let outcome = run(&dir, &cal, "out", false, 2);
     let lab = triax::calibrate::targets::lab_targets(&cal).unwrap();

@@ -117,7 +117,10 @@ fn map_to_a_missing_column_names_the_parameter() {
     };
     let e = error(b"q (kPa),Ex (E)\n0,0\n1,1\n", &opts);
     assert!(
-        e.contains("--map") && e.contains("#7") && e.contains("q (kPa)"),
+        e.starts_with("t.csv:1:")
+            && e.contains("--map")
+            && e.contains("#7")
+            && e.contains("q (kPa)"),
         "{e}"
     );
 }

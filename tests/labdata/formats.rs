@@ -182,6 +182,68 @@ fn command_line_values_win_over_the_file() {
 }
 
 #[test]
+fn a_given_confining_pressure_wins_over_the_recorded_channel_with_a_warning() {
+    let text = "Diameter: 1 in\nHeight: 2 in\nTime (s),Load (lbf),Disp (in),Confining (psi)\n0,0,0,300\n1,1000,0.001,300\n2,2000,0.002,301\n3,1500,0.003,300\n";
+    let opts = ImportOptions {
+        confining_pa: Some(1000.0 * PSI),
+        ..ImportOptions::default()
+    };
+    let r = import_with(text.as_bytes(), &opts);
+    assert!(r.confining_pressure_given);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("the given confining pressure 6.895 MPa")
+                && w.contains("`Confining (psi)` records 2.068 MPa")),
+        "{:?}",
+        r.warnings
+    );
+    let profile = triax::analysis::profile::AnalysisProfile::default();
+    let (_, a) = triax::analysis::analyze(&[r], &profile).unwrap();
+    assert!((a.tests[0].confining_pressure_pa / PSI - 1000.0).abs() < 1e-9);
+    // Without the flag the recorded channel gives sigma3, with no warning.
+    let r = import(text);
+    assert!(
+        !r.confining_pressure_given && r.warnings.is_empty(),
+        "{:?}",
+        r.warnings
+    );
+    let (_, a) = triax::analysis::analyze(&[r], &profile).unwrap();
+    assert!((a.tests[0].confining_pressure_pa / PSI - 301.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_folder_skips_files_that_hold_no_table_but_not_broken_tables() {
+    let dir = std::env::temp_dir().join(format!("triax_mixed_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("a.csv"), "q (kPa),Axial Strain (%)\n0,0\n1,0.1\n").unwrap();
+    std::fs::write(
+        dir.join("notes.txt"),
+        "Tested on Monday by J.\nSee the log book.\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("empty.csv"), "").unwrap();
+    let imported = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
+    assert_eq!(imported.records.len(), 1);
+    assert_eq!(imported.skipped.len(), 2, "{:?}", imported.skipped);
+    assert!(
+        imported
+            .skipped
+            .iter()
+            .any(|s| s.contains("notes.txt:1:") && s.contains("no table"))
+    );
+    // A table with a bad cell is still an error: data are never dropped silently.
+    std::fs::write(
+        dir.join("b.csv"),
+        "q (kPa),Axial Strain (%)\n0,0\n1,0.1\n2,oops\n3,0.3\n4,0.4\n",
+    )
+    .unwrap();
+    let e = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(e.to_string().contains("b.csv:4:2"), "{e}");
+}
+
+#[test]
 fn sidecar_toml_supplies_geometry_and_map() {
     let dir = std::env::temp_dir().join(format!("triax_sidecar_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -193,7 +255,9 @@ fn sidecar_toml_supplies_geometry_and_map() {
     )
     .unwrap();
     std::fs::write(dir.join("README.md"), "not data").unwrap();
-    let records = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
+    let records = triax::labdata::import_path(&dir, &ImportOptions::default())
+        .unwrap()
+        .records;
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(records.len(), 1);
     let r = &records[0];
@@ -278,8 +342,8 @@ fn peak_tables_give_failure_points() {
     std::fs::write(&a, "sigma3 (MPa),sigma1 (MPa)\n0,40\n10,80\n").unwrap();
     let b = dir.join("b.csv");
     std::fs::write(&b, "Pc_psi;q_peak_psi;u_psi\n300;6000,5;100\n").unwrap();
-    let pa = triax::labdata::read_failure_table(&a).unwrap();
-    let pb = triax::labdata::read_failure_table(&b).unwrap();
+    let pa = triax::labdata::read_failure_table(&a, None).unwrap();
+    let pb = triax::labdata::read_failure_table(&b, None).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(pa.len(), 2);
     assert!((pa[1].sigma3_pa - 1e7).abs() < 1e-6 && (pa[1].sigma1_pa - 8e7).abs() < 1e-6);
@@ -287,6 +351,34 @@ fn peak_tables_give_failure_points() {
     assert!((pb[0].sigma3_pa - 200.0 * PSI).abs() < 1e-6);
     assert!((pb[0].sigma1_pa - 6200.5 * PSI).abs() < 1e-6);
     assert!(pb[0].source.contains("effective"));
+}
+
+#[test]
+fn peak_tables_name_their_samples_and_take_a_unit_for_bare_columns() {
+    let dir = std::env::temp_dir().join(format!("triax_peaks_ids_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("p.csv");
+    std::fs::write(
+        &path,
+        "Sample ID,sigma3,sigma1\nH-1,300,7000\nH-2,1000,9500\n",
+    )
+    .unwrap();
+    let bare = triax::labdata::read_failure_table(&path, None)
+        .unwrap_err()
+        .to_string();
+    let unit = triax::units::Unit::parse("psi").unwrap();
+    let points = triax::labdata::read_failure_table(&path, Some(unit)).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(
+        bare.contains("p.csv:1:2") && bare.contains("--unit MPa"),
+        "{bare}"
+    );
+    assert!((points[1].sigma1_pa - 9500.0 * PSI).abs() < 1e-6);
+    assert!(
+        points[0].source.ends_with("p.csv:2 H-1"),
+        "{}",
+        points[0].source
+    );
 }
 
 #[test]
@@ -309,8 +401,8 @@ fn peak_tables_speak_the_importers_vocabulary_total_or_effective() {
         "sigma3/MPa,peak deviatoric stress [MPa],u/MPa\n10,50,2\n",
     )
     .unwrap();
-    let pe = triax::labdata::read_failure_table(&effective).unwrap();
-    let pt = triax::labdata::read_failure_table(&total).unwrap();
+    let pe = triax::labdata::read_failure_table(&effective, None).unwrap();
+    let pt = triax::labdata::read_failure_table(&total, None).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(pe.len(), 2);
     assert!((pe[0].sigma3_pa - 8e6).abs() < 1e-6, "{:?}", pe[0]);

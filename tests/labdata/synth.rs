@@ -192,7 +192,9 @@ fn analyze_hydrostone_folder_recovers_the_seed_properties() {
     // load noise of 0.05 % of peak, far inside these bounds, so a failure means the pipeline
     // (import, reduction, linear-portion search, fit) is off, not the data.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
-    let records = triax::labdata::import_path(&dir, &ImportOptions::default()).unwrap();
+    let records = triax::labdata::import_path(&dir, &ImportOptions::default())
+        .unwrap()
+        .records;
     assert_eq!(records.len(), 4);
     let (_, analysis) = analyze(&records, &AnalysisProfile::default()).unwrap();
     let mc = analysis.envelope.mohr_coulomb.as_ref().unwrap();
