@@ -63,9 +63,21 @@ pub struct Evaluator<'a> {
     observer: &'a dyn Observer,
 }
 
+/// The DEM runs an evaluator has used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Usage {
+    /// Distinct runs used (replayed ones included).
+    pub runs: usize,
+    /// How many of them came from the run log rather than being simulated in this call.
+    pub replayed: usize,
+    /// Their summed wall time (logged times for replayed ones), s.
+    pub run_time_s: f64,
+}
+
 #[derive(Default)]
 struct State {
     used: HashSet<String>,
+    simulated: usize,
     wall_time_s: f64,
     history: Vec<Evaluation>,
 }
@@ -108,6 +120,7 @@ impl<'a> Evaluator<'a> {
         }
         let (mut evaluation, entries, simulated) = self.run_keys(values, &keys)?;
         let mut st = self.state();
+        st.simulated += simulated;
         for (key, entry) in keys.iter().zip(&entries) {
             if st.used.insert(key.text()) {
                 st.wall_time_s += entry.wall_time_s;
@@ -197,10 +210,14 @@ impl<'a> Evaluator<'a> {
         self.state().history.clone()
     }
 
-    /// Distinct DEM runs used so far, and their summed wall time (s).
-    pub fn usage(&self) -> (usize, f64) {
+    /// The DEM runs used so far.
+    pub fn usage(&self) -> Usage {
         let st = self.state();
-        (st.used.len(), st.wall_time_s)
+        Usage {
+            runs: st.used.len(),
+            replayed: st.used.len() - st.simulated.min(st.used.len()),
+            run_time_s: st.wall_time_s,
+        }
     }
 
     /// The run keys of one evaluation: pressure-major, then packing seed.

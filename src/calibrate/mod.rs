@@ -12,6 +12,7 @@ pub mod config;
 pub mod evaluate;
 pub mod model;
 pub mod outputs;
+pub mod page;
 pub mod params;
 pub mod physics;
 pub mod plain;
@@ -65,6 +66,8 @@ pub struct Outcome {
     pub history: Vec<Evaluation>,
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
+    /// How many of them were replayed from the run log (`--resume`), not simulated.
+    pub replayed_runs: usize,
     /// Summed wall time of those runs (logged times for replayed ones), s.
     pub run_time_s: f64,
     /// Wall-clock time of this call (a resumed calibration counts only its own), s.
@@ -124,7 +127,7 @@ pub fn calibrate(
         .min_by(|a, b| a.score.total_cmp(&b.score))
         .cloned()
         .ok_or_else(budget_too_small)?;
-    let (dem_runs, run_time_s) = ev.usage();
+    let usage = ev.usage();
     let scatter = if cal.scatter_seeds.len() > cal.seeds.len() {
         Some(ev.over_packings(&best.values, &cal.scatter_seeds)?)
     } else {
@@ -135,8 +138,9 @@ pub fn calibrate(
         stop,
         best,
         history,
-        dem_runs,
-        run_time_s,
+        dem_runs: usage.runs,
+        replayed_runs: usage.replayed,
+        run_time_s: usage.run_time_s,
         wall_time_s: start.elapsed().as_secs_f64(),
         warnings,
         scatter,

@@ -10,6 +10,7 @@ use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
 use crate::error::{Error, Result};
 use crate::report::calibration::calibration_figures;
+use crate::report::tables::{Cell, Table};
 use crate::units::StressUnits;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -54,6 +55,15 @@ pub struct Scatter {
     pub max_peak_relative_sd: f64,
 }
 
+/// The weights of the property targets (0: not a target); the peaks are always targets.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TargetWeights {
+    /// Weight of Young's modulus.
+    pub youngs_modulus: f64,
+    /// Weight of Poisson's ratio.
+    pub poisson_ratio: f64,
+}
+
 /// One evaluation in `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRow {
@@ -74,6 +84,9 @@ pub struct Summary {
     pub method: super::Method,
     /// Peak targets.
     pub targets: Vec<TargetRow>,
+    /// Which properties beyond the peaks were targets.
+    #[serde(default)]
+    pub target_weights: TargetWeights,
     /// Largest |relative error| over the peak targets.
     pub max_relative_error: f64,
     /// Largest weighted error over all targets (peaks, E, nu): what the tolerance applies to.
@@ -82,6 +95,9 @@ pub struct Summary {
     pub tolerance: f64,
     /// Distinct DEM runs used (replayed ones included).
     pub dem_runs: usize,
+    /// How many of them were replayed from the run log (`--resume`), not simulated.
+    #[serde(default)]
+    pub replayed_runs: usize,
     /// Wall-clock time of the calibrate call that wrote this summary, s (a resumed call counts
     /// only its own time).
     pub wall_time_s: f64,
@@ -156,9 +172,14 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             .iter()
             .fold(0.0, |m, t| f64::max(m, t.relative_error.abs())),
         targets,
+        target_weights: TargetWeights {
+            youngs_modulus: cal.youngs_modulus_weight,
+            poisson_ratio: cal.poisson_ratio_weight,
+        },
         score: best.score,
         tolerance: cal.tolerance,
         dem_runs: outcome.dem_runs,
+        replayed_runs: outcome.replayed_runs,
         wall_time_s: outcome.wall_time_s,
         run_time_s: outcome.run_time_s,
         lab: lab_props,
@@ -250,31 +271,73 @@ fn warnings(
     warnings
 }
 
-/// The comparison table rows: (property, unit, lab, DEM), values in the unit shown.
-fn table_rows(s: &Summary) -> Vec<(&'static str, &'static str, Option<f64>, Option<f64>)> {
+/// One row of the comparison table: property, unit, lab, DEM (in the unit shown) and its
+/// role in the calibration.
+struct Row {
+    name: String,
+    unit: &'static str,
+    lab: Option<f64>,
+    dem: Option<f64>,
+    role: String,
+}
+
+/// The comparison table: each peak target, then UCS, friction coefficient, E and nu with
+/// whether the calibration aimed at them.
+fn table_rows(s: &Summary) -> Vec<Row> {
     let mpa = |v: Option<f64>| v.map(|x| x / 1e6);
     let gpa = |v: Option<f64>| v.map(|x| x / 1e9);
-    vec![
-        ("UCS", "MPa", mpa(s.lab.ucs_pa), mpa(s.dem.ucs_pa)),
-        (
-            "Friction coefficient",
-            "",
-            s.lab.friction_coefficient,
-            s.dem.friction_coefficient,
-        ),
-        (
-            "Young's modulus",
-            "GPa",
-            gpa(s.lab.youngs_modulus_pa),
-            gpa(s.dem.youngs_modulus_pa),
-        ),
-        (
-            "Poisson's ratio",
-            "",
-            s.lab.poisson_ratio,
-            s.dem.poisson_ratio,
-        ),
-    ]
+    let tolerance = format!("target (tolerance {:.1} %)", 100.0 * s.tolerance);
+    let weighted = |w: f64| match w {
+        0.0 => "not a target".to_string(),
+        w => format!("target (weight {w})"),
+    };
+    let from_peaks = "not a target: follows from the peaks' envelope".to_string();
+    let mut rows: Vec<Row> = s
+        .targets
+        .iter()
+        .map(|t| Row {
+            name: format!(
+                "Peak sigma1 at sigma3 = {}",
+                crate::units::show(t.confining_pressure_pa, crate::units::Dimension::Pressure)
+            ),
+            unit: "MPa",
+            lab: Some(t.lab_peak_pa / 1e6),
+            dem: Some(t.dem_peak_pa / 1e6),
+            role: tolerance.clone(),
+        })
+        .collect();
+    let w = s.target_weights;
+    rows.extend([
+        Row {
+            name: "UCS".into(),
+            unit: "MPa",
+            lab: mpa(s.lab.ucs_pa),
+            dem: mpa(s.dem.ucs_pa),
+            role: from_peaks.clone(),
+        },
+        Row {
+            name: "Friction coefficient".into(),
+            unit: "",
+            lab: s.lab.friction_coefficient,
+            dem: s.dem.friction_coefficient,
+            role: from_peaks,
+        },
+        Row {
+            name: "Young's modulus".into(),
+            unit: "GPa",
+            lab: gpa(s.lab.youngs_modulus_pa),
+            dem: gpa(s.dem.youngs_modulus_pa),
+            role: weighted(w.youngs_modulus),
+        },
+        Row {
+            name: "Poisson's ratio".into(),
+            unit: "",
+            lab: s.lab.poisson_ratio,
+            dem: s.dem.poisson_ratio,
+            role: weighted(w.poisson_ratio),
+        },
+    ]);
+    rows
 }
 
 fn cell(v: Option<f64>) -> String {
@@ -288,20 +351,49 @@ fn error_cell(lab: Option<f64>, dem: Option<f64>) -> String {
     }
 }
 
-/// `table.md`: the Table 4.4-style comparison.
-pub fn table_markdown(s: &Summary) -> String {
-    let mut out = String::from("| Property | Lab | DEM | Error (%) |\n|---|---|---|---|\n");
-    for (name, unit, lab, dem) in table_rows(s) {
-        let label = if unit.is_empty() {
-            name.to_string()
+impl Row {
+    fn label(&self) -> String {
+        if self.unit.is_empty() {
+            self.name.clone()
         } else {
-            format!("{name} ({unit})")
-        };
+            format!("{} ({})", self.name, self.unit)
+        }
+    }
+}
+
+/// The comparison table for the HTML report.
+pub(crate) fn comparison_table(s: &Summary) -> Table {
+    Table {
+        header: ["Property", "Lab", "DEM", "Error (%)", "Role"]
+            .map(String::from)
+            .to_vec(),
+        rows: table_rows(s)
+            .into_iter()
+            .map(|row| {
+                vec![
+                    Cell::Text(row.label()),
+                    Cell::Text(cell(row.lab)),
+                    Cell::Text(cell(row.dem)),
+                    Cell::Text(error_cell(row.lab, row.dem)),
+                    Cell::Text(row.role),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// `table.md`: the Table 4.4-style comparison, with each row's role in the calibration.
+pub fn table_markdown(s: &Summary) -> String {
+    let mut out =
+        String::from("| Property | Lab | DEM | Error (%) | Role |\n|---|---|---|---|---|\n");
+    for row in table_rows(s) {
         out += &format!(
-            "| {label} | {} | {} | {} |\n",
-            cell(lab),
-            cell(dem),
-            error_cell(lab, dem)
+            "| {} | {} | {} | {} | {} |\n",
+            row.label(),
+            cell(row.lab),
+            cell(row.dem),
+            error_cell(row.lab, row.dem),
+            row.role
         );
     }
     out += &format!("\nStatus: `{:?}`: {}.\n", s.status, s.status_note);
@@ -310,13 +402,16 @@ pub fn table_markdown(s: &Summary) -> String {
 
 /// `table.csv`: the same table, one row per property.
 pub fn table_csv(s: &Summary) -> String {
-    let mut out = String::from("property,unit,lab,dem,error_percent\n");
-    for (name, unit, lab, dem) in table_rows(s) {
+    let mut out = String::from("property,unit,lab,dem,error_percent,role\n");
+    for row in table_rows(s) {
         out += &format!(
-            "{name},{unit},{},{},{}\n",
-            cell(lab),
-            cell(dem),
-            error_cell(lab, dem)
+            "\"{}\",{},{},{},{},\"{}\"\n",
+            row.name,
+            row.unit,
+            cell(row.lab),
+            cell(row.dem),
+            error_cell(row.lab, row.dem),
+            row.role
         );
     }
     out
@@ -369,8 +464,9 @@ pub fn write_outputs(
         cal.tolerance,
         StressUnits::Mpa,
     )?;
-    for (name, svg) in figures {
-        write(dir, name, &svg)?;
+    for (name, svg) in &figures {
+        write(dir, name, svg)?;
     }
-    Ok(())
+    let page = super::page::calibration_page(cal, lab, &s, &figures);
+    write(dir, crate::report::HTML_FILE, &page.render())
 }

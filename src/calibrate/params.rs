@@ -4,8 +4,13 @@
 
 use crate::error::{Error, Result};
 use crate::scene::triaxial::spec::{MaterialFile, TriaxialFile};
-use crate::units::QuantityValue;
+use crate::units::{QuantityValue, Unit};
 use serde::{Deserialize, Serialize};
+
+/// Strengths are written in MPa, the unit the scene files use.
+fn mpa() -> Unit {
+    Unit::parse("MPa").expect("MPa is in the unit table")
+}
 
 /// How the optimisers move a parameter between its bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -165,11 +170,11 @@ impl ParamPath {
                     "parallel_bond.radius_multiplier" => &mut pb.radius_multiplier,
                     "parallel_bond.strength_sd_fraction" => &mut pb.strength_sd_fraction,
                     "parallel_bond.normal_strength" => {
-                        pb.normal_strength = QuantityValue::Si(value);
+                        pb.normal_strength = QuantityValue::exact_in(value, mpa());
                         return Ok(());
                     }
                     "parallel_bond.shear_strength" => {
-                        pb.shear_strength = QuantityValue::Si(value);
+                        pb.shear_strength = QuantityValue::exact_in(value, mpa());
                         return Ok(());
                     }
                     other => unreachable!("field `{other}` was checked by ParamPath::parse"),

@@ -80,6 +80,12 @@ impl RunLog {
         let path = dir.join(RUN_LOG_FILE);
         let mut entries = HashMap::new();
         let mut warnings = Vec::new();
+        if resume && !path.is_file() {
+            warnings.push(format!(
+                "--resume: {} holds no run log; starting a new calibration",
+                dir.display()
+            ));
+        }
         if resume && path.is_file() {
             let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
             let mut valid_len = 0;

@@ -33,11 +33,11 @@ pub struct CalibrateArgs {
     #[arg(long, default_value_t = 0, value_name = "N")]
     workers: usize,
     /// Optimiser (overrides the config's `method`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, ignore_case = true)]
     method: Option<Method>,
     /// Simulator: `dem` (the DEM triaxial runner) or `surrogate`, a closed-form TEST DOUBLE
     /// for trying the loop out; its numbers are not rock behaviour.
-    #[arg(long, value_enum, default_value_t = ModelArg::Dem)]
+    #[arg(long, value_enum, ignore_case = true, default_value_t = ModelArg::Dem)]
     model: ModelArg,
     /// Where the DEM runs execute: `local` (this machine) or `slurm` (each run a Slurm job
     /// through the config's `[slurm]` settings; its plan and result in DIR/slurm_runs/, which
@@ -74,6 +74,9 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         }
     };
     let lab = lab_targets(&cal)?;
+    for why in &lab.skipped {
+        eprintln!("warning: skipped {why}");
+    }
     let opts = Options {
         out_dir: args.out.clone(),
         resume: args.resume,
@@ -98,8 +101,13 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         );
     }
     print!("{}", table_markdown(&s));
+    let replayed = match s.replayed_runs {
+        0 => String::new(),
+        n if n == s.dem_runs => " (all replayed from the run log)".to_string(),
+        n => format!(" ({n} replayed from the run log)"),
+    };
     println!(
-        "{} DEM runs in {:.1} s of wall time ({:.1} s of run time); outputs in {}",
+        "{} DEM runs{replayed} in {:.1} s of wall time ({:.1} s of run time, logged times included); outputs in {}",
         s.dem_runs,
         s.wall_time_s,
         s.run_time_s,

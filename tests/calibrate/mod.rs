@@ -144,6 +144,7 @@ fn physics_loop_reaches_every_peak_within_two_percent_in_at_most_30_runs() {
         "curves.svg",
         "envelopes.svg",
         "error.svg",
+        "report.html",
         RUN_LOG_FILE,
     ] {
         assert!(dir.join("out").join(f).is_file(), "{f}");
@@ -158,6 +159,22 @@ fn physics_loop_reaches_every_peak_within_two_percent_in_at_most_30_runs() {
     assert!(
         table.contains("| UCS (MPa) |") && table.contains("Poisson"),
         "{table}"
+    );
+    // Each row says whether the calibration aimed at it: the peaks always, E and nu by weight.
+    assert_eq!(
+        table.matches("| target (tolerance 2.0 %) |").count(),
+        outcome.best.response.peaks_pa.len(),
+        "{table}"
+    );
+    assert!(
+        table.contains("not a target: follows from the peaks' envelope"),
+        "{table}"
+    );
+    let html = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
+    assert_eq!(
+        html.matches("<svg").count(),
+        3,
+        "curves, envelopes and error figures inline"
     );
 }
 
@@ -211,6 +228,9 @@ fn resume_after_a_kill_mid_write_ends_where_an_uninterrupted_run_does() {
     assert_eq!(resumed.best.values, full.best.values);
     assert_eq!(resumed.stop, full.stop);
     assert_eq!(resumed.dem_runs, full.dem_runs);
+    // The runs before the cut came from the log, the rest were simulated again.
+    assert_eq!(full.replayed_runs, 0);
+    assert_eq!(resumed.replayed_runs, keep);
     assert!(
         resumed.warnings.iter().any(|w| w.contains("half-written")),
         "{:?}",
@@ -393,6 +413,28 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     let resumed = triax(&["--model", "surrogate", "--resume"]);
     assert!(resumed.status.success());
     assert_eq!(summary(&out, "").parameters, s.parameters);
+    assert_eq!(summary(&out, "").replayed_runs, s.dem_runs);
+    assert!(
+        String::from_utf8_lossy(&resumed.stdout).contains("(all replayed from the run log)"),
+        "{}",
+        String::from_utf8_lossy(&resumed.stdout)
+    );
+    // --resume on a folder without a run log says it starts afresh.
+    let elsewhere = out.with_extension("fresh");
+    let _ = std::fs::remove_dir_all(&elsewhere);
+    let fresh = std::process::Command::new(env!("CARGO_BIN_EXE_triax"))
+        .args(["calibrate", "--model", "surrogate", "--resume", "--out"])
+        .arg(&elsewhere)
+        .arg(&config)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&elsewhere);
+    assert!(
+        fresh.status.success()
+            && String::from_utf8_lossy(&fresh.stderr).contains("holds no run log"),
+        "{}",
+        String::from_utf8_lossy(&fresh.stderr)
+    );
     // Every logged run names its model, so a surrogate log can never be replayed as DEM runs.
     let log = std::fs::read_to_string(out.join("runs.jsonl")).unwrap();
     assert!(log.lines().count() > 0);
