@@ -274,8 +274,10 @@ fn warnings(
 /// One row of the comparison table: property, unit, lab, DEM (in the unit shown) and its
 /// role in the calibration.
 struct Row {
-    name: String,
+    name: &'static str,
     unit: &'static str,
+    /// What follows the unit in the label (` at sigma3 = 2.068 MPa`).
+    qualifier: String,
     lab: Option<f64>,
     dem: Option<f64>,
     role: String,
@@ -296,11 +298,12 @@ fn table_rows(s: &Summary) -> Vec<Row> {
         .targets
         .iter()
         .map(|t| Row {
-            name: format!(
-                "Peak sigma1 at sigma3 = {}",
+            name: "Peak sigma1",
+            unit: "MPa",
+            qualifier: format!(
+                " at sigma3 = {}",
                 crate::units::show(t.confining_pressure_pa, crate::units::Dimension::Pressure)
             ),
-            unit: "MPa",
             lab: Some(t.lab_peak_pa / 1e6),
             dem: Some(t.dem_peak_pa / 1e6),
             role: tolerance.clone(),
@@ -309,28 +312,32 @@ fn table_rows(s: &Summary) -> Vec<Row> {
     let w = s.target_weights;
     rows.extend([
         Row {
-            name: "UCS".into(),
+            name: "UCS",
+            qualifier: String::new(),
             unit: "MPa",
             lab: mpa(s.lab.ucs_pa),
             dem: mpa(s.dem.ucs_pa),
             role: from_peaks.clone(),
         },
         Row {
-            name: "Friction coefficient".into(),
+            name: "Friction coefficient",
+            qualifier: String::new(),
             unit: "",
             lab: s.lab.friction_coefficient,
             dem: s.dem.friction_coefficient,
             role: from_peaks,
         },
         Row {
-            name: "Young's modulus".into(),
+            name: "Young's modulus",
+            qualifier: String::new(),
             unit: "GPa",
             lab: gpa(s.lab.youngs_modulus_pa),
             dem: gpa(s.dem.youngs_modulus_pa),
             role: weighted(w.youngs_modulus),
         },
         Row {
-            name: "Poisson's ratio".into(),
+            name: "Poisson's ratio",
+            qualifier: String::new(),
             unit: "",
             lab: s.lab.poisson_ratio,
             dem: s.dem.poisson_ratio,
@@ -354,9 +361,9 @@ fn error_cell(lab: Option<f64>, dem: Option<f64>) -> String {
 impl Row {
     fn label(&self) -> String {
         if self.unit.is_empty() {
-            self.name.clone()
+            format!("{}{}", self.name, self.qualifier)
         } else {
-            format!("{} ({})", self.name, self.unit)
+            format!("{} ({}){}", self.name, self.unit, self.qualifier)
         }
     }
 }
@@ -405,8 +412,9 @@ pub fn table_csv(s: &Summary) -> String {
     let mut out = String::from("property,unit,lab,dem,error_percent,role\n");
     for row in table_rows(s) {
         out += &format!(
-            "\"{}\",{},{},{},{},\"{}\"\n",
+            "\"{}{}\",{},{},{},{},\"{}\"\n",
             row.name,
+            row.qualifier,
             row.unit,
             cell(row.lab),
             cell(row.dem),
