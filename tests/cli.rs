@@ -380,3 +380,51 @@ fn simulate_into_a_file_says_it_is_a_file_not_a_folder() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn every_command_exits_1_on_bad_input_and_2_on_a_bad_command_line() {
+    let missing = "no_such_scene.toml";
+    for (args, names) in [
+        (
+            &["simulate", missing, "--out", "/tmp/triax-none"][..],
+            missing,
+        ),
+        (
+            &["fidelity", missing, "--out", "/tmp/triax-none"][..],
+            missing,
+        ),
+        (&["study", missing, "--out", "/tmp/triax-none"][..], missing),
+        (
+            &["calibrate", missing, "--out", "/tmp/triax-none"][..],
+            missing,
+        ),
+        (
+            &["synth", "--preset", "granite", "--out", "/tmp/triax-none"][..],
+            "granite",
+        ),
+        (&["bench", "--threads", "0"][..], "--threads"),
+        (&["fit", missing][..], missing),
+        (&["analyze", missing][..], missing),
+    ] {
+        let out = triax(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(names),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    for args in [
+        &["analyze"][..],
+        &["simulate", "--no-such-flag"],
+        &["bench", "--threads", "two"],
+    ] {
+        let out = triax(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("--help"),
+            "{args:?}"
+        );
+    }
+}

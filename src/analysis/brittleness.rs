@@ -274,6 +274,11 @@ mod tests {
         let b = rickman(Some(4.5e6 * PSI), Some(0.275));
         assert!((b.value.unwrap() - 50.0).abs() < 1e-9);
         assert_eq!(b.inputs["extrapolated"], json!(false));
+        // Off the midpoint, where inverting either normalisation changes the number:
+        // E = 2.4 Mpsi, nu = 0.35: 50 (1.4/7 + (-0.05)/(-0.25)) = 50 (0.2 + 0.2) = 20
+        // (with (8 - E)/7 it would be 50, with (nu - 0.15)/0.25 also 50).
+        let b = rickman(Some(2.4e6 * PSI), Some(0.35));
+        assert!((b.value.unwrap() - 20.0).abs() < 1e-9, "{:?}", b.value);
         let none = rickman(Some(1e10), None);
         assert!(none.value.is_none() && none.reason.unwrap().contains("Poisson"));
     }

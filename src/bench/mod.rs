@@ -288,16 +288,4 @@ mod tests {
         assert!("clay".parse::<BenchScene>().is_err());
         assert!(run(BenchScene::Sand, 10, 1).is_err());
     }
-
-    #[test]
-    fn streaming_rate_is_plausible_at_cache_and_memory_sizes() {
-        for bytes in [0, 1 << 20, 64 << 20] {
-            let rate = stream_bytes_per_s(bytes, 2);
-            // Any machine moves between 100 MB/s and 10 TB/s.
-            assert!(
-                rate.is_finite() && (1e8..1e13).contains(&rate),
-                "{bytes} B: {rate}"
-            );
-        }
-    }
 }

@@ -1,5 +1,10 @@
-//! Envelope fits reproduce the public peak tables of labdata.md section 5 and the source study's
-//! hydrostone numbers; tolerances are half the last published digit.
+//! Envelope fits on public peak tables and the source study's hydrostone numbers. The data:
+//! RSData Tutorial 3 ("Analysis of triaxial lab data", rocscience.com/help/rsdata/tutorials/
+//! rock-strength-tutorials/analysis-of-triaxial-lab-data) and a four-point sandstone textbook
+//! problem. The expected fits are computed independently of triax (least squares by hand from
+//! the sums, quoted where they matter), to half their last digit; the non-linear Hoek-Brown fit,
+//! which has no closed form, is checked as a minimum of its own cost, and exact recovery is
+//! checked on points lying on known Mohr-Coulomb and Hoek-Brown curves.
 
 use triax::analysis::envelope::{fit_envelope, friction_angle_deg, n_from_friction};
 use triax::analysis::result::FailurePoint;
@@ -76,6 +81,59 @@ fn rsdata_tutorial_3_reproduced() {
     assert_eq!(nls.method, "nonlinear_least_squares");
     close(nls.sigma_ci_pa.unwrap() / MPA, 15.6, 0.05);
     close(nls.mi.unwrap(), 14.4, 0.05);
+}
+
+/// Sum of squared sigma1 residuals of the intact Hoek-Brown criterion.
+fn hb_sse(s3: &[f64], s1: &[f64], sci: f64, mi: f64) -> f64 {
+    s3.iter()
+        .zip(s1)
+        .map(|(&a, &b)| (b - a - sci * (mi * a / sci + 1.0).max(0.0).sqrt()).powi(2))
+        .sum()
+}
+
+#[test]
+fn nonlinear_hoek_brown_is_a_least_squares_minimum() {
+    let (s3, s1) = ([0.0, 3.0, 5.0, 16.0, 27.5], [15.0, 28.0, 49.0, 84.0, 102.0]);
+    let env = fit_envelope(&points(&s3, &s1, MPA));
+    let nls = &env.hoek_brown_alternatives[0];
+    let (sci, mi) = (nls.sigma_ci_pa.unwrap() / MPA, nls.mi.unwrap());
+    let best = hb_sse(&s3, &s1, sci, mi);
+    // Below the linear regression's fit (which minimises another residual) and below every
+    // neighbour 0.1 % away in either parameter.
+    let linear = env.hoek_brown.as_ref().unwrap();
+    let at_linear = hb_sse(
+        &s3,
+        &s1,
+        linear.sigma_ci_pa.unwrap() / MPA,
+        linear.mi.unwrap(),
+    );
+    assert!(best < at_linear, "{best} vs {at_linear}");
+    for (ds, dm) in [(1.001, 1.0), (0.999, 1.0), (1.0, 1.001), (1.0, 0.999)] {
+        let near = hb_sse(&s3, &s1, sci * ds, mi * dm);
+        assert!(best <= near, "({ds}, {dm}): {best} vs {near}");
+    }
+}
+
+#[test]
+fn points_on_a_hoek_brown_curve_give_back_sigma_ci_and_mi() {
+    // sigma1 = sigma3 + sigma_ci sqrt(mi sigma3 / sigma_ci + 1), sigma_ci = 100 MPa, mi = 12,
+    // sigma3 within Hoek's range (up to 0.5 sigma_ci).
+    let s3 = [0.0, 5.0, 10.0, 20.0, 35.0, 45.0];
+    let s1: Vec<f64> = s3
+        .iter()
+        .map(|x| x + 100.0 * (12.0 * x / 100.0 + 1.0_f64).sqrt())
+        .collect();
+    let env = fit_envelope(&points(&s3, &s1, MPA));
+    let hb = env.hoek_brown.as_ref().unwrap();
+    close(hb.sigma_ci_pa.unwrap() / MPA, 100.0, 1e-9);
+    close(hb.mi.unwrap(), 12.0, 1e-9);
+    let nls = &env.hoek_brown_alternatives[0];
+    close(nls.sigma_ci_pa.unwrap() / MPA, 100.0, 1e-5);
+    close(nls.mi.unwrap(), 12.0, 1e-6);
+    assert!(
+        hb.warnings.is_empty() && nls.warnings.is_empty(),
+        "{hb:?} {nls:?}"
+    );
 }
 
 #[test]
