@@ -604,3 +604,54 @@ fn materials_from_takes_a_material_whole_from_another_scene() {
     let cal = config::load(&dir.join("calibration.toml")).unwrap();
     assert_eq!(cal.space.template.materials["hydrostone"].friction, 0.9);
 }
+
+/// The surrogate, reporting `seconds` of wall time for every run: a budget in time that does
+/// not depend on this machine's speed.
+struct Timed(f64);
+
+impl TriaxialModel for Timed {
+    fn name(&self) -> &'static str {
+        "surrogate"
+    }
+
+    fn run(
+        &self,
+        spec: &triax::scene::triaxial::spec::TriaxialSpec,
+        confining_pa: f64,
+        seed: u64,
+    ) -> triax::Result<triax::calibrate::model::ModelRun> {
+        let mut run = Surrogate.run(spec, confining_pa, seed)?;
+        run.wall_time_s = self.0;
+        Ok(run)
+    }
+}
+
+#[test]
+fn a_budget_in_runs_or_in_time_stops_the_loop_honestly() {
+    // Each evaluation is 4 runs (4 confining pressures, 1 packing).
+    let by_runs = CONFIG.replace("dem_runs = 30", "dem_runs = 9");
+    let by_time = CONFIG.replace("dem_runs = 30", "dem_runs = 30\nwall_time = \"1 min\"");
+    for (name, config, model, max_runs) in [
+        ("runs", by_runs, Timed(0.0), 8),
+        ("time", by_time, Timed(10.0), 8),
+    ] {
+        let dir = setup(&format!("budget-{name}"), &config);
+        let cal = config::load(&dir.join("calibration.toml")).unwrap();
+        let lab = lab_targets(&cal).unwrap();
+        let opts = Options {
+            out_dir: dir.join("out"),
+            resume: false,
+        };
+        let outcome = calibrate(&cal, &lab, &model, &opts, &pool(1), &Silent).unwrap();
+        assert_eq!(outcome.stop, Stop::BudgetExhausted, "{name}");
+        // Runs: two evaluations fit in 9 runs, a third would not. Time: after 6 runs (60 s)
+        // the next evaluation is refused, so the loop stops at 8 runs (80 s).
+        assert_eq!(outcome.dem_runs, max_runs, "{name}");
+        let table = std::fs::read_to_string(dir.join("out/table.md")).unwrap();
+        assert!(
+            table.contains("NOT converged: the budget ran out"),
+            "{name}: {table}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
