@@ -6,7 +6,7 @@ use super::envelope::envelope_fit;
 use super::palette::{FIT_COLOR, NEUTRAL_COLOR, test_color};
 use crate::analysis::result::{Analysis, Curve};
 use crate::error::{Error, Result};
-use crate::units::StressUnits;
+use crate::units::{StressUnits, sig4};
 
 /// Index of the target pressure nearest to `sigma3_pa`.
 fn nearest(pressures_pa: &[f64], sigma3_pa: f64) -> usize {
@@ -45,11 +45,7 @@ pub fn overlay_chart(
         let mut named = vec![false; pressures_pa.len()];
         for c in curves {
             let i = nearest(pressures_pa, c.confining_pressure_pa);
-            let name = format!(
-                "{kind}, σ3 = {:.3} {}",
-                unit.from_si(pressures_pa[i]),
-                unit.symbol
-            );
+            let name = format!("{kind}, σ3 = {}", unit.show(pressures_pa[i]));
             let s = Series::new(name, test_color(i), mark, points(c));
             series.push(if named[i] { s.unlisted() } else { s });
             named[i] = true;
@@ -60,7 +56,7 @@ pub fn overlay_chart(
         x_label: "Axial strain (%)".into(),
         y_label: format!("Deviator stress q ({})", unit.symbol),
         series,
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
@@ -95,10 +91,9 @@ pub fn envelopes_chart(lab: &Analysis, dem: &Analysis, units: StressUnits) -> Re
             let ends = [0.0, high].map(|s| (unit.from_si(s), unit.from_si(fit.predict(s))));
             series.push(Series::new(
                 format!(
-                    "{kind} envelope σ1 = {:.3} σ3 + {:.4} {}",
-                    fit.slope,
-                    unit.from_si(fit.intercept),
-                    unit.symbol
+                    "{kind} envelope σ1 = {} σ3 + {}",
+                    sig4(fit.slope),
+                    unit.show(fit.intercept)
                 ),
                 color,
                 line,
@@ -111,7 +106,7 @@ pub fn envelopes_chart(lab: &Analysis, dem: &Analysis, units: StressUnits) -> Re
         x_label: format!("Confining stress σ3 ({})", unit.symbol),
         y_label: format!("Peak axial stress σ1 ({})", unit.symbol),
         series,
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
@@ -135,14 +130,15 @@ pub fn error_chart(runs_and_scores: &[(usize, f64)], tolerance: f64) -> Result<C
             Series::new("evaluation", test_color(0), Mark::Markers, points.clone()),
             Series::new("path", test_color(0), Mark::Line, points).unlisted(),
             Series::new(
-                format!("tolerance {:.1} %", 100.0 * tolerance),
+                format!("tolerance {} %", sig4(100.0 * tolerance)),
                 FIT_COLOR,
                 Mark::Dashed,
                 vec![(0.0, 100.0 * tolerance), (last, 100.0 * tolerance)],
             ),
         ],
         y_range: Some((0.0, 100.0 * tolerance)),
-        legend: Some(LegendCorner::UpperRight),
+        integer_x: true,
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
@@ -174,6 +170,7 @@ pub fn calibration_figures(
 
 #[cfg(test)]
 mod tests {
+    use super::super::chart::testkit::texts;
     use super::*;
 
     fn curve(sigma3: f64, peak: f64, seed: u64) -> Curve {
@@ -216,5 +213,17 @@ mod tests {
         assert_eq!(chart.series[2].points, vec![(0.0, 2.0), (8.0, 2.0)]);
         assert!(error_chart(&[], 0.02).is_err());
         assert!(series_chart(&chart).unwrap().starts_with("<svg"));
+    }
+
+    #[test]
+    fn run_counts_are_labelled_as_whole_numbers() {
+        let svg = series_chart(&error_chart(&[(1, 0.3), (2, 0.01)], 0.02).unwrap()).unwrap();
+        let numbers: Vec<String> = texts(&svg)
+            .into_iter()
+            .map(|t| t.1)
+            .filter(|t| t.parse::<f64>().is_ok())
+            .collect();
+        assert!(numbers.iter().any(|t| t == "1") && numbers.iter().any(|t| t == "2"));
+        assert!(numbers.iter().all(|t| !t.contains('.')), "{numbers:?}");
     }
 }

@@ -3,8 +3,14 @@
 //! Later figures (lab and DEM curves overlaid, calibration error, Pareto fronts) describe
 //! themselves as a [`Chart`] instead of repeating plotters boilerplate.
 
+mod fine;
+mod layout;
+#[cfg(test)]
+pub(super) mod testkit;
+
 use crate::error::{Error, Result};
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::fmt::Display;
@@ -17,6 +23,16 @@ const PADDING: f64 = 0.05;
 
 /// Half the width of a bar, in x-axis units (bars sit on categories 0, 1, 2...).
 const BAR_HALF_WIDTH: f64 = 0.35;
+
+/// Most tick labels per axis (plotters picks 1, 2 or 5 times a power of ten as the step).
+const TICKS: usize = 11;
+
+/// Line width of line-like marks and radius of markers, pixels.
+const LINE_WIDTH: u32 = 2;
+const MARKER_RADIUS: u32 = 5;
+
+/// Font size of notes, pixels.
+const NOTE_FONT_SIZE: u32 = 14;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,9 +112,13 @@ pub struct Note {
     pub color: RGBColor,
 }
 
-/// Where the legend box goes inside the plotting area.
+/// Where the legend box goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LegendCorner {
+    /// The first corner of the plotting area, in the order upper right, upper left, lower
+    /// right, lower left, where the box covers no line, marker, bar, band edge or note; right
+    /// of the plotting area (which narrows to make room) when every corner would.
+    Free,
     /// Upper left corner.
     UpperLeft,
     /// Upper right corner.
@@ -132,11 +152,14 @@ pub struct Chart {
     pub equal_aspect: bool,
     /// Category names: when set, x = 0, 1, 2... are labelled with these names.
     pub x_categories: Vec<String>,
+    /// The x axis counts something (runs, tests): ticks are labelled at whole numbers only.
+    pub integer_x: bool,
     /// Legend position; `None` draws no legend.
     pub legend: Option<LegendCorner>,
 }
 
-/// Renders a drawing function onto an SVG of `size` pixels and returns the SVG text.
+/// Renders a drawing function onto an SVG of `size` pixels and returns the SVG text, its
+/// solid lines at sub-pixel precision (see `fine`).
 pub fn render_svg(
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
@@ -148,7 +171,7 @@ pub fn render_svg(
         draw(&root)?;
         root.present().map_err(|e| plot_error("svg", e))?;
     }
-    Ok(svg)
+    Ok(fine::expand(&svg))
 }
 
 /// Renders one chart as an SVG figure of [`FIGURE_SIZE`].
@@ -159,29 +182,14 @@ pub fn series_chart(chart: &Chart) -> Result<String> {
 /// Draws a chart onto a drawing area (a whole figure or one panel of it).
 pub fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<()> {
     check_finite(chart)?;
-    let (mut x, mut y) = data_ranges(chart)?;
-    if chart.equal_aspect {
-        (x, y) = equalise_scales(area.dim_in_pixel(), chart, x, y)?;
-    }
+    let (x, y) = data_ranges(chart)?;
+    let plan = layout::plan(area.dim_in_pixel(), chart, x, y)?;
+    let (x, y) = (plan.x, plan.y);
     let fail = |e| plot_error(&chart.title, e);
-    let mut ctx = builder(area, &chart.title)
+    let mut ctx = builder(area, &chart.title, plan.right_margin)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(fail)?;
-
-    let category_label = |v: &f64| category_name(&chart.x_categories, *v);
-    let mut mesh = ctx.configure_mesh();
-    mesh.x_desc(chart.x_label.as_str())
-        .y_desc(chart.y_label.as_str())
-        .axis_desc_style(("sans-serif", 18))
-        .label_style(("sans-serif", 14))
-        .light_line_style(RGBColor(238, 238, 238));
-    if !chart.x_categories.is_empty() {
-        mesh.x_labels(chart.x_categories.len())
-            .x_label_formatter(&category_label)
-            .disable_x_mesh();
-    }
-    mesh.draw().map_err(fail)?;
-
+    draw_mesh(&mut ctx, chart, x, y).map_err(fail)?;
     if let Some(band) = &chart.band {
         let outline: Vec<(f64, f64)> = band
             .points
@@ -195,11 +203,14 @@ pub fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &Cha
             .label(band.name.as_str())
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
     }
+    let frame = layout::Frame::of(&ctx, x, y);
     for series in &chart.series {
-        draw_series(&mut ctx, series).map_err(fail)?;
+        draw_series(&mut ctx, series, &frame).map_err(fail)?;
     }
     for note in &chart.notes {
-        let style = ("sans-serif", 14).into_font().color(&note.color);
+        let style = ("sans-serif", NOTE_FONT_SIZE)
+            .into_font()
+            .color(&note.color);
         ctx.draw_series(std::iter::once(Text::new(
             note.text.clone(),
             note.at,
@@ -207,13 +218,15 @@ pub fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &Cha
         )))
         .map_err(fail)?;
     }
-    let listed = chart.band.is_some() || chart.series.iter().any(|s| s.in_legend);
-    if let (Some(corner), true) = (chart.legend, listed) {
+    if let Some(position) = plan.legend {
+        let position = position.resolve(ctx.plotting_area().dim_in_pixel());
         ctx.configure_series_labels()
-            .position(legend_position(corner))
+            .position(position)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .label_font(("sans-serif", 15))
+            .label_font(("sans-serif", layout::LEGEND_FONT_SIZE))
+            .legend_area_size(layout::LEGEND_KEY_WIDTH)
+            .margin(layout::LEGEND_MARGIN)
             .draw()
             .map_err(fail)?;
     }
@@ -225,15 +238,18 @@ pub fn plot_error(figure: &str, error: impl Display) -> Error {
     Error::analysis(format!("figure `{figure}`"), error.to_string())
 }
 
-/// The chart builder with the house layout: title, margins, label areas.
+/// The chart builder with the house layout: title, margins, label areas, and `right_margin`
+/// extra pixels right of the plotting area (room for a legend outside it).
 fn builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
+    right_margin: u32,
 ) -> ChartBuilder<'a, 'b, DB> {
     let mut builder = ChartBuilder::on(area);
     builder
         .caption(title, ("sans-serif", 22))
         .margin(16)
+        .margin_right(16 + right_margin)
         .x_label_area_size(56)
         .y_label_area_size(84);
     builder
@@ -242,20 +258,110 @@ fn builder<'a, 'b, DB: DrawingBackend>(
 /// The coordinate system of every chart: f64 on both axes.
 type Coords = Cartesian2d<RangedCoordf64, RangedCoordf64>;
 
+/// Axis descriptions, grid and tick labels: at most [`TICKS`] per axis, each axis printed
+/// with the decimals its ticks need and never as "-0"; category names, or whole numbers
+/// only, on the x axis where the chart asks for them.
+fn draw_mesh<DB: DrawingBackend>(
+    ctx: &mut ChartContext<'_, DB, Coords>,
+    chart: &Chart,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (x_decimals, y_decimals) = (tick_decimals(x), tick_decimals(y));
+    let x_text = |v: &f64| {
+        if !chart.x_categories.is_empty() {
+            category_name(&chart.x_categories, *v)
+        } else if chart.integer_x {
+            whole_number(*v)
+        } else {
+            tick_label(*v, x_decimals)
+        }
+    };
+    let y_text = |v: &f64| tick_label(*v, y_decimals);
+    let mut mesh = ctx.configure_mesh();
+    mesh.x_desc(chart.x_label.as_str())
+        .y_desc(chart.y_label.as_str())
+        .axis_desc_style(("sans-serif", 18))
+        .label_style(("sans-serif", 14))
+        .light_line_style(RGBColor(238, 238, 238))
+        .x_labels(TICKS)
+        .y_labels(TICKS)
+        .x_label_formatter(&x_text)
+        .y_label_formatter(&y_text);
+    if !chart.x_categories.is_empty() {
+        mesh.x_labels(chart.x_categories.len()).disable_x_mesh();
+    }
+    mesh.draw()
+}
+
+/// The decimals that print every tick plotters puts on `range` exactly (0 for a step of 1, 2
+/// or 5 times a power of ten of at least 1; 1 for 0.1, 0.2, 0.5; ...).
+fn tick_decimals((low, high): (f64, f64)) -> usize {
+    let ticks = RangedCoordf64::from(low..high).key_points(TICKS);
+    (0..MAX_DECIMALS)
+        .find(|&d| {
+            let scale = 10f64.powi(d as i32);
+            ticks
+                .iter()
+                .all(|t| ((t * scale).round() - t * scale).abs() < 1e-6)
+        })
+        .unwrap_or(MAX_DECIMALS)
+}
+
+/// Most decimals a tick label gets.
+const MAX_DECIMALS: usize = 9;
+
+/// A tick value with `decimals` decimals; one that rounds to zero prints as zero, unsigned.
+fn tick_label(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        format!("{:.decimals$}", 0.0)
+    } else {
+        text
+    }
+}
+
+/// A whole-number tick as an integer; nothing between whole numbers.
+fn whole_number(value: f64) -> String {
+    if (value - value.round()).abs() < 1e-9 {
+        tick_label(value, 0)
+    } else {
+        String::new()
+    }
+}
+
 fn draw_series<'a, DB: DrawingBackend + 'a>(
     ctx: &mut ChartContext<'a, DB, Coords>,
     series: &Series,
+    frame: &layout::Frame,
 ) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let color = series.color;
-    let line = color.stroke_width(2);
+    let line = color.stroke_width(LINE_WIDTH);
     let points = series.points.iter().copied();
     let annotation = match series.mark {
-        Mark::Line => ctx.draw_series(LineSeries::new(points, line))?,
+        Mark::Line => {
+            let placeholder = (series.points.len() > 1).then(|| {
+                let pixels = series.points.iter().map(|&p| frame.pixel(p));
+                let text = fine::placeholder(pixels, LINE_WIDTH);
+                Text::new(
+                    text,
+                    series.points[0],
+                    ("sans-serif", 1).into_font().color(&color),
+                )
+            });
+            ctx.draw_series(placeholder)?
+        }
         Mark::Dashed => ctx.draw_series(DashedLineSeries::new(points, 8, 5, line))?,
         Mark::Dotted => ctx.draw_series(DottedLineSeries::new(points, 0, 5, move |c| {
             Circle::new(c, 1, color.filled())
         }))?,
-        Mark::Markers => ctx.draw_series(points.map(|p| Circle::new(p, 5, color.filled())))?,
+        Mark::Markers => {
+            ctx.draw_series(points.map(|p| Circle::new(p, MARKER_RADIUS, color.filled())))?
+        }
         Mark::Bars => ctx.draw_series(points.map(|(x, y)| {
             Rectangle::new(
                 [(x - BAR_HALF_WIDTH, 0.0), (x + BAR_HALF_WIDTH, y)],
@@ -284,7 +390,7 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
                 + Circle::new((18, 0), 1, color.filled())
         }),
         Mark::Markers => {
-            annotation.legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()))
+            annotation.legend(move |(x, y)| Circle::new((x + 10, y), MARKER_RADIUS, color.filled()))
         }
         Mark::Bars => annotation
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled())),
@@ -396,32 +502,6 @@ fn padded((lo, hi): (f64, f64), wanted: Option<(f64, f64)>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Raises the upper end of one range so that a unit spans the same pixels on both axes.
-/// The plotting-area size is measured by laying the chart out once on a scratch SVG.
-fn equalise_scales(
-    size: (u32, u32),
-    chart: &Chart,
-    x: (f64, f64),
-    y: (f64, f64),
-) -> Result<((f64, f64), (f64, f64))> {
-    let mut scratch = String::new();
-    let (width, height) = {
-        let root = SVGBackend::with_string(&mut scratch, size).into_drawing_area();
-        let ctx = builder(&root, &chart.title)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(|e| plot_error(&chart.title, e))?;
-        ctx.plotting_area().dim_in_pixel()
-    };
-    let (width, height) = (f64::from(width.max(1)), f64::from(height.max(1)));
-    let x_per_pixel = (x.1 - x.0) / width;
-    let y_per_pixel = (y.1 - y.0) / height;
-    Ok(if x_per_pixel > y_per_pixel {
-        (x, (y.0, y.0 + x_per_pixel * height))
-    } else {
-        ((x.0, x.0 + y_per_pixel * width), y)
-    })
-}
-
 /// The category name at an integer x, or nothing between categories.
 fn category_name(categories: &[String], x: f64) -> String {
     let k = x.round();
@@ -429,15 +509,6 @@ fn category_name(categories: &[String], x: f64) -> String {
         categories[k as usize].clone()
     } else {
         String::new()
-    }
-}
-
-fn legend_position(corner: LegendCorner) -> SeriesLabelPosition {
-    match corner {
-        LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
-        LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
-        LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
-        LegendCorner::LowerRight => SeriesLabelPosition::LowerRight,
     }
 }
 
@@ -476,17 +547,29 @@ mod tests {
     fn equal_aspect_gives_the_same_units_per_pixel_on_both_axes() {
         let chart = circle_chart();
         let (x, y) = data_ranges(&chart).unwrap();
-        let (x2, y2) = equalise_scales(FIGURE_SIZE, &chart, x, y).unwrap();
+        let (x2, y2) = layout::equalise_scales(FIGURE_SIZE, &chart, 0, x, y).unwrap();
         // x spans more data per pixel here, so only the top of y is raised.
         assert_eq!((x2, y2.0), (x, y.0));
-        let mut scratch = String::new();
-        let root = SVGBackend::with_string(&mut scratch, FIGURE_SIZE).into_drawing_area();
-        let ctx = builder(&root, &chart.title)
-            .build_cartesian_2d(x2.0..x2.1, y2.0..y2.1)
-            .unwrap();
-        let (w, h) = ctx.plotting_area().dim_in_pixel();
-        let ratio = ((x2.1 - x2.0) / f64::from(w)) / ((y2.1 - y2.0) / f64::from(h));
+        let (w, h) = layout::measure(FIGURE_SIZE, &chart.title, 0, x2, y2)
+            .unwrap()
+            .spans();
+        let ratio = ((x2.1 - x2.0) / w) / ((y2.1 - y2.0) / h);
         assert!((ratio - 1.0).abs() < 1e-12, "{ratio}");
+    }
+
+    #[test]
+    fn ticks_get_the_decimals_their_step_needs_and_never_a_minus_zero() {
+        // Steps of 1000, 0.1 and 0.02 (plotters' choice for at most 11 ticks).
+        assert_eq!(tick_decimals((-300.0, 8300.0)), 0);
+        assert_eq!(tick_decimals((-1.05, 0.05)), 1);
+        assert_eq!(tick_decimals((0.0, 0.2)), 2);
+        assert_eq!(tick_label(-1e-17, 1), "0.0");
+        assert_eq!(tick_label(-0.04, 1), "0.0");
+        assert_eq!(tick_label(-0.06, 1), "-0.1");
+        assert_eq!(tick_label(2000.0, 0), "2000");
+        assert_eq!(whole_number(4.0), "4");
+        assert_eq!(whole_number(-1e-12), "0");
+        assert_eq!(whole_number(4.5), "");
     }
 
     #[test]

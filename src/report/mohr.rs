@@ -91,7 +91,7 @@ pub fn mohr_chart(analysis: &Analysis, units: StressUnits) -> Result<Chart> {
         x_range: Some((0.0, 0.0)),
         y_range: Some((0.0, 0.0)),
         equal_aspect: true,
-        legend: Some(LegendCorner::UpperLeft),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
@@ -105,4 +105,33 @@ pub fn envelope_label(mc: &MohrCoulomb, units: StressUnits) -> String {
         unit.symbol,
         mc.friction_angle_deg
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::chart::testkit::{hydrostone, polylines};
+    use super::*;
+
+    #[test]
+    fn circles_are_drawn_round_at_sub_pixel_precision() {
+        let (_, analysis) = hydrostone("h", &[300.0, 1000.0]);
+        let svg = mohr_svg(&analysis, StressUnits::Psi).unwrap();
+        let plotters::style::RGBColor(r, g, b) = test_color(1);
+        let colour = format!("#{r:02X}{g:02X}{b:02X}");
+        let (_, points) = polylines(&svg)
+            .into_iter()
+            .find(|(c, _)| *c == colour)
+            .unwrap();
+        assert_eq!(points.len(), CIRCLE_SAMPLES);
+        // Equal axes: in pixels too, a circle through its two ends on the sigma axis. Points
+        // are written to 0.01 px; whole pixels would be up to 0.7 px off.
+        let (first, last) = (points[0], points[CIRCLE_SAMPLES - 1]);
+        let centre = ((first.0 + last.0) / 2.0, first.1);
+        let radius = (first.0 - last.0).abs() / 2.0;
+        assert!(radius > 100.0, "{radius} px");
+        for p in &points {
+            let off = (p.0 - centre.0).hypot(p.1 - centre.1) - radius;
+            assert!(off.abs() < 0.02, "{p:?} is {off} px off the circle");
+        }
+    }
 }

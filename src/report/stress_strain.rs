@@ -78,7 +78,7 @@ pub fn stress_strain_chart(curves: &[Curve], units: StressUnits) -> Result<Chart
         y_label: format!("Deviator stress q ({})", unit.symbol),
         series,
         y_range: Some((0.0, 0.0)),
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
@@ -99,4 +99,54 @@ fn line_style_keys(any_radial: bool, any_volumetric: bool) -> Vec<Series> {
         .filter(|k| k.0)
         .map(|(_, name, mark)| Series::new(name, FIT_COLOR, mark, vec![]))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::chart::testkit::{legend_box, points_before_legend};
+    use super::*;
+
+    /// A curve rising to `peak_pa` at 1 % axial strain, softening to a tenth of it by 2 % and
+    /// held to 3 %, radial strain -0.3 times axial: its tail runs along the bottom right.
+    fn softening(source: &str, peak_pa: f64) -> Curve {
+        let axial: Vec<f64> = (0..=150).map(|i| 2e-4 * f64::from(i)).collect();
+        let q = axial
+            .iter()
+            .map(|&e| match e {
+                e if e <= 0.01 => peak_pa * (1.0 - (1.0 - e / 0.01).powi(2)),
+                e if e <= 0.02 => peak_pa * (1.0 - 90.0 * (e - 0.01)),
+                _ => 0.1 * peak_pa,
+            })
+            .collect();
+        let radial = axial.iter().map(|e| -0.3 * e).collect();
+        Curve {
+            source: source.to_string(),
+            axial_strain: axial,
+            deviator_stress_pa: q,
+            radial_strain: Some(radial),
+            ..Curve::default()
+        }
+    }
+
+    #[test]
+    fn the_legend_box_covers_no_data_point() {
+        let curves: Vec<Curve> = [40e6, 45e6, 50e6]
+            .iter()
+            .enumerate()
+            .map(|(k, &peak)| softening(&format!("test {k}"), peak))
+            .collect();
+        let svg = stress_strain_svg(&curves, StressUnits::Mpa).unwrap();
+        let (x0, y0, x1, y1) = legend_box(&svg).unwrap();
+        let points = points_before_legend(&svg);
+        assert!(points.len() > 3 * 150, "{} points", points.len());
+        let hidden: Vec<&(f64, f64)> = points
+            .iter()
+            .filter(|&&(x, y)| (x0..=x1).contains(&x) && (y0..=y1).contains(&y))
+            .collect();
+        assert!(
+            hidden.is_empty(),
+            "{} points under the legend",
+            hidden.len()
+        );
+    }
 }

@@ -105,7 +105,7 @@ pub fn peak_chart(
         } else {
             axis.labels.clone()
         },
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     }
 }
@@ -149,7 +149,7 @@ pub fn curves_svg(plan: &Plan, results: &[RunResult], units: StressUnits) -> Res
         y_label: format!("Deviator stress q ({})", unit.symbol),
         series,
         y_range: Some((0.0, 0.0)),
-        legend: Some(LegendCorner::LowerRight),
+        legend: Some(LegendCorner::Free),
         ..Chart::default()
     })
 }
