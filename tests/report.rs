@@ -286,7 +286,11 @@ fn brittleness_figure_names_each_test_and_shows_missing_values_as_missing() {
     let svg = brittleness_svg(&analysis()).unwrap();
     assert_figure(
         &svg,
-        &["stress_drop_bishop", "rickman", "Index value (-)"],
+        &[
+            "Bishop stress drop (qp − qr)/qp",
+            "Stress drop (-)",
+            "Rickman index (%)",
+        ],
         1,
     );
     for k in 1..=3 {
