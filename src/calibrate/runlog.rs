@@ -70,7 +70,14 @@ pub struct RunLog {
     path: PathBuf,
     file: File,
     entries: HashMap<String, RunEntry>,
+    /// Fault injection for crash-recovery tests: abort the process (no unwinding, no flush,
+    /// like a kill) right after this many runs were appended (`TRIAX_ABORT_AFTER_RUNS`).
+    abort_after: Option<usize>,
+    appended: usize,
 }
+
+/// The environment variable that makes a calibration abort after its Nth appended run.
+pub const ABORT_AFTER_RUNS: &str = "TRIAX_ABORT_AFTER_RUNS";
 
 impl RunLog {
     /// Opens `dir/runs.jsonl`: replays it with `resume`; without, starts it empty (an
@@ -142,6 +149,10 @@ impl RunLog {
                 path,
                 file,
                 entries,
+                abort_after: std::env::var(ABORT_AFTER_RUNS)
+                    .ok()
+                    .and_then(|v| v.parse().ok()),
+                appended: 0,
             },
             warnings,
         ))
@@ -172,6 +183,10 @@ impl RunLog {
         self.file.flush().map_err(io)?;
         self.file.sync_data().map_err(io)?;
         self.entries.insert(entry.key.text(), entry);
+        self.appended += 1;
+        if self.abort_after == Some(self.appended) {
+            std::process::abort();
+        }
         Ok(())
     }
 }

@@ -10,7 +10,7 @@ mod profile;
 use std::path::{Path, PathBuf};
 use triax::calibrate::config::{self, Calibration};
 use triax::calibrate::outputs::Summary;
-use triax::calibrate::runlog::RUN_LOG_FILE;
+use triax::calibrate::runlog::{ABORT_AFTER_RUNS, RUN_LOG_FILE};
 use triax::calibrate::surrogate::Surrogate;
 use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{Method, Options, Outcome, Stop, TriaxialModel, calibrate};
@@ -523,9 +523,9 @@ fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
 }
 
 #[test]
-fn a_real_dem_calibration_killed_with_sigkill_resumes_to_the_same_answer() {
+fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same_answer() {
     // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength:
-    // a DEM calibration of a few seconds, killed (SIGKILL) after its first logged runs.
+    // a DEM calibration of a few seconds, aborted after its second logged run.
     let dir = std::env::temp_dir().join(format!("triax-calibrate-kill-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     write_preset("hydrostone", &dir.join("lab")).unwrap();
@@ -563,24 +563,34 @@ dem_runs = 10
     assert!(command("whole", false).status().unwrap().success());
     let whole = summary(&dir, "whole");
 
-    let log = dir.join("killed").join(RUN_LOG_FILE);
-    let mut child = command("killed", false).spawn().unwrap();
-    let logged = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
-    while logged(&log) < 2 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "finished before it could be killed"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    child.wait().unwrap();
-    let at_kill = logged(&log);
+    // At 0.4 % strain the small specimen has not failed: its peaks are lower bounds, far
+    // below the lab's, and raising the strength cannot lift them. The real DEM loop says so
+    // (stalled, not converged, each test named as ended before failure) within its budget.
+    assert_eq!(whole.status, Stop::Stalled, "{whole:?}");
     assert!(
-        at_kill < whole.dem_runs,
-        "killed after {at_kill} of {} runs",
+        whole.dem_runs > 2 && whole.dem_runs <= 10,
+        "{} runs",
         whole.dem_runs
     );
+    assert_eq!(
+        whole
+            .warnings
+            .iter()
+            .filter(|w| w.contains("ended before failure"))
+            .count(),
+        2,
+        "{:?}",
+        whole.warnings
+    );
+    // Aborted (no unwinding, no flush: as a kill) right after its second logged run.
+    let log = dir.join("killed").join(RUN_LOG_FILE);
+    let killed = command("killed", false)
+        .env(ABORT_AFTER_RUNS, "2")
+        .status()
+        .unwrap();
+    assert!(!killed.success(), "the abort hook did not fire");
+    let logged = std::fs::read_to_string(&log).map_or(0, |t| t.lines().count());
+    assert_eq!(logged, 2);
     assert!(command("killed", true).status().unwrap().success());
     let resumed = summary(&dir, "killed");
     assert_eq!(resumed.parameters, whole.parameters);
