@@ -527,3 +527,40 @@ fn a_hertz_specimen_is_sheared_at_its_confinement() {
     let err = super::read_scene(std::path::Path::new("linear.toml"), &linear).unwrap_err();
     assert!(err.to_string().contains("materials.hydrostone.kn"), "{err}");
 }
+
+#[test]
+fn membrane_and_servo_agree_on_the_same_packing_before_failure() {
+    // The same packing (seed) confined at P by the servo-controlled rigid wall and by the
+    // membrane: both deliver P on average, and before the bonds break the specimen's
+    // stiffness depends on its contacts and the lateral stress, not on how that stress is
+    // applied.
+    let modulus = |out: &super::TriaxialOutcome| {
+        out.properties
+            .youngs_modulus
+            .iter()
+            .find(|m| m.method == crate::analysis::result::ModulusMethod::LinearAuto)
+            .map(|m| m.value_pa)
+            .unwrap()
+    };
+    let run = |lateral: &str| {
+        let text =
+            coarse(lateral).replace("axial_strain_limit = 0.006", "axial_strain_limit = 0.002");
+        let spec = parse(&text).resolve().unwrap();
+        run_triaxial(&spec, &Default::default()).unwrap()
+    };
+    let (servo, membrane) = (run("servo"), run("membrane"));
+    let p = 300.0 * crate::units::PSI;
+    for out in [&servo, &membrane] {
+        let applied = out.summary.confining.mean_applied_pa;
+        assert!((applied / p - 1.0).abs() < 1e-2, "{applied} vs {p}");
+    }
+    let (es, em) = (modulus(&servo), modulus(&membrane));
+    // Measured 0.7 % apart: what differs is only how the outer ring of balls is loaded
+    // (one rigid frictionless wall against a ring of membrane balls), a few per cent of the
+    // contacts at this resolution; 3 % allows for that and still fails a boundary that
+    // loads the specimen at another stress or stiffens it.
+    assert!(
+        (em / es - 1.0).abs() < 0.03,
+        "E servo {es:e}, membrane {em:e}"
+    );
+}
