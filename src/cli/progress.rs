@@ -3,8 +3,9 @@
 //! A plain [`Bar`] shows each task as `done/total unit` (a calibration's DEM runs, a study's
 //! runs). A [`Bar::labelled`] one shows the tasks of one job under its name, each task a
 //! phase of it (a scene's genesis, consolidation, shearing): the phase, the percentage, the
-//! ETA and the library's note; a task of unknown length is a spinner with its elapsed time.
-//! Finished phases stay on screen with their closing note.
+//! ETA and the library's note (cut to the terminal's width); a task of unknown length is a
+//! spinner with its elapsed time. Finished phases stay on screen with their closing note
+//! (a counted one's on a line of its own, whole).
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::sync::Mutex;
@@ -50,7 +51,8 @@ impl Bar {
             None => String::new(),
         };
         let body = match (total > 0, self.label.is_some(), done) {
-            (false, _, false) => "{spinner} {elapsed}  {msg}".to_string(),
+            (false, true, false) => "{spinner} {elapsed}  {wide_msg}".to_string(),
+            (false, false, false) => "{spinner} {elapsed}  {msg}".to_string(),
             (false, _, true) => "done in {elapsed}  {msg}".to_string(),
             (true, false, false) => {
                 format!("{{bar:30}} {{pos}}/{{len}} {unit}  {{msg}}  ETA {{eta}}")
@@ -58,8 +60,8 @@ impl Bar {
             (true, false, true) => {
                 format!("{{bar:30}} {{pos}}/{{len}} {unit}  {{msg}}  in {{elapsed}}")
             }
-            (true, true, false) => "{bar:30} {percent:>3} %  ETA {eta}  {msg}".to_string(),
-            (true, true, true) => "{bar:30} {percent:>3} %  in {elapsed}  {msg}".to_string(),
+            (true, true, false) => "{bar:20} {percent:>3} %  ETA {eta}  {wide_msg}".to_string(),
+            (true, true, true) => "{bar:20} {percent:>3} %  in {elapsed}\n  {msg}".to_string(),
         };
         ProgressStyle::with_template(&(head + &body)).ok()
     }

@@ -444,7 +444,7 @@ fn ints(out: &mut String, name: &str, values: impl IntoIterator<Item = i64>) {
 pub fn consolidation_status(steps: u64, lateral: (f64, f64), axial: (f64, f64)) -> String {
     let pa = |v: f64| show(v, Dimension::Pressure);
     format!(
-        "{steps} steps: lateral {} (target {}), axial {} (target {})",
+        "{steps} steps: lateral {} of {}, axial {} of {}",
         pa(lateral.0),
         pa(lateral.1),
         pa(axial.0),
@@ -483,7 +483,7 @@ pub fn shear_note(spec: &TriaxialSpec, stopped_at: Option<f64>, peak: (f64, f64)
             strain(spec.axial_strain_limit)
         ),
         Some(at) => format!(
-            "stopped after the peak at {} axial strain (the deviator fell {} below its peak: loading.post_peak_drop); {peak}",
+            "stopped after the peak at {} axial strain: the deviator fell {} below it (loading.post_peak_drop); {peak}",
             strain(at),
             strain(spec.post_peak_drop.unwrap_or(0.0))
         ),
