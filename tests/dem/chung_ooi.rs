@@ -1,7 +1,8 @@
 //! Chung & Ooi (2011) benchmarks (reference 4.1-4.3): Hertz normal impacts (tests 1-2)
 //! against the closed forms of Hertz theory, restitution with the linear spring-dashpot
 //! (test 3), and oblique impacts in the gross-sliding regime (tests 4-8) against rigid-body
-//! impulse theory.
+//! impulse theory; Hertz-Mindlin oblique impacts from sticking to sliding (test 9) against the
+//! contact equations integrated apart from the engine.
 
 use triax::dem::{
     HertzMindlin, Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World,
@@ -485,4 +486,79 @@ fn test8_different_spheres_with_spin_in_gross_sliding() {
     for spin in [10.0, 22.0] {
         sphere_pair_impact(0.1, 0.5, 2700.0, 1000.0 * 1000.0, spin, 0.4);
     }
+}
+
+/// The slip velocity of the contact point after a solid sphere (mass `m`, radius `r`)
+/// strikes a rigid wall at normal speed `v_n` with tangential slip `v_s0`, under
+/// Hertz-Mindlin contact (normal 4/3 E* sqrt(R) U^1.5, incremental tangent stiffness
+/// 8 G* sqrt(R U), Coulomb cap mu F_n): the contact equations integrated here, apart from
+/// the engine, with 200 000 steps per contact time. The tangential effective mass of a solid
+/// sphere is 2m/7 (the slip changes by F_t (1/m + r^2/I)).
+fn mindlin_reference(pair: (f64, f64, f64), r: f64, m: f64, v_n: f64, v_s0: f64) -> f64 {
+    let (e_star, g_star, mu) = pair;
+    let dt = hertz_closed_form(e_star, r, m, v_n).2 / 2e5;
+    let m_t = 2.0 * m / 7.0;
+    let (mut u, mut w, mut v_s, mut f_t) = (0.0_f64, v_n, v_s0, 0.0_f64);
+    loop {
+        let f_n = 4.0 / 3.0 * e_star * r.sqrt() * u.max(0.0).powf(1.5);
+        w -= f_n / m * dt;
+        u += w * dt;
+        if u <= 0.0 && w < 0.0 {
+            return v_s;
+        }
+        f_t -= 8.0 * g_star * (r * u.max(0.0)).sqrt() * v_s * dt;
+        let f_n = 4.0 / 3.0 * e_star * r.sqrt() * u.max(0.0).powf(1.5);
+        f_t = f_t.clamp(-mu * f_n, mu * f_n);
+        v_s += f_t / m_t * dt;
+    }
+}
+
+#[test]
+fn test9_hertz_mindlin_oblique_impacts_from_sticking_to_gross_sliding() {
+    // Al alloy sphere (E 70 GPa, nu 0.3), R = 0.1 m, v_n = 0.2 m/s on a rigid wall, mu 0.3;
+    // incidence from tan(theta) = 0.05 (the contact sticks, the slip reverses) to 3 (gross
+    // sliding). The engine's Hertz-Mindlin shear law must give the contact equations'
+    // rebound slip, to 1 % of the incident slip.
+    let (e, nu, rho, r, v_n, mu): (f64, f64, f64, f64, f64, f64) =
+        (70e9, 0.3, 2699.0, 0.1, 0.2, 0.3);
+    let g = e / (2.0 * (1.0 + nu));
+    let (e_star, g_star) = (e / (1.0 - nu * nu), g / (2.0 - nu));
+    let m = rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let t_c = hertz_closed_form(e_star, r, m, v_n).2;
+    let mut reversed = 0;
+    for ratio in [0.05, 0.2, 0.5, 1.0, 3.0] {
+        let v_t = ratio * v_n;
+        let mut w: World<HertzMindlin> = World::new(
+            vec![Material::hertz("al", rho, g, nu, mu)],
+            undamped(t_c / 2000.0),
+        )
+        .unwrap();
+        w.add_wall(Wall::new(
+            "floor",
+            WallShape::Plane {
+                point: Vec3::zeros(),
+                normal: Vec3::z(),
+            },
+            Surface {
+                kn: 0.0,
+                ks: 0.0,
+                friction: mu,
+                shear_modulus: None,
+                poisson: None,
+                normal_damping: 0.0,
+            },
+        ));
+        let b = w.add_particle(Vec3::new(0.0, 0.0, r + 1e-8), r, 0).unwrap();
+        w.particles.vel[b] = Vec3::new(v_t, 0.0, -v_n);
+        record_impact(&mut w, 20_000);
+        let slip = w.particles.vel[b].x - r * w.particles.spin[b].y;
+        let want = mindlin_reference((e_star, g_star, mu), r, m, v_n, v_t);
+        let err = (slip - want).abs() / v_t;
+        println!("test 9 tan(theta) {ratio}: slip after {slip:.5e} vs {want:.5e} ({err:.2e})");
+        assert!(err < 0.01, "tan(theta) {ratio}: {slip:e} vs {want:e}");
+        reversed += usize::from(want < 0.0);
+    }
+    // Both regimes are covered: a slip thrown back by the tangential spring while the
+    // contact sticks (reversed, Maw et al. 1976) and gross sliding (sign kept).
+    assert!((1..5).contains(&reversed), "{reversed} of 5 reversed");
 }
