@@ -9,9 +9,13 @@
 //! 5. a residual plateau.
 //!
 //! The peak obeys Mohr-Coulomb exactly before noise: `sigma1 = n sigma3 + UCS`,
-//! `n = (f + sqrt(1 + f^2))^2`. Radial strain is `-nu q / E` (extension negative) minus a
-//! dilatant part beyond yield. A hydrostatic stage (stage 1) ramps the cell pressure before
-//! shear (stage 2). Noise is Gaussian on the load, seeded (`Xoshiro256PlusPlus`).
+//! `n = (f + sqrt(1 + f^2))^2`. Radial strain is `-nu q / E` (extension negative) minus
+//! `dilatancy` times the inelastic axial strain (the strain beyond the linear portion's
+//! line, zero up to yield); a dilatancy above 0.5 makes the specimen dilate as it yields, so
+//! the volumetric strain (compaction positive) peaks before the stress does and falls through
+//! the peak and the softening, as a brittle rock's. A hydrostatic stage (stage 1) ramps the
+//! cell pressure before shear (stage 2). Noise is Gaussian on the load, seeded
+//! (`Xoshiro256PlusPlus`).
 
 use crate::error::{Error, Result};
 use crate::record::{Channel, ChannelSource, Record, Specimen};
@@ -56,7 +60,8 @@ pub struct SynthSpec {
     pub softening_strain: f64,
     /// Length of the residual plateau in axial strain, fraction.
     pub residual_strain: f64,
-    /// Extra radial extension per unit axial strain beyond yield (dilatancy), dimensionless.
+    /// Radial extension per unit inelastic axial strain (dilatancy), dimensionless: above 0.5
+    /// the inelastic strain increases the volume, below it compacts it.
     pub dilatancy: f64,
     /// Axial strain rate during shear, 1/s.
     pub strain_rate_per_s: f64,
@@ -82,7 +87,7 @@ impl Default for SynthSpec {
             residual_fraction: 0.45,
             softening_strain: 4e-3,
             residual_strain: 4e-3,
-            dilatancy: 0.5,
+            dilatancy: 1.0,
             strain_rate_per_s: 1e-5,
         }
     }
@@ -219,6 +224,19 @@ impl SynthSpec {
         let b = self.breakpoints();
         (b[0], b[1])
     }
+
+    /// Inelastic axial strain at shear strain `x`: how far `x` lies beyond the linear
+    /// portion's line `q = q_c + E (x - e_c)` at the stress it carries. Zero up to yield; it
+    /// grows through yielding and faster still as the stress softens (the elastic strain
+    /// recovers while the specimen keeps shortening).
+    pub fn inelastic_strain(&self, x: f64) -> f64 {
+        let [ec, ey, ..] = self.breakpoints();
+        if x <= ey {
+            return 0.0;
+        }
+        let e = self.youngs_modulus_pa;
+        x - ec - (self.deviator_at(x) - e * ec / 2.0) / e
+    }
 }
 
 /// One generated sample, SI.
@@ -259,7 +277,6 @@ fn samples(spec: &SynthSpec) -> Vec<Sample> {
     } else {
         0.0
     };
-    let (_, yield_start) = spec.linear_portion();
     for x in spec.shear_strains() {
         let q = spec.deviator_at(x);
         out.push(Sample {
@@ -267,7 +284,7 @@ fn samples(spec: &SynthSpec) -> Vec<Sample> {
             force: q * spec.area_m2() + noise.sample(&mut rng),
             displacement: (e0 + x) * spec.height_m,
             confining: spec.confining_pa,
-            radial_strain: e0 - nu * q / e - spec.dilatancy * (x - yield_start).max(0.0),
+            radial_strain: e0 - nu * q / e - spec.dilatancy * spec.inelastic_strain(x),
             stage: 2.0,
         });
     }
@@ -391,7 +408,10 @@ pub fn preset(name: &str) -> Result<Vec<(String, SynthSpec)>> {
         "hydrostone" => SynthSpec::default(),
         "sand" => sand(),
         "layered_1in" => layered(1000.0, 0.30, 400_000.0, 0.5, 0.85, 8e-3, 11),
-        "layered_half_in" => layered(2200.0, 0.45, 700_000.0, 0.75, 0.35, 1.5e-3, 21),
+        "layered_half_in" => SynthSpec {
+            dilatancy: 1.0,
+            ..layered(2200.0, 0.45, 700_000.0, 0.75, 0.35, 1.5e-3, 21)
+        },
         _ => {
             return Err(Error::parameter(
                 "--preset",
@@ -440,7 +460,7 @@ fn sand() -> SynthSpec {
 }
 
 /// A layered specimen at 300 psi with the given peak deviator (psi); UCS is set so that
-/// Mohr-Coulomb with friction `f` gives that peak.
+/// Mohr-Coulomb with friction `f` gives that peak. Dilatancy 0.4: it compacts as it yields.
 fn layered(
     peak_q_psi: f64,
     f: f64,
@@ -471,7 +491,7 @@ pub fn preset_readme(name: &str) -> Result<String> {
     let files = preset(name)?;
     let what = match name {
         "hydrostone" => {
-            "hydrostone at 300, 500, 700 and 1000 psi confining: UCS 5846 psi, friction coefficient 0.56, Young's modulus 900,000 psi, Poisson's ratio 0.28 (source study section 3.2 and Table 4.4). `triax analyze` should recover UCS within 1 %, f within 0.01 and E within 3 %."
+            "hydrostone at 300, 500, 700 and 1000 psi confining: UCS 5846 psi, friction coefficient 0.56, Young's modulus 900,000 psi, Poisson's ratio 0.28 (source study section 3.2 and Table 4.4). `triax analyze` should recover UCS within 1 %, f within 0.01 and E within 3 %. As in a brittle rock, the volumetric strain compacts, reverses before the peak and turns to dilation through the softening (dilatancy 1)."
         }
         "sand" => {
             "sand at 300, 500, 700 and 1000 psi confining: ductile, strain hardening to a plateau. The parameters (UCS 150 psi, f 0.5, E 60,000 psi, nu 0.3) are ILLUSTRATIVE; the source study gives no sand values."
@@ -480,7 +500,7 @@ pub fn preset_readme(name: &str) -> Result<String> {
             "the two-layer sample (one 1-inch hydrostone layer, one 1-inch sand layer) at 300 psi: peak deviator stress about 1000 psi, ductile-looking post-peak (source study section 5.3, Figures 5.1-5.2)."
         }
         _ => {
-            "the four-layer sample (half-inch layers) at 300 psi: peak deviator stress about 2200 psi, brittle post-peak drop (source study section 5.3, Figures 5.1-5.2)."
+            "the four-layer sample (half-inch layers) at 300 psi: peak deviator stress about 2200 psi, brittle post-peak drop (source study section 5.3, Figures 5.1-5.2); the volumetric strain reverses before the peak and turns to dilation after it (dilatancy 1)."
         }
     };
     let mut text = format!(
@@ -519,4 +539,77 @@ pub fn write_preset(name: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     crate::atomic::write_atomically(&readme, preset_readme(name)?)?;
     written.push(readme);
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deviator stress and volumetric strain `ea + 2 er` (compaction positive) of the shear
+    /// stage, noiseless.
+    fn shear_stage(spec: &SynthSpec) -> (Vec<f64>, Vec<f64>) {
+        let record = synth_record(&SynthSpec {
+            noise_fraction: 0.0,
+            ..spec.clone()
+        });
+        let channel = |c| record.channel(c).unwrap();
+        let (q, ea, er) = (
+            channel(Channel::DeviatorStress),
+            channel(Channel::AxialStrain),
+            channel(Channel::RadialStrain),
+        );
+        let stage = channel(Channel::Stage);
+        let rows = (0..q.len()).filter(|&i| stage[i] == 2.0);
+        rows.map(|i| (q[i], ea[i] + 2.0 * er[i])).unzip()
+    }
+
+    fn largest(values: &[f64]) -> usize {
+        (0..values.len())
+            .max_by(|&a, &b| values[a].total_cmp(&values[b]))
+            .unwrap()
+    }
+
+    #[test]
+    fn brittle_presets_compact_then_dilate_through_the_peak_and_the_softening() {
+        for name in ["hydrostone", "layered_half_in"] {
+            for (file, spec) in preset(name).unwrap() {
+                let (q, ev) = shear_stage(&spec);
+                let (peak, most) = (largest(&q), largest(&ev));
+                // Compaction up to a reversal between yield (the onset of dilatancy) and the
+                // peak stress.
+                let reversal = q[most] / q[peak];
+                assert!(
+                    most < peak && reversal > spec.yield_fraction && reversal < 0.95,
+                    "{file}: reversal at {reversal} of the peak"
+                );
+                // From there the volume only grows, through the peak and the softening...
+                let rises = ev[most..].windows(2).filter(|w| w[1] > w[0]).count();
+                assert_eq!(rises, 0, "{file}: compacts again after the reversal");
+                // ...and the specimen ends dilated beyond its initial volume by more than it
+                // had compacted.
+                let end = *ev.last().unwrap();
+                assert!(
+                    end < -ev[most],
+                    "{file}: {end} at the end, {} at most",
+                    ev[most]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_inelastic_strain_is_zero_to_yield_and_grows_after() {
+        let spec = SynthSpec::default();
+        let (_, yield_end) = spec.linear_portion();
+        let [.., peak, softened, end] = spec.breakpoints();
+        assert_eq!(spec.inelastic_strain(0.5 * yield_end), 0.0);
+        assert_eq!(spec.inelastic_strain(yield_end), 0.0);
+        // At the peak the yielding parabola has left half its strain behind the line:
+        // u - (q_p - q_y)/E with u = 2 (q_p - q_y)/E.
+        let half = (spec.peak_deviator_pa() * (1.0 - spec.yield_fraction)) / spec.youngs_modulus_pa;
+        assert!((spec.inelastic_strain(peak) - half).abs() < 1e-12 * half);
+        // On the residual plateau it grows one for one with the axial strain.
+        let plateau = spec.inelastic_strain(end) - spec.inelastic_strain(softened);
+        assert!((plateau - (end - softened)).abs() < 1e-12);
+    }
 }
