@@ -309,3 +309,67 @@ fn contact_bond_carries_tension_until_its_normal_strength() {
     w.step().unwrap();
     assert_eq!(w.particles.force[1].x, 0.0);
 }
+
+#[test]
+fn a_contact_bond_holds_shear_without_slip_until_its_shear_strength() {
+    // Touching balls (no overlap, no normal force): unbonded, friction would cap the shear
+    // force at mu F_n = 0. Bonded, the shear spring loads without slip, K^s = ks/2 per unit
+    // tangential displacement, until the force reaches the shear strength.
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: DT },
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    w.add_particle(Vec3::zeros(), R, 0).unwrap();
+    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
+    let strength = 0.50123;
+    w.add_contact_bond(
+        0,
+        1,
+        ContactBond {
+            normal_strength: 1e9,
+            shear_strength: strength,
+        },
+    )
+    .unwrap();
+    for q in 0..2 {
+        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
+    }
+    let v = 1e-3;
+    w.particles.vel[1] = Vec3::new(0.0, v, 0.0);
+    let per_step = 2e7 / 3.5 / 2.0 * v * DT;
+    let mut steps = 0u64;
+    while w.cracks.is_empty() {
+        let before = w.contacts.states[0].shear.norm();
+        w.step().unwrap();
+        steps += 1;
+        assert!(steps < 10_000_000, "the bond never broke");
+        if w.cracks.is_empty() {
+            // No slip while bonded: every step adds K^s v dt to the shear force (to 1e-6: the
+            // contact plane turns by the shear displacement over 2R, under 1e-4 rad here, and
+            // the shear force with it, a change of second order, 1e-8).
+            let after = w.contacts.states[0].shear.norm();
+            assert!(
+                (after - before - per_step).abs() < 1e-6 * per_step,
+                "{before} -> {after}"
+            );
+        }
+    }
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Shear);
+    assert!(
+        c.shear >= strength && c.shear - per_step < strength,
+        "{} vs {strength}",
+        c.shear
+    );
+    assert_eq!(c.step, (strength / per_step).ceil() as u64 - 1);
+    // Broken and untouched by a normal force: the shear force is gone (friction cap 0).
+    w.step().unwrap();
+    assert!(
+        w.particles.force[1].norm() < 1e-12,
+        "{:?}",
+        w.particles.force[1]
+    );
+}
