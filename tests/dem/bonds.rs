@@ -373,3 +373,65 @@ fn a_contact_bond_holds_shear_without_slip_until_its_shear_strength() {
         w.particles.force[1]
     );
 }
+
+#[test]
+fn a_free_undamped_bonded_pair_in_bending_and_twist_conserves_energy_and_angular_momentum() {
+    // Two free balls joined by an unbreakable parallel bond, no damping, one set spinning
+    // about the bond axis (twist) and across it (bending): the pair vibrates in bending,
+    // twist and shear. Forces and moments act equal and opposite at one contact point, so the
+    // total angular momentum (spins and orbits) is constant; leapfrog keeps the energy
+    // (kinetic, rotational, bond and contact strain) within its bounded O(dt^2) wobble.
+    // dt a tenth of the other tests': the bond's bending and axial frequencies are about
+    // 1e6 rad/s, so omega dt is about 0.01 and the wobble of kinetic energy (taken at half
+    // steps) against strain (at whole steps) about 1 %.
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: DT / 10.0 },
+        ..Params::default()
+    };
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    w.add_particle(Vec3::zeros(), R, 0).unwrap();
+    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
+    w.add_parallel_bond(0, 1, &params(1e15, 1e15)).unwrap();
+    w.particles.spin[0] = Vec3::new(30.0, 20.0, 0.0);
+    let momentum = |w: &World<Linear>| {
+        let p = &w.particles;
+        (0..2)
+            .map(|q| p.pos[q].cross(&(p.vel[q] * p.mass[q])) + p.spin[q] * p.inertia[q])
+            .fold(Vec3::zeros(), |a, b| a + b)
+    };
+    let energy = |w: &World<Linear>| {
+        let e = w.energy();
+        e.kinetic + e.bond_strain + e.contact_strain
+    };
+    // The ledger is booked by a step: the reference is the state after the first.
+    w.step().unwrap();
+    let (l0, e0) = (momentum(&w), energy(&w));
+    assert!(l0.norm() > 0.0 && e0 > 0.0);
+    let (mut worst_l, mut worst_e) = (0.0_f64, 0.0_f64);
+    let mut strained = 0.0_f64;
+    let mut series = Vec::new();
+    for _ in 0..200_000 {
+        w.step().unwrap();
+        worst_l = worst_l.max((momentum(&w) - l0).norm() / l0.norm());
+        worst_e = worst_e.max((energy(&w) - e0).abs() / e0);
+        strained = strained.max(w.energy().bond_strain / e0);
+        series.push(energy(&w));
+    }
+    let half = series.len() / 2;
+    let worst = |s: &[f64]| s.iter().map(|e| (e - e0).abs() / e0).fold(0.0, f64::max);
+    let drift = worst(&series[half..]) / worst(&series[..half]);
+    println!(
+        "bonded pair: |dL|/L {worst_l:.2e}, |dE|/E {worst_e:.2e}, second/first half {drift:.2}, bond strain up to {strained:.2} E"
+    );
+    assert!(w.bonds[0].intact);
+    // The bond really works: a good share of the energy passes through its strain.
+    assert!(strained > 0.2, "bond strain up to {strained} of the energy");
+    // Equal and opposite at one point: conserved to rounding.
+    assert!(worst_l < 1e-9, "angular momentum drifts by {worst_l:e}");
+    // Within 1 % over some 300 periods. The deviation does grow slowly (0.08 % in the first
+    // half, 0.3 % by the end): the incremental bond force and moment are carried in a
+    // contact frame that turns as the pair tumbles, an error of order (omega dt)^2 per step.
+    assert!(worst_e < 1e-2, "energy deviates by {worst_e:e}");
+}
