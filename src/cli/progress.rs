@@ -5,9 +5,11 @@
 //! phase of it (a scene's genesis, consolidation, shearing): the phase, the percentage, the
 //! ETA and the library's note (cut to the terminal's width); a task of unknown length is a
 //! spinner with its elapsed time. Finished phases stay on screen with their closing note
-//! (a counted one's on a line of its own, whole).
+//! (a counted one's on a line of its own, whole). Where standard error is not a terminal
+//! (a log file, a batch job) a plain bar writes a line per unit done instead of drawing.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::Duration;
 use triax::progress::Observer;
@@ -27,6 +29,8 @@ struct Task {
     bar: ProgressBar,
     unit: String,
     total: u64,
+    /// Write a line per advance (a plain bar, standard error not a terminal).
+    log: bool,
 }
 
 impl Bar {
@@ -87,6 +91,7 @@ impl Observer for Bar {
             bar,
             unit: unit.to_string(),
             total,
+            log: self.label.is_none() && !std::io::stderr().is_terminal(),
         };
         let previous = self
             .task
@@ -100,6 +105,14 @@ impl Observer for Bar {
 
     fn advance(&self, done: u64, status: &str) {
         self.with(|task| {
+            if task.log && done > task.bar.position() {
+                eprintln!(
+                    "{done}/{} {}: {status} ({} s)",
+                    task.total,
+                    task.unit,
+                    task.bar.elapsed().as_secs()
+                );
+            }
             task.bar.set_position(done);
             task.bar.set_message(status.to_string());
         });
@@ -116,6 +129,9 @@ impl Observer for Bar {
         self.with(|task| {
             if let Some(style) = self.style(task.total, &task.unit, true) {
                 task.bar.set_style(style);
+            }
+            if task.log {
+                eprintln!("{}: {note} ({} s)", task.unit, task.bar.elapsed().as_secs());
             }
             task.bar.finish_with_message(note.to_string());
         });

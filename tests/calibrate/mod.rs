@@ -403,6 +403,9 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     // within the budget, the status printed.
     let s = summary(&out, "");
     assert!(stdout.contains("Status:"), "{stdout}");
+    // Not on a terminal, the progress is a line per evaluation, not silence.
+    let stderr = String::from_utf8_lossy(&ok.stderr);
+    assert!(stderr.contains("/30 DEM runs: best error"), "{stderr}");
     assert_eq!(s.targets.len(), 4);
     assert!(s.dem_runs <= 30);
     // Running again without --resume would overwrite the log: refused, naming the flag.
