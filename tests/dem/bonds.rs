@@ -25,22 +25,42 @@ fn params(tensile: f64, shear: f64) -> ParallelBondParams {
     }
 }
 
-/// Two touching balls along x, bonded, both with all velocities and spins prescribed.
-fn bonded_pair(p: &ParallelBondParams, overlap: f64) -> World<Linear> {
+/// Two free balls of radius `R` along x, `overlap` apart from touching, undamped, at a fixed
+/// timestep `dt`.
+fn pair(overlap: f64, dt: f64) -> World<Linear> {
     let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
     let prm = Params {
         local_damping: 0.0,
-        timestep: TimestepMode::Fixed { dt: DT },
+        timestep: TimestepMode::Fixed { dt },
         ..Params::default()
     };
     let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
     w.add_particle(Vec3::zeros(), R, 0).unwrap();
     w.add_particle(Vec3::new(2.0 * R - overlap, 0.0, 0.0), R, 0)
         .unwrap();
-    w.add_parallel_bond(0, 1, p).unwrap();
+    w
+}
+
+/// Prescribes both balls' velocities and spins.
+fn prescribe(w: &mut World<Linear>) {
     for q in 0..2 {
         w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
     }
+}
+
+/// Two touching balls along x, bonded, both with all velocities and spins prescribed.
+fn bonded_pair(p: &ParallelBondParams, overlap: f64) -> World<Linear> {
+    let mut w = pair(overlap, DT);
+    w.add_parallel_bond(0, 1, p).unwrap();
+    prescribe(&mut w);
+    w
+}
+
+/// Two touching balls along x joined by a contact bond, velocities and spins prescribed.
+fn contact_bonded_pair(bond: ContactBond) -> World<Linear> {
+    let mut w = pair(0.0, DT);
+    w.add_contact_bond(0, 1, bond).unwrap();
+    prescribe(&mut w);
     w
 }
 
@@ -268,28 +288,11 @@ fn rigid_rotation_of_a_bonded_pair_is_objective() {
 
 #[test]
 fn contact_bond_carries_tension_until_its_normal_strength() {
-    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
-    let prm = Params {
-        local_damping: 0.0,
-        timestep: TimestepMode::Fixed { dt: DT },
-        ..Params::default()
-    };
-    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
-    w.add_particle(Vec3::zeros(), R, 0).unwrap();
-    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
     let strength = 100.3737;
-    w.add_contact_bond(
-        0,
-        1,
-        ContactBond {
-            normal_strength: strength,
-            shear_strength: 1e9,
-        },
-    )
-    .unwrap();
-    for q in 0..2 {
-        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
-    }
+    let mut w = contact_bonded_pair(ContactBond {
+        normal_strength: strength,
+        shear_strength: 1e9,
+    });
     let v = 1e-2;
     w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
     // Normal force after k steps of motion = -K^n k v dt (total form), K^n = kn/2.
@@ -315,28 +318,11 @@ fn a_contact_bond_holds_shear_without_slip_until_its_shear_strength() {
     // Touching balls (no overlap, no normal force): unbonded, friction would cap the shear
     // force at mu F_n = 0. Bonded, the shear spring loads without slip, K^s = ks/2 per unit
     // tangential displacement, until the force reaches the shear strength.
-    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
-    let prm = Params {
-        local_damping: 0.0,
-        timestep: TimestepMode::Fixed { dt: DT },
-        ..Params::default()
-    };
-    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
-    w.add_particle(Vec3::zeros(), R, 0).unwrap();
-    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
     let strength = 0.50123;
-    w.add_contact_bond(
-        0,
-        1,
-        ContactBond {
-            normal_strength: 1e9,
-            shear_strength: strength,
-        },
-    )
-    .unwrap();
-    for q in 0..2 {
-        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
-    }
+    let mut w = contact_bonded_pair(ContactBond {
+        normal_strength: 1e9,
+        shear_strength: strength,
+    });
     let v = 1e-3;
     w.particles.vel[1] = Vec3::new(0.0, v, 0.0);
     let per_step = 2e7 / 3.5 / 2.0 * v * DT;
@@ -384,15 +370,7 @@ fn a_free_undamped_bonded_pair_in_bending_and_twist_conserves_energy_and_angular
     // dt a tenth of the other tests': the bond's bending and axial frequencies are about
     // 1e6 rad/s, so omega dt is about 0.01 and the wobble of kinetic energy (taken at half
     // steps) against strain (at whole steps) about 1 %.
-    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
-    let prm = Params {
-        local_damping: 0.0,
-        timestep: TimestepMode::Fixed { dt: DT / 10.0 },
-        ..Params::default()
-    };
-    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
-    w.add_particle(Vec3::zeros(), R, 0).unwrap();
-    w.add_particle(Vec3::new(2.0 * R, 0.0, 0.0), R, 0).unwrap();
+    let mut w = pair(0.0, DT / 10.0);
     w.add_parallel_bond(0, 1, &params(1e15, 1e15)).unwrap();
     w.particles.spin[0] = Vec3::new(30.0, 20.0, 0.0);
     let momentum = |w: &World<Linear>| {
