@@ -35,7 +35,7 @@ enum Command {
     Fit(fit::FitArgs),
     /// Write synthetic load-frame files (a preset, or one explicit test).
     Synth(synth::SynthArgs),
-    /// Run a DEM scene file and write its history and summary.
+    /// Run a DEM scene file (free or triaxial) and write its outputs.
     Simulate(simulate::SimulateArgs),
     /// Sweep scene fields over packings: tables, figures and trends (docs/studies.md).
     Study(study::StudyArgs),

@@ -78,11 +78,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 )
             });
             format!(
-                "{} particles, confining {:e} Pa, peak deviator {:e} Pa at axial strain {:.4e}, max inertial number {:.2e}{rate}, {} steps in {:.1} s (genesis {:.1} s)",
+                "{} particles, confining {}, peak deviator {} at axial strain {} %, max inertial number {:.2e}{rate}, {} steps in {:.1} s (genesis {:.1} s)",
                 s.particles,
-                s.confining.target_pa,
-                s.peak.deviator_stress_pa,
-                s.peak.axial_strain,
+                show(s.confining.target_pa, Dimension::Pressure),
+                show(s.peak.deviator_stress_pa, Dimension::Pressure),
+                sig4(100.0 * s.peak.axial_strain),
                 s.inertial_number_max,
                 s.steps,
                 s.wall_time_s,
@@ -101,10 +101,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
 /// The summary line of a free scene: counts, rate, and what its contacts did.
 fn free_line(s: &SceneSummary) -> String {
     let mut line = format!(
-        "{} particles, {} steps to t = {:e} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s",
+        "{} particles, {} steps to t = {} s, {} contacts, {} intact bonds, {} cracks; {:.3e} particle-steps/s",
         s.particles,
         s.steps,
-        s.time_s,
+        sig4(s.time_s),
         s.contacts,
         s.bonds_intact,
         s.tensile_cracks + s.shear_cracks,

@@ -3,7 +3,6 @@
 
 use super::chart::{Band, Chart, LegendCorner, Mark, Series, series_chart};
 use super::palette::{FIT_COLOR, NEUTRAL_COLOR, test_color};
-use super::significant;
 use crate::analysis::regression::LinearFit;
 use crate::analysis::result::{Analysis, FailurePoint};
 use crate::error::{Error, Result};
@@ -183,8 +182,8 @@ pub fn fit_label(fit: &LinearFit, units: StressUnits) -> String {
     };
     format!(
         "Mohr-Coulomb fit: n = {}, UCS = {} {}, φ = {phi}, R² = {:.3}",
-        significant(n),
-        significant(unit.from_si(fit.intercept)),
+        crate::units::sig4(n),
+        crate::units::sig4(unit.from_si(fit.intercept)),
         unit.symbol,
         fit.r2
     )

@@ -21,26 +21,3 @@ pub use envelope::envelope_svg;
 pub use mohr::mohr_svg;
 pub use stress_strain::stress_strain_svg;
 pub use write::{FIGURE_FILES, HTML_FILE, SUMMARY_FILE, TABLE_FILE, write_report};
-
-/// A number to four significant digits, without float noise (`12.35`, `0.0001235`, `1235`).
-fn significant(value: f64) -> String {
-    if value == 0.0 || !value.is_finite() {
-        return format!("{value}");
-    }
-    let decimals = (3 - value.abs().log10().floor() as i32).max(0) as usize;
-    format!("{value:.decimals$}")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::significant;
-
-    #[test]
-    fn four_significant_digits() {
-        assert_eq!(significant(12.3456), "12.35");
-        assert_eq!(significant(0.000123456), "0.0001235");
-        assert_eq!(significant(123456.0), "123456");
-        assert_eq!(significant(-4.0), "-4.000");
-        assert_eq!(significant(0.0), "0");
-    }
-}

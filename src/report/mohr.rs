@@ -3,7 +3,6 @@
 
 use super::chart::{Chart, LegendCorner, Mark, Series, series_chart};
 use super::palette::{FIT_COLOR, test_color};
-use super::significant;
 use crate::analysis::result::{Analysis, MohrCoulomb};
 use crate::error::{Error, Result};
 use crate::units::StressUnits;
@@ -101,7 +100,7 @@ pub fn envelope_label(mc: &MohrCoulomb, units: StressUnits) -> String {
     let unit = units.unit();
     format!(
         "Mohr-Coulomb envelope: c = {} {}, φ = {:.1}°",
-        significant(unit.from_si(mc.cohesion_pa)),
+        crate::units::sig4(unit.from_si(mc.cohesion_pa)),
         unit.symbol,
         mc.friction_angle_deg
     )
