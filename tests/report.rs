@@ -183,7 +183,8 @@ fn fit_label_states_the_closed_form_parameters() {
     // sin(phi) = (n-1)/(n+1) = 3/5, phi = 36.87 deg.
     let fit = LinearFit::fit(&[5e6, 10e6, 20e6], &[80e6, 100e6, 140e6]).unwrap();
     let label = fit_label(&fit, StressUnits::Mpa);
-    for part in ["n = 4.000", "UCS = 60.00 MPa", "φ = 36.9°", "R² = 1.000"] {
+    // Four significant figures, trailing zeros dropped (units::sig4).
+    for part in ["n = 4,", "UCS = 60 MPa", "φ = 36.9°", "R² = 1.000"] {
         assert!(label.contains(part), "{label} lacks {part}");
     }
     // 60 MPa = 8702 psi (60e6 / 6894.757).
