@@ -7,7 +7,7 @@ pub use crate::analysis::membrane::{
 };
 
 use crate::analysis::result::Curve;
-use crate::analysis::stats::median;
+use crate::analysis::stats::{median, noise_sd};
 use crate::record::{Channel, Record};
 use crate::units::{Dimension, show};
 use crate::{Error, Result};
@@ -71,6 +71,13 @@ pub struct ReduceOptions {
 
 /// Fraction of the deviator range that marks the start of deviatoric loading.
 const LOADING_START_FRACTION: f64 = 0.02;
+
+/// How many standard errors below zero the median deviator before loading must sit to be a
+/// load-cell offset rather than noise (three: a false offset on one record in about 700).
+const OFFSET_SIGNIFICANCE: f64 = 3.0;
+
+/// The standard error of a median of m normal samples is sqrt(pi / 2) sigma / sqrt(m).
+const MEDIAN_SE_FACTOR: f64 = 1.2533;
 
 /// A channel of the selected rows, if the record has it.
 type Take<'a> = dyn Fn(Channel) -> Option<Vec<f64>> + 'a;
@@ -233,8 +240,10 @@ fn volumetric_strain(
 /// Drops the samples before `start` and takes the strains' zero there. The deviator before
 /// loading (its median up to `start`) is load the specimen carried (a seating load: ASTM
 /// D7012's strength is the largest load over the initial area) and is kept, unless it is
-/// negative (a load-cell offset: a specimen in compression carries no tension) or
-/// `opts.zero_stress` asks for it to go; either way a note gives its size against the peak.
+/// negative beyond its noise (a load-cell offset: a specimen in compression carries no
+/// tension) or `opts.zero_stress` asks for it to go; a negative median within
+/// [`OFFSET_SIGNIFICANCE`] standard errors is noise and nothing is removed. Either way a note
+/// gives its size against the peak.
 fn zero_at(
     start: usize,
     opts: &ReduceOptions,
@@ -249,33 +258,12 @@ fn zero_at(
             LOADING_START_FRACTION * 100.0
         ),
     });
-    // The deviator's zero is the median before loading, not the start sample alone:
-    // that sample is the last minimum, so on a noisy record it is a noise extreme.
     let shift = |v: &mut Vec<f64>, v0: f64| {
         v.drain(..start);
         v.iter_mut().for_each(|x| *x -= v0);
     };
-    let q0 = median(&q[..=start]);
-    let peak = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let share = if peak > 0.0 { 100.0 * q0 / peak } else { 0.0 };
-    if q0 < 0.0 || opts.zero_stress {
-        notes.push(format!(
-            "deviator offset {} removed ({share:.2} % of the peak): {}",
-            show(q0, Dimension::Pressure),
-            if opts.zero_stress {
-                "zero_stress requested"
-            } else {
-                "negative before loading, a load-cell offset"
-            }
-        ));
-        shift(q, q0);
-    } else {
-        notes.push(format!(
-            "deviator before loading {} ({share:.2} % of the peak) kept: load the specimen carried",
-            show(q0, Dimension::Pressure)
-        ));
-        shift(q, 0.0);
-    }
+    let q0 = deviator_offset(q, start, opts.zero_stress, notes);
+    shift(q, q0);
     for (k, v) in strains.into_iter().flatten().enumerate() {
         let v0 = v[start];
         if v0 != 0.0 {
@@ -284,6 +272,40 @@ fn zero_at(
         }
         shift(v, v0);
     }
+}
+
+/// The deviator offset to subtract (see [`zero_at`]), with a note on what the record carried
+/// before loading. The level is the median up to `start`, not the start sample alone: that
+/// sample is the last minimum, so on a noisy record it is a noise extreme.
+fn deviator_offset(q: &[f64], start: usize, zero_stress: bool, notes: &mut Vec<String>) -> f64 {
+    let q0 = median(&q[..=start]);
+    let peak = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let share = if peak > 0.0 { 100.0 * q0 / peak } else { 0.0 };
+    let se = MEDIAN_SE_FACTOR * noise_sd(q) / ((start + 1) as f64).sqrt();
+    let before = format!(
+        "deviator before loading {} ({share:.2} % of the peak)",
+        show(q0, Dimension::Pressure)
+    );
+    let (offset, why) = if zero_stress {
+        (q0, "removed: zero_stress requested".to_string())
+    } else if q0 < -OFFSET_SIGNIFICANCE * se {
+        (
+            q0,
+            "removed: negative beyond its noise, a load-cell offset".into(),
+        )
+    } else if q0 < 0.0 {
+        let band = show(se, Dimension::Pressure);
+        (
+            0.0,
+            format!("within its noise (standard error {band}): no offset removed"),
+        )
+    } else if q0 == 0.0 {
+        (0.0, "nothing to remove".into())
+    } else {
+        (0.0, "kept: load the specimen carried".into())
+    };
+    notes.push(format!("{before} {why}"));
+    offset
 }
 
 /// A positive finite specimen dimension, or an error naming it.
@@ -575,6 +597,34 @@ mod tests {
         assert_eq!(zero_index(&q, ZeroOffset::Auto, "t").unwrap(), Some(3));
         assert_eq!(zero_index(&q, ZeroOffset::None, "t").unwrap(), None);
         assert!(zero_index(&q, ZeroOffset::Index(7), "t").is_err());
+    }
+
+    #[test]
+    fn a_negative_level_before_loading_is_an_offset_only_beyond_its_noise() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        // 20 samples before loading with noise sd 1, then a ramp to 1000.
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let noise = Normal::new(0.0, 1.0).unwrap();
+        let mut record = |level: f64| -> Vec<f64> {
+            let mut q: Vec<f64> = (0..20).map(|_| level + noise.sample(&mut rng)).collect();
+            q.extend((1..=200).map(|i| 5.0 * i as f64 + noise.sample(&mut rng)));
+            q
+        };
+        // The median of 20 samples has a standard error of about 0.28: a level of -0.2 is
+        // noise, -5 (18 standard errors) an offset; asked for, even noise is removed.
+        let mut notes = Vec::new();
+        let quiet = record(-0.2);
+        assert_eq!(deviator_offset(&quiet, 19, false, &mut notes), 0.0);
+        assert!(notes[0].contains("within its noise"), "{notes:?}");
+        assert_eq!(
+            deviator_offset(&quiet, 19, true, &mut notes),
+            median(&quiet[..20])
+        );
+        let tare = record(-5.0);
+        let q0 = deviator_offset(&tare, 19, false, &mut notes);
+        assert!((q0 + 5.0).abs() < 1.0, "{q0}");
+        assert!(notes[2].contains("load-cell offset"), "{notes:?}");
     }
 
     #[test]

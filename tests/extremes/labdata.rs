@@ -122,14 +122,23 @@ fn five_percent_noise_keeps_peak_and_modulus_near_the_clean_values() {
         // A least-squares slope over the ~600-row linear portion: its standard error is about
         // 2 % of E; 10 % is 5 of them.
         assert!((e / e0 - 1.0).abs() < 0.1, "seed {seed}: E {e:e} vs {e0:e}");
-        // The default automatic zero: the median of the samples up to the start (the last
-        // minimum before the rise) is biased low by the noise, reads as a negative offset and
-        // is removed, which raises the curve by about a sigma: +13 to +22 % on these seeds
-        // against +11 to +16 % raw; 30 % is 6 sigma. A noise-aware start would remove it.
-        let q_auto = analysis(&[noisy], false).tests[0].peak.deviator_stress_pa;
+        // The default automatic zero: the few samples up to the start (the last minimum
+        // before the rise) read low by about a sigma, which a naive zero would subtract as a
+        // negative offset (+13 to +22 % on these seeds). Within its noise it is no offset, so
+        // the peak is the raw record's.
+        let auto = analysis(&[noisy], false);
+        let q_auto = auto.tests[0].peak.deviator_stress_pa;
         assert!(
-            (q_auto / q0 - 1.0).abs() < 0.3,
-            "seed {seed}: {q_auto:e} vs {q0:e}"
+            (q_auto / q - 1.0).abs() < 1e-12,
+            "seed {seed}: {q_auto:e} vs raw {q:e}"
+        );
+        assert!(
+            auto.tests[0]
+                .corrections
+                .iter()
+                .any(|c| c.contains("within its noise")),
+            "seed {seed}: {:?}",
+            auto.tests[0].corrections
         );
     }
 }
