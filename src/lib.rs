@@ -26,6 +26,7 @@ pub mod dem;
 pub mod error;
 pub mod fidelity;
 pub mod labdata;
+pub mod memory;
 pub mod progress;
 pub mod record;
 pub mod report;

@@ -2,13 +2,15 @@
 //! (ISO-8859-1) fallback; binary content refused.
 
 use crate::error::{Error, Result};
+use crate::memory::gib;
+use std::borrow::Cow;
 use std::io::Read;
 use std::path::Path;
 
 /// The text of a file and how it was decoded.
-pub(crate) struct Decoded {
-    /// The file's text (BOM removed).
-    pub text: String,
+pub(crate) struct Decoded<'a> {
+    /// The file's text (BOM removed): the bytes themselves when they are UTF-8.
+    pub text: Cow<'a, str>,
     /// `Some(note)` when the bytes were not plain UTF-8 (BOM stripped, Latin-1 used).
     pub note: Option<String>,
 }
@@ -16,10 +18,18 @@ pub(crate) struct Decoded {
 /// How much of a file's start is inspected for binary content, B.
 const HEAD: usize = 8192;
 
+/// Peak memory of an import per byte of file: a bound with margin on the measured 3.2 and 2.8
+/// (`triax analyze` of a 100 MB and a 3.1 GB record, peak resident set), where the text, its
+/// line index, the parsed columns and the row bookkeeping are held at once.
+pub(crate) const MEMORY_PER_FILE_BYTE: f64 = 4.0;
+
 /// Reads a file whose content must be text: its first [`HEAD`] bytes are checked before the
-/// rest is read, so a binary file is refused without being loaded.
+/// rest is read, so a binary file is refused without being loaded, and a file whose import
+/// needs more memory than the machine has is refused before it is read.
 pub(crate) fn read_text_file(path: &Path) -> Result<Vec<u8>> {
     let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    check_memory(path, size, crate::memory::available_bytes())?;
     let mut bytes = Vec::new();
     (&mut file)
         .take(HEAD as u64)
@@ -29,6 +39,26 @@ pub(crate) fn read_text_file(path: &Path) -> Result<Vec<u8>> {
     file.read_to_end(&mut bytes)
         .map_err(|e| Error::io(path, e))?;
     Ok(bytes)
+}
+
+/// Refuses a file of `size` bytes whose import would need more than `available` bytes of
+/// memory.
+fn check_memory(path: &Path, size: u64, available: Option<f64>) -> Result<()> {
+    let need = MEMORY_PER_FILE_BYTE * size as f64;
+    match available {
+        Some(available) if need > available => Err(Error::parse(
+            path,
+            None,
+            None,
+            format!(
+                "the file is {}; importing it needs about {} of memory ({MEMORY_PER_FILE_BYTE} bytes per byte of text) and this machine has {} available: split the record or decimate it",
+                gib(size as f64),
+                gib(need),
+                gib(available)
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Refuses content whose start holds a NUL byte outside UTF-16 text (a binary file, not an
@@ -70,7 +100,7 @@ fn utf16_order(bytes: &[u8]) -> Option<bool> {
 /// Decodes bytes as UTF-16 with a byte-order mark, as UTF-8 (stripping a BOM) or, when they
 /// are not valid UTF-8, as Latin-1, where every byte is the code point of the same value (so
 /// `mm\xB3` becomes `mm³`). Binary content is refused (see [`read_text_file`]).
-pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Decoded> {
+pub(crate) fn decode<'a>(path: &Path, bytes: &'a [u8]) -> Result<Decoded<'a>> {
     check_text(path, bytes)?;
     if let Some(little) = utf16_order(bytes) {
         let units = bytes[2..].chunks_exact(2).map(|p| {
@@ -86,7 +116,7 @@ pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Decoded> {
             .collect();
         let order = if little { "little" } else { "big" };
         return Ok(Decoded {
-            text,
+            text: Cow::Owned(text),
             note: Some(format!(
                 "decoded as UTF-16 ({order}-endian, byte-order mark removed)"
             )),
@@ -98,11 +128,11 @@ pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Decoded> {
     };
     Ok(match std::str::from_utf8(body) {
         Ok(text) => Decoded {
-            text: text.to_string(),
+            text: Cow::Borrowed(text),
             note: bom.then(|| "UTF-8 byte-order mark removed".to_string()),
         },
         Err(_) => Decoded {
-            text: body.iter().map(|&b| b as char).collect(),
+            text: Cow::Owned(body.iter().map(|&b| b as char).collect()),
             note: Some("file is not valid UTF-8; decoded as Latin-1 (ISO-8859-1)".to_string()),
         },
     })
@@ -156,6 +186,24 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.starts_with("x.bin:1:5:") && e.contains("byte 4"), "{e}");
+    }
+
+    #[test]
+    fn a_file_too_large_for_the_memory_is_refused_with_the_estimate() {
+        let path = Path::new("huge.csv");
+        let gib = 1024.0 * 1024.0 * 1024.0;
+        let e = check_memory(path, 3 << 30, Some(8.0 * gib))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("huge.csv")
+                && e.contains("3.000 GiB")
+                && e.contains("12.000 GiB")
+                && e.contains("8.000 GiB available"),
+            "{e}"
+        );
+        check_memory(path, 1 << 30, Some(8.0 * gib)).unwrap();
+        check_memory(path, 3 << 30, None).unwrap();
     }
 
     #[test]

@@ -146,7 +146,7 @@ pub fn import_bytes(path: &Path, bytes: &[u8], opts: &ImportOptions) -> Result<R
         &mut columns,
         &mut record.warnings,
     )?;
-    fill_channels(&mut record, &assigned, &columns, table.marker_stages, &keep);
+    fill_channels(&mut record, &assigned, columns, table.marker_stages, &keep);
     record.confining_pressure_given = opts.confining_pa.is_some();
     given_confinement_warning(&mut record);
     if record.is_empty() {
@@ -204,23 +204,26 @@ fn record_header(path: &Path, layout: &header::Layout, opts: &ImportOptions) -> 
     Ok(record)
 }
 
-/// Puts the kept rows of each assigned column into `record` in SI, with its provenance, and
-/// the stage numbers from marker lines unless a column already gave the stage.
+/// Moves the kept rows of each assigned column into `record` in SI, with its provenance, and
+/// the stage numbers from marker lines unless a column already gave the stage. Each column is
+/// converted in place and freed as it goes, so the table and the record are not both held.
 fn fill_channels(
     record: &mut Record,
     assigned: &[Assigned],
-    columns: &[Vec<f64>],
+    mut columns: Vec<Vec<f64>>,
     marker_stages: Option<Vec<f64>>,
     keep: &[bool],
 ) {
     for a in assigned {
         let factor = a.unit.map_or(1.0, |u| u.factor);
-        let values = columns[a.index]
-            .iter()
-            .zip(keep)
-            .filter(|(_, k)| **k)
-            .map(|(v, _)| v * factor)
-            .collect();
+        let mut values = std::mem::take(&mut columns[a.index]);
+        let mut row = 0;
+        values.retain(|_| {
+            row += 1;
+            keep[row - 1]
+        });
+        values.iter_mut().for_each(|v| *v *= factor);
+        values.shrink_to_fit();
         record.channels.insert(a.channel, values);
         record.provenance.push(ChannelSource {
             channel: a.channel,

@@ -2,7 +2,7 @@
 //! lines, runs of blanks) and then parsed by polars. This is the only polars code in triax.
 
 use super::header::Layout;
-use super::sniff::{Separator, split_fields};
+use super::sniff::{Separator, Sniffed, split_fields};
 use crate::error::{Error, Result};
 use polars::prelude::{
     CsvParseOptions, CsvReadOptions, DataType, Field, PlSmallStr, Schema, SerReader,
@@ -23,19 +23,15 @@ pub(crate) struct Table {
     pub marker_stages: Option<Vec<f64>>,
 }
 
+/// Data rows handed to the parser at a time, so the normalised text held at once stays a few
+/// megabytes whatever the file's size.
+const CHUNK_ROWS: usize = 1 << 16;
+
 /// Parses the data block of `lines` described by `layout`.
 pub(crate) fn read_table(path: &Path, lines: &[&str], layout: &Layout) -> Result<Table> {
     let s = layout.sniffed;
     let header_text = layout.header.as_ref().map(|(l, _)| lines[l - 1].trim());
     let units_text = layout.units_row.as_ref().map(|(l, _)| lines[l - 1].trim());
-    let rewrite_comma = s.separator == Separator::Char(b',') && s.decimal_comma;
-    let polars_separator = match s.separator {
-        Separator::Whitespace => b'\t',
-        Separator::Char(_) if rewrite_comma => b';',
-        Separator::Char(c) => c,
-    };
-    let mut block =
-        String::with_capacity(lines[layout.data_start..].iter().map(|l| l.len() + 1).sum());
     let mut rows = Vec::new();
     let mut stages = Vec::new();
     let (mut stage, mut markers) = (1.0, 0usize);
@@ -49,34 +45,61 @@ pub(crate) fn read_table(path: &Path, lines: &[&str], layout: &Layout) -> Result
             markers += 1;
             continue;
         }
+        rows.push(i + 1);
+        stages.push(stage);
+    }
+    let mut columns = vec![Vec::with_capacity(rows.len()); s.columns];
+    for chunk in rows.chunks(CHUNK_ROWS) {
+        let parsed = parse_rows(lines, chunk, s)
+            .map_err(|message| locate_error(path, lines, chunk, layout, message))?;
+        for (column, values) in columns.iter_mut().zip(parsed) {
+            column.extend(values);
+        }
+    }
+    Ok(Table {
+        columns,
+        lines: rows,
+        marker_stages: (markers > 0).then_some(stages),
+    })
+}
+
+/// Parses the data rows at the 1-based line numbers `rows`: their text is normalised into one
+/// block the parser reads (whitespace runs to tabs; with a decimal comma, comma-separated
+/// fields to semicolons).
+fn parse_rows(
+    lines: &[&str],
+    rows: &[usize],
+    s: Sniffed,
+) -> std::result::Result<Vec<Vec<f64>>, String> {
+    let rewrite_comma = s.separator == Separator::Char(b',') && s.decimal_comma;
+    let separator = match s.separator {
+        Separator::Whitespace => b'\t',
+        Separator::Char(_) if rewrite_comma => b';',
+        Separator::Char(c) => c,
+    };
+    let mut block = String::with_capacity(rows.iter().map(|&l| lines[l - 1].len() + 1).sum());
+    for &row in rows {
+        let line = lines[row - 1];
         match s.separator {
             Separator::Whitespace => {
-                for (k, token) in t.split_whitespace().enumerate() {
+                for (k, token) in line.split_whitespace().enumerate() {
                     if k > 0 {
                         block.push('\t');
                     }
                     block.push_str(token);
                 }
             }
-            _ if rewrite_comma => block.push_str(&split_fields(t, s.separator).join(";")),
+            _ if rewrite_comma => block.push_str(&split_fields(line.trim(), s.separator).join(";")),
             _ => block.push_str(line),
         }
         block.push('\n');
-        rows.push(i + 1);
-        stages.push(stage);
     }
-    let columns = parse_block(
+    parse_block(
         block.into_bytes(),
-        polars_separator,
+        separator,
         s.decimal_comma && !rewrite_comma,
         s.columns,
     )
-    .map_err(|message| locate_error(path, lines, &rows, layout, message))?;
-    Ok(Table {
-        columns,
-        lines: rows,
-        marker_stages: (markers > 0).then_some(stages),
-    })
 }
 
 /// A stage marker: a line that starts with text (not a number or a blank cell) and does not

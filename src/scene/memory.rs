@@ -1,8 +1,8 @@
 //! The memory a scene's particles need, estimated before anything is allocated and refused
-//! with the estimate when the machine does not have it (an allocation failure would abort the
-//! process instead of reporting an error).
+//! with the estimate when the machine does not have it ([`crate::memory`]).
 
 use crate::error::{Error, Result};
+use crate::memory::{gib, shortfall};
 
 /// Estimated bytes per particle of a triaxial test: its state, contacts with their history,
 /// bonds, neighbour cells and the pipeline's tables. Measured: 2.8 KB per particle between
@@ -24,8 +24,8 @@ pub fn check_particles(field: &str, particles: usize) -> Result<()> {
         ));
     }
     let need = particles as f64 * BYTES_PER_PARTICLE;
-    match available_bytes() {
-        Some(available) if need > available => Err(Error::parameter(
+    match shortfall(need) {
+        Some(available) => Err(Error::parameter(
             field,
             format!(
                 "{particles} particles need about {} of memory ({} KB each); this machine has {} available",
@@ -38,21 +38,10 @@ pub fn check_particles(field: &str, particles: usize) -> Result<()> {
     }
 }
 
-fn gib(bytes: f64) -> String {
-    format!("{:.3} GiB", bytes / (1024.0 * 1024.0 * 1024.0))
-}
-
-/// Available memory in bytes from `/proc/meminfo`, where the system has one.
-fn available_bytes() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::memory::available_bytes;
 
     #[test]
     fn a_trillion_particles_are_refused_with_the_estimate_and_a_small_scene_passes() {
