@@ -7,10 +7,13 @@ use super::trend::PointStats;
 use crate::analysis::stats::Stat;
 use crate::atomic::write_atomically;
 use crate::error::{Error, Result};
-use polars::prelude::{Column, CsvWriter, DataFrame, ParquetWriter, SerWriter};
+#[cfg(feature = "parquet")]
+use polars::prelude::ParquetWriter;
+use polars::prelude::{Column, CsvWriter, DataFrame, SerWriter};
 use std::path::Path;
 
-/// Writes `results.csv`, `results.parquet`, `points.csv` and `points.parquet` into `out`.
+/// Writes `results.csv`, `points.csv` and (with the `parquet` feature) `results.parquet`
+/// and `points.parquet` into `out`.
 pub fn write_tables(
     out: &Path,
     plan: &Plan,
@@ -147,7 +150,8 @@ fn points_frame(plan: &Plan, stats: &[PointStats]) -> Result<DataFrame> {
     DataFrame::new(stats.len(), columns).map_err(|e| table_error("points", e))
 }
 
-/// Writes `frame` as `NAME.csv` and `NAME.parquet` in `out`, each atomically.
+/// Writes `frame` as `NAME.csv` and (with the `parquet` feature, on by default)
+/// `NAME.parquet` in `out`, each atomically.
 fn write_frame(out: &Path, name: &str, mut frame: DataFrame) -> Result<()> {
     let mut csv = Vec::new();
     CsvWriter::new(&mut csv)
@@ -155,6 +159,16 @@ fn write_frame(out: &Path, name: &str, mut frame: DataFrame) -> Result<()> {
         .finish(&mut frame)
         .map_err(|e| table_error(name, e))?;
     write_atomically(&out.join(format!("{name}.csv")), csv)?;
+    write_parquet(out, name, frame)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(_: &Path, _: &str, _: DataFrame) -> Result<()> {
+    Ok(())
+}
+
+#[cfg(feature = "parquet")]
+fn write_parquet(out: &Path, name: &str, mut frame: DataFrame) -> Result<()> {
     let mut parquet = Vec::new();
     ParquetWriter::new(&mut parquet)
         .finish(&mut frame)

@@ -113,6 +113,7 @@ fn a_study_writes_tables_figures_and_trends_and_resume_reruns_only_missing_runs(
             .count(),
         1 + 4
     );
+    #[cfg(feature = "parquet")]
     for table in ["results.parquet", "points.parquet"] {
         let bytes = std::fs::read(out.join(table)).unwrap();
         assert!(
