@@ -21,7 +21,7 @@ pub mod synth;
 mod table;
 
 pub use options::{ColumnRef, ImportOptions};
-pub use peaks::read_failure_table;
+pub use peaks::{parse_failure_table, read_failure_table};
 
 use crate::error::{Error, Result};
 use crate::record::{Channel, ChannelSource, Record};

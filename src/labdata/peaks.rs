@@ -74,7 +74,17 @@ const SAMPLE_ID: &[&str] = &[
 /// unit of stress columns whose header gives none (`triax fit --unit`).
 pub fn read_failure_table(path: &Path, default_unit: Option<Unit>) -> Result<Vec<FailurePoint>> {
     let bytes = decode::read_text_file(path)?;
-    let decoded = decode::decode(path, &bytes)?;
+    parse_failure_table(path, &bytes, default_unit)
+}
+
+/// Reads a peak table from a file's bytes (see [`read_failure_table`]); `path` names the file
+/// in messages and in each point's source.
+pub fn parse_failure_table(
+    path: &Path,
+    bytes: &[u8],
+    default_unit: Option<Unit>,
+) -> Result<Vec<FailurePoint>> {
+    let decoded = decode::decode(path, bytes)?;
     let lines = decode::lines(&decoded.text);
     let layout = layout(path, &lines)?;
     let Some((header_line, labels)) = layout.header.clone() else {

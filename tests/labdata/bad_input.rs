@@ -78,6 +78,37 @@ fn too_many_fields_names_the_line() {
 }
 
 #[test]
+fn a_bad_row_past_the_first_parser_chunk_is_named_at_its_line() {
+    // Rows are parsed 65536 at a time: a long row and a text cell in the second chunk are
+    // found at their own lines, and the rows of every chunk arrive in order.
+    let table = |bad_row: usize, bad: &str| {
+        let mut text = String::from("q (kPa),Ex (E)\n");
+        for i in 0..70_000 {
+            if i == bad_row {
+                text.push_str(bad);
+            } else {
+                text.push_str(&format!("{i},{}\n", i as f64 * 1e-6));
+            }
+        }
+        text
+    };
+    let e = error(table(69_000, "7,0.1,9\n").as_bytes(), &none());
+    assert!(
+        e.starts_with("t.csv:69002:") && e.contains("3 fields"),
+        "{e}"
+    );
+    let e = error(table(68_000, "7,abc\n").as_bytes(), &none());
+    assert!(
+        e.starts_with("t.csv:68002:2:") && e.contains("`abc`"),
+        "{e}"
+    );
+    let r = import(&table(usize::MAX, ""));
+    let q = r.channel(Channel::DeviatorStress).unwrap();
+    assert_eq!(q.len(), 70_000);
+    assert!(q.iter().enumerate().all(|(i, v)| *v == i as f64 * 1e3));
+}
+
+#[test]
 fn constant_column_and_duplicated_rows_warn_and_keep() {
     let r = import("Time (s),q (kPa),Ex (E),Ey (E)\n0,0,0,0\n1,1,0.1,0\n1,1,0.1,0\n2,2,0.2,0\n");
     assert_eq!(r.len(), 4);
