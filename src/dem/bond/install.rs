@@ -227,3 +227,25 @@ fn validate_bond_params(p: &ParallelBondParams) -> Result<()> {
     non_negative("pb_sstren_std", p.shear_std)?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strengths_follow_the_normal_truncated_at_zero() {
+        // Mean 1, sd 1, truncated at 0 (alpha = -1): the closed-form mean is
+        // 1 + phi(1) / Phi(1) = 1.28760 and the sd sqrt(1 - 0.28760 - 0.28760^2) = 0.79353.
+        // Clamping at zero would give a mean of 1.0833, |x| 1.1666, no truncation 1.
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        let n = 40_000;
+        let x: Vec<f64> = (0..n).map(|_| draw(&mut rng, 1.0, 1.0)).collect();
+        assert!(x.iter().all(|&v| v > 0.0));
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+        // Standard errors: 0.0040 for the mean, about 0.003 for the sd; 4 of each.
+        assert!((mean - 1.28760).abs() < 0.016, "mean {mean}");
+        assert!((sd - 0.79353).abs() < 0.012, "sd {sd}");
+        assert_eq!(draw(&mut rng, 2.5e6, 0.0), 2.5e6);
+    }
+}
