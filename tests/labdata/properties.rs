@@ -57,13 +57,17 @@ proptest! {
             .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
         let qu = Unit::parse(stress_unit).unwrap();
         let eu = Unit::parse(strain_unit).unwrap();
-        // The importer may flip the sign of a channel recorded compression-negative; compare magnitudes
-        // with the sign it chose (it states it in the conventions).
+        // A column recorded compression-negative is flipped, by the documented rule computed
+        // here from the values written; the conventions say so exactly when it is.
         let q = record.channel(Channel::DeviatorStress).unwrap();
         let e = record.channel(Channel::AxialStrain).unwrap();
         prop_assert_eq!(q.len(), values.len());
-        let sq = if record.conventions.iter().any(|c| c.starts_with("deviator_stress") && c.contains("flipped")) { -1.0 } else { 1.0 };
-        let se = if record.conventions.iter().any(|c| c.starts_with("axial_strain") && c.contains("flipped")) { -1.0 } else { 1.0 };
+        let sq = documented_sign(values.iter().map(|v| v.0));
+        let se = documented_sign(values.iter().map(|v| v.1));
+        for (channel, sign) in [("deviator_stress", sq), ("axial_strain", se)] {
+            let flipped = record.conventions.iter().any(|c| c.starts_with(channel) && c.contains("flipped"));
+            prop_assert_eq!(flipped, sign < 0.0, "{}: {:?}", channel, record.conventions);
+        }
         for (i, (vq, ve)) in values.iter().enumerate() {
             let wq = sq * qu.to_si(*vq);
             let we = se * eu.to_si(*ve);
@@ -71,6 +75,17 @@ proptest! {
             prop_assert!((e[i] - we).abs() <= 1e-12 * we.abs(), "{} vs {}", e[i], we);
         }
     }
+}
+
+/// The sign docs/import.md gives an axial column: -1 when the value furthest from the first
+/// lies below it (recorded compression-negative), else +1.
+fn documented_sign(column: impl Iterator<Item = f64>) -> f64 {
+    let column: Vec<f64> = column.collect();
+    let far = column
+        .iter()
+        .map(|v| v - column[0])
+        .fold(0.0f64, |far, d| if d.abs() > far.abs() { d } else { far });
+    if far < 0.0 { -1.0 } else { 1.0 }
 }
 
 /// 1 M rows x 5 columns import completely (the speed is measured by `cargo bench --bench
