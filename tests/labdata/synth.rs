@@ -187,10 +187,14 @@ fn lab_data_folders_match_the_generator() {
 
 #[test]
 fn analyze_hydrostone_folder_recovers_the_seed_properties() {
-    // The acceptance bounds of `triax analyze lab_data/hydrostone`: UCS within 1 % of 5846 psi,
-    // f within 0.01 of 0.56, E within 3 % of 900,000 psi (the source study, section 3.2). The records carry
-    // load noise of 0.05 % of peak, far inside these bounds, so a failure means the pipeline
-    // (import, reduction, linear-portion search, fit) is off, not the data.
+    // `triax analyze lab_data/hydrostone` recovers the generator's UCS 5846 psi, f 0.56 and
+    // E 900,000 psi (the source study, section 3.2) to what the records' load noise (sd 0.05 %
+    // of the peak) allows: each recorded maximum sits about 3 sd (0.15 %) high, which the
+    // envelope's intercept carries (measured +0.18 %; bound 0.5 %); the slope over sigma3 2-7
+    // MPa moves by the noise's spread between the peaks, a few thousandths of n, under 0.001 in
+    // f (measured 0.0007; bound 0.003); E is a least-squares slope over ~600 rows of that noise
+    // (measured within 0.05 %; bound 0.5 %). A failure means the pipeline (import, reduction,
+    // linear-portion search, fit) is off, not the data.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("lab_data/hydrostone");
     let records = triax::labdata::import_path(&dir, &ImportOptions::default())
         .unwrap()
@@ -199,12 +203,12 @@ fn analyze_hydrostone_folder_recovers_the_seed_properties() {
     let (_, analysis) = analyze(&records, &AnalysisProfile::default()).unwrap();
     let mc = analysis.envelope.mohr_coulomb.as_ref().unwrap();
     assert!(
-        (mc.ucs_pa / (5846.0 * PSI) - 1.0).abs() < 0.01,
+        (mc.ucs_pa / (5846.0 * PSI) - 1.0).abs() < 0.005,
         "UCS {} psi",
         mc.ucs_pa / PSI
     );
     assert!(
-        (mc.friction_coefficient - 0.56).abs() < 0.01,
+        (mc.friction_coefficient - 0.56).abs() < 0.003,
         "f {}",
         mc.friction_coefficient
     );
@@ -215,7 +219,7 @@ fn analyze_hydrostone_folder_recovers_the_seed_properties() {
             .find(|m| m.method == ModulusMethod::LinearAuto)
             .unwrap();
         assert!(
-            (e.value_pa / (900_000.0 * PSI) - 1.0).abs() < 0.03,
+            (e.value_pa / (900_000.0 * PSI) - 1.0).abs() < 0.005,
             "{}: E {} psi",
             test.source,
             e.value_pa / PSI
