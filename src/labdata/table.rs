@@ -52,6 +52,9 @@ pub(crate) fn read_table(path: &Path, lines: &[&str], layout: &Layout) -> Result
     for chunk in rows.chunks(CHUNK_ROWS) {
         let parsed = parse_rows(lines, chunk, s)
             .map_err(|message| locate_error(path, lines, chunk, layout, message))?;
+        if parsed.iter().any(|c| c.len() != chunk.len()) {
+            return Err(rows_lost(path, lines, chunk, s, &parsed));
+        }
         for (column, values) in columns.iter_mut().zip(parsed) {
             column.extend(values);
         }
@@ -151,6 +154,50 @@ fn parse_block(
             Ok(values.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
         })
         .collect()
+}
+
+/// The error when the parser returned another number of rows than it was given: a quote that
+/// does not close on its line opens a cell running into the next lines, so it is named at the
+/// first row with an odd number of quotes (line, field), else at the chunk's first row.
+fn rows_lost(
+    path: &Path,
+    lines: &[&str],
+    rows: &[usize],
+    s: Sniffed,
+    parsed: &[Vec<f64>],
+) -> Error {
+    let open_quote = rows.iter().find_map(|&line| {
+        let text = lines[line - 1];
+        let quotes: Vec<usize> = text.match_indices('"').map(|(i, _)| i).collect();
+        (quotes.len() % 2 == 1).then(|| (line, text, quotes[quotes.len() - 1]))
+    });
+    match open_quote {
+        Some((line, text, at)) => {
+            let field = match s.separator {
+                Separator::Char(c) => Some(1 + text[..at].matches(c as char).count()),
+                Separator::Whitespace => Some(text[..at].split_whitespace().count().max(1)),
+            };
+            Error::parse(
+                path,
+                Some(line),
+                field,
+                format!(
+                    "a quote opens a cell that does not close on its line (`{}`): a quoted cell cannot span lines",
+                    text.trim()
+                ),
+            )
+        }
+        None => Error::parse(
+            path,
+            rows.first().copied(),
+            None,
+            format!(
+                "the table parser read {} rows of the {} from here on",
+                parsed.first().map_or(0, Vec::len),
+                rows.len()
+            ),
+        ),
+    }
 }
 
 /// Turns a parser failure into an error at a line: the first row with too many fields, or

@@ -109,6 +109,20 @@ fn a_bad_row_past_the_first_parser_chunk_is_named_at_its_line() {
 }
 
 #[test]
+fn a_quote_left_open_is_named_at_its_line_and_field() {
+    // Found by the fuzzer: the open quote made the parser read the next lines into one cell,
+    // so it returned fewer rows than it was given, and the importer indexed past them.
+    let e = error(
+        b"q (kPa)\tEx (E)\n0\t0\n1\t\"0.1\n2\t0.2\n3\t0.3\n",
+        &none(),
+    );
+    assert!(
+        e.starts_with("t.csv:3:2:") && e.contains("does not close on its line"),
+        "{e}"
+    );
+}
+
+#[test]
 fn constant_column_and_duplicated_rows_warn_and_keep() {
     let r = import("Time (s),q (kPa),Ex (E),Ey (E)\n0,0,0,0\n1,1,0.1,0\n1,1,0.1,0\n2,2,0.2,0\n");
     assert_eq!(r.len(), 4);
