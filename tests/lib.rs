@@ -7,6 +7,7 @@ mod calibrate;
 mod cli;
 mod dem;
 mod extremes;
+mod fuzz_corpus;
 mod labdata;
 mod report;
 mod study;
