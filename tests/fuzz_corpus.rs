@@ -8,9 +8,12 @@ mod checks;
 
 use std::path::Path;
 
+/// A fuzz target's check of one input.
+type Check = fn(&[u8]);
+
 #[test]
 fn every_committed_fuzz_input_gives_an_error_or_a_finite_result() {
-    let targets: [(&str, fn(&[u8])); 4] = [
+    let targets: [(&str, Check); 4] = [
         ("import_record", checks::import_record),
         ("peak_table", checks::peak_table),
         ("scene", checks::scene),
