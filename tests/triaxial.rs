@@ -108,6 +108,9 @@ fn curve_csv_is_read_back_by_the_lab_importer() {
         "/particles",
         "/steps",
         "/wall_time_s",
+        "/packing/porosity",
+        "/packing/coordination_number",
+        "/packing/bonds_per_ball",
     ] {
         assert!(json.pointer(key).is_some(), "summary.json lacks {key}");
     }

@@ -64,6 +64,10 @@ pub struct Measured {
     pub particles: usize,
     /// Porosity after genesis.
     pub porosity: f64,
+    /// Coordination number of the assembled packing.
+    pub coordination_number: f64,
+    /// Parallel bonds installed per ball.
+    pub bonds_per_ball: f64,
     /// DEM steps of consolidation and shearing.
     pub steps: u64,
     /// Wall time of consolidation and shearing, s.
@@ -92,7 +96,9 @@ impl Measured {
             cracks_tensile: s.cracks.tensile,
             cracks_shear: s.cracks.shear,
             particles: s.particles,
-            porosity: s.genesis.porosity,
+            porosity: s.packing.porosity,
+            coordination_number: s.packing.coordination_number,
+            bonds_per_ball: s.packing.bonds_per_ball,
             steps: s.steps,
             wall_time_s: s.wall_time_s,
             genesis_wall_time_s: s.genesis.wall_time_s,

@@ -92,6 +92,8 @@ fn results_frame(plan: &Plan, results: &[RunResult]) -> Result<DataFrame> {
         u("cracks_shear", |m| m.cracks_shear as u64),
         u("particles", |m| m.particles as u64),
         f("porosity", |m| Some(m.porosity)),
+        f("coordination_number", |m| Some(m.coordination_number)),
+        f("bonds_per_ball", |m| Some(m.bonds_per_ball)),
         u("steps", |m| m.steps),
         f("wall_time_s", |m| Some(m.wall_time_s)),
         f("genesis_wall_time_s", |m| Some(m.genesis_wall_time_s)),

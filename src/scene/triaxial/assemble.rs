@@ -23,6 +23,8 @@ pub struct Assembly<L: ContactLaw> {
     pub ring: Vec<usize>,
     /// Parallel bonds installed.
     pub bonds_installed: usize,
+    /// Coordination number of the packing: twice the overlapping ball-ball pairs per ball.
+    pub coordination_number: f64,
 }
 
 /// Checks that an imported packing lies inside the specimen (centres within the cylinder and
@@ -92,7 +94,8 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
     // Neighbours (within NEAR_GAP_FRACTION r_min) are bonded.
     let gap = NEAR_GAP_FRACTION * packing.radii.iter().copied().fold(f64::INFINITY, f64::min);
     let bonds_installed = install_bonds(&mut world, spec, gap)?;
-    world.prepare()?;
+    let touching = world.overlapping_pairs(0.0)?.len();
+    let coordination_number = 2.0 * touching as f64 / world.particles.len() as f64;
     scale_density(&mut world, spec.numerics.density_scale);
     let ring = match spec.lateral {
         LateralBoundary::Membrane => membrane_ring(&world, spec),
@@ -104,6 +107,7 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
         lateral_wall,
         ring,
         bonds_installed,
+        coordination_number,
     })
 }
 

@@ -25,7 +25,8 @@ mod summary;
 pub(crate) mod tests;
 
 pub use summary::{
-    BondSummary, ConfiningSummary, CrackSummary, RATE_CHECK_TOLERANCE, RateCheck, TriaxialSummary,
+    BondSummary, ConfiningSummary, CrackSummary, PackingSummary, RATE_CHECK_TOLERANCE, RateCheck,
+    TriaxialSummary,
 };
 
 use crate::analysis::properties::test_properties;
@@ -162,7 +163,11 @@ fn run_here<L: ContactLaw>(
     observer.start(0, phase);
     let (packing, genesis) = starting_packing(spec, packings)?;
     let assembly = assemble::assemble::<L>(spec, &packing)?;
-    let bonds_installed = assembly.bonds_installed;
+    let installed = summary::Installed {
+        bonds: assembly.bonds_installed,
+        coordination_number: assembly.coordination_number,
+    };
+    let bonds_installed = installed.bonds;
     observer.finish(&format!(
         "{} particles, porosity {}, {bonds_installed} bonds",
         packing.radii.len(),
@@ -184,15 +189,7 @@ fn run_here<L: ContactLaw>(
         .copied();
     let summary = TriaxialSummary {
         wall_time_s: start.elapsed().as_secs_f64(),
-        ..summary::summarize(
-            spec,
-            &run,
-            &world,
-            &props,
-            peak_sample,
-            genesis,
-            bonds_installed,
-        )
+        ..summary::summarize(spec, &run, &world, &props, peak_sample, genesis, installed)
     };
     Ok(TriaxialOutcome {
         record,

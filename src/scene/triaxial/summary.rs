@@ -34,6 +34,17 @@ pub struct CrackSummary {
     pub during_consolidation: usize,
 }
 
+/// The packing the test started from, as assembled (before consolidation).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PackingSummary {
+    /// Porosity in the specimen's cylinder (overlaps ignored).
+    pub porosity: f64,
+    /// Coordination number: ball-ball contacts (touching or overlapping) per ball, times two.
+    pub coordination_number: f64,
+    /// Parallel bonds installed per ball.
+    pub bonds_per_ball: f64,
+}
+
 /// The bonds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BondSummary {
@@ -66,6 +77,8 @@ pub struct TriaxialSummary {
     pub strain_rate: f64,
     /// Genesis statistics.
     pub genesis: GenesisStats,
+    /// The packing as assembled: porosity, coordination and bonds per ball.
+    pub packing: PackingSummary,
     /// Peak of the simulated curve from the lab analysis.
     pub peak: Peak,
     /// Confinement.
@@ -107,6 +120,15 @@ pub struct RateCheck {
 /// Largest relative peak change on halving the rate that counts as rate-independent.
 pub const RATE_CHECK_TOLERANCE: f64 = 0.01;
 
+/// What the assembly installed: bonds and the contacts' coordination number.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Installed {
+    /// Parallel bonds installed.
+    pub bonds: usize,
+    /// Ball-ball contacts per ball, times two.
+    pub coordination_number: f64,
+}
+
 /// The summary of `run` on `spec`, ending in `world`, whose curve has the lab properties
 /// `props` with its peak nearest to `peak_sample`; its wall time is 0 (the caller times the
 /// run).
@@ -117,7 +139,7 @@ pub(crate) fn summarize<L: ContactLaw>(
     props: &TestResult,
     peak_sample: Option<Sample>,
     genesis: GenesisStats,
-    bonds_installed: usize,
+    installed: Installed,
 ) -> TriaxialSummary {
     let mut by_material = BTreeMap::new();
     for &m in &world.particles.material {
@@ -146,6 +168,11 @@ pub(crate) fn summarize<L: ContactLaw>(
         timestep_s: world.timestep(),
         strain_rate: spec.strain_rate,
         genesis,
+        packing: PackingSummary {
+            porosity: genesis.porosity,
+            coordination_number: installed.coordination_number,
+            bonds_per_ball: installed.bonds as f64 / world.particles.len().max(1) as f64,
+        },
         peak: props.peak.clone(),
         confining: ConfiningSummary {
             target_pa: spec.confining_pa,
@@ -161,7 +188,7 @@ pub(crate) fn summarize<L: ContactLaw>(
             during_consolidation: run.consolidation_cracks,
         },
         bonds: BondSummary {
-            installed: bonds_installed,
+            installed: installed.bonds,
             intact: world.bonds.iter().filter(|b| b.intact).count(),
         },
         inertial_number: peak_sample.map_or(0.0, |s| s.inertial_number),
