@@ -1,9 +1,10 @@
 //! Specimen genesis by radius expansion (Potyondy & Cundall 2004, section 3.1):
 //! (1) random non-overlapping placement at reduced size inside a frictionless vessel (two
 //! planes and a cylinder), (2) radius expansion to the drawn radii (the target porosity),
-//! (3) installation of a small isotropic stress by scaling all radii, (4) floater elimination
-//! (balls with fewer than 3 contacts are enlarged a little and the packing re-cycled), then
-//! the isotropic stress once more (floater growth raises it) and a final calm.
+//! (3) installation of a small isotropic stress by scaling all radii, each correction measured
+//! once the packing is in equilibrium, (4) floater elimination (balls with fewer than 3
+//! contacts are enlarged a little and the packing re-cycled), then the isotropic stress once
+//! more (floater growth raises it) and a final calm.
 //!
 //! The result depends only on the geometry, the radius range, the particle count, the seed,
 //! the genesis stiffness and the genesis stress (see [`GenesisInput`]): material strengths and
@@ -70,11 +71,18 @@ const STRESS_TOLERANCE: f64 = 0.2;
 /// Largest relative radius change per correction, and the number of corrections allowed.
 const MAX_RADIUS_STEP: f64 = 5e-3;
 const STRESS_ROUNDS: usize = 200;
+/// Each stress correction is measured in equilibrium: after cycling until the mean unbalanced
+/// force is below this fraction of the mean contact force (at most SETTLE_ROUNDS runs of
+/// STRESS_STEPS). A frictionless packing near jamming that is still relaxing shows a dynamic
+/// stress far above its static one; installing the stress on that leaves a loose packing with
+/// about half of its contacts, whose bond count depends on when each seed happened to stop.
+const EQUILIBRIUM_RATIO: f64 = 3e-2;
+const SETTLE_ROUNDS: usize = 60;
 const MAX_GAIN: f64 = 1e3;
 /// Two balls (or a ball and a wall) closer than this fraction of the smallest radius are
 /// neighbours: bonded by the assembly, and counted against floaters. At the genesis stress the
-/// overlaps are ~5e-5 r and the frictionless packing rattles, so "overlapping in the last
-/// step" would miss about half of the neighbours that touch on average.
+/// overlaps are ~5e-5 r, so "overlapping in the last step" would miss about a tenth of the
+/// neighbours that are in contact on average.
 pub const NEAR_GAP_FRACTION: f64 = 1e-2;
 /// Neighbours a ball needs not to be a floater (P&C: 3 contacts).
 const MIN_CONTACTS: usize = 3;
@@ -297,6 +305,7 @@ fn install_stress(
     for _ in 0..STRESS_ROUNDS {
         calm(world);
         world.run(STRESS_STEPS / 2)?;
+        settle(world)?;
         // The mean over the second half of the round: one step's wall force is noisy.
         stress = 0.0;
         for _ in 0..STRESS_STEPS / 2 {
@@ -336,6 +345,20 @@ fn install_stress(
         });
     }
     Ok(stress)
+}
+
+/// Cycles until the packing is in equilibrium (unbalanced-force ratio below
+/// EQUILIBRIUM_RATIO) or SETTLE_ROUNDS runs of STRESS_STEPS have passed. A packing without a
+/// loaded contact has nothing to settle (its ratio is infinite).
+fn settle(world: &mut World<Linear>) -> Result<()> {
+    for _ in 0..SETTLE_ROUNDS {
+        let ratio = super::measure::unbalanced_ratio(world);
+        if ratio < EQUILIBRIUM_RATIO || ratio.is_infinite() {
+            break;
+        }
+        world.run(STRESS_STEPS)?;
+    }
+    Ok(())
 }
 
 /// Sets all velocities to zero (PFC's `calm`): local damping only acts on balls that carry

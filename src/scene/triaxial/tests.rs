@@ -208,6 +208,30 @@ fn genesis_fills_the_vessel_at_the_requested_stress() {
 }
 
 #[test]
+fn genesis_ends_jammed_in_equilibrium() {
+    // A frictionless packing in static equilibrium is jammed: isostatic in the bulk (6 contacts
+    // per ball, O'Hern et al. 2003, Phys. Rev. E 68, 011306), fewer at the walls and on
+    // rattlers. Below 4 the packing was still moving when genesis stopped (its vessel stress a
+    // dynamic overshoot), and it would rearrange under the test.
+    let (packing, _) = generate(&small_genesis()).unwrap();
+    let n = packing.radii.len();
+    let mut touching = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            let gap = (packing.centres[j] - packing.centres[i]).norm()
+                - packing.radii[i]
+                - packing.radii[j];
+            touching += usize::from(gap < 0.0);
+        }
+    }
+    let coordination = 2.0 * touching as f64 / n as f64;
+    assert!(
+        (4.0..6.0).contains(&coordination),
+        "coordination {coordination}"
+    );
+}
+
+#[test]
 fn genesis_is_deterministic_and_seeded() {
     let input = small_genesis();
     let a = generate(&input).unwrap().0;
@@ -238,11 +262,7 @@ fn genesis_ignores_strengths_and_friction() {
 
 #[test]
 fn packing_text_round_trips_exactly() {
-    let (packing, _) = generate(&GenesisInput {
-        particles: 50,
-        ..small_genesis()
-    })
-    .unwrap();
+    let (packing, _) = generate(&small_genesis()).unwrap();
     let path = std::env::temp_dir().join(format!("triax-packing-{}.txt", std::process::id()));
     std::fs::write(&path, packing_text(&packing)).unwrap();
     // `{:e}` prints the shortest decimal that parses back to the same f64.
