@@ -25,8 +25,43 @@ pub struct TargetRow {
     pub lab_peak_pa: f64,
     /// DEM peak axial stress sigma1 (mean over packings), Pa.
     pub dem_peak_pa: f64,
+    /// Standard error of that mean over the packings, Pa (0 with one packing).
+    pub dem_peak_standard_error_pa: f64,
+    /// The DEM peak of each packing (seeds in order), Pa.
+    pub dem_peaks_pa: Vec<f64>,
     /// (DEM - lab) / lab.
     pub relative_error: f64,
+}
+
+/// A DEM property over the calibration's runs: its mean, the mean's standard error and every
+/// run's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ensemble {
+    /// Mean.
+    pub mean: f64,
+    /// Standard error of the mean (0 with one value).
+    pub standard_error: f64,
+    /// Every run's value (pressure-major, then packing).
+    pub values: Vec<f64>,
+}
+
+impl Ensemble {
+    fn of(values: &[f64]) -> Option<Ensemble> {
+        (!values.is_empty()).then(|| Ensemble {
+            mean: super::targets::mean(values.iter().copied()),
+            standard_error: super::targets::standard_error(values),
+            values: values.to_vec(),
+        })
+    }
+}
+
+/// E and nu of the DEM runs at the calibrated values, over packings and pressures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PropertyEnsembles {
+    /// Young's modulus, Pa.
+    pub youngs_modulus_pa: Option<Ensemble>,
+    /// Poisson's ratio.
+    pub poisson_ratio: Option<Ensemble>,
 }
 
 /// Macroscopic properties compared in the table (absent when they cannot be computed).
@@ -107,6 +142,8 @@ pub struct Summary {
     pub lab: Properties,
     /// DEM properties at the calibrated values.
     pub dem: Properties,
+    /// E and nu of the calibrated values' runs: mean, standard error, every run's value.
+    pub dem_ensembles: PropertyEnsembles,
     /// Packing scatter.
     pub scatter: Scatter,
     /// The calibrated free parameters, SI, by name.
@@ -148,11 +185,18 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
     let targets: Vec<TargetRow> = lab
         .points
         .iter()
-        .zip(&best.response.peaks_pa)
-        .map(|(p, &d)| TargetRow {
+        .zip(
+            best.response
+                .peaks_pa
+                .iter()
+                .zip(&best.response.peak_values_pa),
+        )
+        .map(|(p, (&d, values))| TargetRow {
             confining_pressure_pa: p.confining_pa,
             lab_peak_pa: p.peak_sigma1_pa,
             dem_peak_pa: d,
+            dem_peak_standard_error_pa: super::targets::standard_error(values),
+            dem_peaks_pa: values.clone(),
             relative_error: d / p.peak_sigma1_pa - 1.0,
         })
         .collect();
@@ -184,6 +228,10 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         run_time_s: outcome.run_time_s,
         lab: lab_props,
         dem: dem_props,
+        dem_ensembles: PropertyEnsembles {
+            youngs_modulus_pa: Ensemble::of(&best.response.youngs_modulus_values_pa),
+            poisson_ratio: Ensemble::of(&best.response.poisson_ratio_values),
+        },
         scatter: Scatter {
             packings,
             extra_runs: (packings - cal.seeds.len()) * lab.points.len(),

@@ -32,10 +32,17 @@ pub struct Response {
     pub peaks_pa: Vec<f64>,
     /// Relative sample standard deviation of the peaks at each pressure (0 with one test).
     pub peak_spread: Vec<f64>,
+    /// Every test's peak sigma1 at each target pressure, Pa (target order, then test order:
+    /// for a DEM response, one per packing).
+    pub peak_values_pa: Vec<Vec<f64>>,
     /// Mean Young's modulus, Pa, when every test has one.
     pub youngs_modulus_pa: Option<f64>,
     /// Mean Poisson's ratio, when every test has one.
     pub poisson_ratio: Option<f64>,
+    /// Every test's Young's modulus, Pa, in test order (empty when a test has none).
+    pub youngs_modulus_values_pa: Vec<f64>,
+    /// Every test's Poisson's ratio, in test order (empty when a test has none).
+    pub poisson_ratio_values: Vec<f64>,
 }
 
 /// The lab side of the calibration.
@@ -113,15 +120,20 @@ pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
             .unwrap_or(0);
         peaks[nearest].push(t.peak.sigma1_pa);
     }
-    let all = |f: fn(&TestResult) -> Option<f64>| -> Option<f64> {
+    let all = |f: fn(&TestResult) -> Option<f64>| -> Vec<f64> {
         let v: Option<Vec<f64>> = analysis.tests.iter().map(f).collect();
-        v.filter(|v| !v.is_empty()).map(|v| mean(v.into_iter()))
+        v.unwrap_or_default()
     };
+    let mean_of = |v: &[f64]| (!v.is_empty()).then(|| mean(v.iter().copied()));
+    let (moduli, ratios) = (all(youngs_modulus), all(poisson_ratio));
     Response {
         peaks_pa: peaks.iter().map(|p| mean(p.iter().copied())).collect(),
         peak_spread: peaks.iter().map(|p| relative_sd(p)).collect(),
-        youngs_modulus_pa: all(youngs_modulus),
-        poisson_ratio: all(poisson_ratio),
+        youngs_modulus_pa: mean_of(&moduli),
+        poisson_ratio: mean_of(&ratios),
+        peak_values_pa: peaks,
+        youngs_modulus_values_pa: moduli,
+        poisson_ratio_values: ratios,
     }
 }
 
@@ -133,6 +145,13 @@ fn same_pressure(a: f64, b: f64) -> bool {
 pub fn mean(values: impl Iterator<Item = f64>) -> f64 {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// Standard error of the mean: the sample standard deviation over sqrt(n) (0 with fewer
+/// than two values).
+pub fn standard_error(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    relative_sd(values) * mean(values.iter().copied()).abs() / n.sqrt()
 }
 
 /// Sample standard deviation over the mean (0 with fewer than two values).

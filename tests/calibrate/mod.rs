@@ -293,6 +293,29 @@ fn packing_scatter_is_reported() {
     for sd in &s.scatter.peak_relative_sd {
         assert!(*sd > 0.0 && *sd < 0.01 * 1.5f64.sqrt(), "{sd}");
     }
+    // Each target is the ensemble mean of its three packings, with the mean's standard error.
+    for (t, sd) in s.targets.iter().zip(&s.scatter.peak_relative_sd) {
+        assert_eq!(t.dem_peaks_pa.len(), 3, "{t:?}");
+        let mean = t.dem_peaks_pa.iter().sum::<f64>() / 3.0;
+        assert!((mean / t.dem_peak_pa - 1.0).abs() < 1e-12, "{t:?}");
+        let var = t
+            .dem_peaks_pa
+            .iter()
+            .map(|p| (p - mean).powi(2))
+            .sum::<f64>()
+            / 2.0;
+        let se = (var / 3.0).sqrt();
+        assert!(
+            (t.dem_peak_standard_error_pa / se - 1.0).abs() < 1e-9,
+            "{t:?}"
+        );
+        assert!((se * 3f64.sqrt() / mean / sd - 1.0).abs() < 1e-9);
+    }
+    // E over every run (4 pressures x 3 packings), its mean the reported DEM modulus.
+    let e = s.dem_ensembles.youngs_modulus_pa.as_ref().unwrap();
+    assert_eq!(e.values.len(), 12);
+    assert!((e.mean / s.dem.youngs_modulus_pa.unwrap() - 1.0).abs() < 1e-12);
+    assert!(e.standard_error > 0.0 && e.standard_error < 0.01 * e.mean);
 }
 
 #[test]
