@@ -259,6 +259,28 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
 /// The summary's warnings: the outcome's own, envelope properties off that are not targets,
 /// an unbonded scene against a cohesive lab envelope, packing scatter over the tolerance
 /// (`max_sd` over `packings`), and simulated tests that ended before failure.
+/// The warning for a packing scatter `max_sd` (largest relative sd of a peak over
+/// `packings`) whose standard error on the targets' means over `averaged` packings exceeds
+/// half the tolerance.
+fn scatter_warning(
+    max_sd: f64,
+    packings: usize,
+    averaged: usize,
+    tolerance: f64,
+) -> Option<String> {
+    let standard_error = max_sd / (averaged as f64).sqrt();
+    if packings < 2 || standard_error <= 0.5 * tolerance {
+        return None;
+    }
+    let needed = (2.0 * max_sd / tolerance).powi(2).ceil();
+    Some(format!(
+        "the peaks scatter by up to {:.1} % (relative sd over {packings} packings): the mean of the calibration's {averaged} packing(s) has a standard error of {:.1} %, more than half the {:.1} % tolerance, so the match holds for those packings, not for the material (packings = {needed} would bring it to half)",
+        100.0 * max_sd,
+        100.0 * standard_error,
+        100.0 * tolerance
+    ))
+}
+
 fn warnings(
     cal: &Calibration,
     outcome: &Outcome,
@@ -297,13 +319,12 @@ fn warnings(
             ucs / 1e6
         ));
     }
-    if packings > 1 && max_sd > cal.tolerance {
-        warnings.push(format!(
-            "the peaks scatter by up to {:.1} % (relative sd over {packings} packings), more than the {:.1} % tolerance: the match holds for the calibration's packing(s), not for any packing",
-            100.0 * max_sd,
-            100.0 * cal.tolerance
-        ));
-    }
+    warnings.extend(scatter_warning(
+        max_sd,
+        packings,
+        cal.seeds.len(),
+        cal.tolerance,
+    ));
     for t in outcome
         .best
         .analysis
@@ -525,4 +546,22 @@ pub fn write_outputs(
     }
     let page = super::page::calibration_page(cal, lab, &s, &figures);
     write(dir, crate::report::HTML_FILE, &page.render())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::scatter_warning;
+
+    #[test]
+    fn packing_scatter_warns_only_when_the_means_standard_error_exceeds_half_the_tolerance() {
+        // 3.5 % over single packings: 13 packings average it to 0.97 %, under 1 %.
+        assert_eq!(scatter_warning(0.035, 13, 13, 0.02), None);
+        let one = scatter_warning(0.035, 8, 1, 0.02).unwrap();
+        assert!(one.contains("standard error of 3.5 %"), "{one}");
+        assert!(one.contains("packings = 13 "), "{one}");
+        let twelve = scatter_warning(0.035, 12, 12, 0.02).unwrap();
+        assert!(twelve.contains("12 packing(s)"), "{twelve}");
+        // One packing measures no scatter.
+        assert_eq!(scatter_warning(0.0, 1, 1, 0.02), None);
+    }
 }
