@@ -14,6 +14,7 @@ pub mod regression;
 pub mod result;
 pub mod select;
 pub mod stats;
+mod zero;
 
 pub use profile::AnalysisProfile;
 
