@@ -192,15 +192,8 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     let stress = install_stress(&mut world, walls, input, r_mean)?;
     calm(&mut world);
     let floaters = floater_list(&world);
-    let solid: f64 = world
-        .particles
-        .radius
-        .iter()
-        .map(|&r| crate::dem::math::sphere_volume(r))
-        .sum();
-    let vessel_volume = std::f64::consts::PI * radius * radius * input.height_m;
     let stats = GenesisStats {
-        porosity: 1.0 - solid / vessel_volume,
+        porosity: 1.0 - solid_fraction(&world, input),
         stress_pa: stress,
         floaters: floaters.len(),
         steps: world.step_count,
@@ -296,6 +289,7 @@ fn install_stress(
 ) -> Result<f64> {
     let radius = 0.5 * input.diameter_m;
     let target = input.stress_pa;
+    let first_radius = world.particles.radius.first().copied().unwrap_or(1.0);
     let mut stress = 0.0;
     let mut good = 0;
     // The packing also rearranges while it grows (frictionless balls), so the static Newton
@@ -338,13 +332,41 @@ fn install_stress(
         scale_radii(world, |_| 1.0 + step);
     }
     if good == 0 {
+        let growth = world
+            .particles
+            .radius
+            .first()
+            .map_or(1.0, |r| r / first_radius);
+        let hint = if growth > LARGE_GROWTH {
+            format!(
+                "; the radii grew {growth:.2}x and were still short of filling the vessel: too few balls for `specimen.particles` at these radii"
+            )
+        } else {
+            String::new()
+        };
         return Err(Error::Numerical {
             message: format!(
-                "genesis could not install the isotropic stress {target:e} Pa (vessel stress {stress:e} Pa after {STRESS_ROUNDS} corrections)"
+                "genesis could not install the isotropic stress {target:e} Pa (vessel stress {stress:e} Pa after {STRESS_ROUNDS} corrections{hint})"
             ),
         });
     }
     Ok(stress)
+}
+
+/// A stress installation that grew the radii by more than this factor started far from
+/// jamming: the drawn radii did not fill the vessel.
+const LARGE_GROWTH: f64 = 1.5;
+
+/// Volume of the balls over the vessel's.
+fn solid_fraction(world: &World<Linear>, input: &GenesisInput) -> f64 {
+    let solid: f64 = world
+        .particles
+        .radius
+        .iter()
+        .map(|&r| crate::dem::math::sphere_volume(r))
+        .sum();
+    let radius = 0.5 * input.diameter_m;
+    solid / (std::f64::consts::PI * radius * radius * input.height_m)
 }
 
 /// Cycles until the packing is in equilibrium (unbalanced-force ratio below

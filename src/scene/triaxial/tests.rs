@@ -232,6 +232,20 @@ fn genesis_ends_jammed_in_equilibrium() {
 }
 
 #[test]
+fn a_vessel_far_too_large_for_its_balls_names_the_particle_count() {
+    // 50 balls fill 3 % of the vessel: the stress installation grows them by at most
+    // 1.005^200 = 2.7x, about what jamming would need, and runs out of corrections.
+    let error = generate(&GenesisInput {
+        particles: 50,
+        ..small_genesis()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("specimen.particles"), "{error}");
+    assert!(error.contains("the radii grew"), "{error}");
+}
+
+#[test]
 fn genesis_is_deterministic_and_seeded() {
     let input = small_genesis();
     let a = generate(&input).unwrap().0;
