@@ -8,6 +8,7 @@ use super::targets::{LabTargets, Response};
 use super::{Outcome, Stop};
 use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
+use crate::analysis::stats::Stat;
 use crate::error::{Error, Result};
 use crate::report::calibration::calibration_figures;
 use crate::report::tables::{Cell, Table};
@@ -47,9 +48,9 @@ pub struct Ensemble {
 
 impl Ensemble {
     fn of(values: &[f64]) -> Option<Ensemble> {
-        (!values.is_empty()).then(|| Ensemble {
-            mean: super::targets::mean(values.iter().copied()),
-            standard_error: super::targets::standard_error(values),
+        Stat::of(values).map(|stat| Ensemble {
+            mean: stat.mean,
+            standard_error: stat.se().unwrap_or(0.0),
             values: values.to_vec(),
         })
     }
@@ -195,14 +196,14 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             confining_pressure_pa: p.confining_pa,
             lab_peak_pa: p.peak_sigma1_pa,
             dem_peak_pa: d,
-            dem_peak_standard_error_pa: super::targets::standard_error(values),
+            dem_peak_standard_error_pa: Stat::of(values).and_then(|s| s.se()).unwrap_or(0.0),
             dem_peaks_pa: values.clone(),
             relative_error: d / p.peak_sigma1_pa - 1.0,
         })
         .collect();
     let (spread, packings) = match &outcome.scatter {
-        Some(s) => (&s.response.peak_spread, cal.scatter_seeds.len()),
-        None => (&best.response.peak_spread, cal.seeds.len()),
+        Some(s) => (s.response.peak_spread(), cal.scatter_seeds.len()),
+        None => (best.response.peak_spread(), cal.seeds.len()),
     };
     let lab_props = properties(&lab.analysis, &lab.response);
     let dem_props = properties(&best.analysis, &best.response);
@@ -235,7 +236,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         scatter: Scatter {
             packings,
             extra_runs: (packings - cal.seeds.len()) * lab.points.len(),
-            peak_relative_sd: spread.clone(),
+            peak_relative_sd: spread,
             max_peak_relative_sd: max_sd,
         },
         parameters: cal
@@ -256,9 +257,6 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
     }
 }
 
-/// The summary's warnings: the outcome's own, envelope properties off that are not targets,
-/// an unbonded scene against a cohesive lab envelope, packing scatter over the tolerance
-/// (`max_sd` over `packings`), and simulated tests that ended before failure.
 /// The warning for a packing scatter `max_sd` (largest relative sd of a peak over
 /// `packings`) whose standard error on the targets' means over `averaged` packings exceeds
 /// half the tolerance.
@@ -281,6 +279,10 @@ fn scatter_warning(
     ))
 }
 
+/// The summary's warnings: the outcome's own, envelope properties off that are not targets,
+/// an unbonded scene against a cohesive lab envelope, a packing scatter the targets' means
+/// do not average below half the tolerance (`max_sd` over `packings`), and simulated tests
+/// that ended before failure.
 fn warnings(
     cal: &Calibration,
     outcome: &Outcome,

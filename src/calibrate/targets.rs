@@ -30,8 +30,6 @@ pub struct TargetPoint {
 pub struct Response {
     /// Mean peak sigma1 at each target pressure, Pa (target order).
     pub peaks_pa: Vec<f64>,
-    /// Relative sample standard deviation of the peaks at each pressure (0 with one test).
-    pub peak_spread: Vec<f64>,
     /// Every test's peak sigma1 at each target pressure, Pa (target order, then test order:
     /// for a DEM response, one per packing).
     pub peak_values_pa: Vec<Vec<f64>>,
@@ -43,6 +41,13 @@ pub struct Response {
     pub youngs_modulus_values_pa: Vec<f64>,
     /// Every test's Poisson's ratio, in test order (empty when a test has none).
     pub poisson_ratio_values: Vec<f64>,
+}
+
+impl Response {
+    /// Relative sample standard deviation of the peaks at each pressure (0 with one test).
+    pub fn peak_spread(&self) -> Vec<f64> {
+        self.peak_values_pa.iter().map(|p| relative_sd(p)).collect()
+    }
 }
 
 /// The lab side of the calibration.
@@ -128,7 +133,6 @@ pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
     let (moduli, ratios) = (all(youngs_modulus), all(poisson_ratio));
     Response {
         peaks_pa: peaks.iter().map(|p| mean(p.iter().copied())).collect(),
-        peak_spread: peaks.iter().map(|p| relative_sd(p)).collect(),
         youngs_modulus_pa: mean_of(&moduli),
         poisson_ratio: mean_of(&ratios),
         peak_values_pa: peaks,
@@ -145,13 +149,6 @@ fn same_pressure(a: f64, b: f64) -> bool {
 pub fn mean(values: impl Iterator<Item = f64>) -> f64 {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { 0.0 } else { sum / n as f64 }
-}
-
-/// Standard error of the mean: the sample standard deviation over sqrt(n) (0 with fewer
-/// than two values).
-pub fn standard_error(values: &[f64]) -> f64 {
-    let n = values.len() as f64;
-    relative_sd(values) * mean(values.iter().copied()).abs() / n.sqrt()
 }
 
 /// Sample standard deviation over the mean (0 with fewer than two values).

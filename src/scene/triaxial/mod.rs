@@ -167,11 +167,11 @@ fn run_here<L: ContactLaw>(
         bonds: assembly.bonds_installed,
         coordination_number: assembly.coordination_number,
     };
-    let bonds_installed = installed.bonds;
     observer.finish(&format!(
-        "{} particles, porosity {}, {bonds_installed} bonds",
+        "{} particles, porosity {}, {} bonds",
         packing.radii.len(),
-        sig4(genesis.porosity)
+        sig4(genesis.porosity),
+        installed.bonds
     ));
     let (run, world) = protocol::run(spec, assembly, observer, snapshot)?;
     let source = output::source(spec);
