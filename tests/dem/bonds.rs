@@ -413,3 +413,108 @@ fn a_free_undamped_bonded_pair_in_bending_and_twist_conserves_energy_and_angular
     // contact frame that turns as the pair tumbles, an error of order (omega dt)^2 per step.
     assert!(worst_e < 1e-2, "energy deviates by {worst_e:e}");
 }
+
+#[test]
+fn a_bond_between_unequal_balls_takes_the_smaller_radius_and_bends_about_the_contact_point() {
+    // A of radius R, B of radius 2R, touching. The bond radius is lambda min(R_A, R_B) and
+    // the contact point sits R_A from A's centre (PFC: x_A + (R_A - U/2) n). Spins
+    // omega_A = -omega_B R_B / R_A keep that point still on both balls, so the bond bends
+    // without shear; a contact point anywhere else (the midpoint, or R_B from A) would slide
+    // one ball past the other and load the shear spring.
+    let p = params(4e7, 1e15);
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: DT },
+        ..Params::default()
+    };
+    let (ra, rb) = (R, 2.0 * R);
+    let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+    w.add_particle(Vec3::zeros(), ra, 0).unwrap();
+    w.add_particle(Vec3::new(ra + rb, 0.0, 0.0), rb, 0).unwrap();
+    w.add_parallel_bond(0, 1, &p).unwrap();
+    prescribe(&mut w);
+    let om = 1e-2;
+    w.particles.spin[0] = Vec3::new(0.0, 0.0, -om * rb / ra);
+    w.particles.spin[1] = Vec3::new(0.0, 0.0, om);
+    // The section of the smaller ball's bond: the same as the equal-radius tests'.
+    let (radius, _, i, _) = section();
+    close(
+        w.bonds[0].radius,
+        radius,
+        "bond radius lambda min(R_A, R_B)",
+    );
+    let moment_per_step = p.kn * i * om * (1.0 + rb / ra) * DT;
+    let expected = (p.tensile_strength * i / radius / moment_per_step).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    close(
+        c.tensile,
+        moment_per_step * (k + 1) as f64 * radius / i,
+        "sigma = |M| R / I at break",
+    );
+    assert!(
+        c.shear.abs() < 1e-6 * c.tensile,
+        "the contact point slid: shear stress {} at break",
+        c.shear
+    );
+}
+
+#[test]
+fn compression_raises_the_bending_moment_a_bond_holds() {
+    // Pushed together while bent: sigma = -F^n/A + |M| R / I, with F^n > 0 in compression,
+    // so the bond holds more moment than in pure bending. Per step the compression lowers
+    // the peripheral stress by kn v dt and bending raises it by 2 kn omega dt R_b.
+    let p = params(4e7, 1e15);
+    let mut w = bonded_pair(&p, 0.0);
+    let (v, om) = (-1e-3, 1.0);
+    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+    w.particles.spin[0] = Vec3::new(0.0, 0.0, -om);
+    w.particles.spin[1] = Vec3::new(0.0, 0.0, om);
+    let (rb, _, _, _) = section();
+    let compression = p.kn * -v * DT; // F^n/A per step
+    let bending = p.kn * 2.0 * om * DT * rb; // |M| R/I per step
+    let per_step = bending - compression;
+    let expected = (p.tensile_strength / per_step).ceil() as u64 - 1;
+    let pure_bending = (p.tensile_strength / bending).ceil() as u64 - 1;
+    let k = steps_to_break(&mut w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    assert!(k > pure_bending, "compression did not delay the break");
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    close(
+        c.tensile,
+        per_step * (k + 1) as f64,
+        "-F/A + |M|R/I at break",
+    );
+}
+
+#[test]
+fn shear_and_twist_add_on_the_periphery() {
+    // B slides along y and spins about the bond axis: tau = |F^s|/A + |M^n| R/J, each term
+    // growing linearly, so the bond breaks in shear when their sum reaches the shear
+    // strength, sooner than either alone. Tiny strengths keep the contact-plane rotation of
+    // second order (as in the pure-shear test).
+    for (v, om) in [(1e-6, 1e-3), (3e-7, 3e-3), (2e-6, 2e-4)] {
+        let p = params(1e12, 1e3);
+        let mut w = bonded_pair(&p, 0.0);
+        w.particles.vel[1] = Vec3::new(0.0, v, 0.0);
+        w.particles.spin[1] = Vec3::new(om, 0.0, 0.0);
+        let (rb, _, _, j) = section();
+        let shear = p.ks * v * DT; // |F^s|/A per step
+        let twist = p.ks * j * om * DT * rb / j; // |M^n| R/J per step
+        let expected = (p.shear_strength / (shear + twist)).ceil() as u64 - 1;
+        let k = steps_to_break(&mut w, 10 * expected + 10);
+        assert_eq!(k, expected, "v {v} om {om}");
+        let c = w.cracks[0];
+        assert_eq!(c.kind, CrackKind::Shear);
+        close(
+            c.shear,
+            (shear + twist) * (k + 1) as f64,
+            "|F|/A + |M_n|R/J at break",
+        );
+        assert!(k < (p.shear_strength / shear.max(twist)).ceil() as u64 - 1);
+    }
+}

@@ -203,3 +203,71 @@ fn energy_balance_closes_with_slip_damping_gravity_and_walls() {
         "energy balance residual {worst:e} of the supplied work"
     );
 }
+
+#[test]
+fn a_cylinder_wall_closing_radially_supplies_the_strain_energy_of_its_contacts() {
+    // Four fixed balls touching a cylinder of radius 10 R from inside. The wall closes at
+    // radial speed v for n steps (overlap U at each ball, force K U with K the series
+    // stiffness of ball and wall), then opens again: the work it supplies is 4 K U^2 / 2 on
+    // the way in, all stored as contact strain, and comes back on the way out. A sign slip in
+    // the radial term (force times radial speed) would book it negative or not at all.
+    let (r, kn, dt) = (1e-3, 1e5, 1e-7);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt },
+        ..Params::default()
+    };
+    let mut w: World<Linear> =
+        World::new(vec![Material::linear("m", 2650.0, kn, kn, 0.5)], prm).unwrap();
+    let rc = 10.0 * r;
+    for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+        let q = w
+            .add_particle(Vec3::new(x, y, 0.0) * (rc - r), r, 0)
+            .unwrap();
+        w.particles.fixity[q] = triax::dem::fix::VELOCITY | triax::dem::fix::SPIN;
+    }
+    let wall = w.add_wall(Wall::new(
+        "lateral",
+        WallShape::Cylinder {
+            point: Vec3::zeros(),
+            axis: Vec3::z(),
+            radius: rc,
+        },
+        wall_surface(kn, 0.5),
+    ));
+    let (v, n) = (1e-3, 1000);
+    w.wall_mut(wall).radial_velocity = -v;
+    w.run(n).unwrap();
+    // The contact forces of the last step saw the overlap after n - 1 moves (the wall moves
+    // after the forces).
+    let k = kn * kn / (kn + kn);
+    let u = v * (n - 1) as f64 * dt;
+    let e = w.energy();
+    let stored = 4.0 * 0.5 * k * u * u;
+    println!("closing: {e:?}, closed form {stored:e} J");
+    // The wall radius (1e-2 m) steps by 1e-10 m: its rounding, some 1e3 x 2e-18 m, is 2e-8
+    // of the overlap.
+    let rel = |got: f64, want: f64| ((got - want) / want).abs();
+    let radial = w.wall(wall).radial_force;
+    assert!(rel(radial, 4.0 * k * u) < 1e-7, "radial force {radial:e} N");
+    assert!(rel(e.contact_strain, stored) < 1e-7, "strain {e:?}");
+    // The midpoint book is exact for a force linear in the wall's travel: rounding only.
+    assert!(
+        rel(e.boundary_work, stored) < 1e-7,
+        "the wall supplied {:e} J against {stored:e} J",
+        e.boundary_work
+    );
+    w.wall_mut(wall).radial_velocity = v;
+    w.run(n).unwrap();
+    let e = w.energy();
+    println!("reopened: {e:?}");
+    // n moves in, n - 1 out as the forces saw them: one move's overlap is left, and all the
+    // work but its strain has come back.
+    let left = 4.0 * 0.5 * k * (v * dt).powi(2);
+    assert!(rel(e.contact_strain, left) < 1e-6, "strain {e:?}");
+    assert!(
+        rel(e.boundary_work, left) < 1e-6,
+        "{:e} J left of {stored:e} J after reopening, not {left:e} J",
+        e.boundary_work
+    );
+}

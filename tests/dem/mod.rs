@@ -5,7 +5,9 @@
 mod bonds;
 mod chain;
 mod chung_ooi;
+mod density;
 mod determinism;
 mod energy;
 mod impact;
+mod interface;
 mod scene;
