@@ -101,6 +101,9 @@ pub struct TargetsFile {
     /// Weight of Poisson's ratio (default 0).
     #[serde(default)]
     pub poisson_ratio_weight: f64,
+    /// Confining pressure of lab tests left out of the fit (e.g. `"1000 psi"`): the calibrated
+    /// values then predict their peak, reported as `out_of_sample` in `summary.json`.
+    pub leave_out: Option<QuantityValue>,
 }
 
 /// `[budget]`.
@@ -153,6 +156,8 @@ pub struct Calibration {
     pub youngs_modulus_weight: f64,
     /// Weight of the Poisson's-ratio target (0: none).
     pub poisson_ratio_weight: f64,
+    /// Confining pressure of the lab tests left out of the fit, Pa.
+    pub leave_out_pa: Option<f64>,
     /// Packing seeds per evaluation.
     pub seeds: Vec<u64>,
     /// Packing seeds of the scatter check of the calibrated point (`seeds` first).
@@ -228,6 +233,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
     let analysis = file.analysis.resolve(&|key| format!("analysis.{key}"))?;
     let seed0 = template.specimen.seed;
     let scatter_packings = scatter_packings(file)?;
+    let leave_out_pa = leave_out(&file.targets)?;
     Ok(Calibration {
         config_path: PathBuf::new(),
         scene_path: PathBuf::new(),
@@ -237,6 +243,7 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         analysis,
         youngs_modulus_weight: file.targets.youngs_modulus_weight,
         poisson_ratio_weight: file.targets.poisson_ratio_weight,
+        leave_out_pa,
         seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
         scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
         method: file.method,
@@ -357,6 +364,19 @@ fn scatter_packings(file: &CalibrationFile) -> Result<usize> {
         ));
     }
     Ok(scatter_packings)
+}
+
+/// The confining pressure left out of the fit, Pa (not negative).
+fn leave_out(targets: &TargetsFile) -> Result<Option<f64>> {
+    let field = "targets.leave_out";
+    let Some(q) = &targets.leave_out else {
+        return Ok(None);
+    };
+    let pa = q.si(field, Dimension::Pressure)?;
+    if !(pa.is_finite() && pa >= 0.0) {
+        return Err(Error::parameter(field, format!("{pa} Pa must be >= 0")));
+    }
+    Ok(Some(pa))
 }
 
 /// A config value in SI: strengths may carry a pressure unit, everything else is a number.

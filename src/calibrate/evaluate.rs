@@ -106,7 +106,7 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluates one parameter set (SI values, config order, inside the bounds).
     pub fn evaluate(&self, values: &[f64]) -> Result<Evaluation, Refusal> {
-        let keys = self.keys(values, &self.cal.seeds);
+        let keys = self.keys(values, &self.lab_pressures(), &self.cal.seeds);
         {
             let st = self.state();
             let new = keys.iter().filter(|k| !st.used.contains(&k.text())).count();
@@ -146,23 +146,32 @@ impl<'a> Evaluator<'a> {
     /// history: the packing scatter of a calibrated point. Runs are logged (and replayed on
     /// resume) like any other.
     pub fn over_packings(&self, values: &[f64], seeds: &[u64]) -> Result<Evaluation> {
-        let (mut evaluation, _, _) = self.run_keys(values, &self.keys(values, seeds))?;
+        let keys = self.keys(values, &self.lab_pressures(), seeds);
+        let (mut evaluation, _, _) = self.run_keys(values, &keys)?;
         evaluation.runs_after = self.state().used.len();
         Ok(evaluation)
     }
 
-    /// Runs (or replays) every key of one parameter set in parallel and analyses the curves:
-    /// the evaluation (`runs_after` left for the caller), the log entries, and how many runs
-    /// were fresh.
-    fn run_keys(
+    /// The peak sigma1 (Pa) of each packing (`seeds`) of one parameter set at confining
+    /// pressure `confining_pa`: a prediction outside the fit, the budget and the history.
+    /// Runs are logged (and replayed on resume) like any other.
+    pub fn predict(&self, values: &[f64], confining_pa: f64, seeds: &[u64]) -> Result<Vec<f64>> {
+        let keys = self.keys(values, &[confining_pa], seeds);
+        let runs = self.run_all(values, &keys)?;
+        Ok(runs.iter().map(|(entry, _)| entry.peak_sigma1_pa).collect())
+    }
+
+    /// Runs (or replays) every key of one parameter set in parallel: each run's log entry,
+    /// with the properties its model derived when it was fresh.
+    fn run_all(
         &self,
         values: &[f64],
         keys: &[RunKey],
-    ) -> Result<(Evaluation, Vec<RunEntry>, usize)> {
+    ) -> Result<Vec<(RunEntry, Option<TestResult>)>> {
         let scene = self.cal.space.scene(values)?;
         let mut spec = scene.resolve()?;
         spec.analysis = self.cal.analysis;
-        let runs = run_jobs(
+        run_jobs(
             self.pool,
             keys,
             |_| 0.0,
@@ -170,7 +179,18 @@ impl<'a> Evaluator<'a> {
             |key| self.run_or_replay(&spec, key),
         )
         .into_iter()
-        .collect::<Result<Vec<_>>>()?;
+        .collect()
+    }
+
+    /// Runs (or replays) every key of one parameter set and analyses the curves: the
+    /// evaluation (`runs_after` left for the caller), the log entries, and how many runs
+    /// were fresh.
+    fn run_keys(
+        &self,
+        values: &[f64],
+        keys: &[RunKey],
+    ) -> Result<(Evaluation, Vec<RunEntry>, usize)> {
+        let runs = self.run_all(values, keys)?;
         let simulated = runs.iter().filter(|(_, fresh)| fresh.is_some()).count();
         let props = &self.cal.analysis.properties;
         let mut entries = Vec::with_capacity(runs.len());
@@ -220,8 +240,14 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// The run keys of one evaluation: pressure-major, then packing seed.
-    fn keys(&self, values: &[f64], seeds: &[u64]) -> Vec<RunKey> {
+    /// The confining pressures of the fitted lab targets, Pa.
+    fn lab_pressures(&self) -> Vec<f64> {
+        self.lab.points.iter().map(|p| p.confining_pa).collect()
+    }
+
+    /// The run keys of one parameter set at `pressures` (Pa): pressure-major, then packing
+    /// seed.
+    fn keys(&self, values: &[f64], pressures: &[f64], seeds: &[u64]) -> Vec<RunKey> {
         let params: BTreeMap<String, f64> = self
             .cal
             .space
@@ -229,10 +255,9 @@ impl<'a> Evaluator<'a> {
             .into_iter()
             .zip(values.iter().copied())
             .collect();
-        self.lab
-            .points
+        pressures
             .iter()
-            .flat_map(|p| seeds.iter().map(move |&seed| (p.confining_pa, seed)))
+            .flat_map(|&p| seeds.iter().map(move |&seed| (p, seed)))
             .map(|(confining_pa, seed)| RunKey {
                 params: params.clone(),
                 confining_pa,

@@ -5,7 +5,7 @@
 //! properties; [`evaluate`] runs every confining pressure and packing of one parameter set in
 //! parallel through the [`runlog`] (so `--resume` replays finished runs); [`physics`] is the
 //! physics-informed loop and [`plain`] the plain Nelder-Mead baseline; [`outputs`] writes the
-//! calibrated scene, `summary.json`, the comparison table and the figures.
+//! calibrated scene, `summary.json`, the comparison table ([`table`]) and the figures.
 //! The simulator is any [`TriaxialModel`]; [`surrogate`] is a closed-form test double.
 
 pub mod config;
@@ -18,6 +18,7 @@ pub mod physics;
 pub mod plain;
 pub mod runlog;
 pub mod surrogate;
+pub mod table;
 pub mod targets;
 
 pub use config::{Calibration, Method};
@@ -76,6 +77,9 @@ pub struct Outcome {
     pub warnings: Vec<String>,
     /// The best point rerun over `scatter_packings` packings (when more than `packings`).
     pub scatter: Option<Evaluation>,
+    /// The best point's peak sigma1 of each packing at the pressure left out of the fit, Pa
+    /// (with `targets.leave_out`).
+    pub held_out_peaks_pa: Option<Vec<f64>>,
 }
 
 /// The simulator the CLI uses: the DEM triaxial runner at the config's fidelity preset.
@@ -133,6 +137,11 @@ pub fn calibrate(
     } else {
         None
     };
+    let held_out_peaks_pa = lab
+        .held_out
+        .as_ref()
+        .map(|p| ev.predict(&best.values, p.confining_pa, &cal.seeds))
+        .transpose()?;
     observer.finish(&format!("{stop:?}"));
     let outcome = Outcome {
         stop,
@@ -144,6 +153,7 @@ pub fn calibrate(
         wall_time_s: start.elapsed().as_secs_f64(),
         warnings,
         scatter,
+        held_out_peaks_pa,
     };
     outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;
     Ok(outcome)

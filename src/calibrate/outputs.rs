@@ -1,23 +1,23 @@
 //! The outputs of a calibration in its folder: `calibrated.toml` (the full triaxial scene,
 //! the template with the calibrated values), `summary.json`, the comparison table
-//! (`table.md`, `table.csv`, like the source study's Table 4.4) and the SVG figures.
+//! (`table.md`, `table.csv`: [`super::table`]) and the SVG figures.
 
 use super::config::Calibration;
 use super::evaluate::Evaluation;
-use super::targets::{LabTargets, Response};
+use super::table::{table_csv, table_markdown};
+use super::targets::{LabTargets, Response, TargetPoint};
 use super::{Outcome, Stop};
 use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
 use crate::analysis::stats::Stat;
 use crate::error::{Error, Result};
 use crate::report::calibration::calibration_figures;
-use crate::report::tables::{Cell, Table};
 use crate::units::StressUnits;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// One peak target in `summary.json`.
+/// One peak target in `summary.json` (or the peak predicted at the pressure left out).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TargetRow {
     /// Confining pressure sigma3, Pa.
@@ -32,6 +32,21 @@ pub struct TargetRow {
     pub dem_peaks_pa: Vec<f64>,
     /// (DEM - lab) / lab.
     pub relative_error: f64,
+}
+
+impl TargetRow {
+    /// The row of lab point `lab` against the DEM peaks of its packings `values` (Pa) with
+    /// their mean `dem_peak_pa`.
+    fn new(lab: &TargetPoint, dem_peak_pa: f64, values: &[f64]) -> Self {
+        TargetRow {
+            confining_pressure_pa: lab.confining_pa,
+            lab_peak_pa: lab.peak_sigma1_pa,
+            dem_peak_pa,
+            dem_peak_standard_error_pa: Stat::of(values).and_then(|s| s.se()).unwrap_or(0.0),
+            dem_peaks_pa: values.to_vec(),
+            relative_error: dem_peak_pa / lab.peak_sigma1_pa - 1.0,
+        }
+    }
 }
 
 /// A DEM property over the calibration's runs: its mean, the mean's standard error and every
@@ -120,6 +135,10 @@ pub struct Summary {
     pub method: super::Method,
     /// Peak targets.
     pub targets: Vec<TargetRow>,
+    /// The peak at the confining pressure left out of the fit (`targets.leave_out`),
+    /// predicted by the calibrated values over the calibration's packings; null without one.
+    #[serde(default)]
+    pub out_of_sample: Option<TargetRow>,
     /// Which properties beyond the peaks were targets.
     #[serde(default)]
     pub target_weights: TargetWeights,
@@ -192,15 +211,13 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
                 .iter()
                 .zip(&best.response.peak_values_pa),
         )
-        .map(|(p, (&d, values))| TargetRow {
-            confining_pressure_pa: p.confining_pa,
-            lab_peak_pa: p.peak_sigma1_pa,
-            dem_peak_pa: d,
-            dem_peak_standard_error_pa: Stat::of(values).and_then(|s| s.se()).unwrap_or(0.0),
-            dem_peaks_pa: values.clone(),
-            relative_error: d / p.peak_sigma1_pa - 1.0,
-        })
+        .map(|(p, (&d, values))| TargetRow::new(p, d, values))
         .collect();
+    let out_of_sample = lab
+        .held_out
+        .as_ref()
+        .zip(outcome.held_out_peaks_pa.as_ref())
+        .and_then(|(p, values)| Some(TargetRow::new(p, Stat::of(values)?.mean, values)));
     let (spread, packings) = match &outcome.scatter {
         Some(s) => (s.response.peak_spread(), cal.scatter_seeds.len()),
         None => (best.response.peak_spread(), cal.seeds.len()),
@@ -217,6 +234,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             .iter()
             .fold(0.0, |m, t| f64::max(m, t.relative_error.abs())),
         targets,
+        out_of_sample,
         target_weights: TargetWeights {
             youngs_modulus: cal.youngs_modulus_weight,
             poisson_ratio: cal.poisson_ratio_weight,
@@ -340,160 +358,6 @@ fn warnings(
         ));
     }
     warnings
-}
-
-/// One row of the comparison table: property, unit, lab, DEM (in the unit shown) and its
-/// role in the calibration.
-struct Row {
-    name: &'static str,
-    unit: &'static str,
-    /// What follows the unit in the label (` at sigma3 = 2.068 MPa`).
-    qualifier: String,
-    lab: Option<f64>,
-    dem: Option<f64>,
-    role: String,
-}
-
-/// The comparison table: each peak target, then UCS, friction coefficient, E and nu with
-/// whether the calibration aimed at them.
-fn table_rows(s: &Summary) -> Vec<Row> {
-    let mpa = |v: Option<f64>| v.map(|x| x / 1e6);
-    let gpa = |v: Option<f64>| v.map(|x| x / 1e9);
-    let tolerance = format!("target (tolerance {:.1} %)", 100.0 * s.tolerance);
-    let weighted = |w: f64| match w {
-        0.0 => "not a target".to_string(),
-        w => format!("target (weight {w})"),
-    };
-    let from_peaks = "not a target: follows from the peaks' envelope".to_string();
-    let mut rows: Vec<Row> = s
-        .targets
-        .iter()
-        .map(|t| Row {
-            name: "Peak sigma1",
-            unit: "MPa",
-            qualifier: format!(
-                " at sigma3 = {}",
-                crate::units::show(t.confining_pressure_pa, crate::units::Dimension::Pressure)
-            ),
-            lab: Some(t.lab_peak_pa / 1e6),
-            dem: Some(t.dem_peak_pa / 1e6),
-            role: tolerance.clone(),
-        })
-        .collect();
-    let w = s.target_weights;
-    rows.extend([
-        Row {
-            name: "UCS",
-            qualifier: String::new(),
-            unit: "MPa",
-            lab: mpa(s.lab.ucs_pa),
-            dem: mpa(s.dem.ucs_pa),
-            role: from_peaks.clone(),
-        },
-        Row {
-            name: "Friction coefficient",
-            qualifier: String::new(),
-            unit: "",
-            lab: s.lab.friction_coefficient,
-            dem: s.dem.friction_coefficient,
-            role: from_peaks,
-        },
-        Row {
-            name: "Young's modulus",
-            qualifier: String::new(),
-            unit: "GPa",
-            lab: gpa(s.lab.youngs_modulus_pa),
-            dem: gpa(s.dem.youngs_modulus_pa),
-            role: weighted(w.youngs_modulus),
-        },
-        Row {
-            name: "Poisson's ratio",
-            qualifier: String::new(),
-            unit: "",
-            lab: s.lab.poisson_ratio,
-            dem: s.dem.poisson_ratio,
-            role: weighted(w.poisson_ratio),
-        },
-    ]);
-    rows
-}
-
-fn cell(v: Option<f64>) -> String {
-    v.map_or_else(|| "n/a".into(), |x| format!("{x:.4}"))
-}
-
-fn error_cell(lab: Option<f64>, dem: Option<f64>) -> String {
-    match (lab, dem) {
-        (Some(l), Some(d)) if l != 0.0 => format!("{:.2}", 100.0 * (d / l - 1.0)),
-        _ => "n/a".into(),
-    }
-}
-
-impl Row {
-    fn label(&self) -> String {
-        if self.unit.is_empty() {
-            format!("{}{}", self.name, self.qualifier)
-        } else {
-            format!("{} ({}){}", self.name, self.unit, self.qualifier)
-        }
-    }
-}
-
-/// The comparison table for the HTML report.
-pub(crate) fn comparison_table(s: &Summary) -> Table {
-    Table {
-        header: ["Property", "Lab", "DEM", "Error (%)", "Role"]
-            .map(String::from)
-            .to_vec(),
-        rows: table_rows(s)
-            .into_iter()
-            .map(|row| {
-                vec![
-                    Cell::Text(row.label()),
-                    Cell::Text(cell(row.lab)),
-                    Cell::Text(cell(row.dem)),
-                    Cell::Text(error_cell(row.lab, row.dem)),
-                    Cell::Text(row.role),
-                ]
-            })
-            .collect(),
-    }
-}
-
-/// `table.md`: the Table 4.4-style comparison, with each row's role in the calibration.
-pub fn table_markdown(s: &Summary) -> String {
-    let mut out =
-        String::from("| Property | Lab | DEM | Error (%) | Role |\n|---|---|---|---|---|\n");
-    for row in table_rows(s) {
-        out += &format!(
-            "| {} | {} | {} | {} | {} |\n",
-            row.label(),
-            cell(row.lab),
-            cell(row.dem),
-            error_cell(row.lab, row.dem),
-            row.role
-        );
-    }
-    out += &format!("\nStatus: `{:?}`: {}.\n", s.status, s.status_note);
-    out
-}
-
-/// `table.csv`: the same table, one row per property.
-pub fn table_csv(s: &Summary) -> String {
-    let mut out = String::from("property,unit,lab,dem,error_percent,role\n");
-    for row in table_rows(s) {
-        out += &format!(
-            "\"{}{}\",{},{},{},{},\"{}\"\n",
-            row.name,
-            row.qualifier,
-            row.unit,
-            cell(row.lab),
-            cell(row.dem),
-            error_cell(row.lab, row.dem),
-            row.role
-        );
-    }
-    out
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<()> {

@@ -2,7 +2,8 @@
 //! calibrated values with their units, warnings, figures, and the inputs.
 
 use super::config::Calibration;
-use super::outputs::{Summary, comparison_table};
+use super::outputs::Summary;
+use super::table::comparison_table;
 use super::targets::LabTargets;
 use crate::report::html::{Block, Page};
 use crate::units::{Dimension, show, sig4};

@@ -4,11 +4,13 @@
 //! Poisson's ratio.
 
 use super::config::Calibration;
-use crate::analysis::analyze;
+use crate::analysis::properties::PropertyOptions;
 use crate::analysis::result::{Analysis, Curve, TestResult};
 use crate::analysis::select::{poisson_ratio, youngs_modulus};
+use crate::analysis::{analyze, analyze_curves};
 use crate::error::{Error, Result};
 use crate::labdata::import_path;
+use crate::units::{Dimension, show};
 
 /// Two confining pressures closer than this fraction of the larger (or than
 /// [`SAME_PRESSURE_PA`]) are the same target.
@@ -61,6 +63,9 @@ pub struct LabTargets {
     pub points: Vec<TargetPoint>,
     /// The lab response (means per pressure, E, nu).
     pub response: Response,
+    /// The lab tests at the pressure left out of the fit (`targets.leave_out`), as one
+    /// point; they are in none of the fields above.
+    pub held_out: Option<TargetPoint>,
     /// Files of the lab folders skipped as holding no table, with why.
     pub skipped: Vec<String>,
 }
@@ -75,9 +80,67 @@ pub fn lab_targets(cal: &Calibration) -> Result<LabTargets> {
         skipped.extend(imported.skipped);
     }
     let (curves, analysis) = analyze(&records, &cal.analysis)?;
+    let (curves, analysis, held_out) = match cal.leave_out_pa {
+        Some(pa) => hold_out(curves, &analysis, pa, &cal.analysis.properties)?,
+        None => (curves, analysis, None),
+    };
     let mut targets = targets_from(curves, analysis)?;
     targets.skipped = skipped;
+    targets.held_out = held_out;
     Ok(targets)
+}
+
+/// Splits off the tests at confining pressure `pa` (Pa): the other curves with their
+/// analysis redone without them, and the held-out tests as one point.
+fn hold_out(
+    curves: Vec<Curve>,
+    analysis: &Analysis,
+    pa: f64,
+    props: &PropertyOptions,
+) -> Result<(Vec<Curve>, Analysis, Option<TargetPoint>)> {
+    let field = "targets.leave_out";
+    let mut held = Vec::new();
+    let mut kept = Vec::new();
+    for (curve, test) in curves.into_iter().zip(&analysis.tests) {
+        if same_pressure(test.confining_pressure_pa, pa) {
+            held.push(test);
+        } else {
+            kept.push(curve);
+        }
+    }
+    if held.is_empty() {
+        let mut pressures: Vec<f64> = analysis
+            .tests
+            .iter()
+            .map(|t| t.confining_pressure_pa)
+            .collect();
+        pressures.sort_by(f64::total_cmp);
+        let mut at: Vec<String> = pressures
+            .iter()
+            .map(|&p| show(p, Dimension::Pressure))
+            .collect();
+        at.dedup();
+        return Err(Error::parameter(
+            field,
+            format!(
+                "no lab test at {}; the tests are at {}",
+                show(pa, Dimension::Pressure),
+                at.join(", ")
+            ),
+        ));
+    }
+    if kept.is_empty() {
+        return Err(Error::parameter(
+            field,
+            "leaves no lab test to fit: every test is at that pressure",
+        ));
+    }
+    let point = TargetPoint {
+        confining_pa: mean(held.iter().map(|t| t.confining_pressure_pa)),
+        peak_sigma1_pa: mean(held.iter().map(|t| t.peak.sigma1_pa)),
+    };
+    let analysis = analyze_curves(&kept, props)?;
+    Ok((kept, analysis, Some(point)))
 }
 
 /// Groups analysed lab tests by confining pressure into targets.
@@ -110,6 +173,7 @@ pub fn targets_from(curves: Vec<Curve>, analysis: Analysis) -> Result<LabTargets
         points,
         response,
         skipped: Vec::new(),
+        held_out: None,
     })
 }
 

@@ -4,8 +4,9 @@ use super::progress::Bar;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
-use triax::calibrate::outputs::{summary, table_markdown};
+use triax::calibrate::outputs::summary;
 use triax::calibrate::surrogate::Surrogate;
+use triax::calibrate::table::table_markdown;
 use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{
     Method, Options, TriaxialModel, calibrate, config, default_model, slurm_model,

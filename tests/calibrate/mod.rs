@@ -695,3 +695,74 @@ fn a_budget_in_runs_or_in_time_stops_the_loop_honestly() {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+#[test]
+fn a_pressure_left_out_of_the_fit_is_predicted_and_reported() {
+    let config = CONFIG.replace(
+        "youngs_modulus_weight = 1.0",
+        "youngs_modulus_weight = 1.0\nleave_out = \"1000 psi\"",
+    );
+    let dir = setup("leave-out", &config);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let full = config::load(&{
+        let d = setup("leave-out-full", CONFIG);
+        d.join("calibration.toml")
+    })
+    .unwrap();
+    let (lab, lab_full) = (lab_targets(&cal).unwrap(), lab_targets(&full).unwrap());
+    // The 1000 psi tests are out of every fitted quantity, E included.
+    assert_eq!(lab.points.len(), 3);
+    assert_eq!(lab.analysis.tests.len(), lab_full.analysis.tests.len() - 1);
+    let held = lab.held_out.clone().unwrap();
+    assert_eq!(&held, lab_full.points.last().unwrap());
+    assert_ne!(
+        lab.response.youngs_modulus_pa,
+        lab_full.response.youngs_modulus_pa
+    );
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    assert_eq!(s.status, Stop::Converged);
+    assert_eq!(s.targets.len(), 3);
+    assert!(s.targets.iter().all(|t| t.confining_pressure_pa < 6e6));
+    // The prediction is the model at the calibrated values and the held-out pressure.
+    let o = s.out_of_sample.clone().unwrap();
+    let mut spec = cal
+        .space
+        .scene(&outcome.best.values)
+        .unwrap()
+        .resolve()
+        .unwrap();
+    spec.analysis = cal.analysis;
+    let direct = Surrogate
+        .run(&spec, held.confining_pa, cal.seeds[0])
+        .unwrap()
+        .properties
+        .peak
+        .sigma1_pa;
+    assert_eq!(o.dem_peaks_pa, vec![direct]);
+    assert_eq!(
+        (o.confining_pressure_pa, o.lab_peak_pa, o.dem_peak_pa),
+        (held.confining_pa, held.peak_sigma1_pa, direct)
+    );
+    assert!((o.relative_error - (direct / held.peak_sigma1_pa - 1.0)).abs() < 1e-15);
+    println!(
+        "out of sample at 1000 psi: {:+.3} %",
+        100.0 * o.relative_error
+    );
+    // Outside the budget, like the scatter check; and in the table as a prediction.
+    assert_eq!(s.dem_runs, outcome.history.last().unwrap().runs_after);
+    let table = std::fs::read_to_string(dir.join("out").join("table.md")).unwrap();
+    assert!(table.contains("out of sample"), "{table}");
+    // A pressure with no lab test is refused, naming the key and the pressures there are.
+    let bad = CONFIG.replace(
+        "youngs_modulus_weight = 1.0",
+        "youngs_modulus_weight = 1.0\nleave_out = \"800 psi\"",
+    );
+    let dir = setup("leave-out-bad", &bad);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let err = lab_targets(&cal).unwrap_err().to_string();
+    assert!(
+        err.contains("targets.leave_out") && err.contains("2.068 MPa") && err.contains("6.895 MPa"),
+        "{err}"
+    );
+}
