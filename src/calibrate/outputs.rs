@@ -5,7 +5,7 @@
 use super::config::Calibration;
 use super::evaluate::Evaluation;
 use super::table::{table_csv, table_markdown};
-use super::targets::{LabTargets, Response, TargetPoint};
+use super::targets::{LabTargets, Response, TargetPoint, nearest_point};
 use super::{Outcome, Stop};
 use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
@@ -225,7 +225,14 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
     let lab_props = properties(&lab.analysis, &lab.response);
     let dem_props = properties(&best.analysis, &best.response);
     let max_sd = spread.iter().fold(0.0f64, |m, &s| m.max(s));
-    let warnings = warnings(cal, outcome, (&lab_props, &dem_props), packings, max_sd);
+    let warnings = warnings(
+        cal,
+        outcome,
+        &lab.points,
+        (&lab_props, &dem_props),
+        packings,
+        max_sd,
+    );
     Summary {
         status: outcome.stop,
         status_note: status_note(outcome.stop).into(),
@@ -304,6 +311,7 @@ fn scatter_warning(
 fn warnings(
     cal: &Calibration,
     outcome: &Outcome,
+    points: &[TargetPoint],
     (lab_props, dem_props): (&Properties, &Properties),
     packings: usize,
     max_sd: f64,
@@ -345,19 +353,28 @@ fn warnings(
         cal.seeds.len(),
         cal.tolerance,
     ));
-    for t in outcome
-        .best
-        .analysis
-        .tests
-        .iter()
-        .filter(|t| t.peak.at_record_end)
-    {
-        warnings.push(format!(
-            "the DEM test at sigma3 = {:.3} MPa ended before failure (its peak is the last sample, a lower bound): raise loading.axial_strain_limit in the scene template",
-            t.confining_pressure_pa / 1e6
-        ));
-    }
+    warnings.extend(unfailed_warnings(&outcome.best.analysis, points));
     warnings
+}
+
+/// One warning per target pressure (`points`) where DEM tests ended before failure, with how
+/// many of its packings did.
+fn unfailed_warnings(analysis: &Analysis, points: &[TargetPoint]) -> Vec<String> {
+    let mut counts = vec![(0usize, 0usize); points.len()];
+    for t in &analysis.tests {
+        let c = &mut counts[nearest_point(points, t.confining_pressure_pa)];
+        c.0 += 1;
+        c.1 += usize::from(t.peak.at_record_end);
+    }
+    points
+        .iter()
+        .zip(counts)
+        .filter(|(_, (_, unfailed))| *unfailed > 0)
+        .map(|(p, (runs, unfailed))| format!(
+            "the DEM test at sigma3 = {:.3} MPa ended before failure in {unfailed} of its {runs} packings (its peak is the last sample, a lower bound): raise loading.axial_strain_limit in the scene template",
+            p.confining_pa / 1e6
+        ))
+        .collect()
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<()> {

@@ -181,13 +181,7 @@ pub fn targets_from(curves: Vec<Curve>, analysis: Analysis) -> Result<LabTargets
 pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
     let mut peaks: Vec<Vec<f64>> = vec![Vec::new(); points.len()];
     for t in &analysis.tests {
-        let nearest = (0..points.len())
-            .min_by(|&a, &b| {
-                let d = |i: usize| (points[i].confining_pa - t.confining_pressure_pa).abs();
-                d(a).total_cmp(&d(b))
-            })
-            .unwrap_or(0);
-        peaks[nearest].push(t.peak.sigma1_pa);
+        peaks[nearest_point(points, t.confining_pressure_pa)].push(t.peak.sigma1_pa);
     }
     let all = |f: fn(&TestResult) -> Option<f64>| -> Vec<f64> {
         let v: Option<Vec<f64>> = analysis.tests.iter().map(f).collect();
@@ -203,6 +197,16 @@ pub fn response_at(analysis: &Analysis, points: &[TargetPoint]) -> Response {
         youngs_modulus_values_pa: moduli,
         poisson_ratio_values: ratios,
     }
+}
+
+/// The index of the point nearest to confining pressure `pa` (Pa; 0 without points).
+pub fn nearest_point(points: &[TargetPoint], pa: f64) -> usize {
+    (0..points.len())
+        .min_by(|&a, &b| {
+            let d = |i: usize| (points[i].confining_pa - pa).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .unwrap_or(0)
 }
 
 fn same_pressure(a: f64, b: f64) -> bool {

@@ -554,8 +554,9 @@ fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
 
 #[test]
 fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same_answer() {
-    // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength:
-    // a DEM calibration of a few seconds, aborted after its second logged run.
+    // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength,
+    // two packings per pressure (ensemble means): a DEM calibration of a few seconds, aborted
+    // after its third logged run, in the middle of its first evaluation's ensemble.
     let dir = std::env::temp_dir().join(format!("triax-calibrate-kill-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     write_preset("hydrostone", &dir.join("lab")).unwrap();
@@ -568,6 +569,7 @@ fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same
     std::fs::write(dir.join("scene.toml"), scene).unwrap();
     let config = r#"
 scene = "scene.toml"
+packings = 2
 [lab]
 paths = ["lab"]
 [free."hydrostone.parallel_bond.normal_strength"]
@@ -575,7 +577,7 @@ lower = "5 MPa"
 upper = "400 MPa"
 scale = "log"
 [budget]
-dem_runs = 10
+dem_runs = 20
 "#;
     std::fs::write(dir.join("calibration.toml"), config).unwrap();
     let command = |out: &str, resume: bool| {
@@ -598,10 +600,11 @@ dem_runs = 10
     // (stalled, not converged, each test named as ended before failure) within its budget.
     assert_eq!(whole.status, Stop::Stalled, "{whole:?}");
     assert!(
-        whole.dem_runs > 2 && whole.dem_runs <= 10,
+        whole.dem_runs > 4 && whole.dem_runs <= 20,
         "{} runs",
         whole.dem_runs
     );
+    assert!(whole.targets.iter().all(|t| t.dem_peaks_pa.len() == 2));
     assert_eq!(
         whole
             .warnings
@@ -612,15 +615,15 @@ dem_runs = 10
         "{:?}",
         whole.warnings
     );
-    // Aborted (no unwinding, no flush: as a kill) right after its second logged run.
+    // Aborted (no unwinding, no flush: as a kill) right after its third logged run.
     let log = dir.join("killed").join(RUN_LOG_FILE);
     let killed = command("killed", false)
-        .env(ABORT_AFTER_RUNS, "2")
+        .env(ABORT_AFTER_RUNS, "3")
         .status()
         .unwrap();
     assert!(!killed.success(), "the abort hook did not fire");
     let logged = std::fs::read_to_string(&log).map_or(0, |t| t.lines().count());
-    assert_eq!(logged, 2);
+    assert_eq!(logged, 3);
     assert!(command("killed", true).status().unwrap().success());
     let resumed = summary(&dir, "killed");
     assert_eq!(resumed.parameters, whole.parameters);

@@ -271,3 +271,29 @@ fn a_cylinder_wall_closing_radially_supplies_the_strain_energy_of_its_contacts()
         e.boundary_work
     );
 }
+
+#[test]
+fn a_contact_without_shear_stiffness_books_only_its_normal_strain() {
+    // ks = 0 (a frictionless-in-effect material): the shear spring holds nothing and its
+    // energy is 0, not 0/0; the ledger is the normal spring's K U^2 / 2 exactly.
+    let (r, kn, overlap) = (1e-3, 1e6, 1e-6);
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: 1e-7 },
+        ..Params::default()
+    };
+    let mut w: World<Linear> =
+        World::new(vec![Material::linear("m", 2650.0, kn, 0.0, 0.5)], prm).unwrap();
+    for x in [0.0, 2.0 * r - overlap] {
+        let q = w.add_particle(Vec3::new(x, 0.0, 0.0), r, 0).unwrap();
+        w.particles.fixity[q] = triax::dem::fix::VELOCITY | triax::dem::fix::SPIN;
+    }
+    w.particles.vel[1] = Vec3::new(0.0, 1e-3, 0.0);
+    w.run(10).unwrap();
+    let e = w.energy();
+    let want = 0.5 * (kn / 2.0) * overlap * overlap;
+    assert!(
+        ((e.contact_strain - want) / want).abs() < 1e-6,
+        "strain {e:?} against K U^2 / 2 = {want:e} J"
+    );
+}

@@ -194,6 +194,16 @@ fn bad_scenes_fail_with_located_errors() {
         None,
     );
     assert!(e.contains("walls[0].kn") && e.contains("positive"), "{e}");
+    // A Hertz wall may be rigid (kn = 0) but not of negative stiffness.
+    let hertz = "kind = \"free\"\nlaw = \"hertz\"\n[run]\nsteps = 10\n[materials.m]\ndensity = 2650.0\nshear_modulus = 1e9\npoisson = 0.2\n";
+    let e = scene_error(
+        "hertz_wall_kn",
+        &format!(
+            "{hertz}[[particles]]\nposition = [0,0,0.002]\nradius = 0.001\nmaterial = \"m\"\n[[walls]]\ntype = \"plane\"\npoint = [0,0,0]\nnormal = [0,0,1]\nkn = -1.0\n"
+        ),
+        None,
+    );
+    assert!(e.contains("walls[0].kn"), "{e}");
     // A bond between particles half a metre apart is refused, naming them.
     let e = scene_error(
         "far_bond",
