@@ -297,3 +297,39 @@ fn a_contact_without_shear_stiffness_books_only_its_normal_strain() {
         "strain {e:?} against K U^2 / 2 = {want:e} J"
     );
 }
+
+#[test]
+fn a_hertz_impact_turns_kinetic_energy_into_strain_and_back() {
+    // Chung & Ooi test 1 (glass, R = 10 mm, 10 m/s each way), undamped: kinetic plus Hertz
+    // strain energy (2/5 F U) stays the initial kinetic energy through the contact, and at the
+    // deepest overlap nearly all of it is strain. dt is t_c / 2000: leapfrog's wobble between
+    // half-step kinetic and whole-step strain energy is of order (omega dt)^2, about 1e-5
+    // (6e-7 seen).
+    let prm = Params {
+        local_damping: 0.0,
+        timestep: TimestepMode::Fixed { dt: 2e-8 },
+        ..Params::default()
+    };
+    let glass = Material::hertz("glass", 2800.0, 2e10, 0.2, 0.35);
+    let mut w: World<triax::dem::HertzMindlin> = World::new(vec![glass], prm).unwrap();
+    let r = 0.01;
+    for (x, v) in [(-1.00001 * r, 10.0), (1.00001 * r, -10.0)] {
+        let q = w.add_particle(Vec3::new(x, 0.0, 0.0), r, 0).unwrap();
+        w.particles.vel[q] = Vec3::new(v, 0.0, 0.0);
+    }
+    let mass = w.particles.mass[0];
+    let e0 = 2.0 * 0.5 * mass * 10.0 * 10.0;
+    let (mut worst, mut most_strain) = (0.0_f64, 0.0_f64);
+    for _ in 0..3000 {
+        w.step().unwrap();
+        let e = w.energy();
+        worst = worst.max(((e.kinetic + e.contact_strain) - e0).abs() / e0);
+        most_strain = most_strain.max(e.contact_strain / e0);
+    }
+    println!("hertz impact: worst |dE|/E {worst:e}, strain up to {most_strain} E");
+    assert!(worst < 1e-5, "energy off by {worst:e} of the impact energy");
+    assert!(
+        most_strain > 0.99,
+        "strain reached only {most_strain} of the energy"
+    );
+}
