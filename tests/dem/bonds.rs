@@ -460,6 +460,8 @@ fn a_bond_between_unequal_balls_takes_the_smaller_radius_and_bends_about_the_con
         "the contact point slid: shear stress {} at break",
         c.shear
     );
+    // The crack is logged where the bond was: R_A from A's centre (the balls do not move).
+    assert_eq!(c.position, [ra, 0.0, 0.0]);
 }
 
 #[test]
