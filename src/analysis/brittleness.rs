@@ -279,6 +279,15 @@ mod tests {
         // (with (8 - E)/7 it would be 50, with (nu - 0.15)/0.25 also 50).
         let b = rickman(Some(2.4e6 * PSI), Some(0.35));
         assert!((b.value.unwrap() - 20.0).abs() < 1e-9, "{:?}", b.value);
+        // Either input outside Rickman's ranges makes the value an extrapolation.
+        for (e_mpsi, nu) in [(4.5, 0.45), (9.0, 0.3)] {
+            let b = rickman(Some(e_mpsi * 1e6 * PSI), Some(nu));
+            assert_eq!(
+                b.inputs["extrapolated"],
+                json!(true),
+                "E {e_mpsi} Mpsi, nu {nu}"
+            );
+        }
         let none = rickman(Some(1e10), None);
         assert!(none.value.is_none() && none.reason.unwrap().contains("Poisson"));
     }
