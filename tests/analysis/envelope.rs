@@ -288,3 +288,20 @@ fn single_test_and_repeated_confining_give_warnings() {
         two.warnings
     );
 }
+
+#[test]
+fn an_envelope_with_a_negative_intercept_or_a_slope_below_one_is_warned_about() {
+    // sigma1 = 3 sigma3 - 5 MPa: a negative UCS, hence a negative cohesion; sigma1 = 0.8
+    // sigma3 + 100 MPa: n < 1, a negative friction angle. The hydrostone line has neither.
+    let s3 = [10.0, 20.0, 30.0];
+    let warned = |n: f64, ucs: f64, needle: &str| {
+        let s1: Vec<f64> = s3.iter().map(|s| n * s + ucs).collect();
+        let env = fit_envelope(&points(&s3, &s1, MPA));
+        env.warnings.iter().any(|w| w.contains(needle))
+    };
+    assert!(warned(3.0, -5.0, "negative UCS"));
+    assert!(!warned(3.0, -5.0, "negative friction angle"));
+    assert!(warned(0.8, 100.0, "negative friction angle"));
+    assert!(!warned(0.8, 100.0, "negative UCS"));
+    assert!(!warned(n_from_friction(0.56), 40.0, "negative"));
+}
