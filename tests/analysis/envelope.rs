@@ -183,6 +183,10 @@ fn frio_sand_through_the_origin() {
     close(mc.n, 3.86, 0.005);
     close(mc.friction_angle_deg, 36.0, 0.05);
     assert_eq!(mc.ucs_pa, 0.0);
+    // Two degrees of freedom: n +- t(0.975, 2) se, with t = 4.303 (Student's table).
+    let (se, [lo, hi]) = (mc.n_se.unwrap(), mc.n_ci95.unwrap());
+    close(hi - mc.n, 4.303 * se, 1e-9 * se);
+    close(mc.n - lo, 4.303 * se, 1e-9 * se);
     // The sand's least-squares intercept is below zero: no cohesion caveat.
     assert!(!env.warnings.iter().any(|w| w.contains("cohesionless")));
 }

@@ -16,7 +16,7 @@ use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{Method, Options, Outcome, Stop, TriaxialModel, calibrate};
 use triax::labdata::synth::write_preset;
 use triax::progress::Silent;
-use triax::scene::triaxial::spec::TriaxialFile;
+use triax::scene::triaxial::spec::{TriaxialFile, TriaxialSpec};
 
 /// Table 4.2 hydrostone micro-properties: the starting point of every calibration here.
 const SCENE: &str = include_str!("../fixtures/table_4_2_hydrostone.toml");
@@ -79,6 +79,15 @@ fn run(dir: &Path, cal: &Calibration, out: &str, resume: bool, workers: usize) -
         resume,
     };
     calibrate(cal, &lab, &Surrogate, &opts, &pool(workers), &Silent).unwrap()
+}
+
+/// The scene of the best evaluation, resolved (the analysis profile left at the template's).
+fn best_spec(cal: &Calibration, outcome: &Outcome) -> TriaxialSpec {
+    cal.space
+        .scene(&outcome.best.values)
+        .unwrap()
+        .resolve()
+        .unwrap()
 }
 
 fn summary(dir: &Path, out: &str) -> Summary {
@@ -729,12 +738,7 @@ fn a_pressure_left_out_of_the_fit_is_predicted_and_reported() {
     assert!(s.targets.iter().all(|t| t.confining_pressure_pa < 6e6));
     // The prediction is the model at the calibrated values and the held-out pressure.
     let o = s.out_of_sample.clone().unwrap();
-    let mut spec = cal
-        .space
-        .scene(&outcome.best.values)
-        .unwrap()
-        .resolve()
-        .unwrap();
+    let mut spec = best_spec(&cal, &outcome);
     spec.analysis = cal.analysis;
     let direct = Surrogate
         .run(&spec, held.confining_pa, cal.seeds[0])

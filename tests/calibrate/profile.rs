@@ -2,7 +2,7 @@
 //! correction (the config's `[analysis]` table) and the simulated tests matched against them
 //! get the same correction, sample for sample.
 
-use super::{CONFIG, run, setup};
+use super::{CONFIG, best_spec, run, setup};
 use triax::analysis::reduce::{MembraneCorrection, membrane_correction_pa, reduce};
 use triax::analysis::result::Curve;
 use triax::analysis::{AnalysisProfile, analyze};
@@ -62,12 +62,7 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
     }
 
     // The simulated side: the best point's curves against the same runs without correction.
-    let mut spec = cal
-        .space
-        .scene(&outcome.best.values)
-        .unwrap()
-        .resolve()
-        .unwrap();
+    let mut spec = best_spec(&cal, &outcome);
     let seed = cal.seeds[0];
     assert_eq!(outcome.best.curves.len(), lab.points.len());
     for (curve, point) in outcome.best.curves.iter().zip(&lab.points) {

@@ -94,6 +94,33 @@ fn section() -> (f64, f64, f64, f64) {
     )
 }
 
+/// Steps a bond loaded in bending at `moment_per_step` (N m per step) until it breaks, and
+/// checks the closed form: the break step, a tensile crack with sigma = |M| R / I for the
+/// test section, and no shear stress (the contact point stays put). Returns the crack.
+fn assert_pure_bending_break(
+    w: &mut World<Linear>,
+    p: &ParallelBondParams,
+    moment_per_step: f64,
+) -> triax::dem::Crack {
+    let (radius, _, i, _) = section();
+    let expected = (p.tensile_strength * i / radius / moment_per_step).ceil() as u64 - 1;
+    let k = steps_to_break(w, 10 * expected + 10);
+    assert_eq!(k, expected);
+    let c = w.cracks[0];
+    assert_eq!(c.kind, CrackKind::Tensile);
+    close(
+        c.tensile,
+        moment_per_step * (k + 1) as f64 * radius / i,
+        "sigma = |M| R / I at break",
+    );
+    assert!(
+        c.shear.abs() < 1e-6 * c.tensile,
+        "the contact point slid: shear stress {} at break",
+        c.shear
+    );
+    c
+}
+
 #[test]
 fn pure_tension_breaks_at_tensile_strength_times_area() {
     let p = params(4e7, 1e12);
@@ -142,24 +169,8 @@ fn pure_bending_breaks_at_sigma_c_i_over_r() {
     let om = 1e-2;
     w.particles.spin[0] = Vec3::new(0.0, 0.0, -om);
     w.particles.spin[1] = Vec3::new(0.0, 0.0, om);
-    let (rb, _, i, _) = section();
-    let moment_per_step = p.kn * i * 2.0 * om * DT;
-    let limit_moment = p.tensile_strength * i / rb;
-    let expected = (limit_moment / moment_per_step).ceil() as u64 - 1;
-    let k = steps_to_break(&mut w, 10 * expected + 10);
-    assert_eq!(k, expected);
-    let c = w.cracks[0];
-    assert_eq!(c.kind, CrackKind::Tensile);
-    close(
-        c.tensile,
-        moment_per_step * (k + 1) as f64 * rb / i,
-        "sigma = |M| R / I at break",
-    );
-    assert!(
-        c.shear.abs() < 1e-6 * c.tensile,
-        "bending made shear stress {}",
-        c.shear
-    );
+    let (_, _, i, _) = section();
+    assert_pure_bending_break(&mut w, &p, p.kn * i * 2.0 * om * DT);
 }
 
 #[test]
@@ -444,22 +455,7 @@ fn a_bond_between_unequal_balls_takes_the_smaller_radius_and_bends_about_the_con
         radius,
         "bond radius lambda min(R_A, R_B)",
     );
-    let moment_per_step = p.kn * i * om * (1.0 + rb / ra) * DT;
-    let expected = (p.tensile_strength * i / radius / moment_per_step).ceil() as u64 - 1;
-    let k = steps_to_break(&mut w, 10 * expected + 10);
-    assert_eq!(k, expected);
-    let c = w.cracks[0];
-    assert_eq!(c.kind, CrackKind::Tensile);
-    close(
-        c.tensile,
-        moment_per_step * (k + 1) as f64 * radius / i,
-        "sigma = |M| R / I at break",
-    );
-    assert!(
-        c.shear.abs() < 1e-6 * c.tensile,
-        "the contact point slid: shear stress {} at break",
-        c.shear
-    );
+    let c = assert_pure_bending_break(&mut w, &p, p.kn * i * om * (1.0 + rb / ra) * DT);
     // The crack is logged where the bond was: R_A from A's centre (the balls do not move).
     assert_eq!(c.position, [ra, 0.0, 0.0]);
 }

@@ -3,9 +3,10 @@
 //! (a contact oscillation's period 2 pi sqrt(s m / K)) and the stable timestep with it; the
 //! triaxial scene's `numerics.density_scale` scales exactly that and nothing else.
 
+use super::wall_surface;
 use std::f64::consts::PI;
 use std::path::Path;
-use triax::dem::{Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallShape, World};
+use triax::dem::{Linear, Material, Params, TimestepMode, Vec3, Wall, WallShape, World};
 use triax::scene::triaxial::assemble::assemble;
 use triax::scene::triaxial::genesis::generate;
 use triax::scene::triaxial::{genesis_input, read_scene};
@@ -27,21 +28,13 @@ fn ball_on_plane(scale: f64, damping: f64, safety: f64) -> World<Linear> {
     let q = w.add_particle(Vec3::new(0.0, 0.0, R), R, 0).unwrap();
     w.particles.inertial_mass[q] *= scale;
     w.particles.inertial_inertia[q] *= scale;
-    let surface = Surface {
-        kn: 1e5,
-        ks: 1e5,
-        friction: 0.5,
-        shear_modulus: None,
-        poisson: None,
-        normal_damping: 0.0,
-    };
     w.add_wall(Wall::new(
         "floor",
         WallShape::Plane {
             point: Vec3::zeros(),
             normal: Vec3::z(),
         },
-        surface,
+        wall_surface(1e5, 0.5),
     ));
     w
 }

@@ -2,21 +2,11 @@
 //! secular drift; with friction, slip, local damping, gravity and walls the balance
 //! (kinetic + strain + dissipated - work supplied) closes.
 
+use super::wall_surface;
 use rand::{Rng, SeedableRng};
 use triax::dem::{
     Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
 };
-
-fn wall_surface(kn: f64, mu: f64) -> Surface {
-    Surface {
-        kn,
-        ks: kn,
-        friction: mu,
-        shear_modulus: None,
-        poisson: None,
-        normal_damping: 0.0,
-    }
-}
 
 /// Six planes bounding [lo, hi]^3 (five without the top); returns them in the order
 /// low x, high x, low y, high y, low z[, high z].

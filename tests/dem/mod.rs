@@ -11,3 +11,15 @@ mod energy;
 mod impact;
 mod interface;
 mod scene;
+
+/// A wall surface of normal and shear stiffness `kn` (N/m) and friction `mu`, linear law.
+pub fn wall_surface(kn: f64, mu: f64) -> triax::dem::Surface {
+    triax::dem::Surface {
+        kn,
+        ks: kn,
+        friction: mu,
+        shear_modulus: None,
+        poisson: None,
+        normal_damping: 0.0,
+    }
+}
