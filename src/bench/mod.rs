@@ -10,7 +10,7 @@ use crate::dem::{Linear, TimestepMode};
 use crate::error::{Error, Result};
 use crate::scene::triaxial::assemble::assemble;
 use crate::scene::triaxial::protocol::Shearing;
-use crate::scene::triaxial::spec::TriaxialSpec;
+use crate::scene::triaxial::spec::{TimestepEstimate, TriaxialSpec};
 use crate::scene::triaxial::{genesis, genesis_input, read_scene};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -59,8 +59,14 @@ pub struct BenchReport {
     pub threads: usize,
     /// Timed (shearing) steps.
     pub steps: u64,
-    /// Timestep in s.
+    /// Which critical timestep the safety factor multiplied (`per_ball`, `network`; the sand
+    /// with `per_ball` runs at the peers' fixed step).
+    pub timestep_estimate: TimestepEstimate,
+    /// Timestep in s (at the end).
     pub timestep_s: f64,
+    /// Simulated time per wall-clock second of the timed steps (s/s): the rate at which a
+    /// test advances, which a larger timestep raises at the same cost per step.
+    pub simulated_s_per_s: f64,
     /// Wall-clock time of genesis, consolidation and bonding in s (not timed below).
     pub build_s: f64,
     /// Wall-clock time of the timed steps in s.
@@ -140,7 +146,7 @@ pub fn build(scene: BenchScene, spec: &TriaxialSpec) -> Result<Shearing<'_, Line
     let packing = genesis::generate(&genesis_input(spec))?.0;
     let mut assembly = assemble::<Linear>(spec, &packing)?;
     assembly.world.sort_spatially();
-    if scene == BenchScene::Sand {
+    if scene == BenchScene::Sand && spec.numerics.timestep == TimestepEstimate::PerBall {
         assembly.world.params.timestep = TimestepMode::Unchecked { dt: SAND_TIMESTEP };
         assembly.world.invalidate_neighbors();
     }
@@ -197,33 +203,60 @@ pub fn stream_bytes_per_s(bytes: usize, threads: usize) -> f64 {
     16.0 * buf.len() as f64 * f64::from(sweeps) / t0.elapsed().as_secs_f64()
 }
 
-/// Builds the scene of `n` balls, then times `steps` shearing steps, on the caller's rayon
-/// pool (its size is the report's `threads`).
-pub fn run(scene: BenchScene, n: usize, steps: u64) -> Result<BenchReport> {
+/// Builds the scene of `n` balls with the timestep `estimate`, then times `steps` shearing
+/// steps, on the caller's rayon pool (its size is the report's `threads`).
+pub fn run(
+    scene: BenchScene,
+    n: usize,
+    steps: u64,
+    estimate: TimestepEstimate,
+) -> Result<BenchReport> {
     let t0 = Instant::now();
-    let spec = spec(scene, n, 1)?;
+    let mut spec = spec(scene, n, 1)?;
+    spec.numerics.timestep = estimate;
     let mut b = build(scene, &spec)?;
     let build_s = t0.elapsed().as_secs_f64();
-    let (t1, c1) = (Instant::now(), process_cpu_s());
+    let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
     for _ in 0..steps {
         b.step()?;
     }
     let run_s = t1.elapsed().as_secs_f64().max(1e-9);
     let cpu_s = process_cpu_s() - c1;
     let threads = rayon::current_num_threads();
-    Ok(report(scene, &b, threads, steps, build_s, run_s, cpu_s))
+    let timed = Timed {
+        steps,
+        build_s,
+        run_s,
+        cpu_s,
+        simulated_s: b.world().time - time0,
+    };
+    Ok(report(scene, &b, threads, estimate, timed))
 }
 
-/// The report of `steps` timed steps of `b` on `threads` threads.
-fn report(
-    scene: BenchScene,
-    b: &Shearing<Linear>,
-    threads: usize,
+/// What the timed part of a bench run took.
+struct Timed {
     steps: u64,
     build_s: f64,
     run_s: f64,
     cpu_s: f64,
+    simulated_s: f64,
+}
+
+/// The report of the timed steps of `b` on `threads` threads.
+fn report(
+    scene: BenchScene,
+    b: &Shearing<Linear>,
+    threads: usize,
+    timestep_estimate: TimestepEstimate,
+    timed: Timed,
 ) -> BenchReport {
+    let Timed {
+        steps,
+        build_s,
+        run_s,
+        cpu_s,
+        simulated_s,
+    } = timed;
     let w = b.world();
     let n = w.particles.len();
     let active = w
@@ -242,7 +275,9 @@ fn report(
         particles: n,
         threads,
         steps,
+        timestep_estimate,
         timestep_s: w.timestep(),
+        simulated_s_per_s: simulated_s / run_s,
         build_s,
         run_s,
         cpu_s,
@@ -286,6 +321,6 @@ mod tests {
     #[test]
     fn bad_arguments_are_named() {
         assert!("clay".parse::<BenchScene>().is_err());
-        assert!(run(BenchScene::Sand, 10, 1).is_err());
+        assert!(run(BenchScene::Sand, 10, 1, TimestepEstimate::PerBall).is_err());
     }
 }

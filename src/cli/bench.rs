@@ -2,6 +2,7 @@
 
 use anyhow::Context;
 use triax::bench::{self, BenchScene};
+use triax::scene::triaxial::spec::TimestepEstimate;
 
 /// Arguments of `triax bench`.
 #[derive(Debug, clap::Args)]
@@ -18,6 +19,10 @@ pub struct BenchArgs {
     /// Worker threads.
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// Critical timestep the safety factor (0.8) multiplies: `per_ball` (PFC's estimate; the
+    /// sand then runs at the peers' fixed step) or `network` (the whole network's).
+    #[arg(long, default_value = "per_ball", value_parser = ["per_ball", "network"])]
+    pub timestep: String,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -31,23 +36,29 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         .num_threads(args.threads)
         .build()
         .context("cannot start the thread pool")?;
-    let r = pool.install(|| bench::run(scene, args.particles, args.steps))?;
+    let estimate = if args.timestep == "network" {
+        TimestepEstimate::Network
+    } else {
+        TimestepEstimate::PerBall
+    };
+    let r = pool.install(|| bench::run(scene, args.particles, args.steps, estimate))?;
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
         return Ok(());
     }
     println!(
-        "{} particles ({} scene), {} thread{}, timestep {:.3e} s, build {:.1} s",
+        "{} particles ({} scene), {} thread{}, timestep {:.3e} s ({}), build {:.1} s",
         r.particles,
         r.scene,
         r.threads,
         if r.threads == 1 { "" } else { "s" },
         r.timestep_s,
+        args.timestep,
         r.build_s
     );
     println!(
-        "{} steps in {:.2} s ({:.2} s CPU): {:.1} steps/s, {:.3e} particle-steps/s",
-        r.steps, r.run_s, r.cpu_s, r.steps_per_s, r.particle_steps_per_s
+        "{} steps in {:.2} s ({:.2} s CPU): {:.1} steps/s, {:.3e} particle-steps/s, {:.3e} simulated s per s",
+        r.steps, r.run_s, r.cpu_s, r.steps_per_s, r.particle_steps_per_s, r.simulated_s_per_s
     );
     println!(
         "contacts per particle {:.2}, bonds {}, engine {:.0} B/particle, peak RSS {:.1} MiB",

@@ -50,7 +50,9 @@ impl Params {
             return Err(Error::parameter("threads", "must be at least 1"));
         }
         match self.timestep {
-            TimestepMode::Auto { safety } | TimestepMode::Scaled { safety, .. }
+            TimestepMode::Auto { safety }
+            | TimestepMode::Network { safety }
+            | TimestepMode::Scaled { safety, .. }
                 if !(safety > 0.0 && safety <= 1.0) =>
             {
                 return Err(Error::parameter(

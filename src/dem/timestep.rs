@@ -1,6 +1,8 @@
 //! Timestep control (PFC 4.0): the critical step of each ball is min(sqrt(m/k_tran),
 //! sqrt(I/k_rot)) with k_tran and k_rot the sums of its contact and bond stiffnesses; the
-//! step is a safety factor (default 0.8) times the smallest. Alternatively the user fixes the
+//! step is a safety factor (default 0.8) times the smallest. The critical step of the actual
+//! network (2 / omega_max, by power iteration) is larger in a packing, and a safety factor
+//! times it takes fewer steps. Alternatively the user fixes the
 //! step, or fixes it and scales inertial masses so that every ball is stable (density scaling).
 
 /// PFC's default timestep safety factor.
@@ -11,6 +13,15 @@ pub const DEFAULT_SAFETY: f64 = 0.8;
 pub enum TimestepMode {
     /// Safety factor times the critical step, re-evaluated at every neighbour-list rebuild.
     Auto {
+        /// Safety factor (0 < f <= 1).
+        safety: f64,
+    },
+    /// Safety factor times the critical step of the whole linearised network (power
+    /// iteration, warm-started) over sqrt(1 + local damping), re-evaluated at every
+    /// neighbour-list rebuild. Local damping alpha adds alpha |F| along the force in the
+    /// half of each oscillation where the velocity opposes it, so leapfrog with damping is
+    /// stable only below 2 / (omega_max sqrt(1 + alpha)).
+    Network {
         /// Safety factor (0 < f <= 1).
         safety: f64,
     },

@@ -123,6 +123,22 @@ fn central_difference_is_stable_just_below_and_unstable_just_above_two_over_omeg
 }
 
 #[test]
+fn the_network_timestep_of_the_chain_is_two_over_omega_max() {
+    let (mut w, _, m) = chain(N, 0.0, TimestepMode::Network { safety: 1.0 });
+    w.prepare().unwrap();
+    let limit = 2.0 / mode_frequency(N, m);
+    let got = w.timestep();
+    // Power iteration approaches omega_max^2 from below, so the step from above; the top
+    // modes of the chain crowd together (sin^2 of q d / 2 near pi/2): 60 iterations from a
+    // random start leave about 0.2 % (and the per-ball estimate, sqrt(m / 2K), is 0.71 of it).
+    assert!(
+        got >= limit * (1.0 - 1e-12) && got < 1.005 * limit,
+        "{got:e} s vs 2/omega_max {limit:e} s"
+    );
+    assert!((w.critical_timestep().0 / limit - 0.5f64.sqrt()).abs() < 2e-3);
+}
+
+#[test]
 fn fixed_timestep_above_the_critical_estimate_is_refused() {
     let (_, _, m) = chain(1, 0.0, TimestepMode::Fixed { dt: 1.0 });
     // Interior balls have two contacts: critical = sqrt(m / (2K)) with K = KN/2.

@@ -1,6 +1,7 @@
 //! Integration tests of `triax::dem`: every case against an analytic answer.
 //! Chung & Ooi (2011) impact benchmarks, parallel-bond closed forms and objectivity, energy
-//! conservation and balance, chain dispersion and the stability limit, determinism.
+//! conservation and balance, chain dispersion and the stability limit, the network timestep,
+//! determinism.
 
 mod bonds;
 mod chain;
@@ -10,6 +11,7 @@ mod determinism;
 mod energy;
 mod impact;
 mod interface;
+mod network_timestep;
 mod scene;
 
 /// A wall surface of normal and shear stiffness `kn` (N/m) and friction `mu`, linear law.

@@ -1,5 +1,6 @@
 //! Timestep extremes: the automatic step with safety factor up to 1 is stable (undamped, the
-//! mechanical energy never exceeds what the packing started with); a fixed step above the
+//! mechanical energy never exceeds what the packing started with), and so is the network
+//! step up to 0.95 of its limit; a fixed step above the
 //! critical one is refused before the first step, naming the particle that sets the limit;
 //! an unchecked step far above it is caught within 100 steps as a numerical error naming the
 //! step and the particles.
@@ -32,8 +33,10 @@ fn critical() -> f64 {
 
 #[test]
 fn safety_factor_one_is_stable() {
-    for safety in [0.5, 0.8, 1.0] {
-        let mut w = packing(TimestepMode::Auto { safety });
+    let per_ball = [0.5, 0.8, 1.0].map(|safety| TimestepMode::Auto { safety });
+    let network = [0.8, 0.95].map(|safety| TimestepMode::Network { safety });
+    for mode in per_ball.into_iter().chain(network) {
+        let mut w = packing(mode);
         w.step().unwrap();
         let stored = w.energy().kinetic + w.energy().contact_strain;
         let mut highest = stored;
@@ -48,7 +51,7 @@ fn safety_factor_one_is_stable() {
         // contacts that open or close within a step.
         assert!(
             highest <= 1.01 * stored,
-            "safety {safety}: {highest:e} J from {stored:e} J"
+            "{mode:?}: {highest:e} J from {stored:e} J"
         );
     }
 }

@@ -2,7 +2,7 @@
 //! process, serves every case): confinement from 0 (UCS) to 100 MPa and friction from 0 to 10
 //! give finite peaks that rise with both and a servo error under 0.5 %; walls too soft for
 //! 100 MPa and walls without stiffness are clear errors naming `walls.kn`, walls too soft
-//! for the peak only a warning. (A confinement the
+//! for the peak only a warning; the network timestep passes the same extremes. (A confinement the
 //! servo cannot reach is covered by `scene::triaxial::tests`.)
 
 use std::path::Path;
@@ -87,6 +87,40 @@ fn confining_stress_from_ucs_to_100_mpa() {
         ucs < low && low < high,
         "peaks {ucs:e}, {low:e}, {high:e} Pa"
     );
+}
+
+#[test]
+fn the_network_timestep_holds_the_extremes_and_keeps_the_peak() {
+    // The network step (about 1.6 times the per-ball one here) through the same extremes:
+    // finite results and the servo held at UCS, 300 psi, 100 MPa on stiff walls and friction 10.
+    let network = |text: String| text + "[numerics]\ntimestep = \"network\"\n";
+    let confined = |p: &str| edit(&scene(), "\"300 psi\"", p);
+    let cases = [
+        ("UCS", network(confined("0"))),
+        ("300 psi", network(scene())),
+        (
+            "100 MPa",
+            network(confined("\"100 MPa\"")) + "[walls]\nkn = 1e8\n",
+        ),
+        (
+            "friction 10",
+            network(edit(&scene(), "friction = 0.56", "friction = 10")),
+        ),
+    ];
+    for (what, text) in &cases {
+        peak(text, what);
+    }
+    // Fewer steps for the same test, and a peak within the packing's sensitivity to any
+    // perturbation of its history (a halved per-ball step moves it by up to 2 %).
+    let per_ball = run(&scene()).unwrap();
+    let net = run(&cases[1].1).unwrap();
+    assert!(
+        net.timestep_s > 1.3 * per_ball.timestep_s,
+        "{} s",
+        net.timestep_s
+    );
+    let change = net.peak.deviator_stress_pa / per_ball.peak.deviator_stress_pa - 1.0;
+    assert!(change.abs() < 0.05, "peak changed by {change}");
 }
 
 #[test]

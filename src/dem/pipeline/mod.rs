@@ -16,6 +16,7 @@
 mod contact_pass;
 mod geometry;
 mod motion_pass;
+mod network;
 mod rebuild;
 mod reorder;
 mod timestep;
@@ -48,6 +49,8 @@ pub(super) struct Pipeline<L: ContactLaw> {
     ref_pos: Vec<Vec3>,
     /// Largest wall travel summed since the last rebuild, in m.
     wall_travel: f64,
+    /// The network's stiffest mode at the last timestep refresh (warm start of the next).
+    mode: Vec<[Vec3; 2]>,
     team: TeamSlot,
 }
 
@@ -61,6 +64,7 @@ impl<L: ContactLaw> Default for Pipeline<L> {
             rebuild_due: true,
             ref_pos: Vec::new(),
             wall_travel: 0.0,
+            mode: Vec::new(),
             team: TeamSlot::default(),
         }
     }
@@ -82,9 +86,15 @@ impl<L: ContactLaw> Pipeline<L> {
         self.rebuild_due = true;
     }
 
-    /// Bytes held by the reference positions.
+    /// Bytes held by the reference positions and the stiffest mode.
     pub(super) fn memory_bytes(&self) -> usize {
         self.ref_pos.len() * std::mem::size_of::<Vec3>()
+            + self.mode.len() * std::mem::size_of::<[Vec3; 2]>()
+    }
+
+    /// Forgets the stiffest mode (the particles were renumbered or replaced).
+    pub(super) fn forget_mode(&mut self) {
+        self.mode.clear();
     }
 }
 

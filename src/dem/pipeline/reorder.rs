@@ -21,6 +21,7 @@ impl<L: ContactLaw> World<L> {
             new_of_old[o as usize] = k as u32;
         }
         self.particles.permute(&order);
+        self.pipeline.forget_mode();
         for c in &mut self.contacts.states {
             let (a, b) = (new_of_old[c.i as usize], new_of_old[c.j as usize]);
             (c.i, c.j) = (a.min(b), a.max(b));

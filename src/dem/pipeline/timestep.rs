@@ -93,7 +93,7 @@ impl<L: ContactLaw> World<L> {
                 TimestepMode::Fixed { dt }
                 | TimestepMode::Unchecked { dt }
                 | TimestepMode::Scaled { dt, .. } => dt,
-                TimestepMode::Auto { .. } => 0.0,
+                TimestepMode::Auto { .. } | TimestepMode::Network { .. } => 0.0,
             };
             return Ok(());
         }
@@ -107,6 +107,17 @@ impl<L: ContactLaw> World<L> {
                     });
                 }
                 self.pipeline.dt = safety * t;
+            }
+            TimestepMode::Network { safety } => {
+                let t = self.network_critical_timestep();
+                if !t.is_finite() {
+                    return Err(Error::Numerical {
+                        message: "no stiffness anywhere: cannot choose a network timestep".into(),
+                    });
+                }
+                // Local damping adds up to alpha |F| along the force while the velocity
+                // opposes it: the stiffest mode then sees (1 + alpha) K.
+                self.pipeline.dt = safety * t / (1.0 + self.params.local_damping).sqrt();
             }
             TimestepMode::Fixed { dt } => {
                 let (t, q) = self.critical_timestep();

@@ -7,7 +7,7 @@
 use super::genesis::{NEAR_GAP_FRACTION, Packing, vessel};
 use super::layers::material_at;
 use super::spec::{LateralBoundary, TriaxialSpec};
-use crate::dem::{ContactLaw, Material, Params, Surface, TimestepMode, WallId, World};
+use crate::dem::{ContactLaw, Material, Params, Surface, WallId, World};
 use crate::error::{Error, Result};
 
 /// The assembled world and what was installed.
@@ -62,9 +62,7 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
     let materials: Vec<Material> = spec.materials.iter().map(|m| m.material.clone()).collect();
     let params = Params {
         local_damping: spec.numerics.damping,
-        timestep: TimestepMode::Auto {
-            safety: spec.numerics.timestep_safety,
-        },
+        timestep: spec.numerics.timestep.mode(spec.numerics.timestep_safety),
         track_energy: false,
         threads: spec.numerics.world_threads(),
         ..Params::default()

@@ -7,6 +7,7 @@ pub mod reach;
 mod resolve;
 
 use crate::analysis::profile::AnalysisFile;
+use crate::dem::TimestepMode;
 pub use crate::scene::material::{Law, MaterialSpec, ParallelBondSpec};
 use crate::units::QuantityValue;
 use serde::{Deserialize, Serialize};
@@ -240,6 +241,10 @@ pub struct NumericsFile {
     /// Timestep safety factor on the critical timestep (PFC default 0.8).
     #[serde(default = "default_safety")]
     pub timestep_safety: f64,
+    /// Which critical timestep the safety factor multiplies: `per_ball` (PFC's estimate) or
+    /// `network` (the whole network's, by power iteration: larger, fewer steps).
+    #[serde(default)]
+    pub timestep: TimestepEstimate,
     /// Density (inertial mass) scaling factor, 1 = none.
     #[serde(default = "default_density_scale")]
     pub density_scale: f64,
@@ -257,6 +262,27 @@ pub struct NumericsFile {
     /// Relaxation factor alpha of the servo gain (0 < alpha < 1; P&C 2004: 0.5).
     #[serde(default = "default_servo_relaxation")]
     pub servo_relaxation: f64,
+}
+
+/// `numerics.timestep`: the critical timestep the safety factor applies to.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimestepEstimate {
+    /// PFC 4.0's per-ball estimate min sqrt(m/k) (safe for any network).
+    #[default]
+    PerBall,
+    /// The critical step 2 / omega_max of the linearised network (power iteration).
+    Network,
+}
+
+impl TimestepEstimate {
+    /// The world's timestep mode with safety factor `safety`.
+    pub fn mode(self, safety: f64) -> TimestepMode {
+        match self {
+            TimestepEstimate::PerBall => TimestepMode::Auto { safety },
+            TimestepEstimate::Network => TimestepMode::Network { safety },
+        }
+    }
 }
 
 fn default_genesis_kn() -> f64 {
@@ -291,6 +317,7 @@ impl Default for NumericsFile {
         NumericsFile {
             damping: default_damping(),
             timestep_safety: default_safety(),
+            timestep: TimestepEstimate::default(),
             density_scale: default_density_scale(),
             threads: 0,
             genesis_kn: default_genesis_kn(),
