@@ -174,23 +174,16 @@ impl<L: ContactLaw> World<L> {
     /// bond and every touching ball-wall contact, linearised at the current positions.
     fn springs(&self) -> Vec<Spring> {
         let p = &self.particles;
-        let nm = self.materials.len();
         let mut out = Vec::with_capacity(self.contacts.states.len() + self.bonds.len());
-        for c in &self.contacts.states {
-            let (i, j) = (c.i as usize, c.j as usize);
-            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
-            if g.kin.overlap <= 0.0 && c.bond.is_none() {
-                continue;
-            }
-            let pair = &self.pipeline.pairs[p.material[i] as usize * nm + p.material[j] as usize];
+        for (i, j, g, kn, ks) in self.loaded_contacts() {
             out.push(Spring {
-                i: c.i,
-                j: c.j,
+                i: i as u32,
+                j: j as u32,
                 normal: g.kin.normal,
                 arm_i: g.arm_a,
                 arm_j: g.arm_b,
-                kn: L::normal(pair, g.kin.overlap, g.kin.r_eff).1,
-                ks: L::shear_stiffness(pair, g.kin.overlap, g.kin.r_eff),
+                kn,
+                ks,
                 k_bend: 0.0,
                 k_twist: 0.0,
             });
@@ -212,26 +205,20 @@ impl<L: ContactLaw> World<L> {
             });
         }
         for c in &self.wall_contacts.states {
-            let (i, w) = (c.i as usize, c.j as usize);
-            let wall = &self.walls[w];
-            let (normal, dist) = wall.geometry(p.pos[i]);
-            let u = p.radius[i] - dist;
-            if u <= 0.0 {
-                continue;
+            let i = c.i as usize;
+            if let Some(t) = self.wall_touch(i, c.j as usize) {
+                out.push(Spring {
+                    i: c.i,
+                    j: WALL,
+                    normal: t.normal,
+                    arm_i: t.normal * (p.radius[i] - 0.5 * t.overlap),
+                    arm_j: Vec3::zeros(),
+                    kn: t.kn,
+                    ks: t.ks,
+                    k_bend: 0.0,
+                    k_twist: 0.0,
+                });
             }
-            let r_eff = wall.effective_radius(p.radius[i]);
-            let pair = &self.pipeline.wall_pairs[w * nm + p.material[i] as usize];
-            out.push(Spring {
-                i: c.i,
-                j: WALL,
-                normal,
-                arm_i: normal * (p.radius[i] - 0.5 * u),
-                arm_j: Vec3::zeros(),
-                kn: L::normal(pair, u, r_eff).1,
-                ks: L::shear_stiffness(pair, u, r_eff),
-                k_bend: 0.0,
-                k_twist: 0.0,
-            });
         }
         out
     }

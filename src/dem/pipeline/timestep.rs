@@ -2,28 +2,69 @@
 //! the critical timestep they give, and the step chosen by [`TimestepMode`] at every
 //! neighbour rebuild (the per-ball formulas are in [`crate::dem::timestep`]).
 
-use super::geometry::pair_geometry;
+use super::geometry::{PairGeometry, pair_geometry};
 use crate::dem::law::ContactLaw;
+use crate::dem::math::Vec3;
 use crate::dem::timestep::{TimestepMode, critical_step, scaled_inertia};
 use crate::dem::world::World;
 use crate::error::{Error, Result};
 
+/// A touching ball-wall contact: the unit normal from the ball towards the wall, the overlap
+/// (m) and the tangent normal and shear stiffnesses (N/m).
+pub(super) struct WallTouch {
+    pub(super) normal: Vec3,
+    pub(super) overlap: f64,
+    pub(super) kn: f64,
+    pub(super) ks: f64,
+}
+
 impl<L: ContactLaw> World<L> {
+    /// The ball-ball contacts that carry force (touching or contact-bonded), in slot order:
+    /// the pair (`i`, `j`), its geometry and its tangent normal and shear stiffness (N/m).
+    pub(super) fn loaded_contacts(
+        &self,
+    ) -> impl Iterator<Item = (usize, usize, PairGeometry, f64, f64)> + '_ {
+        let p = &self.particles;
+        let nm = self.materials.len();
+        self.contacts.states.iter().filter_map(move |c| {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
+            if g.kin.overlap <= 0.0 && c.bond.is_none() {
+                return None;
+            }
+            let pair = &self.pipeline.pairs[p.material[i] as usize * nm + p.material[j] as usize];
+            let kn = L::normal(pair, g.kin.overlap, g.kin.r_eff).1;
+            let ks = L::shear_stiffness(pair, g.kin.overlap, g.kin.r_eff);
+            Some((i, j, g, kn, ks))
+        })
+    }
+
+    /// Ball `i` against wall `w`, if they touch.
+    pub(super) fn wall_touch(&self, i: usize, w: usize) -> Option<WallTouch> {
+        let p = &self.particles;
+        let wall = &self.walls[w];
+        let (normal, dist) = wall.geometry(p.pos[i]);
+        let overlap = p.radius[i] - dist;
+        if overlap <= 0.0 {
+            return None;
+        }
+        let r_eff = wall.effective_radius(p.radius[i]);
+        let pair = &self.pipeline.wall_pairs[w * self.materials.len() + p.material[i] as usize];
+        Some(WallTouch {
+            normal,
+            overlap,
+            kn: L::normal(pair, overlap, r_eff).1,
+            ks: L::shear_stiffness(pair, overlap, r_eff),
+        })
+    }
+
     /// Per-ball translational and rotational stiffness sums of the current contacts and bonds
     /// (a ball without any gets its own material's stiffness, as if touching its twin).
     pub fn stiffness_sums(&self) -> Vec<(f64, f64)> {
         let p = &self.particles;
         let nm = self.materials.len();
         let mut k = vec![(0.0, 0.0); p.len()];
-        for c in &self.contacts.states {
-            let (i, j) = (c.i as usize, c.j as usize);
-            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, false);
-            if g.kin.overlap <= 0.0 && c.bond.is_none() {
-                continue;
-            }
-            let pair = &self.pipeline.pairs[p.material[i] as usize * nm + p.material[j] as usize];
-            let kn = L::normal(pair, g.kin.overlap, g.kin.r_eff).1;
-            let ks = L::shear_stiffness(pair, g.kin.overlap, g.kin.r_eff);
+        for (i, j, g, kn, ks) in self.loaded_contacts() {
             let kt = kn.max(ks);
             k[i].0 += kt;
             k[j].0 += kt;
@@ -31,19 +72,11 @@ impl<L: ContactLaw> World<L> {
             k[j].1 += ks * g.arm_b.norm_squared();
         }
         for c in &self.wall_contacts.states {
-            let (i, w) = (c.i as usize, c.j as usize);
-            let wall = &self.walls[w];
-            let (_, dist) = wall.geometry(p.pos[i]);
-            let u = p.radius[i] - dist;
-            if u <= 0.0 {
-                continue;
+            let i = c.i as usize;
+            if let Some(t) = self.wall_touch(i, c.j as usize) {
+                k[i].0 += t.kn.max(t.ks);
+                k[i].1 += t.ks * (p.radius[i] - 0.5 * t.overlap).powi(2);
             }
-            let r_eff = wall.effective_radius(p.radius[i]);
-            let pair = &self.pipeline.wall_pairs[w * nm + p.material[i] as usize];
-            let kn = L::normal(pair, u, r_eff).1;
-            let ks = L::shear_stiffness(pair, u, r_eff);
-            k[i].0 += kn.max(ks);
-            k[i].1 += ks * (p.radius[i] - 0.5 * u).powi(2);
         }
         for b in self.bonds.iter().filter(|b| b.intact) {
             let (t, r) = b.stiffness(&self.bond_stiffness[b.stiffness_index as usize]);
