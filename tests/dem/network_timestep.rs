@@ -170,3 +170,26 @@ fn local_damping_lowers_the_limit_by_sqrt_one_plus_alpha_and_the_network_step_fo
         );
     }
 }
+
+#[test]
+fn balls_without_contacts_keep_the_per_ball_step_of_a_free_ball() {
+    // Two balls ten radii apart: no spring anywhere, so the network step is the per-ball
+    // estimate's for a ball touching its twin (a free ball may meet another before the next
+    // refresh), not infinite; undamped, the two modes give the same step.
+    let step = |timestep: TimestepMode| {
+        let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.5);
+        let prm = Params {
+            local_damping: 0.0,
+            timestep,
+            ..Params::default()
+        };
+        let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
+        w.add_particle(Vec3::zeros(), R, 0).unwrap();
+        w.add_particle(Vec3::new(10.0 * R, 0.0, 0.0), R, 0).unwrap();
+        w.prepare().unwrap();
+        w.timestep()
+    };
+    let network = step(TimestepMode::Network { safety: 0.8 });
+    assert!(network.is_finite() && network > 0.0, "{network:e} s");
+    assert_eq!(network, step(TimestepMode::Auto { safety: 0.8 }));
+}

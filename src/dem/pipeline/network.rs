@@ -223,9 +223,10 @@ impl<L: ContactLaw> World<L> {
         out
     }
 
-    /// The critical timestep 2 / omega_max of the linearised network in s (infinite without
-    /// stiffness), by power iteration: [`FIRST_ITERATIONS`] the first time, then
-    /// [`REFRESH_ITERATIONS`] from the last mode mixed with a fresh start.
+    /// The critical timestep 2 / omega_max of the linearised network in s, by power
+    /// iteration: [`FIRST_ITERATIONS`] the first time, then [`REFRESH_ITERATIONS`] from the
+    /// last mode mixed with a fresh start; never above the per-ball step of a ball without
+    /// contacts (infinite only without particles).
     pub fn network_critical_timestep(&mut self) -> f64 {
         let springs = self.springs();
         let p = &self.particles;
@@ -254,10 +255,28 @@ impl<L: ContactLaw> World<L> {
         };
         let lambda = largest_eigenvalue(&springs, &dofs, &mut x, iterations);
         self.pipeline.mode = x;
-        if lambda > 0.0 {
+        let network = if lambda > 0.0 {
             2.0 / lambda.sqrt()
         } else {
             f64::INFINITY
+        };
+        network.min(self.free_ball_step(&springs))
+    }
+
+    /// The smallest per-ball critical step of the balls no spring touches, with the stiffness
+    /// the per-ball estimate gives them (as if touching their twin): a free ball that meets
+    /// another before the next refresh must be stable too. Infinite when every ball is held.
+    fn free_ball_step(&self, springs: &[Spring]) -> f64 {
+        let mut held = vec![false; self.particles.len()];
+        for s in springs {
+            held[s.i as usize] = true;
+            if s.j != WALL {
+                held[s.j as usize] = true;
+            }
         }
+        (0..held.len())
+            .filter(|&q| !held[q])
+            .map(|q| self.ball_critical_step(q, self.twin_stiffness(q)))
+            .fold(f64::INFINITY, f64::min)
     }
 }

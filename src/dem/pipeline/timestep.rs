@@ -62,7 +62,6 @@ impl<L: ContactLaw> World<L> {
     /// (a ball without any gets its own material's stiffness, as if touching its twin).
     pub fn stiffness_sums(&self) -> Vec<(f64, f64)> {
         let p = &self.particles;
-        let nm = self.materials.len();
         let mut k = vec![(0.0, 0.0); p.len()];
         for (i, j, g, kn, ks) in self.loaded_contacts() {
             let kt = kn.max(ks);
@@ -87,31 +86,44 @@ impl<L: ContactLaw> World<L> {
         }
         for (q, kq) in k.iter_mut().enumerate() {
             if kq.0 == 0.0 {
-                let m = p.material[q] as usize;
-                let pair = &self.pipeline.pairs[m * nm + m];
-                let r = p.radius[q];
-                let u = 0.01 * r;
-                *kq = (
-                    2.0 * L::normal(pair, u, 0.5 * r).1,
-                    2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r,
-                );
+                *kq = self.twin_stiffness(q);
             }
         }
         k
     }
 
+    /// The stiffness sums a ball without contacts is given: its own material's, as if it
+    /// touched its twin on two sides at an overlap of 1 % of its radius.
+    pub(super) fn twin_stiffness(&self, q: usize) -> (f64, f64) {
+        let p = &self.particles;
+        let m = p.material[q] as usize;
+        let pair = &self.pipeline.pairs[m * self.materials.len() + m];
+        let r = p.radius[q];
+        let u = 0.01 * r;
+        (
+            2.0 * L::normal(pair, u, 0.5 * r).1,
+            2.0 * L::shear_stiffness(pair, u, 0.5 * r) * r * r,
+        )
+    }
+
+    /// The per-ball critical step of ball `q` with stiffness sums `(kt, kr)` (its inertial
+    /// mass and inertia; no rotational limit where rotation is off).
+    pub(super) fn ball_critical_step(&self, q: usize, (kt, kr): (f64, f64)) -> f64 {
+        let p = &self.particles;
+        let ii = if self.params.rotation {
+            p.inertial_inertia[q]
+        } else {
+            f64::INFINITY
+        };
+        critical_step(p.inertial_mass[q], ii, kt, kr)
+    }
+
     /// The critical timestep in s (smallest per-ball estimate, safety factor not applied),
     /// with the index of the ball that sets it.
     pub fn critical_timestep(&self) -> (f64, usize) {
-        let p = &self.particles;
         let mut best = (f64::INFINITY, 0);
-        for (q, &(kt, kr)) in self.stiffness_sums().iter().enumerate() {
-            let ii = if self.params.rotation {
-                p.inertial_inertia[q]
-            } else {
-                f64::INFINITY
-            };
-            let t = critical_step(p.inertial_mass[q], ii, kt, kr);
+        for (q, &k) in self.stiffness_sums().iter().enumerate() {
+            let t = self.ball_critical_step(q, k);
             if t < best.0 {
                 best = (t, q);
             }
