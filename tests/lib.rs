@@ -9,6 +9,7 @@ mod dem;
 mod extremes;
 mod fuzz_corpus;
 mod labdata;
+mod loading_rate;
 mod report;
 mod study;
 mod triaxial;

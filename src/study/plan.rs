@@ -372,7 +372,12 @@ fn preset_fidelity(name: Option<&str>, paths: &[&str]) -> Result<(Option<String>
     let mut f = name.parse::<Preset>()?.fidelity();
     let sets = |prefix: &str| paths.iter().any(|p| p.starts_with(prefix));
     if sets("loading.strain_rate") {
+        // A study of the rate shears at the constant rates it sets.
         f.strain_rate = None;
+        f.adaptive_rate = None;
+    }
+    if sets("loading.adaptive_rate") {
+        f.adaptive_rate = None;
     }
     if ["specimen.radius", "specimen.particles", "specimen.porosity"]
         .iter()

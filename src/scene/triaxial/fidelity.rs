@@ -4,6 +4,7 @@
 //! Everything else (materials, geometry, confinement, output) stays the scene's. The measured
 //! error and cost of each preset are in `docs/fidelity.md`.
 
+use super::rate::AdaptiveRate;
 use super::spec::{LateralBoundary, TriaxialSpec, mean_sphere_volume};
 use crate::error::{Error, Result};
 use std::fmt;
@@ -25,6 +26,8 @@ pub struct Fidelity {
     pub timestep_safety: Option<f64>,
     /// Lateral boundary.
     pub lateral: Option<LateralBoundary>,
+    /// How the strain rate follows the specimen (`loading.adaptive_rate`).
+    pub adaptive_rate: Option<AdaptiveRate>,
 }
 
 /// Resolution of a spec: specimen diameter over mean particle diameter (radii uniform in
@@ -66,6 +69,9 @@ impl Fidelity {
         }
         if let Some(lateral) = self.lateral {
             out.lateral = lateral;
+        }
+        if let Some(rate) = self.adaptive_rate {
+            out.adaptive_rate = rate.validated("fidelity.adaptive_rate")?;
         }
         Ok(out)
     }
@@ -138,6 +144,8 @@ struct PresetRow {
     density_scale: f64,
     damping: f64,
     timestep_safety: f64,
+    /// The adaptive rate's `fast_factor` (1: constant rate).
+    fast_factor: f64,
 }
 
 /// The presets. Resolution 20.32 is Table 4.1's mean diameter 1.25 mm on the 1 in specimen;
@@ -154,6 +162,7 @@ const PRESETS: [PresetRow; 3] = [
         density_scale: 1.0,
         damping: 0.7,
         timestep_safety: 0.8,
+        fast_factor: 2.0,
     },
     PresetRow {
         preset: Preset::Balanced,
@@ -163,6 +172,7 @@ const PRESETS: [PresetRow; 3] = [
         density_scale: 1.0,
         damping: 0.7,
         timestep_safety: 0.8,
+        fast_factor: 2.0,
     },
     PresetRow {
         preset: Preset::Accurate,
@@ -172,8 +182,12 @@ const PRESETS: [PresetRow; 3] = [
         density_scale: 1.0,
         damping: 0.7,
         timestep_safety: 0.8,
+        fast_factor: 2.0,
     },
 ];
+
+/// The presets' adaptive rate is fast again once the deviator is this far below its peak.
+const PRESET_RESUME_DROP: f64 = 0.05;
 
 impl Preset {
     /// Every preset, fastest first.
@@ -201,6 +215,11 @@ impl Preset {
             damping: Some(r.damping),
             timestep_safety: Some(r.timestep_safety),
             lateral: None,
+            adaptive_rate: Some(AdaptiveRate {
+                fast_factor: r.fast_factor,
+                resume_drop: Some(PRESET_RESUME_DROP),
+                ..AdaptiveRate::default()
+            }),
         }
     }
 
@@ -254,10 +273,12 @@ mod tests {
         assert_eq!(
             TriaxialSpec {
                 strain_rate: spec.strain_rate,
-                ..acc
+                adaptive_rate: spec.adaptive_rate,
+                ..acc.clone()
             },
             spec
         );
+        assert!(acc.adaptive_rate.is_adaptive() && acc.adaptive_rate.resume_drop.is_some());
         let fast = Preset::Fast.apply(&spec).unwrap();
         assert_eq!(fast.strain_rate, 8.0);
         assert!(fast.particles < 1000);

@@ -18,6 +18,7 @@ pub mod layers;
 pub mod measure;
 pub mod output;
 pub mod protocol;
+pub mod rate;
 pub mod spec;
 mod summary;
 
@@ -25,8 +26,8 @@ mod summary;
 pub(crate) mod tests;
 
 pub use summary::{
-    BondSummary, ConfiningSummary, CrackSummary, PackingSummary, RATE_CHECK_TOLERANCE, RateCheck,
-    TriaxialSummary,
+    BondSummary, ConfiningSummary, CrackSummary, LoadingRateSummary, PackingSummary,
+    RATE_CHECK_TOLERANCE, RateCheck, TriaxialSummary,
 };
 
 use crate::analysis::properties::test_properties;

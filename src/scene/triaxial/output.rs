@@ -116,15 +116,16 @@ fn channels(spec: &TriaxialSpec, s: &[Sample]) -> Vec<(Channel, Vec<f64>, &'stat
     ]
 }
 
-/// `monitor.csv`: per sample, strain, cracks by type, inertial number, unbalanced ratio.
+/// `monitor.csv`: per sample, strain, cracks by type, inertial number, unbalanced ratio and
+/// the strain rate of the step.
 pub fn monitor_csv(run: &Run) -> String {
     let mut out = String::from(
-        "step,time_s,axial_strain_fraction,confining_pressure_Pa,tensile_cracks,shear_cracks,inertial_number,unbalanced_force_ratio\n",
+        "step,time_s,axial_strain_fraction,confining_pressure_Pa,tensile_cracks,shear_cracks,inertial_number,unbalanced_force_ratio,strain_rate_per_s\n",
     );
     for s in &run.samples {
         let _ = writeln!(
             out,
-            "{},{:e},{:e},{:e},{},{},{:e},{:e}",
+            "{},{:e},{:e},{:e},{},{},{:e},{:e},{:e}",
             s.step,
             s.time_s,
             s.axial_strain,
@@ -132,7 +133,8 @@ pub fn monitor_csv(run: &Run) -> String {
             s.tensile_cracks,
             s.shear_cracks,
             s.inertial_number,
-            s.unbalanced_ratio
+            s.unbalanced_ratio,
+            s.strain_rate
         );
     }
     out

@@ -4,7 +4,7 @@
 //! lateral boundary holds the confinement: the servo cylinder (displacement boundary) or the
 //! membrane forces of source study eq. 14-17 on the ring particles (stress boundary).
 //!
-//! Measured every `output.curve_every` steps: axial stress (mean platen force over the
+//! Measured every `output.curve_every` steps at the scene's rate: axial stress (mean platen force over the
 //! current area), axial strain (platen displacement over L0), radial strain (wall radius, or
 //! the mean radial position of the ring particles), the confinement applied, crack counts,
 //! the inertial number and the unbalanced-force ratio.
@@ -13,6 +13,7 @@ use super::assemble::Assembly;
 use super::boundary::{Boundary, Lateral, Membrane, Platens, ServoWall, Specimen, Stage};
 use super::measure::{inertial_number, unbalanced_ratio};
 use super::output::{Frame, Moment, State};
+use super::rate::{RateHistory, RateSchedule};
 use super::spec::TriaxialSpec;
 use crate::dem::{ContactLaw, CrackKind, Vec3, World};
 use crate::error::{Error, Result};
@@ -48,6 +49,8 @@ pub struct Sample {
     pub unbalanced_ratio: f64,
     /// Steps since the start of shearing.
     pub step: u64,
+    /// Axial strain rate the platens were set to for this step, 1/s.
+    pub strain_rate: f64,
 }
 
 /// What the protocol produced.
@@ -72,6 +75,8 @@ pub struct Run {
     pub initial_height_m: f64,
     /// What the shear stage warns of (walls too soft for the peak load).
     pub warnings: Vec<String>,
+    /// Where the adaptive loading rate changed.
+    pub rate_history: RateHistory,
 }
 
 /// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
@@ -113,6 +118,7 @@ struct Test<'a, L: ContactLaw> {
     spec: &'a TriaxialSpec,
     platens: Platens,
     lateral: Box<dyn Lateral<L>>,
+    rate: RateSchedule,
 }
 
 /// The state shearing starts from, which strains and volume changes refer to.
@@ -126,6 +132,8 @@ struct Reference {
     start_pos: Vec<Vec3>,
     t0: f64,
     s0: u64,
+    /// Cracks before shearing.
+    cracks0: usize,
     /// Mean particle diameter, m.
     d_mean: f64,
     /// Inertial (possibly scaled) density of the particles, kg/m^3.
@@ -238,20 +246,28 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         } else {
             spec.numerics.genesis_stress_pa
         };
-        let ramp_s = RAMP_STRAIN / spec.strain_rate;
+        // Damage is sensed by broken bonds, so only where every material is bonded.
+        let bonded = spec.materials.iter().all(|m| m.parallel_bond.is_some());
+        let bonds = if bonded {
+            world.bonds.len() + world.contact_bonds.len()
+        } else {
+            0
+        };
+        let rate = RateSchedule::new(spec.adaptive_rate, spec.strain_rate, bonds);
         let platens = Platens::new(
             platens,
             axial_target,
             relaxation,
             v_max,
             spec.strain_rate,
-            ramp_s,
+            RAMP_STRAIN / spec.strain_rate,
         );
         Ok(Test {
             world,
             spec,
             platens,
             lateral,
+            rate,
         })
     }
 
@@ -366,6 +382,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
             start_pos: p.pos.clone(),
             t0: self.world.time,
             s0: self.world.step_count,
+            cracks0: self.world.cracks.len(),
             d_mean: 2.0 * p.radius.iter().sum::<f64>() / p.len() as f64,
             rho_inertial: p.inertial_mass.iter().sum::<f64>() / volume,
         }
@@ -421,13 +438,17 @@ impl<'a, L: ContactLaw> Test<'a, L> {
             inertial_number: inertial_number(rate, refs.d_mean, refs.rho_inertial, mean_stress),
             unbalanced_ratio: unbalanced_ratio(&self.world),
             step,
+            strain_rate: self.platens.strain_rate(),
         }
     }
 
-    /// One step of shearing: the boundaries set for it, then the world stepped.
+    /// One step of shearing: the boundaries set for it at the schedule's rate, then the
+    /// world stepped.
     fn shear_step(&mut self, refs: &Reference) -> Result<()> {
         let time_s = self.world.time - refs.t0;
-        self.control(self.strain(refs.l0), Stage::Shear { time_s })?;
+        let strain = self.strain(refs.l0);
+        self.platens.set_strain_rate(self.rate.rate(strain));
+        self.control(strain, Stage::Shear { time_s })?;
         self.world.step()
     }
 
@@ -441,7 +462,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     }
 
     /// Shears to the strain limit or the post-peak drop, sampling every `output.curve_every`
-    /// steps; reports the axial strain reached (in units of [`STRAIN_STEP`]) to `observer`,
+    /// steps at the scene's rate (as often in strain at a faster adaptive rate); reports the axial strain reached (in units of [`STRAIN_STEP`]) to `observer`,
     /// whose bar ends full whichever way the test ends.
     fn shear(
         &mut self,
@@ -463,8 +484,12 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         if vtk_every > 0 {
             self.snap(&self.state(0, refs), refs, Moment::Start, snapshot)?;
         }
+        // Samples are spaced in platen travel: every `curve_every` steps at the scene's rate,
+        // more often while the adaptive rate is faster.
+        let (curve_every, mut travel) = (spec.output.curve_every as f64, 0.0);
         let stop = loop {
             self.shear_step(refs)?;
+            travel += self.platens.strain_rate() / spec.strain_rate;
             let step = self.world.step_count - refs.s0;
             let strain = self.strain(refs.l0);
             let confining = self.confining(strain);
@@ -475,8 +500,18 @@ impl<'a, L: ContactLaw> Test<'a, L> {
                 self.snap(&self.state(step, refs), refs, Moment::Every, snapshot)?;
             }
             let limit = strain >= spec.axial_strain_limit;
-            if step.is_multiple_of(spec.output.curve_every as u64) || limit {
+            let due = travel >= curve_every * (1.0 - 1e-12);
+            if due {
+                travel -= curve_every;
+            }
+            if due || limit {
                 let dropped = self.take_sample(&mut shear, refs, (strain, confining, step));
+                let cracks = self.world.cracks.len() - refs.cracks0;
+                let q = shear
+                    .samples
+                    .last()
+                    .map_or(0.0, |s| s.axial_stress_pa - confining);
+                self.rate.update(strain, cracks, q, shear.peak.q_peak);
                 let done = ((strain.max(0.0) / STRAIN_STEP) as u64).min(total);
                 observer.advance(done, &shear.status(spec));
                 match (limit, dropped) {
@@ -547,6 +582,7 @@ pub fn run<L: ContactLaw>(
         initial_height_m: refs.l0,
         samples: shear.samples,
         warnings: shear.wall_warning.into_iter().collect(),
+        rate_history: test.rate.history().clone(),
     };
     Ok((run, test.world))
 }

@@ -3,6 +3,7 @@
 use super::genesis::GenesisStats;
 use super::measure;
 use super::protocol::{Run, Sample};
+use super::rate::RateHistory;
 use super::spec::{LateralBoundary, TriaxialSpec};
 use crate::analysis::result::{Modulus, Peak, Poisson, TestResult};
 use crate::dem::{ContactLaw, CrackKind, World};
@@ -45,6 +46,18 @@ pub struct PackingSummary {
     pub bonds_per_ball: f64,
 }
 
+/// How the loading rate followed the specimen (`loading.adaptive_rate`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct LoadingRateSummary {
+    /// Multiple of `strain_rate` while the specimen was intact (1: constant rate).
+    pub fast_factor: f64,
+    /// Axial strain rate at the peak sample, 1/s.
+    pub rate_at_peak: f64,
+    /// Where the rate changed.
+    #[serde(flatten)]
+    pub history: RateHistory,
+}
+
 /// The bonds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BondSummary {
@@ -73,8 +86,11 @@ pub struct TriaxialSummary {
     pub wall_time_s: f64,
     /// Timestep at the end, s.
     pub timestep_s: f64,
-    /// Axial strain rate, 1/s.
+    /// Axial strain rate, 1/s (the scene's; see `loading_rate` for an adaptive rate).
     pub strain_rate: f64,
+    /// How the rate followed the specimen.
+    #[serde(default)]
+    pub loading_rate: LoadingRateSummary,
     /// Genesis statistics.
     pub genesis: GenesisStats,
     /// The packing as assembled: porosity, coordination and bonds per ball.
@@ -157,6 +173,13 @@ pub(crate) fn summarize<L: ContactLaw>(
     let mut warnings = props.warnings.clone();
     warnings.extend(run.warnings.iter().cloned());
     warnings.extend(measure::quasi_static_warning(inertial_number_max));
+    let rate_at_peak = peak_sample.map_or(spec.strain_rate, |s| s.strain_rate);
+    if rate_at_peak > spec.strain_rate * (1.0 + 1e-9) {
+        warnings.push(format!(
+            "loading.adaptive_rate: the peak came at {rate_at_peak:e}/s, above loading.strain_rate = {:e}/s (the onset came too late: lower onset_cracks or transition_strain)",
+            spec.strain_rate
+        ));
+    }
     TriaxialSummary {
         kind: "triaxial".into(),
         lateral: spec.lateral,
@@ -167,6 +190,11 @@ pub(crate) fn summarize<L: ContactLaw>(
         wall_time_s: 0.0,
         timestep_s: world.timestep(),
         strain_rate: spec.strain_rate,
+        loading_rate: LoadingRateSummary {
+            fast_factor: spec.adaptive_rate.fast_factor,
+            rate_at_peak,
+            history: run.rate_history.clone(),
+        },
         genesis,
         packing: PackingSummary {
             porosity: genesis.porosity,

@@ -1,5 +1,6 @@
 //! The two platens: servo-controlled to the axial target during consolidation, then driven
-//! toward each other at the speed of source study eq. 17 (half-cosine start) during shearing.
+//! toward each other at the speed of source study eq. 17 (half-cosine start) during shearing,
+//! at the strain rate the protocol sets for each step.
 
 use super::{Boundary, Specimen, Stage, servo_gain, servo_velocity};
 use crate::dem::{ContactLaw, Vec3, WallId, WallShape, World};
@@ -81,6 +82,16 @@ impl Platens {
     /// Speed of each platen in the current step of shearing, m/s.
     pub fn speed(&self) -> f64 {
         self.speed
+    }
+
+    /// The axial strain rate of the shearing steps from now on, 1/s.
+    pub fn set_strain_rate(&mut self, strain_rate: f64) {
+        self.strain_rate = strain_rate;
+    }
+
+    /// The axial strain rate of the current step of shearing, 1/s.
+    pub fn strain_rate(&self) -> f64 {
+        self.strain_rate
     }
 }
 

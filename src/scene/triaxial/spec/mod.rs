@@ -6,6 +6,7 @@
 pub mod reach;
 mod resolve;
 
+pub use super::rate::AdaptiveRate;
 use crate::analysis::profile::AnalysisFile;
 use crate::dem::TimestepMode;
 pub use crate::scene::material::{Law, MaterialSpec, ParallelBondSpec};
@@ -219,6 +220,10 @@ pub struct LoadingFile {
     pub axial_strain_limit: f64,
     /// Stop once the deviator has dropped this fraction below its peak (e.g. 0.3); none when omitted.
     pub post_peak_drop: Option<f64>,
+    /// `[loading.adaptive_rate]`: shear faster while the specimen is intact (constant rate
+    /// when omitted).
+    #[serde(default)]
+    pub adaptive_rate: AdaptiveRate,
 }
 
 fn default_lateral() -> LateralBoundary {
@@ -404,6 +409,8 @@ pub struct TriaxialSpec {
     pub axial_strain_limit: f64,
     /// Post-peak stop fraction.
     pub post_peak_drop: Option<f64>,
+    /// How the strain rate follows the specimen.
+    pub adaptive_rate: AdaptiveRate,
     /// Numerics.
     pub numerics: NumericsFile,
     /// Output.

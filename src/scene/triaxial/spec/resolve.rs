@@ -94,6 +94,7 @@ impl TriaxialFile {
                 .post_peak_drop
                 .map(|d| in_unit_interval("loading.post_peak_drop", d))
                 .transpose()?,
+            adaptive_rate: l.adaptive_rate.validated("loading.adaptive_rate")?,
             numerics: n.clone(),
             output: self.output.clone(),
             analysis: self.analysis.resolve(&|key| format!("analysis.{key}"))?,

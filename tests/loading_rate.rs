@@ -1,0 +1,158 @@
+//! The adaptive loading rate (`loading.adaptive_rate`): a bonded specimen is sheared faster
+//! while it is intact and after its peak, at the scene's rate through the damage before the
+//! peak, so its peak is the constant-rate peak for fewer steps; samples stay evenly spaced in
+//! strain; a specimen whose materials are not all bonded has no damage to sense and is
+//! sheared at the scene's rate throughout; bad settings are named.
+
+use std::path::Path;
+use triax::scene::triaxial::{RunOptions, TriaxialOutcome, read_scene, run_triaxial};
+
+/// The 250-ball brittle scene (weak bonds, 50 psi, 20/s, post-peak drop 10 %): halving its
+/// rate lowers its peak by about 20 %, so a peak reached at the fast rate would show.
+fn brittle() -> String {
+    include_str!("fixtures/study_tiny_scene.toml")
+        .replace("confining = \"300 psi\"", "confining = \"50 psi\"")
+        .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05")
+}
+
+const ADAPTIVE: &str = "[loading.adaptive_rate]\nfast_factor = 2\nresume_drop = 0.05\n";
+
+fn run(text: &str) -> TriaxialOutcome {
+    let spec = read_scene(Path::new("scene.toml"), text).unwrap();
+    run_triaxial(&spec, &RunOptions::default()).unwrap()
+}
+
+/// `text` without its parallel-bond table.
+fn without_bonds(text: &str) -> String {
+    let mut in_bond = false;
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.starts_with('[') {
+            in_bond = line == "[materials.hydrostone.parallel_bond]";
+        }
+        if !in_bond {
+            out += line;
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// (strain, rate) of every sample.
+fn rates(outcome: &TriaxialOutcome) -> Vec<(f64, f64)> {
+    outcome
+        .run
+        .samples
+        .iter()
+        .map(|s| (s.axial_strain, s.strain_rate))
+        .collect()
+}
+
+#[test]
+fn the_peak_is_the_constant_rate_peak_for_fewer_steps() {
+    let constant = run(&brittle());
+    let adaptive = run(&(brittle() + ADAPTIVE));
+    let (c, a) = (&constant.summary, &adaptive.summary);
+    let change = a.peak.deviator_stress_pa / c.peak.deviator_stress_pa - 1.0;
+    // A tenth of the change that halving the rate makes.
+    assert!(change.abs() < 0.02, "peak {:+.2} %", 100.0 * change);
+    let shear = |o: &TriaxialOutcome| o.run.shear_steps;
+    assert!(
+        (shear(&adaptive) as f64) < 0.9 * shear(&constant) as f64,
+        "{} against {} shear steps",
+        shear(&adaptive),
+        shear(&constant)
+    );
+    assert!(rates(&constant).iter().all(|&(_, r)| r == 20.0));
+}
+
+#[test]
+fn fast_while_intact_at_the_scene_rate_through_the_peak_fast_again_after_it() {
+    let outcome = run(&(brittle() + ADAPTIVE));
+    let lr = &outcome.summary.loading_rate;
+    let peak = outcome.summary.peak.axial_strain;
+    let (slowed, fast_again) = (
+        lr.history.slowed_at_strain[0],
+        lr.history.fast_again_at_strain[0],
+    );
+    assert!(
+        slowed < peak && peak < fast_again,
+        "{slowed} {peak} {fast_again}"
+    );
+    assert_eq!((lr.fast_factor, lr.rate_at_peak), (2.0, 20.0));
+    let series = rates(&outcome);
+    let max_before = |strain: f64| {
+        series
+            .iter()
+            .filter(|&&(e, _)| e <= strain)
+            .map(|&(_, r)| r)
+            .fold(0.0, f64::max)
+    };
+    // The onset comes before the rise over `transition_strain` is complete.
+    assert!(max_before(slowed) > 30.0, "faster before the onset");
+    let at_peak = series
+        .iter()
+        .filter(|&&(e, _)| e > slowed + 1e-3 && e <= fast_again);
+    assert!(at_peak.clone().count() > 5 && at_peak.clone().all(|&(_, r)| r == 20.0));
+    assert_eq!(series.last().unwrap().1, 40.0, "fast again after the peak");
+    assert!(
+        outcome
+            .summary
+            .warnings
+            .iter()
+            .all(|w| !w.contains("adaptive_rate")),
+        "{:?}",
+        outcome.summary.warnings
+    );
+}
+
+#[test]
+fn samples_are_spaced_by_platen_travel_at_either_rate() {
+    // `curve_every = 20` steps at the scene's rate: every 10 steps at twice that rate.
+    let outcome = run(&(brittle() + ADAPTIVE));
+    let samples = &outcome.run.samples;
+    let gaps = |rate: f64| -> Vec<u64> {
+        samples
+            .windows(2)
+            .filter(|w| w[0].strain_rate == rate && w[1].strain_rate == rate)
+            .map(|w| w[1].step - w[0].step)
+            .collect()
+    };
+    let (fast, slow) = (gaps(40.0), gaps(20.0));
+    assert!(fast.len() > 5 && fast.iter().all(|&g| g == 10), "{fast:?}");
+    assert!(slow.len() > 5 && slow.iter().all(|&g| g == 20), "{slow:?}");
+}
+
+#[test]
+fn a_specimen_not_bonded_throughout_is_sheared_at_the_scene_rate() {
+    let outcome = run(&(without_bonds(&brittle()) + ADAPTIVE));
+    assert_eq!(outcome.summary.bonds.installed, 0);
+    assert!(rates(&outcome).iter().all(|&(_, r)| r == 20.0));
+    assert!(
+        outcome
+            .summary
+            .loading_rate
+            .history
+            .slowed_at_strain
+            .is_empty()
+    );
+}
+
+#[test]
+fn bad_settings_are_named() {
+    for (setting, key) in [
+        ("fast_factor = 0.5", "loading.adaptive_rate.fast_factor"),
+        ("resume_drop = 1.5", "loading.adaptive_rate.resume_drop"),
+        ("onset_cracks = -1", "loading.adaptive_rate.onset_cracks"),
+        (
+            "transition_strain = -1e-3",
+            "loading.adaptive_rate.transition_strain",
+        ),
+    ] {
+        let text = format!("{}[loading.adaptive_rate]\n{setting}\n", brittle());
+        let err = read_scene(Path::new("scene.toml"), &text)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key), "{err}");
+    }
+}
