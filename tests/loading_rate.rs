@@ -1,8 +1,9 @@
 //! The adaptive loading rate (`loading.adaptive_rate`): a bonded specimen is sheared faster
 //! while it is intact and after its peak, at the scene's rate through the damage before the
 //! peak, so its peak is the constant-rate peak for fewer steps; samples stay evenly spaced in
-//! strain; a specimen whose materials are not all bonded has no damage to sense and is
-//! sheared at the scene's rate throughout; bad settings are named.
+//! platen travel; a specimen with an unbonded material (a sand layer, or no bonds at all)
+//! has damage it cannot sense and is sheared at the scene's rate throughout; bad settings are
+//! named.
 
 use std::path::Path;
 use triax::scene::triaxial::{RunOptions, TriaxialOutcome, read_scene, run_triaxial};
@@ -123,10 +124,23 @@ fn samples_are_spaced_by_platen_travel_at_either_rate() {
     assert!(slow.len() > 5 && slow.iter().all(|&g| g == 20), "{slow:?}");
 }
 
+/// The brittle scene in two layers, sand below and the bonded hydrostone above.
+fn layered() -> String {
+    brittle()
+        .replace("material = \"hydrostone\"\n", "")
+        .replace(
+            "[materials.hydrostone]",
+            "[alternating]\ncount = 2\nmaterials = [\"sand\", \"hydrostone\"]\n\
+         [materials.sand]\nkn = 2e7\nkn_over_ks = 3.5\nfriction = 0.56\n\
+         [materials.hydrostone]",
+        )
+}
+
 #[test]
 fn a_specimen_not_bonded_throughout_is_sheared_at_the_scene_rate() {
-    let outcome = run(&(without_bonds(&brittle()) + ADAPTIVE));
-    assert_eq!(outcome.summary.bonds.installed, 0);
+    // The sand layer yields without breaking a bond: its damage cannot be sensed.
+    let outcome = run(&(layered() + ADAPTIVE));
+    assert!(outcome.summary.bonds.installed > 0);
     assert!(rates(&outcome).iter().all(|&(_, r)| r == 20.0));
     assert!(
         outcome
@@ -136,6 +150,9 @@ fn a_specimen_not_bonded_throughout_is_sheared_at_the_scene_rate() {
             .slowed_at_strain
             .is_empty()
     );
+    let unbonded = run(&(without_bonds(&brittle()) + ADAPTIVE));
+    assert_eq!(unbonded.summary.bonds.installed, 0);
+    assert!(rates(&unbonded).iter().all(|&(_, r)| r == 20.0));
 }
 
 #[test]

@@ -8,8 +8,9 @@ window 45-70 %), and the ratio of the mean shearing steps.
 Usage (from the repository root, after `cargo build --release`):
   python3 reports/adaptive_rate/ab.py SCENE.toml OUT_DIR SEEDS PSI [--fidelity P] VARIANT...
 VARIANT is name:key=value,key=value (e.g. f2:fast_factor=2,resume_drop=0.05).
-Each seed's packing is generated once (by its constant-rate run at the first pressure) and
-read back by every other run of that seed.
+Runs go 2 at a time (WORKERS=N to change). Each seed's packing is generated once (by its
+constant-rate run at the first pressure) and read back by every other run of that seed, so a
+scene run with --fidelity must already be at that preset's resolution.
 """
 import json, os, statistics as st, subprocess, sys, time
 from concurrent.futures import ThreadPoolExecutor
@@ -75,7 +76,7 @@ def main():
     jobs = [("constant", s, first) for s in seeds]
     jobs += [(m, s, p) for m in modes for s in seeds for p in pressures
              if (m, p) != ("constant", first)]
-    with ThreadPoolExecutor(2) as pool:
+    with ThreadPoolExecutor(int(os.environ.get("WORKERS", "2"))) as pool:
         res = dict(pool.map(run, jobs))
     json.dump({"/".join(map(str, k)): v for k, v in res.items()},
               open(f"{out}/results.json", "w"), indent=1)

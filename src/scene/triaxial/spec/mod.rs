@@ -222,8 +222,12 @@ pub struct LoadingFile {
     pub post_peak_drop: Option<f64>,
     /// `[loading.adaptive_rate]`: shear faster while the specimen is intact (constant rate
     /// when omitted).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_constant")]
     pub adaptive_rate: AdaptiveRate,
+}
+
+fn is_constant(rate: &AdaptiveRate) -> bool {
+    !rate.is_adaptive()
 }
 
 fn default_lateral() -> LateralBoundary {
