@@ -1,4 +1,5 @@
-//! Quasi-static monitors of a running test: the unbalanced-force ratio and the inertial number.
+//! Monitors of a running test: the unbalanced-force ratio and the inertial number
+//! (quasi-static), the confinement statistics and the peak tracker of the shear stage.
 
 use crate::dem::{ContactLaw, World};
 
@@ -76,5 +77,78 @@ mod tests {
         assert!(w.contains("2.50e-3") && w.contains("1e-3"), "{w}");
         assert_eq!(quasi_static_warning(1e-3), None);
         assert_eq!(quasi_static_warning(4e-4), None);
+    }
+}
+
+/// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
+/// a small deviator are not a failure).
+const POST_PEAK_STRAIN: f64 = 5e-3;
+
+/// The confinement applied during shearing (from the strain the protocol counts it at).
+#[derive(Default)]
+pub(super) struct ConfinementStats {
+    err2: f64,
+    n: u64,
+    sum: f64,
+}
+
+impl ConfinementStats {
+    /// Takes the confinement applied, `confining`, against `target` (Pa).
+    pub(super) fn add(&mut self, confining: f64, target: f64) {
+        if target > 0.0 {
+            self.err2 += ((confining - target) / target).powi(2);
+        }
+        self.sum += confining;
+        self.n += 1;
+    }
+
+    /// RMS of (confinement - target) / target, `None` for a zero target or no samples.
+    pub(super) fn rms_relative_error(&self, target: f64) -> Option<f64> {
+        (target > 0.0 && self.n > 0).then(|| (self.err2 / self.n as f64).sqrt())
+    }
+
+    /// Mean confinement applied, Pa (`target` without samples).
+    pub(super) fn mean(&self, target: f64) -> f64 {
+        if self.n > 0 {
+            self.sum / self.n as f64
+        } else {
+            target
+        }
+    }
+}
+
+/// The peak deviator so far and whether the curve has dropped far enough past it to stop.
+pub(super) struct PeakTracker {
+    /// Largest deviator so far, Pa.
+    pub(super) q_peak: f64,
+    /// Axial strain at it.
+    pub(super) strain_at_peak: f64,
+}
+
+impl PeakTracker {
+    /// No peak yet.
+    pub(super) fn new() -> Self {
+        PeakTracker {
+            q_peak: f64::NEG_INFINITY,
+            strain_at_peak: 0.0,
+        }
+    }
+
+    /// Takes deviator `q` at `strain`; true if it is a new peak.
+    pub(super) fn take(&mut self, q: f64, strain: f64) -> bool {
+        let new = q > self.q_peak;
+        if new {
+            (self.q_peak, self.strain_at_peak) = (q, strain);
+        }
+        new
+    }
+
+    /// True once deviator `q` at `strain` is `drop` below the peak [`POST_PEAK_STRAIN`] past it.
+    pub(super) fn dropped(&self, q: f64, strain: f64, drop: Option<f64>) -> bool {
+        drop.is_some_and(|d| {
+            self.q_peak > 0.0
+                && q < (1.0 - d) * self.q_peak
+                && strain >= self.strain_at_peak + POST_PEAK_STRAIN
+        })
     }
 }

@@ -4,14 +4,15 @@
 //! lateral boundary holds the confinement: the servo cylinder (displacement boundary) or the
 //! membrane forces of source study eq. 14-17 on the ring particles (stress boundary).
 //!
-//! Measured every `output.curve_every` steps at the scene's rate: axial stress (mean platen force over the
-//! current area), axial strain (platen displacement over L0), radial strain (wall radius, or
-//! the mean radial position of the ring particles), the confinement applied, crack counts,
-//! the inertial number and the unbalanced-force ratio.
+//! Measured every `output.curve_every` steps at the scene's rate (the rate follows the
+//! specimen with `loading.adaptive_rate`, [`super::rate`]): axial stress (mean platen force
+//! over the current area), axial strain (platen displacement over L0), radial strain (wall
+//! radius, or the mean radial position of the ring particles), the confinement applied, crack
+//! counts, the inertial number, the unbalanced-force ratio and the strain rate.
 
 use super::assemble::Assembly;
 use super::boundary::{Boundary, Lateral, Membrane, Platens, ServoWall, Specimen, Stage};
-use super::measure::{inertial_number, unbalanced_ratio};
+use super::measure::{ConfinementStats, PeakTracker, inertial_number, unbalanced_ratio};
 use super::output::{Frame, Moment, State};
 use super::rate::{RateHistory, RateSchedule};
 use super::spec::TriaxialSpec;
@@ -79,9 +80,6 @@ pub struct Run {
     pub rate_history: RateHistory,
 }
 
-/// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
-/// a small deviator are not a failure).
-const POST_PEAK_STRAIN: f64 = 5e-3;
 /// Strain from which the confinement error is counted (the servo is held to it after the
 /// first 0.1 %).
 const ERROR_FROM_STRAIN: f64 = 1e-3;
@@ -138,69 +136,6 @@ struct Reference {
     d_mean: f64,
     /// Inertial (possibly scaled) density of the particles, kg/m^3.
     rho_inertial: f64,
-}
-
-/// The confinement applied during shearing after [`ERROR_FROM_STRAIN`].
-#[derive(Default)]
-struct ConfinementStats {
-    err2: f64,
-    n: u64,
-    sum: f64,
-}
-
-impl ConfinementStats {
-    fn add(&mut self, confining: f64, target: f64) {
-        if target > 0.0 {
-            self.err2 += ((confining - target) / target).powi(2);
-        }
-        self.sum += confining;
-        self.n += 1;
-    }
-
-    fn rms_relative_error(&self, target: f64) -> Option<f64> {
-        (target > 0.0 && self.n > 0).then(|| (self.err2 / self.n as f64).sqrt())
-    }
-
-    fn mean(&self, target: f64) -> f64 {
-        if self.n > 0 {
-            self.sum / self.n as f64
-        } else {
-            target
-        }
-    }
-}
-
-/// The peak deviator so far and whether the curve has dropped far enough past it to stop.
-struct PeakTracker {
-    q_peak: f64,
-    strain_at_peak: f64,
-}
-
-impl PeakTracker {
-    fn new() -> Self {
-        PeakTracker {
-            q_peak: f64::NEG_INFINITY,
-            strain_at_peak: 0.0,
-        }
-    }
-
-    /// Takes deviator `q` at `strain`; true if it is a new peak.
-    fn take(&mut self, q: f64, strain: f64) -> bool {
-        let new = q > self.q_peak;
-        if new {
-            (self.q_peak, self.strain_at_peak) = (q, strain);
-        }
-        new
-    }
-
-    /// True once deviator `q` at `strain` is `drop` below the peak [`POST_PEAK_STRAIN`] past it.
-    fn dropped(&self, q: f64, strain: f64, drop: Option<f64>) -> bool {
-        drop.is_some_and(|d| {
-            self.q_peak > 0.0
-                && q < (1.0 - d) * self.q_peak
-                && strain >= self.strain_at_peak + POST_PEAK_STRAIN
-        })
-    }
 }
 
 /// The shear stage's samples and statistics.
@@ -462,8 +397,9 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     }
 
     /// Shears to the strain limit or the post-peak drop, sampling every `output.curve_every`
-    /// steps at the scene's rate (as often in strain at a faster adaptive rate); reports the axial strain reached (in units of [`STRAIN_STEP`]) to `observer`,
-    /// whose bar ends full whichever way the test ends.
+    /// steps at the scene's rate (as often in strain at a faster adaptive rate); reports the
+    /// axial strain reached (in units of [`STRAIN_STEP`]) to `observer`, whose bar ends full
+    /// whichever way the test ends.
     fn shear(
         &mut self,
         refs: &Reference,

@@ -3,8 +3,7 @@
 //! returns to the scene's rate once its bonds start to break (the damage that makes a peak
 //! rate-dependent) and, with `resume_drop`, speeds up again once the deviator has fallen that
 //! far below its peak. Each change of rate (the rise at the start included) is a half-cosine in
-//! axial strain, so the platens
-//! never jump in speed.
+//! axial strain, so the platens never jump in speed.
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
