@@ -80,7 +80,7 @@ fn fast_while_intact_at_the_scene_rate_through_the_peak_fast_again_after_it() {
         slowed < peak && peak < fast_again,
         "{slowed} {peak} {fast_again}"
     );
-    assert_eq!((lr.fast_factor, lr.rate_at_peak), (2.0, 20.0));
+    assert_eq!((lr.history.fast_factor, lr.rate_at_peak), (2.0, 20.0));
     let series = rates(&outcome);
     let max_before = |strain: f64| {
         series
@@ -142,14 +142,9 @@ fn a_specimen_not_bonded_throughout_is_sheared_at_the_scene_rate() {
     let outcome = run(&(layered() + ADAPTIVE));
     assert!(outcome.summary.bonds.installed > 0);
     assert!(rates(&outcome).iter().all(|&(_, r)| r == 20.0));
-    assert!(
-        outcome
-            .summary
-            .loading_rate
-            .history
-            .slowed_at_strain
-            .is_empty()
-    );
+    let history = &outcome.summary.loading_rate.history;
+    assert!(history.slowed_at_strain.is_empty());
+    assert_eq!(history.fast_factor, 1.0, "the factor that acted");
     let unbonded = run(&(without_bonds(&brittle()) + ADAPTIVE));
     assert_eq!(unbonded.summary.bonds.installed, 0);
     assert!(rates(&unbonded).iter().all(|&(_, r)| r == 20.0));

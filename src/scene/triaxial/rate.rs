@@ -110,13 +110,27 @@ struct Change {
     at: f64,
 }
 
-/// Where the rate changed during a run (axial strains, fractions).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// How the rate acted during a run: the factor it used and where it changed (axial strains,
+/// fractions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RateHistory {
+    /// Multiple of the scene's rate while the specimen was intact: the setting's, or 1 where
+    /// damage cannot be sensed.
+    pub fast_factor: f64,
     /// Axial strain at which the rate fell to the scene's (the onset of damage), each time.
     pub slowed_at_strain: Vec<f64>,
     /// Axial strain at which the rate rose again after the peak, each time.
     pub fast_again_at_strain: Vec<f64>,
+}
+
+impl Default for RateHistory {
+    fn default() -> Self {
+        RateHistory {
+            fast_factor: 1.0,
+            slowed_at_strain: Vec::new(),
+            fast_again_at_strain: Vec::new(),
+        }
+    }
 }
 
 /// The rate controller of one shear stage.
@@ -152,7 +166,10 @@ impl RateSchedule {
                 to,
                 at: 0.0,
             },
-            history: RateHistory::default(),
+            history: RateHistory {
+                fast_factor: settings.fast_factor,
+                ..RateHistory::default()
+            },
         }
     }
 

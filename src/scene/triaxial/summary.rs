@@ -49,11 +49,9 @@ pub struct PackingSummary {
 /// How the loading rate followed the specimen (`loading.adaptive_rate`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct LoadingRateSummary {
-    /// Multiple of `strain_rate` while the specimen was intact (1: constant rate).
-    pub fast_factor: f64,
     /// Axial strain rate at the peak sample, 1/s.
     pub rate_at_peak: f64,
-    /// Where the rate changed.
+    /// The factor that acted (1: constant rate) and where the rate changed.
     #[serde(flatten)]
     pub history: RateHistory,
 }
@@ -191,7 +189,6 @@ pub(crate) fn summarize<L: ContactLaw>(
         timestep_s: world.timestep(),
         strain_rate: spec.strain_rate,
         loading_rate: LoadingRateSummary {
-            fast_factor: spec.adaptive_rate.fast_factor,
             rate_at_peak,
             history: run.rate_history.clone(),
         },
