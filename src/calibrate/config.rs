@@ -59,6 +59,9 @@ pub struct CalibrationFile {
     pub tolerance: f64,
     /// When to stop.
     pub budget: BudgetFile,
+    /// `[refine]`: a second stage at a costlier fidelity preset, started from this one's
+    /// answer (multi-fidelity); none when omitted.
+    pub refine: Option<RefineFile>,
     /// `[slurm]`: how `triax calibrate --backend slurm` submits the runs (the keys of a
     /// study's `[slurm]`, docs/studies.md).
     #[serde(default)]
@@ -114,6 +117,36 @@ pub struct BudgetFile {
     pub dem_runs: usize,
     /// Most wall time (e.g. `"2 h"`); none when omitted.
     pub wall_time: Option<QuantityValue>,
+}
+
+/// `[refine]`: the multi-fidelity stage.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineFile {
+    /// The costlier preset the answer is carried to (e.g. `accurate`).
+    pub fidelity: String,
+    /// Packings per evaluation at that preset (default [`REFINE_PACKINGS`]).
+    #[serde(default = "refine_packings")]
+    pub packings: usize,
+    /// Most evaluations at that preset (default [`REFINE_EVALUATIONS`]).
+    #[serde(default = "refine_evaluations")]
+    pub evaluations: usize,
+}
+
+/// Default packings per evaluation at the refinement's preset: at the source study's
+/// specimen (D/d 20.32) the peak scatters by 1.7 % over 8 packings
+/// (`reports/packing_scatter/`), so 3 put the mean's standard error (0.98 %) at half the
+/// default 2 % tolerance.
+pub const REFINE_PACKINGS: usize = 3;
+/// Default most evaluations at the refinement's preset: one measures the transfer, one
+/// corrects it, one more if the correction fell short.
+pub const REFINE_EVALUATIONS: usize = 3;
+
+fn refine_packings() -> usize {
+    REFINE_PACKINGS
+}
+fn refine_evaluations() -> usize {
+    REFINE_EVALUATIONS
 }
 
 /// The optimiser.
@@ -174,6 +207,59 @@ pub struct Calibration {
     pub max_runs: usize,
     /// Most wall time, s.
     pub max_wall_time_s: Option<f64>,
+    /// The multi-fidelity stage, if any.
+    pub refine: Option<Refine>,
+}
+
+/// The validated `[refine]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refine {
+    /// The costlier preset.
+    pub fidelity: Preset,
+    /// Packing seeds per evaluation there.
+    pub seeds: Vec<u64>,
+    /// Most evaluations there.
+    pub max_evaluations: usize,
+}
+
+impl Calibration {
+    /// The calibration run at `preset`: a costlier preset than the config's `fidelity`
+    /// becomes (or replaces) the refinement stage, the config's preset calibrating first;
+    /// the config's preset or a cheaper one is calibrated at directly, in one stage.
+    pub fn at_fidelity(mut self, preset: Preset) -> Calibration {
+        if preset > self.fidelity {
+            let seed0 = self.seeds[0];
+            let refine = self.refine.take();
+            self.refine = Some(Refine {
+                fidelity: preset,
+                seeds: refine.as_ref().map_or_else(
+                    || (0..REFINE_PACKINGS as u64).map(|k| seed0 + k).collect(),
+                    |r| r.seeds.clone(),
+                ),
+                max_evaluations: refine.map_or(REFINE_EVALUATIONS, |r| r.max_evaluations),
+            });
+        } else {
+            self.fidelity = preset;
+            self.refine = None;
+        }
+        self
+    }
+
+    /// The second stage of a multi-fidelity calibration: at the refinement's preset and
+    /// packings, with a budget of its evaluations of `points` confining pressures and no
+    /// scatter check beyond its packings. `None` without a refinement.
+    pub fn refinement_stage(&self, points: usize) -> Option<Calibration> {
+        let r = self.refine.as_ref()?;
+        Some(Calibration {
+            fidelity: r.fidelity,
+            seeds: r.seeds.clone(),
+            scatter_seeds: r.seeds.clone(),
+            max_runs: r.max_evaluations * points * r.seeds.len(),
+            max_wall_time_s: None,
+            refine: None,
+            ..self.clone()
+        })
+    }
 }
 
 /// Reads and validates a config file.
@@ -234,6 +320,11 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
     let seed0 = template.specimen.seed;
     let scatter_packings = scatter_packings(file)?;
     let leave_out_pa = leave_out(&file.targets)?;
+    let refine = file
+        .refine
+        .as_ref()
+        .map(|r| refine(r, file.method, fidelity, seed0))
+        .transpose()?;
     Ok(Calibration {
         config_path: PathBuf::new(),
         scene_path: PathBuf::new(),
@@ -252,6 +343,44 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         tolerance: file.tolerance,
         max_runs: file.budget.dem_runs,
         max_wall_time_s,
+        refine,
+    })
+}
+
+/// Validates `[refine]` against the first stage's method and preset.
+fn refine(r: &RefineFile, method: Method, first: Preset, seed0: u64) -> Result<Refine> {
+    let fidelity: Preset = r.fidelity.parse().map_err(|e| match e {
+        Error::Parameter { message, .. } => Error::parameter("refine.fidelity", message),
+        other => other,
+    })?;
+    if fidelity <= first {
+        return Err(Error::parameter(
+            "refine.fidelity",
+            format!(
+                "`{}` is not costlier than `fidelity` (`{}`): refine to a more accurate preset",
+                fidelity.name(),
+                first.name()
+            ),
+        ));
+    }
+    if method != Method::Physics {
+        return Err(Error::parameter(
+            "refine",
+            "needs method = \"physics\" (it carries the physics loop's Jacobian to the costlier preset)",
+        ));
+    }
+    for (name, n) in [
+        ("refine.packings", r.packings),
+        ("refine.evaluations", r.evaluations),
+    ] {
+        if n == 0 {
+            return Err(Error::parameter(name, "must be at least 1"));
+        }
+    }
+    Ok(Refine {
+        fidelity,
+        seeds: (0..r.packings as u64).map(|k| seed0 + k).collect(),
+        max_evaluations: r.evaluations,
     })
 }
 

@@ -64,7 +64,7 @@ pub struct Evaluator<'a> {
 }
 
 /// The DEM runs an evaluator has used.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Usage {
     /// Distinct runs used (replayed ones included).
     pub runs: usize,
@@ -72,6 +72,18 @@ pub struct Usage {
     pub replayed: usize,
     /// Their summed wall time (logged times for replayed ones), s.
     pub run_time_s: f64,
+}
+
+impl std::ops::Add for Usage {
+    type Output = Usage;
+
+    fn add(self, other: Usage) -> Usage {
+        Usage {
+            runs: self.runs + other.runs,
+            replayed: self.replayed + other.replayed,
+            run_time_s: self.run_time_s + other.run_time_s,
+        }
+    }
 }
 
 #[derive(Default)]
@@ -223,6 +235,13 @@ impl<'a> Evaluator<'a> {
         self.state
             .lock()
             .expect("no panics while holding the state")
+    }
+
+    /// The run log, for the next stage.
+    pub fn into_log(self) -> RunLog {
+        self.log
+            .into_inner()
+            .expect("no panics while holding the log")
     }
 
     /// Every evaluation so far, in order.

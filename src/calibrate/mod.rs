@@ -5,7 +5,10 @@
 //! properties; [`evaluate`] runs every confining pressure and packing of one parameter set in
 //! parallel through the [`runlog`] (so `--resume` replays finished runs); [`physics`] is the
 //! physics-informed loop and [`plain`] the plain Nelder-Mead baseline; [`outputs`] writes the
-//! calibrated scene, `summary.json`, the comparison table ([`table`]) and the figures.
+//! calibrated scene, `summary.json`, the comparison table ([`table`]) and the figures, with
+//! the stages and the transfer error of a multi-fidelity calibration ([`transfer`]).
+//! A calibration runs in one stage at its fidelity preset, or (with `[refine]`) in two: the
+//! second carries the first's answer and Jacobian to a costlier preset.
 //! The simulator is any [`TriaxialModel`]; [`surrogate`] is a closed-form test double.
 
 pub mod config;
@@ -20,6 +23,7 @@ pub mod runlog;
 pub mod surrogate;
 pub mod table;
 pub mod targets;
+pub mod transfer;
 
 pub use config::{Calibration, Method};
 pub use model::{ModelRun, TriaxialModel};
@@ -27,7 +31,9 @@ pub use targets::LabTargets;
 
 use crate::error::{Error, Result};
 use crate::progress::Observer;
-use evaluate::{Evaluation, Evaluator, Refusal};
+use crate::scene::triaxial::fidelity::Preset;
+use evaluate::{Evaluation, Evaluator, Refusal, Usage};
+use nalgebra::DMatrix;
 use runlog::RunLog;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -56,16 +62,40 @@ pub struct Options {
     pub resume: bool,
 }
 
+/// One stage of a calibration: the runs at one fidelity preset.
+#[derive(Debug, Clone)]
+pub struct Stage {
+    /// The preset of its runs.
+    pub fidelity: Preset,
+    /// Packings per evaluation.
+    pub packings: usize,
+    /// How it ended.
+    pub stop: Stop,
+    /// Its evaluations, in order (`runs_after` counts this stage's runs).
+    pub history: Vec<Evaluation>,
+    /// The DEM runs it used.
+    pub usage: Usage,
+}
+
+impl Stage {
+    /// The best evaluation (smallest score; the first of equals).
+    pub fn best(&self) -> Option<&Evaluation> {
+        self.history
+            .iter()
+            .min_by(|a, b| a.score.total_cmp(&b.score))
+    }
+}
+
 /// The result of a calibration.
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// How it ended.
+    /// How it ended (its last stage's stop).
     pub stop: Stop,
-    /// The best evaluation (smallest score; the first of equals).
+    /// The best evaluation of the last stage.
     pub best: Evaluation,
-    /// Every evaluation, in order.
-    pub history: Vec<Evaluation>,
-    /// Distinct DEM runs used (replayed ones included).
+    /// The stages in order: one, or the config's preset and then `[refine]`'s.
+    pub stages: Vec<Stage>,
+    /// Distinct DEM runs used over every stage (replayed ones included).
     pub dem_runs: usize,
     /// How many of them were replayed from the run log (`--resume`), not simulated.
     pub replayed_runs: usize,
@@ -82,81 +112,190 @@ pub struct Outcome {
     pub held_out_peaks_pa: Option<Vec<f64>>,
 }
 
-/// The simulator the CLI uses: the DEM triaxial runner at the config's fidelity preset.
-pub fn default_model(config: &Calibration) -> Result<Box<dyn TriaxialModel>> {
-    Ok(Box::new(model::DemModel {
-        fidelity: config.fidelity,
-        packings: Default::default(),
-    }))
+impl Outcome {
+    /// Every evaluation over the stages, in order, with its stage's preset and the DEM runs
+    /// used over every stage when it finished.
+    pub fn evaluations(&self) -> Vec<(Preset, usize, &Evaluation)> {
+        let mut before = 0;
+        let mut out = Vec::new();
+        for stage in &self.stages {
+            out.extend(
+                stage
+                    .history
+                    .iter()
+                    .map(|e| (stage.fidelity, before + e.runs_after, e)),
+            );
+            before += stage.usage.runs;
+        }
+        out
+    }
 }
 
-/// The DEM triaxial runner on Slurm at the config's preset, with the config's `[slurm]`
-/// settings; the runs' folders go under `dir`.
-pub fn slurm_model(config: &Calibration, dir: std::path::PathBuf) -> Box<dyn TriaxialModel> {
+/// The DEM triaxial runner at fidelity `preset`.
+pub fn dem_model(preset: Preset) -> Box<dyn TriaxialModel> {
+    Box::new(model::DemModel {
+        fidelity: preset,
+        packings: Default::default(),
+    })
+}
+
+/// The DEM triaxial runner on Slurm at fidelity `preset` with a config's `[slurm]` settings;
+/// the runs' folders go under `dir`.
+pub fn slurm_model(
+    preset: Preset,
+    config: &crate::study::slurm::SlurmFile,
+    dir: PathBuf,
+) -> Box<dyn TriaxialModel> {
     Box::new(model::SlurmModel {
-        fidelity: config.fidelity,
-        config: config.slurm.clone(),
+        fidelity: preset,
+        config: config.clone(),
         dir,
     })
 }
 
-/// Runs a calibration with `model` and writes its outputs into `opts.out_dir`. The runs of
-/// one evaluation share `pool`; `observer` hears the DEM runs used out of the budget and the
-/// best error so far.
+/// Runs a calibration and writes its outputs into `opts.out_dir`: the config's stage with
+/// the simulator `model_at(cal.fidelity)` from the template's values, then, with `[refine]`,
+/// the refinement's stage with `model_at(refine.fidelity)` from the first stage's answer and
+/// Jacobian. The runs of one evaluation share `pool`; `observer` hears the DEM runs used out
+/// of each stage's budget and the best error so far.
 pub fn calibrate(
     cal: &Calibration,
     lab: &LabTargets,
-    model: &dyn TriaxialModel,
+    model_at: &dyn Fn(Preset) -> Box<dyn TriaxialModel>,
     opts: &Options,
     pool: &rayon::ThreadPool,
     observer: &dyn Observer,
 ) -> Result<Outcome> {
     let start = std::time::Instant::now();
     let (log, warnings) = RunLog::open(&opts.out_dir, opts.resume)?;
-    observer.start(cal.max_runs as u64, "DEM runs");
-    let ev = Evaluator::new(cal, lab, model, log, pool, observer);
-    let stop = match cal.method {
-        Method::Physics => physics::run(
-            &ev,
-            &cal.space,
-            lab,
-            cal.youngs_modulus_weight,
-            cal.tolerance,
-        )?,
-        Method::NelderMead => plain::run(&ev, &cal.space, cal.tolerance)?,
+    let refinement = cal.refinement_stage(lab.points.len());
+    let context = StageContext {
+        lab,
+        pool,
+        observer,
+        multi_stage: refinement.is_some(),
     };
-    let history = ev.history();
-    let best = history
+    let mut run = context.run(
+        cal,
+        &*model_at(cal.fidelity),
+        log,
+        None,
+        refinement.is_none(),
+    )?;
+    let mut stages = Vec::new();
+    if let Some(refined) = &refinement {
+        let from = (run.stage.best().map(|e| e.values.clone()), run.jacobian);
+        let values = from.0.ok_or_else(budget_too_small)?;
+        let next = context.run(
+            refined,
+            &*model_at(refined.fidelity),
+            run.log,
+            Some((&values, from.1)),
+            true,
+        )?;
+        stages.push(run.stage);
+        run = next;
+    }
+    let last = refinement.as_ref().unwrap_or(cal);
+    let best = run.stage.best().cloned().ok_or_else(budget_too_small)?;
+    let stop = run.stage.stop;
+    stages.push(run.stage);
+    let usage = stages
         .iter()
-        .min_by(|a, b| a.score.total_cmp(&b.score))
-        .cloned()
-        .ok_or_else(budget_too_small)?;
-    let usage = ev.usage();
-    let scatter = if cal.scatter_seeds.len() > cal.seeds.len() {
-        Some(ev.over_packings(&best.values, &cal.scatter_seeds)?)
-    } else {
-        None
-    };
-    let held_out_peaks_pa = lab
-        .held_out
-        .as_ref()
-        .map(|p| ev.predict(&best.values, p.confining_pa, &cal.seeds))
-        .transpose()?;
-    observer.finish(&format!("{stop:?}"));
+        .map(|s| s.usage)
+        .fold(Usage::default(), |a, u| a + u);
     let outcome = Outcome {
         stop,
         best,
-        history,
+        stages,
         dem_runs: usage.runs,
         replayed_runs: usage.replayed,
         run_time_s: usage.run_time_s,
         wall_time_s: start.elapsed().as_secs_f64(),
         warnings,
-        scatter,
-        held_out_peaks_pa,
+        scatter: run.scatter,
+        held_out_peaks_pa: run.held_out_peaks_pa,
     };
-    outputs::write_outputs(&opts.out_dir, cal, lab, &outcome)?;
+    outputs::write_outputs(&opts.out_dir, last, lab, &outcome)?;
     Ok(outcome)
+}
+
+/// What every stage of one calibration shares.
+struct StageContext<'a> {
+    lab: &'a LabTargets,
+    pool: &'a rayon::ThreadPool,
+    observer: &'a dyn Observer,
+    /// Whether there is more than one stage (the progress then names each one's preset).
+    multi_stage: bool,
+}
+
+/// One stage's run: its record, the Jacobian it ended with, the run log handed on, and (for
+/// the last stage) the scatter check and the held-out prediction.
+struct StageRun {
+    stage: Stage,
+    jacobian: Option<DMatrix<f64>>,
+    log: RunLog,
+    scatter: Option<Evaluation>,
+    held_out_peaks_pa: Option<Vec<f64>>,
+}
+
+impl StageContext<'_> {
+    /// Runs the stage `cal` with `model` from `start` (values and Jacobian; the template's
+    /// values when `None`), then, when it is the `last`, the checks of its best point.
+    fn run(
+        &self,
+        cal: &Calibration,
+        model: &dyn TriaxialModel,
+        log: RunLog,
+        start: Option<(&[f64], Option<DMatrix<f64>>)>,
+        last: bool,
+    ) -> Result<StageRun> {
+        let (lab, observer) = (self.lab, self.observer);
+        let unit = match self.multi_stage {
+            true => format!("DEM runs ({})", cal.fidelity.name()),
+            false => "DEM runs".to_string(),
+        };
+        observer.start(cal.max_runs as u64, &unit);
+        let ev = Evaluator::new(cal, lab, model, log, self.pool, observer);
+        let (weight, tol) = (cal.youngs_modulus_weight, cal.tolerance);
+        let physics = match (cal.method, start) {
+            (Method::Physics, None) => physics::run(&ev, &cal.space, lab, weight, tol)?,
+            (Method::Physics, Some(from)) => {
+                physics::refine(&ev, &cal.space, lab, weight, tol, from)?
+            }
+            (Method::NelderMead, _) => physics::Physics {
+                stop: plain::run(&ev, &cal.space, tol)?,
+                jacobian: None,
+            },
+        };
+        let stage = Stage {
+            fidelity: cal.fidelity,
+            packings: cal.seeds.len(),
+            stop: physics.stop,
+            history: ev.history(),
+            usage: ev.usage(),
+        };
+        let best = stage.best().ok_or_else(budget_too_small)?;
+        let (mut scatter, mut held_out_peaks_pa) = (None, None);
+        if last {
+            if cal.scatter_seeds.len() > cal.seeds.len() {
+                scatter = Some(ev.over_packings(&best.values, &cal.scatter_seeds)?);
+            }
+            held_out_peaks_pa = lab
+                .held_out
+                .as_ref()
+                .map(|p| ev.predict(&best.values, p.confining_pa, &cal.seeds))
+                .transpose()?;
+        }
+        observer.finish(&format!("{:?}", stage.stop));
+        Ok(StageRun {
+            stage,
+            jacobian: physics.jacobian,
+            log: ev.into_log(),
+            scatter,
+            held_out_peaks_pa,
+        })
+    }
 }
 
 /// The error when not even the first evaluation fits the budget.

@@ -6,6 +6,7 @@ use super::config::Calibration;
 use super::evaluate::Evaluation;
 use super::table::{table_csv, table_markdown};
 use super::targets::{LabTargets, Response, TargetPoint, nearest_point};
+use super::transfer::{StageRow, Transfer, stage_rows, transfer};
 use super::{Outcome, Stop};
 use crate::analysis::AnalysisProfile;
 use crate::analysis::result::Analysis;
@@ -118,7 +119,10 @@ pub struct TargetWeights {
 /// One evaluation in `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRow {
-    /// DEM runs used when it finished.
+    /// The fidelity preset of its runs.
+    #[serde(default)]
+    pub fidelity: String,
+    /// DEM runs used over every stage when it finished.
     pub dem_runs: usize,
     /// Its largest weighted relative error.
     pub max_relative_error: f64,
@@ -168,8 +172,15 @@ pub struct Summary {
     pub scatter: Scatter,
     /// The calibrated free parameters, SI, by name.
     pub parameters: BTreeMap<String, f64>,
-    /// Every evaluation.
+    /// Every evaluation, over the stages.
     pub history: Vec<HistoryRow>,
+    /// The stages: the config's preset, then `[refine]`'s when there is one.
+    #[serde(default)]
+    pub fidelity_stages: Vec<StageRow>,
+    /// How far the first stage's answer was at the refinement's preset (multi-fidelity
+    /// calibrations only).
+    #[serde(default)]
+    pub transfer: Option<Transfer>,
     /// Warnings.
     pub warnings: Vec<String>,
 }
@@ -202,6 +213,7 @@ fn status_note(stop: Stop) -> &'static str {
 /// Builds the summary of an outcome.
 pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summary {
     let best: &Evaluation = &outcome.best;
+    let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
     let targets: Vec<TargetRow> = lab
         .points
         .iter()
@@ -271,13 +283,16 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             .zip(best.values.clone())
             .collect(),
         history: outcome
-            .history
-            .iter()
-            .map(|e| HistoryRow {
-                dem_runs: e.runs_after,
+            .evaluations()
+            .into_iter()
+            .map(|(preset, dem_runs, e)| HistoryRow {
+                fidelity: preset.name().into(),
+                dem_runs,
                 max_relative_error: e.score,
             })
             .collect(),
+        fidelity_stages: stage_rows(outcome),
+        transfer: transfer(outcome, &lab_peaks),
         warnings,
     }
 }
@@ -399,10 +414,12 @@ pub fn write_outputs(
     let scene_text =
         toml::to_string(&scene).map_err(|e| Error::analysis("calibrated.toml", e.to_string()))?;
     let header = format!(
-        "# Calibrated by `triax calibrate` from {} (status: {:?}: {}).\n",
+        "# Calibrated by `triax calibrate` from {} (status: {:?}: {}).\n# Its runs were at the `{}` fidelity preset: `triax simulate calibrated.toml --fidelity {}` reruns them.\n",
         cal.config_path.display(),
         s.status,
-        s.status_note
+        s.status_note,
+        cal.fidelity.name(),
+        cal.fidelity.name()
     );
     write(dir, "calibrated.toml", &(header + &scene_text))?;
     let json = serde_json::to_string_pretty(&s)
@@ -412,9 +429,9 @@ pub fn write_outputs(
     write(dir, "table.csv", &table_csv(&s))?;
     let pressures: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
     let history: Vec<(usize, f64)> = outcome
-        .history
-        .iter()
-        .map(|e| (e.runs_after, e.score))
+        .evaluations()
+        .into_iter()
+        .map(|(_, runs, e)| (runs, e.score))
         .collect();
     let figures = calibration_figures(
         (&lab.curves, &lab.analysis),

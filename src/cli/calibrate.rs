@@ -8,9 +8,7 @@ use triax::calibrate::outputs::summary;
 use triax::calibrate::surrogate::Surrogate;
 use triax::calibrate::table::table_markdown;
 use triax::calibrate::targets::lab_targets;
-use triax::calibrate::{
-    Method, Options, TriaxialModel, calibrate, config, default_model, slurm_model,
-};
+use triax::calibrate::{Method, Options, TriaxialModel, calibrate, config, dem_model, slurm_model};
 use triax::scene::triaxial::fidelity::Preset;
 use triax::study::Backend;
 
@@ -26,8 +24,11 @@ pub struct CalibrateArgs {
     /// Continue from the run log in DIR: logged runs are not run again.
     #[arg(long)]
     resume: bool,
-    /// Fidelity preset of the DEM runs: fast, balanced or accurate (overrides the config's
-    /// `fidelity`; recorded per run, so a resumed run with another preset is not replayed).
+    /// Fidelity preset of the answer: fast, balanced or accurate. The config's `fidelity` or
+    /// a cheaper preset is calibrated at directly; a costlier one is reached by multi-fidelity
+    /// (the config's preset first, its answer then carried to PRESET in at most
+    /// `refine.evaluations` evaluations of `refine.packings` packings, default 3 and 3).
+    /// Recorded per run, so a resumed run with another preset is not replayed.
     #[arg(long, value_name = "PRESET")]
     fidelity: Option<Preset>,
     /// Worker threads for the runs of one evaluation (0: all cores).
@@ -57,23 +58,25 @@ enum ModelArg {
 pub fn run(args: CalibrateArgs) -> Result<()> {
     let mut cal = config::load(&args.config)?;
     if let Some(f) = args.fidelity {
-        cal.fidelity = f;
+        cal = cal.at_fidelity(f);
     }
     if let Some(m) = args.method {
         cal.method = m;
     }
-    let model: Box<dyn TriaxialModel> = match args.model {
-        ModelArg::Dem if args.backend == Backend::Slurm => {
-            let dir = std::path::absolute(args.out.join("slurm_runs"))
-                .context("parameter `--out`: cannot make it absolute")?;
-            slurm_model(&cal, dir)
-        }
-        ModelArg::Dem => default_model(&cal)?,
-        ModelArg::Surrogate => {
-            eprintln!("warning: --model surrogate is a closed-form test double, not a DEM");
-            Box::new(Surrogate)
+    let slurm_dir = std::path::absolute(args.out.join("slurm_runs"))
+        .context("parameter `--out`: cannot make it absolute")?;
+    let model_at = |preset: Preset| -> Box<dyn TriaxialModel> {
+        match args.model {
+            ModelArg::Dem if args.backend == Backend::Slurm => {
+                slurm_model(preset, &cal.slurm, slurm_dir.clone())
+            }
+            ModelArg::Dem => dem_model(preset),
+            ModelArg::Surrogate => Box::new(Surrogate),
         }
     };
+    if matches!(args.model, ModelArg::Surrogate) {
+        eprintln!("warning: --model surrogate is a closed-form test double, not a DEM");
+    }
     let lab = lab_targets(&cal)?;
     for why in &lab.skipped {
         eprintln!("warning: skipped {why}");
@@ -86,7 +89,7 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         .num_threads(args.workers)
         .build()
         .context("parameter `--workers`: cannot start the thread pool")?;
-    let outcome = calibrate(&cal, &lab, model.as_ref(), &opts, &pool, &Bar::default())
+    let outcome = calibrate(&cal, &lab, &model_at, &opts, &pool, &Bar::default())
         .with_context(|| format!("calibrating into {}", args.out.display()))?;
     let s = summary(&cal, &lab, &outcome);
     for w in &s.warnings {
@@ -102,6 +105,30 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         );
     }
     print!("{}", table_markdown(&s));
+    if s.fidelity_stages.len() > 1 {
+        for stage in &s.fidelity_stages {
+            println!(
+                "stage `{}` ({} packing(s)): {:?} after {} evaluation(s), {} DEM runs, best error {:.2} %",
+                stage.fidelity,
+                stage.packings,
+                stage.status,
+                stage.evaluations,
+                stage.dem_runs,
+                100.0 * stage.score
+            );
+        }
+    }
+    if let Some(t) = &s.transfer {
+        println!(
+            "transfer `{}` -> `{}`: the first stage's answer was {:.2} % off at `{}` ({:.2} % at `{}`)",
+            t.from,
+            t.to,
+            100.0 * t.score_to,
+            t.to,
+            100.0 * t.score_from,
+            t.from
+        );
+    }
     let replayed = match s.replayed_runs {
         0 => String::new(),
         n if n == s.dem_runs => " (all replayed from the run log)".to_string(),

@@ -5,6 +5,7 @@
 //! uninterrupted one does; bounds that exclude the target give an honest status; config errors
 //! name the field.
 
+mod multi_fidelity;
 mod profile;
 
 use std::path::{Path, PathBuf};
@@ -16,6 +17,7 @@ use triax::calibrate::targets::lab_targets;
 use triax::calibrate::{Method, Options, Outcome, Stop, TriaxialModel, calibrate};
 use triax::labdata::synth::write_preset;
 use triax::progress::Silent;
+use triax::scene::triaxial::fidelity::Preset;
 use triax::scene::triaxial::spec::{TriaxialFile, TriaxialSpec};
 
 /// Table 4.2 hydrostone micro-properties: the starting point of every calibration here.
@@ -64,6 +66,13 @@ fn setup(name: &str, config: &str) -> PathBuf {
     dir
 }
 
+/// `model` at every fidelity preset.
+fn at_any<M: TriaxialModel + Clone + 'static>(
+    model: M,
+) -> impl Fn(Preset) -> Box<dyn TriaxialModel> {
+    move |_| Box::new(model.clone())
+}
+
 /// A pool of `workers` threads (0: all cores).
 fn pool(workers: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -78,7 +87,15 @@ fn run(dir: &Path, cal: &Calibration, out: &str, resume: bool, workers: usize) -
         out_dir: dir.join(out),
         resume,
     };
-    calibrate(cal, &lab, &Surrogate, &opts, &pool(workers), &Silent).unwrap()
+    calibrate(
+        cal,
+        &lab,
+        &at_any(Surrogate),
+        &opts,
+        &pool(workers),
+        &Silent,
+    )
+    .unwrap()
 }
 
 /// The scene of the best evaluation, resolved (the analysis profile left at the template's).
@@ -213,10 +230,10 @@ fn plain_nelder_mead_needs_more_runs_on_the_same_problem() {
     assert!(physics.dem_runs < plain.dem_runs);
     // Runs to reach 2 % (or never): the plain optimiser's first evaluation within tolerance.
     let plain_to_tol = plain
-        .history
-        .iter()
-        .find(|e| e.score <= 0.02)
-        .map_or(usize::MAX, |e| e.runs_after);
+        .evaluations()
+        .into_iter()
+        .find(|(_, _, e)| e.score <= 0.02)
+        .map_or(usize::MAX, |(_, runs, _)| runs);
     assert!(physics.dem_runs < plain_to_tol);
 }
 
@@ -382,7 +399,7 @@ fn budget_smaller_than_one_evaluation_is_a_parameter_error() {
         out_dir: dir.join("out"),
         resume: false,
     };
-    let err = calibrate(&cal, &lab, &Surrogate, &opts, &pool(1), &Silent)
+    let err = calibrate(&cal, &lab, &at_any(Surrogate), &opts, &pool(1), &Silent)
         .unwrap_err()
         .to_string();
     assert!(err.contains("budget.dem_runs"), "{err}");
@@ -561,12 +578,10 @@ fn a_target_the_model_cannot_produce_is_not_reported_as_success() {
     assert!(scene.starts_with("# Calibrated") && scene.contains("NOT converged"));
 }
 
-#[test]
-fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same_answer() {
-    // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength,
-    // two packings per pressure (ensemble means): a DEM calibration of a few seconds, aborted
-    // after its third logged run, in the middle of its first evaluation's ensemble.
-    let dir = std::env::temp_dir().join(format!("triax-calibrate-kill-{}", std::process::id()));
+/// A fresh folder with the hydrostone lab preset at 300 and 1000 psi and the small triaxial
+/// scene (560 balls, 0.4 % strain) at 20/s: the DEM calibrations of a few seconds.
+fn small_dem_setup(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("triax-calibrate-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     write_preset("hydrostone", &dir.join("lab")).unwrap();
     for psi in [500, 700] {
@@ -576,6 +591,31 @@ fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same
         .replace("strain_rate = 5.0", "strain_rate = 20.0")
         .replace("vtk_every = 400", "vtk_every = 0");
     std::fs::write(dir.join("scene.toml"), scene).unwrap();
+    dir
+}
+
+/// `triax calibrate DIR/calibration.toml --out DIR/OUT --workers 1 [--resume]`, quiet.
+fn calibrate_command(dir: &Path) -> impl Fn(&str, bool) -> std::process::Command + '_ {
+    move |out, resume| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_triax"));
+        c.arg("calibrate")
+            .arg(dir.join("calibration.toml"))
+            .args(["--out", dir.join(out).to_str().unwrap(), "--workers", "1"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        if resume {
+            c.arg("--resume");
+        }
+        c
+    }
+}
+
+#[test]
+fn a_real_dem_calibration_reports_its_status_and_when_killed_resumes_to_the_same_answer() {
+    // The small triaxial scene (560 balls, 0.4 % strain), two lab pressures, one free strength,
+    // two packings per pressure (ensemble means): a DEM calibration of a few seconds, aborted
+    // after its third logged run, in the middle of its first evaluation's ensemble.
+    let dir = small_dem_setup("kill");
     let config = r#"
 scene = "scene.toml"
 packings = 2
@@ -589,18 +629,7 @@ scale = "log"
 dem_runs = 20
 "#;
     std::fs::write(dir.join("calibration.toml"), config).unwrap();
-    let command = |out: &str, resume: bool| {
-        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_triax"));
-        c.arg("calibrate")
-            .arg(dir.join("calibration.toml"))
-            .args(["--out", dir.join(out).to_str().unwrap(), "--workers", "1"])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null());
-        if resume {
-            c.arg("--resume");
-        }
-        c
-    };
+    let command = calibrate_command(&dir);
     assert!(command("whole", false).status().unwrap().success());
     let whole = summary(&dir, "whole");
 
@@ -659,6 +688,7 @@ fn materials_from_takes_a_material_whole_from_another_scene() {
 
 /// The surrogate, reporting `seconds` of wall time for every run: a budget in time that does
 /// not depend on this machine's speed.
+#[derive(Clone)]
 struct Timed(f64);
 
 impl TriaxialModel for Timed {
@@ -694,7 +724,7 @@ fn a_budget_in_runs_or_in_time_stops_the_loop_honestly() {
             out_dir: dir.join("out"),
             resume: false,
         };
-        let outcome = calibrate(&cal, &lab, &model, &opts, &pool(1), &Silent).unwrap();
+        let outcome = calibrate(&cal, &lab, &at_any(model), &opts, &pool(1), &Silent).unwrap();
         assert_eq!(outcome.stop, Stop::BudgetExhausted, "{name}");
         // Runs: two evaluations fit in 9 runs, a third would not. Time: after 6 runs (60 s)
         // the next evaluation is refused, so the loop stops at 8 runs (80 s).
@@ -757,7 +787,7 @@ fn a_pressure_left_out_of_the_fit_is_predicted_and_reported() {
         100.0 * o.relative_error
     );
     // Outside the budget, like the scatter check; and in the table as a prediction.
-    assert_eq!(s.dem_runs, outcome.history.last().unwrap().runs_after);
+    assert_eq!(s.dem_runs, outcome.evaluations().last().unwrap().1);
     let table = std::fs::read_to_string(dir.join("out").join("table.md")).unwrap();
     assert!(table.contains("out of sample"), "{table}");
     // A pressure with no lab test is refused, naming the key and the pressures there are.

@@ -39,11 +39,22 @@ const LEVEL_FIRST_ABOVE: f64 = 0.1;
 const DAMPING_FACTOR: f64 = 10.0;
 
 /// What the physics columns need to know about the residual layout.
-struct Rows<'a> {
-    lab_peaks: &'a [f64],
-    sigma3: &'a [f64],
+struct Rows {
+    lab_peaks: Vec<f64>,
+    sigma3: Vec<f64>,
     /// Row and weight of the E residual, when E is a target.
     youngs_modulus: Option<(usize, f64)>,
+}
+
+impl Rows {
+    fn of(lab: &LabTargets, youngs_weight: f64) -> Rows {
+        let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
+        Rows {
+            youngs_modulus: (youngs_weight > 0.0).then_some((lab_peaks.len(), youngs_weight)),
+            sigma3: lab.points.iter().map(|p| p.confining_pa).collect(),
+            lab_peaks,
+        }
+    }
 }
 
 /// Sets the physics columns of the Jacobian from an evaluation.
@@ -52,7 +63,7 @@ fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix
     for (c, coord) in layout.coords.iter().enumerate() {
         match coord {
             Coord::StrengthLevel => {
-                for (i, (&lab, &s3)) in rows.lab_peaks.iter().zip(rows.sigma3).enumerate() {
+                for (i, (&lab, &s3)) in rows.lab_peaks.iter().zip(&rows.sigma3).enumerate() {
                     j[(i, c)] = (e.response.peaks_pa[i] - slope * s3) / lab;
                 }
             }
@@ -140,6 +151,25 @@ fn broyden(j: &mut DMatrix<f64>, dx: &[f64], dr: &[f64]) {
     *j += y * dxv.transpose() / norm2;
 }
 
+/// How the loop ended, and the Jacobian it ended with (residuals by coordinates), which a
+/// refinement at a costlier preset starts from; `None` when the loop stopped before building
+/// one.
+pub struct Physics {
+    /// Why the loop stopped.
+    pub stop: Stop,
+    /// The last Jacobian.
+    pub jacobian: Option<DMatrix<f64>>,
+}
+
+impl Physics {
+    fn without_jacobian(stop: Stop) -> Physics {
+        Physics {
+            stop,
+            jacobian: None,
+        }
+    }
+}
+
 /// Runs the physics-informed loop from the template's values.
 pub fn run(
     ev: &Evaluator,
@@ -147,41 +177,51 @@ pub fn run(
     lab: &LabTargets,
     youngs_weight: f64,
     tolerance: f64,
-) -> Result<Stop> {
+) -> Result<Physics> {
     let v0 = space.initial()?;
-    let layout = Layout::new(space, v0.clone(), youngs_weight > 0.0);
-    let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
-    let sigma3: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
-    let rows = Rows {
-        lab_peaks: &lab_peaks,
-        sigma3: &sigma3,
-        youngs_modulus: (youngs_weight > 0.0).then_some((lab_peaks.len(), youngs_weight)),
+    let mut search = match Search::start(ev, space, lab, youngs_weight, tolerance, &v0)? {
+        Ok(search) => search,
+        Err(stop) => return Ok(Physics::without_jacobian(stop)),
     };
-    let best = match ev.evaluate(&v0) {
-        Ok(e) => e,
-        Err(refusal) => return super::first_evaluation_refused(refusal),
-    };
-    let mut search = Search {
-        ev,
-        space,
-        x: layout.to_coords(space, &best.values),
-        layout,
-        rows,
-        tolerance,
-        best,
-    };
-    if search.best.score <= tolerance {
-        return Ok(Stop::Converged);
-    }
     if let Some(stop) = search.strength_level_first()? {
-        return Ok(stop);
+        return Ok(Physics::without_jacobian(stop));
     }
     let m = search.layout.coords.len();
     let mut jac = DMatrix::zeros(search.best.residuals.len(), m);
     physics_columns(&search.layout, &search.rows, &search.best, &mut jac);
     if let Some(stop) = search.finite_differences(&mut jac)? {
-        return Ok(stop);
+        return Ok(Physics {
+            stop,
+            jacobian: Some(jac),
+        });
     }
+    search.quasi_newton(jac)
+}
+
+/// Carries an answer to another evaluator (a costlier fidelity preset): evaluates `start`
+/// there, which measures how far the answer transfers, then takes quasi-Newton steps from
+/// the Jacobian `jacobian` of the earlier loop with its physics columns (strength and
+/// stiffness levels) set anew from that evaluation, so no finite differences are run at
+/// the costlier preset. Without a Jacobian the shape coordinates start with none (Broyden
+/// updates learn them).
+pub fn refine(
+    ev: &Evaluator,
+    space: &ParamSpace,
+    lab: &LabTargets,
+    youngs_weight: f64,
+    tolerance: f64,
+    start: (&[f64], Option<DMatrix<f64>>),
+) -> Result<Physics> {
+    let (values, jacobian) = start;
+    let search = match Search::start(ev, space, lab, youngs_weight, tolerance, values)? {
+        Ok(search) => search,
+        Err(stop) => return Ok(Physics { stop, jacobian }),
+    };
+    let shape = (search.best.residuals.len(), search.layout.coords.len());
+    let mut jac = jacobian
+        .filter(|j| j.shape() == shape)
+        .unwrap_or_else(|| DMatrix::zeros(shape.0, shape.1));
+    physics_columns(&search.layout, &search.rows, &search.best, &mut jac);
     search.quasi_newton(jac)
 }
 
@@ -204,10 +244,42 @@ struct Search<'a> {
     ev: &'a Evaluator<'a>,
     space: &'a ParamSpace,
     layout: Layout,
-    rows: Rows<'a>,
+    rows: Rows,
     tolerance: f64,
     best: Evaluation,
     x: Vec<f64>,
+}
+
+impl<'a> Search<'a> {
+    /// The search from one evaluation of `values` (the layout's template is the space's
+    /// initial values, so the stiffness ratios stay the template's); `Err` with the stop when
+    /// that evaluation already converged.
+    fn start(
+        ev: &'a Evaluator<'a>,
+        space: &'a ParamSpace,
+        lab: &'a LabTargets,
+        youngs_weight: f64,
+        tolerance: f64,
+        values: &[f64],
+    ) -> Result<std::result::Result<Search<'a>, Stop>> {
+        let layout = Layout::new(space, space.initial()?, youngs_weight > 0.0);
+        let best = match ev.evaluate(values) {
+            Ok(e) => e,
+            Err(refusal) => return super::first_evaluation_refused(refusal).map(Err),
+        };
+        if best.score <= tolerance {
+            return Ok(Err(Stop::Converged));
+        }
+        Ok(Ok(Search {
+            ev,
+            space,
+            x: layout.to_coords(space, &best.values),
+            layout,
+            rows: Rows::of(lab, youngs_weight),
+            tolerance,
+            best,
+        }))
+    }
 }
 
 impl Search<'_> {
@@ -235,8 +307,8 @@ impl Search<'_> {
         let slope = envelope_slope(&self.best);
         let rows = &self.rows;
         probe[c] += strength_level_step(
-            rows.lab_peaks,
-            rows.sigma3,
+            &rows.lab_peaks,
+            &rows.sigma3,
             &self.best.response.peaks_pa,
             slope,
         );
@@ -310,14 +382,22 @@ impl Search<'_> {
     }
 
     /// Levenberg-Marquardt steps with Broyden updates until convergence, a stall or the budget.
-    fn quasi_newton(mut self, mut jac: DMatrix<f64>) -> Result<Stop> {
+    fn quasi_newton(mut self, mut jac: DMatrix<f64>) -> Result<Physics> {
+        let stop = self.iterate(&mut jac)?;
+        Ok(Physics {
+            stop,
+            jacobian: Some(jac),
+        })
+    }
+
+    fn iterate(&mut self, jac: &mut DMatrix<f64>) -> Result<Stop> {
         let mut damping = DAMPING_START;
         let (mut progress_mark, mut stale) = (self.best.score, 0);
         loop {
             if self.best.score <= self.tolerance {
                 return Ok(Stop::Converged);
             }
-            let (d, pushed) = self.bounded_step(&jac, damping);
+            let (d, pushed) = self.bounded_step(jac, damping);
             let values = self.layout.to_values(self.space, &add(&self.x, &d));
             let x_try = self.layout.to_coords(self.space, &values);
             let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
@@ -338,9 +418,9 @@ impl Search<'_> {
                 .zip(&self.best.residuals)
                 .map(|(a, b)| a - b)
                 .collect();
-            broyden(&mut jac, &dx, &dr);
+            broyden(jac, &dx, &dr);
             if e.score < self.best.score {
-                physics_columns(&self.layout, &self.rows, &e, &mut jac);
+                physics_columns(&self.layout, &self.rows, &e, jac);
                 self.best = e;
                 self.x = x_try;
                 damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);

@@ -120,8 +120,8 @@ fn rescale(spec: &mut TriaxialSpec, res: f64) -> Result<()> {
     Ok(())
 }
 
-/// A named fidelity preset.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A named fidelity preset, ordered by cost (`Fast < Balanced < Accurate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Preset {
     /// Coarse and quick: about 900 balls on the 1 in x 2 in specimen.
     Fast,
