@@ -232,10 +232,9 @@ impl Calibration {
             let refine = self.refine.take();
             self.refine = Some(Refine {
                 fidelity: preset,
-                seeds: refine.as_ref().map_or_else(
-                    || (0..REFINE_PACKINGS as u64).map(|k| seed0 + k).collect(),
-                    |r| r.seeds.clone(),
-                ),
+                seeds: refine
+                    .as_ref()
+                    .map_or_else(|| seeds_from(seed0, REFINE_PACKINGS), |r| r.seeds.clone()),
                 max_evaluations: refine.map_or(REFINE_EVALUATIONS, |r| r.max_evaluations),
             });
         } else {
@@ -243,6 +242,25 @@ impl Calibration {
             self.refine = None;
         }
         self
+    }
+
+    /// A refinement needs the physics loop (it carries the loop's Jacobian to the costlier
+    /// preset): the error when another method would run it.
+    pub fn check_refine_method(&self) -> Result<()> {
+        if self.refine.is_some() && self.method != Method::Physics {
+            return Err(Error::parameter(
+                "refine",
+                "needs method = \"physics\" (it carries the physics loop's Jacobian to the costlier preset)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The stage whose answer is the calibration's (its refinement's, or this one) over
+    /// `points` confining pressures.
+    pub fn last_stage(&self, points: usize) -> Calibration {
+        self.refinement_stage(points)
+            .unwrap_or_else(|| self.clone())
     }
 
     /// The second stage of a multi-fidelity calibration: at the refinement's preset and
@@ -323,9 +341,9 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
     let refine = file
         .refine
         .as_ref()
-        .map(|r| refine(r, file.method, fidelity, seed0))
+        .map(|r| refine(r, fidelity, seed0))
         .transpose()?;
-    Ok(Calibration {
+    let cal = Calibration {
         config_path: PathBuf::new(),
         scene_path: PathBuf::new(),
         space: ParamSpace { template, free },
@@ -335,8 +353,8 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         youngs_modulus_weight: file.targets.youngs_modulus_weight,
         poisson_ratio_weight: file.targets.poisson_ratio_weight,
         leave_out_pa,
-        seeds: (0..file.packings as u64).map(|k| seed0 + k).collect(),
-        scatter_seeds: (0..scatter_packings as u64).map(|k| seed0 + k).collect(),
+        seeds: seeds_from(seed0, file.packings),
+        scatter_seeds: seeds_from(seed0, scatter_packings),
         method: file.method,
         fidelity,
         slurm: file.slurm.clone(),
@@ -344,11 +362,18 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         max_runs: file.budget.dem_runs,
         max_wall_time_s,
         refine,
-    })
+    };
+    cal.check_refine_method()?;
+    Ok(cal)
 }
 
-/// Validates `[refine]` against the first stage's method and preset.
-fn refine(r: &RefineFile, method: Method, first: Preset, seed0: u64) -> Result<Refine> {
+/// `n` packing seeds from `seed0` on.
+fn seeds_from(seed0: u64, n: usize) -> Vec<u64> {
+    (0..n as u64).map(|k| seed0 + k).collect()
+}
+
+/// Validates `[refine]` against the first stage's preset.
+fn refine(r: &RefineFile, first: Preset, seed0: u64) -> Result<Refine> {
     let fidelity: Preset = r.fidelity.parse().map_err(|e| match e {
         Error::Parameter { message, .. } => Error::parameter("refine.fidelity", message),
         other => other,
@@ -363,12 +388,6 @@ fn refine(r: &RefineFile, method: Method, first: Preset, seed0: u64) -> Result<R
             ),
         ));
     }
-    if method != Method::Physics {
-        return Err(Error::parameter(
-            "refine",
-            "needs method = \"physics\" (it carries the physics loop's Jacobian to the costlier preset)",
-        ));
-    }
     for (name, n) in [
         ("refine.packings", r.packings),
         ("refine.evaluations", r.evaluations),
@@ -379,7 +398,7 @@ fn refine(r: &RefineFile, method: Method, first: Preset, seed0: u64) -> Result<R
     }
     Ok(Refine {
         fidelity,
-        seeds: (0..r.packings as u64).map(|k| seed0 + k).collect(),
+        seeds: seeds_from(seed0, r.packings),
         max_evaluations: r.evaluations,
     })
 }

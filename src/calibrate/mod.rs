@@ -71,19 +71,14 @@ pub struct Stage {
     pub packings: usize,
     /// How it ended.
     pub stop: Stop,
+    /// Its best evaluation (smallest score; the first of equals).
+    pub best: Evaluation,
     /// Its evaluations, in order (`runs_after` counts this stage's runs).
     pub history: Vec<Evaluation>,
     /// The DEM runs it used.
     pub usage: Usage,
-}
-
-impl Stage {
-    /// The best evaluation (smallest score; the first of equals).
-    pub fn best(&self) -> Option<&Evaluation> {
-        self.history
-            .iter()
-            .min_by(|a, b| a.score.total_cmp(&b.score))
-    }
+    /// Wall-clock time of its loop and checks in this call, s.
+    pub wall_time_s: f64,
 }
 
 /// The result of a calibration.
@@ -166,6 +161,7 @@ pub fn calibrate(
     pool: &rayon::ThreadPool,
     observer: &dyn Observer,
 ) -> Result<Outcome> {
+    cal.check_refine_method()?;
     let start = std::time::Instant::now();
     let (log, warnings) = RunLog::open(&opts.out_dir, opts.resume)?;
     let refinement = cal.refinement_stage(lab.points.len());
@@ -175,30 +171,19 @@ pub fn calibrate(
         observer,
         multi_stage: refinement.is_some(),
     };
-    let mut run = context.run(
-        cal,
-        &*model_at(cal.fidelity),
-        log,
-        None,
-        refinement.is_none(),
-    )?;
+    let model = model_at(cal.fidelity);
+    let single = refinement.is_none();
+    let mut run = context.run(cal, &*model, log, Start::Template, single)?;
     let mut stages = Vec::new();
     if let Some(refined) = &refinement {
-        let from = (run.stage.best().map(|e| e.values.clone()), run.jacobian);
-        let values = from.0.ok_or_else(budget_too_small)?;
-        let next = context.run(
-            refined,
-            &*model_at(refined.fidelity),
-            run.log,
-            Some((&values, from.1)),
-            true,
-        )?;
+        let model = model_at(refined.fidelity);
+        let start = Start::Answer(run.stage.best.values.clone(), run.jacobian);
+        let next = context.run(refined, &*model, run.log, start, true)?;
         stages.push(run.stage);
         run = next;
     }
     let last = refinement.as_ref().unwrap_or(cal);
-    let best = run.stage.best().cloned().ok_or_else(budget_too_small)?;
-    let stop = run.stage.stop;
+    let (best, stop) = (run.stage.best.clone(), run.stage.stop);
     stages.push(run.stage);
     let usage = stages
         .iter()
@@ -229,6 +214,14 @@ struct StageContext<'a> {
     multi_stage: bool,
 }
 
+/// Where a stage's loop starts.
+enum Start {
+    /// The template's values.
+    Template,
+    /// An earlier stage's answer (values, config order) and the Jacobian its loop ended with.
+    Answer(Vec<f64>, Option<DMatrix<f64>>),
+}
+
 /// One stage's run: its record, the Jacobian it ended with, the run log handed on, and (for
 /// the last stage) the scatter check and the held-out prediction.
 struct StageRun {
@@ -240,16 +233,17 @@ struct StageRun {
 }
 
 impl StageContext<'_> {
-    /// Runs the stage `cal` with `model` from `start` (values and Jacobian; the template's
-    /// values when `None`), then, when it is the `last`, the checks of its best point.
+    /// Runs the stage `cal` with `model` from `start`, then, with `checks` (the last
+    /// stage), the scatter check and the held-out prediction of its best point.
     fn run(
         &self,
         cal: &Calibration,
         model: &dyn TriaxialModel,
         log: RunLog,
-        start: Option<(&[f64], Option<DMatrix<f64>>)>,
-        last: bool,
+        start: Start,
+        checks: bool,
     ) -> Result<StageRun> {
+        let started = std::time::Instant::now();
         let (lab, observer) = (self.lab, self.observer);
         let unit = match self.multi_stage {
             true => format!("DEM runs ({})", cal.fidelity.name()),
@@ -258,26 +252,24 @@ impl StageContext<'_> {
         observer.start(cal.max_runs as u64, &unit);
         let ev = Evaluator::new(cal, lab, model, log, self.pool, observer);
         let (weight, tol) = (cal.youngs_modulus_weight, cal.tolerance);
-        let physics = match (cal.method, start) {
-            (Method::Physics, None) => physics::run(&ev, &cal.space, lab, weight, tol)?,
-            (Method::Physics, Some(from)) => {
-                physics::refine(&ev, &cal.space, lab, weight, tol, from)?
+        let end = match (cal.method, start) {
+            (Method::Physics, Start::Template) => physics::run(&ev, &cal.space, lab, weight, tol)?,
+            (Method::Physics, Start::Answer(values, jacobian)) => {
+                physics::refine(&ev, &cal.space, lab, weight, tol, (&values, jacobian))?
             }
-            (Method::NelderMead, _) => physics::Physics {
+            (Method::NelderMead, _) => physics::LoopEnd {
                 stop: plain::run(&ev, &cal.space, tol)?,
                 jacobian: None,
             },
         };
-        let stage = Stage {
-            fidelity: cal.fidelity,
-            packings: cal.seeds.len(),
-            stop: physics.stop,
-            history: ev.history(),
-            usage: ev.usage(),
-        };
-        let best = stage.best().ok_or_else(budget_too_small)?;
+        let history = ev.history();
+        let best = history
+            .iter()
+            .min_by(|a, b| a.score.total_cmp(&b.score))
+            .cloned()
+            .ok_or_else(budget_too_small)?;
         let (mut scatter, mut held_out_peaks_pa) = (None, None);
-        if last {
+        if checks {
             if cal.scatter_seeds.len() > cal.seeds.len() {
                 scatter = Some(ev.over_packings(&best.values, &cal.scatter_seeds)?);
             }
@@ -287,10 +279,19 @@ impl StageContext<'_> {
                 .map(|p| ev.predict(&best.values, p.confining_pa, &cal.seeds))
                 .transpose()?;
         }
+        let stage = Stage {
+            fidelity: cal.fidelity,
+            packings: cal.seeds.len(),
+            stop: end.stop,
+            best,
+            history,
+            usage: ev.usage(),
+            wall_time_s: started.elapsed().as_secs_f64(),
+        };
         observer.finish(&format!("{:?}", stage.stop));
         Ok(StageRun {
             stage,
-            jacobian: physics.jacobian,
+            jacobian: end.jacobian,
             log: ev.into_log(),
             scatter,
             held_out_peaks_pa,

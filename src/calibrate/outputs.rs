@@ -414,7 +414,7 @@ pub fn write_outputs(
     let scene_text =
         toml::to_string(&scene).map_err(|e| Error::analysis("calibrated.toml", e.to_string()))?;
     let header = format!(
-        "# Calibrated by `triax calibrate` from {} (status: {:?}: {}).\n# Its runs were at the `{}` fidelity preset: `triax simulate calibrated.toml --fidelity {}` reruns them.\n",
+        "# Calibrated by `triax calibrate` from {} (status: {:?}: {}).\n# Its runs were at the `{}` fidelity preset: `triax simulate calibrated.toml --fidelity {}` runs one of them (the scene's confining pressure and seed).\n",
         cal.config_path.display(),
         s.status,
         s.status_note,

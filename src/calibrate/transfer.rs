@@ -23,6 +23,8 @@ pub struct StageRow {
     pub replayed_runs: usize,
     /// Summed wall time of its runs, s.
     pub run_time_s: f64,
+    /// Wall-clock time of its loop and checks in the call that wrote the summary, s.
+    pub wall_time_s: f64,
     /// Its best largest weighted relative error.
     pub score: f64,
 }
@@ -37,7 +39,8 @@ impl StageRow {
             dem_runs: stage.usage.runs,
             replayed_runs: stage.usage.replayed,
             run_time_s: stage.usage.run_time_s,
-            score: stage.best().map_or(f64::NAN, |e| e.score),
+            wall_time_s: stage.wall_time_s,
+            score: stage.best.score,
         }
     }
 }
@@ -57,8 +60,9 @@ pub struct Transfer {
     pub score_to: f64,
     /// (DEM at `to` - lab) / lab of each peak target.
     pub peak_relative_errors: Vec<f64>,
-    /// DEM peak at `to` over DEM peak at `from`, per target pressure.
-    pub peak_ratios: Vec<f64>,
+    /// DEM peak at `to` over DEM peak at `from`, per target pressure (null where the
+    /// ratio is not finite).
+    pub peak_ratios: Vec<Option<f64>>,
     /// Mean Young's modulus at `to` over that at `from`.
     pub youngs_modulus_ratio: Option<f64>,
     /// Mean Poisson's ratio at `to` over that at `from`.
@@ -75,8 +79,8 @@ pub fn transfer(outcome: &Outcome, lab_peaks_pa: &[f64]) -> Option<Transfer> {
     let [first, second, ..] = outcome.stages.as_slice() else {
         return None;
     };
-    let (from, to): (&Evaluation, &Evaluation) = (first.best()?, second.history.first()?);
-    let ratio = |a: Option<f64>, b: Option<f64>| Some(a? / b?).filter(|r| r.is_finite());
+    let (from, to): (&Evaluation, &Evaluation) = (&first.best, second.history.first()?);
+    let ratio = |a: Option<f64>, b: Option<f64>| Some(a? / b?).filter(|r: &f64| r.is_finite());
     Some(Transfer {
         from: first.fidelity.name().into(),
         to: second.fidelity.name().into(),
@@ -94,7 +98,7 @@ pub fn transfer(outcome: &Outcome, lab_peaks_pa: &[f64]) -> Option<Transfer> {
             .peaks_pa
             .iter()
             .zip(&from.response.peaks_pa)
-            .map(|(t, f)| t / f)
+            .map(|(&t, &f)| ratio(Some(t), Some(f)))
             .collect(),
         youngs_modulus_ratio: ratio(
             to.response.youngs_modulus_pa,

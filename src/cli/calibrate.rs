@@ -63,15 +63,18 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
     if let Some(m) = args.method {
         cal.method = m;
     }
-    let slurm_dir = std::path::absolute(args.out.join("slurm_runs"))
-        .context("parameter `--out`: cannot make it absolute")?;
+    let slurm_dir = match (args.model, args.backend) {
+        (ModelArg::Dem, Backend::Slurm) => Some(
+            std::path::absolute(args.out.join("slurm_runs"))
+                .context("parameter `--out`: cannot make it absolute")?,
+        ),
+        _ => None,
+    };
     let model_at = |preset: Preset| -> Box<dyn TriaxialModel> {
-        match args.model {
-            ModelArg::Dem if args.backend == Backend::Slurm => {
-                slurm_model(preset, &cal.slurm, slurm_dir.clone())
-            }
-            ModelArg::Dem => dem_model(preset),
-            ModelArg::Surrogate => Box::new(Surrogate),
+        match (args.model, &slurm_dir) {
+            (ModelArg::Dem, Some(dir)) => slurm_model(preset, &cal.slurm, dir.clone()),
+            (ModelArg::Dem, None) => dem_model(preset),
+            (ModelArg::Surrogate, _) => Box::new(Surrogate),
         }
     };
     if matches!(args.model, ModelArg::Surrogate) {
@@ -91,7 +94,7 @@ pub fn run(args: CalibrateArgs) -> Result<()> {
         .context("parameter `--workers`: cannot start the thread pool")?;
     let outcome = calibrate(&cal, &lab, &model_at, &opts, &pool, &Bar::default())
         .with_context(|| format!("calibrating into {}", args.out.display()))?;
-    let s = summary(&cal, &lab, &outcome);
+    let s = summary(&cal.last_stage(lab.points.len()), &lab, &outcome);
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }

@@ -454,12 +454,12 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     assert!(stdout.contains("Status:"), "{stdout}");
     // Not on a terminal, the progress is a line per evaluation, not silence.
     let stderr = String::from_utf8_lossy(&ok.stderr);
-    assert!(stderr.contains("/520 DEM runs: best error"), "{stderr}");
+    assert!(stderr.contains("/320 DEM runs: best error"), "{stderr}");
     assert_eq!(s.targets.len(), 4);
-    assert!(s.dem_runs <= 520);
-    // The shipped config's targets are ensemble means over 13 packings.
+    assert!(s.dem_runs <= 320);
+    // The shipped config's targets are ensemble means over 8 packings.
     for t in &s.targets {
-        assert_eq!(t.dem_peaks_pa.len(), 13, "{t:?}");
+        assert_eq!(t.dem_peaks_pa.len(), 8, "{t:?}");
     }
     // Running again without --resume would overwrite the log: refused, naming the flag.
     let again = triax(&["--model", "surrogate"]);

@@ -15,12 +15,15 @@ use triax::progress::Silent;
 use triax::scene::triaxial::fidelity::Preset;
 use triax::scene::triaxial::spec::TriaxialSpec;
 
-/// How much stronger the bonds and softer the contacts are at the costlier preset.
+/// How much stronger the bonds, softer the contacts and less frictional the balls are at
+/// the costlier preset.
 const STRONGER: f64 = 1.10;
 const SOFTER: f64 = 0.85;
+const SMOOTHER: f64 = 0.9;
 
 /// The surrogate as the costlier preset: every bond strength times [`STRONGER`], every
-/// stiffness times [`SOFTER`].
+/// stiffness times [`SOFTER`], the friction times [`SMOOTHER`] (a change of the envelope's
+/// shape, which only the carried Jacobian's friction column can correct).
 #[derive(Clone)]
 struct Costlier;
 
@@ -34,6 +37,7 @@ impl TriaxialModel for Costlier {
         for m in &mut spec.materials {
             m.material.kn *= SOFTER;
             m.material.ks *= SOFTER;
+            m.material.friction *= SMOOTHER;
             if let Some(pb) = &mut m.parallel_bond {
                 pb.normal_strength_pa *= STRONGER;
                 pb.shear_strength_pa *= STRONGER;
@@ -80,24 +84,36 @@ fn the_cheap_answer_is_carried_to_the_costlier_preset_in_at_most_three_evaluatio
     assert!(costly.evaluations <= 3, "{costly:?}");
     assert_eq!(s.dem_runs, cheap.dem_runs + costly.dem_runs);
     assert!(s.targets.iter().all(|t| t.dem_peaks_pa.len() == 3));
-    assert!(s.history.iter().all(|h| !h.fidelity.is_empty()));
+    // The history over both stages: each row's preset, runs counted over the stages.
+    let presets: Vec<&str> = s.history.iter().map(|h| h.fidelity.as_str()).collect();
+    let split = cheap.evaluations;
+    assert!(
+        presets[..split].iter().all(|p| *p == "balanced"),
+        "{presets:?}"
+    );
+    assert!(
+        presets[split..].iter().all(|p| *p == "accurate"),
+        "{presets:?}"
+    );
+    assert_eq!(s.history[split].dem_runs, cheap.dem_runs + 4 * 3);
     // The cheap answer at the costlier preset: every peak higher (stronger bonds), E lower by
     // the stiffness factor (E is linear in the stiffnesses), so it was out of tolerance.
     let t = s.transfer.as_ref().unwrap();
     assert_eq!((t.from.as_str(), t.to.as_str()), ("balanced", "accurate"));
     assert!(t.score_to > 0.02 && t.score_from <= 0.02, "{t:?}");
-    assert!(t.peak_ratios.iter().all(|r| *r > 1.0), "{t:?}");
+    assert!(t.peak_ratios.iter().all(|r| r.unwrap() > 1.0), "{t:?}");
     assert!(
         (t.youngs_modulus_ratio.unwrap() - SOFTER).abs() < 0.01,
         "{t:?}"
     );
-    // The answer at the costlier preset undoes the shift: strengths lower and stiffnesses
-    // higher than the cheap answer by about the factors.
-    let first = outcome.stages[0].best().unwrap();
+    // The answer at the costlier preset undoes the shift: strengths lower, stiffnesses and
+    // friction higher than the cheap answer by about the factors.
+    let first = &outcome.stages[0].best;
     let names = cal.space.names();
     for (name, factor) in [
         ("hydrostone.parallel_bond.normal_strength", 1.0 / STRONGER),
         ("hydrostone.kn", 1.0 / SOFTER),
+        ("hydrostone.friction", 1.0 / SMOOTHER),
     ] {
         let k = names.iter().position(|n| n == name).unwrap();
         let ratio = outcome.best.values[k] / first.values[k];

@@ -152,18 +152,18 @@ fn broyden(j: &mut DMatrix<f64>, dx: &[f64], dr: &[f64]) {
 }
 
 /// How the loop ended, and the Jacobian it ended with (residuals by coordinates), which a
-/// refinement at a costlier preset starts from; `None` when the loop stopped before building
-/// one.
-pub struct Physics {
+/// refinement at a costlier preset starts from: `None` when the loop stopped before its
+/// finite differences; shape columns the finite differences had not reached are zero.
+pub struct LoopEnd {
     /// Why the loop stopped.
     pub stop: Stop,
     /// The last Jacobian.
     pub jacobian: Option<DMatrix<f64>>,
 }
 
-impl Physics {
-    fn without_jacobian(stop: Stop) -> Physics {
-        Physics {
+impl LoopEnd {
+    fn without_jacobian(stop: Stop) -> LoopEnd {
+        LoopEnd {
             stop,
             jacobian: None,
         }
@@ -177,20 +177,20 @@ pub fn run(
     lab: &LabTargets,
     youngs_weight: f64,
     tolerance: f64,
-) -> Result<Physics> {
+) -> Result<LoopEnd> {
     let v0 = space.initial()?;
     let mut search = match Search::start(ev, space, lab, youngs_weight, tolerance, &v0)? {
         Ok(search) => search,
-        Err(stop) => return Ok(Physics::without_jacobian(stop)),
+        Err(stop) => return Ok(LoopEnd::without_jacobian(stop)),
     };
     if let Some(stop) = search.strength_level_first()? {
-        return Ok(Physics::without_jacobian(stop));
+        return Ok(LoopEnd::without_jacobian(stop));
     }
     let m = search.layout.coords.len();
     let mut jac = DMatrix::zeros(search.best.residuals.len(), m);
     physics_columns(&search.layout, &search.rows, &search.best, &mut jac);
     if let Some(stop) = search.finite_differences(&mut jac)? {
-        return Ok(Physics {
+        return Ok(LoopEnd {
             stop,
             jacobian: Some(jac),
         });
@@ -211,16 +211,19 @@ pub fn refine(
     youngs_weight: f64,
     tolerance: f64,
     start: (&[f64], Option<DMatrix<f64>>),
-) -> Result<Physics> {
+) -> Result<LoopEnd> {
     let (values, jacobian) = start;
     let search = match Search::start(ev, space, lab, youngs_weight, tolerance, values)? {
         Ok(search) => search,
-        Err(stop) => return Ok(Physics { stop, jacobian }),
+        Err(stop) => return Ok(LoopEnd { stop, jacobian }),
     };
     let shape = (search.best.residuals.len(), search.layout.coords.len());
-    let mut jac = jacobian
-        .filter(|j| j.shape() == shape)
-        .unwrap_or_else(|| DMatrix::zeros(shape.0, shape.1));
+    let mut jac = jacobian.unwrap_or_else(|| DMatrix::zeros(shape.0, shape.1));
+    debug_assert_eq!(
+        jac.shape(),
+        shape,
+        "the same space and targets at both presets"
+    );
     physics_columns(&search.layout, &search.rows, &search.best, &mut jac);
     search.quasi_newton(jac)
 }
@@ -382,9 +385,9 @@ impl Search<'_> {
     }
 
     /// Levenberg-Marquardt steps with Broyden updates until convergence, a stall or the budget.
-    fn quasi_newton(mut self, mut jac: DMatrix<f64>) -> Result<Physics> {
+    fn quasi_newton(mut self, mut jac: DMatrix<f64>) -> Result<LoopEnd> {
         let stop = self.iterate(&mut jac)?;
-        Ok(Physics {
+        Ok(LoopEnd {
             stop,
             jacobian: Some(jac),
         })
