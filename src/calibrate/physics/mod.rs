@@ -106,16 +106,17 @@ fn envelope_slope(e: &Evaluation) -> f64 {
         .map_or(1.0, |mc| mc.n)
 }
 
-/// The Levenberg-Marquardt step over the free coordinates (`frozen` ones stay), with no
-/// coordinate moving more than [`MAX_STEP`].
-fn step(j: &DMatrix<f64>, r: &[f64], frozen: &[bool], damping: f64) -> Vec<f64> {
-    let cols: Vec<usize> = (0..j.ncols()).filter(|&c| !frozen[c]).collect();
-    let mut d = vec![0.0; j.ncols()];
+/// The Levenberg-Marquardt step over the free coordinates, with no coordinate moving more
+/// than [`MAX_STEP`]; a coordinate with a `fixed` move takes it (0: it stays), and the
+/// others are solved for the residuals that move leaves.
+fn step(j: &DMatrix<f64>, r: &[f64], fixed: &[Option<f64>], damping: f64) -> Vec<f64> {
+    let cols: Vec<usize> = (0..j.ncols()).filter(|&c| fixed[c].is_none()).collect();
+    let mut d: Vec<f64> = fixed.iter().map(|f| f.unwrap_or(0.0)).collect();
     if cols.is_empty() {
         return d;
     }
     let sub = DMatrix::from_fn(j.nrows(), cols.len(), |i, k| j[(i, cols[k])]);
-    let rv = DVector::from_column_slice(r);
+    let rv = DVector::from_column_slice(r) + j * DVector::from_column_slice(&d);
     let mut a = sub.transpose() * &sub;
     let scale = (0..a.nrows())
         .map(|i| a[(i, i)])
@@ -363,23 +364,26 @@ impl Search<'_> {
         Ok(None)
     }
 
-    /// The step of one iteration: coordinates the step pushes out of their bounds are frozen
-    /// and the step re-solved without them. Returns the step and whether any was frozen.
+    /// The step of one iteration: a coordinate the step carries past its bound moves to the
+    /// bound (stays, when it is there already), and the others are re-solved for that
+    /// shorter move. Returns the step and whether a coordinate at its bound was pushed
+    /// against it.
     fn bounded_step(&self, jac: &DMatrix<f64>, damping: f64) -> (Vec<f64>, bool) {
         let (layout, space, x) = (&self.layout, self.space, &self.x);
         let m = layout.coords.len();
-        let mut frozen = vec![false; m];
-        let mut d = step(jac, &self.best.residuals, &frozen, damping);
+        let mut fixed = vec![None; m];
+        let mut d = step(jac, &self.best.residuals, &fixed, damping);
         let clamped = layout.to_coords(space, &layout.to_values(space, &add(x, &d)));
         let mut pushed = false;
         for c in 0..m {
-            if (clamped[c] - (x[c] + d[c])).abs() > 1e-12 && (clamped[c] - x[c]).abs() < 1e-12 {
-                frozen[c] = true;
-                pushed = true;
+            if (clamped[c] - (x[c] + d[c])).abs() > 1e-12 {
+                let to_bound = clamped[c] - x[c];
+                pushed |= to_bound.abs() < 1e-12;
+                fixed[c] = Some(to_bound);
             }
         }
-        if pushed {
-            d = step(jac, &self.best.residuals, &frozen, damping);
+        if fixed.iter().any(Option::is_some) {
+            d = step(jac, &self.best.residuals, &fixed, damping);
         }
         (d, pushed)
     }
@@ -485,15 +489,31 @@ mod tests {
         // r + J d = 0 with J = diag(2, 4), r = (-0.2, 0.4): d = (0.1, -0.1), up to the
         // relative damping 1e-6 (the smallest the loop uses).
         let j = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
-        let d = step(&j, &[-0.2, 0.4], &[false, false], DAMPING_MIN);
+        let d = step(&j, &[-0.2, 0.4], &[None, None], DAMPING_MIN);
         assert!(
             (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6,
             "{d:?}"
         );
-        let d = step(&j, &[-0.2, 0.4], &[false, true], DAMPING_MIN);
+        let d = step(&j, &[-0.2, 0.4], &[None, Some(0.0)], DAMPING_MIN);
         assert_eq!(d[1], 0.0);
         // A huge residual is capped at MAX_STEP.
-        let d = step(&j, &[-200.0, 0.0], &[false, false], DAMPING_MIN);
+        let d = step(&j, &[-200.0, 0.0], &[None, None], DAMPING_MIN);
         assert!((d[0] - MAX_STEP).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn a_coordinate_held_short_of_its_step_leaves_the_others_re_solved() {
+        // r + J d = 0 with J = [[1, 1], [0, 1]], r = (-0.3, -0.1): d = (0.2, 0.1). With the
+        // second coordinate held to 0.05 (its bound), the first makes up the rest of the
+        // first residual: min (d0 + 0.05 - 0.3)^2 gives d0 = 0.25, not the free step's 0.2.
+        let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
+        let free = step(&j, &[-0.3, -0.1], &[None, None], DAMPING_MIN);
+        assert!(
+            (free[0] - 0.2).abs() < 1e-6 && (free[1] - 0.1).abs() < 1e-6,
+            "{free:?}"
+        );
+        let held = step(&j, &[-0.3, -0.1], &[None, Some(0.05)], DAMPING_MIN);
+        assert_eq!(held[1], 0.05);
+        assert!((held[0] - 0.25).abs() < 1e-6, "{held:?}");
     }
 }
