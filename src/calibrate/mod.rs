@@ -84,11 +84,7 @@ pub struct Stage {
 /// The result of a calibration.
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// How it ended (its last stage's stop).
-    pub stop: Stop,
-    /// The best evaluation of the last stage.
-    pub best: Evaluation,
-    /// The stages in order: one, or the config's preset and then `[refine]`'s.
+    /// The stages in order (never empty): one, or the config's preset and then `[refine]`'s.
     pub stages: Vec<Stage>,
     /// Distinct DEM runs used over every stage (replayed ones included).
     pub dem_runs: usize,
@@ -108,6 +104,20 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    fn last(&self) -> &Stage {
+        self.stages.last().expect("a calibration has a stage")
+    }
+
+    /// How it ended: its last stage's stop.
+    pub fn stop(&self) -> Stop {
+        self.last().stop
+    }
+
+    /// The best evaluation of the last stage.
+    pub fn best(&self) -> &Evaluation {
+        &self.last().best
+    }
+
     /// Every evaluation over the stages, in order, with its stage's preset and the DEM runs
     /// used over every stage when it finished.
     pub fn evaluations(&self) -> Vec<(Preset, usize, &Evaluation)> {
@@ -183,15 +193,12 @@ pub fn calibrate(
         run = next;
     }
     let last = refinement.as_ref().unwrap_or(cal);
-    let (best, stop) = (run.stage.best.clone(), run.stage.stop);
     stages.push(run.stage);
     let usage = stages
         .iter()
         .map(|s| s.usage)
         .fold(Usage::default(), |a, u| a + u);
     let outcome = Outcome {
-        stop,
-        best,
         stages,
         dem_runs: usage.runs,
         replayed_runs: usage.replayed,

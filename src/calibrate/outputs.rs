@@ -212,8 +212,7 @@ fn status_note(stop: Stop) -> &'static str {
 
 /// Builds the summary of an outcome.
 pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summary {
-    let best: &Evaluation = &outcome.best;
-    let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
+    let best: &Evaluation = outcome.best();
     let targets: Vec<TargetRow> = lab
         .points
         .iter()
@@ -246,8 +245,8 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
         max_sd,
     );
     Summary {
-        status: outcome.stop,
-        status_note: status_note(outcome.stop).into(),
+        status: outcome.stop(),
+        status_note: status_note(outcome.stop()).into(),
         method: cal.method,
         max_relative_error: targets
             .iter()
@@ -292,7 +291,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             })
             .collect(),
         fidelity_stages: stage_rows(outcome),
-        transfer: transfer(outcome, &lab_peaks),
+        transfer: transfer(outcome),
         warnings,
     }
 }
@@ -368,7 +367,7 @@ fn warnings(
         cal.seeds.len(),
         cal.tolerance,
     ));
-    warnings.extend(unfailed_warnings(&outcome.best.analysis, points));
+    warnings.extend(unfailed_warnings(&outcome.best().analysis, points));
     warnings
 }
 
@@ -405,7 +404,7 @@ pub fn write_outputs(
 ) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let s = summary(cal, lab, outcome);
-    let mut scene = cal.space.scene(&outcome.best.values)?;
+    let mut scene = cal.space.scene(&outcome.best().values)?;
     // The calibrated scene reduces its runs as the calibration did (the default profile
     // needs no table).
     if cal.analysis != AnalysisProfile::default() {
@@ -435,7 +434,7 @@ pub fn write_outputs(
         .collect();
     let figures = calibration_figures(
         (&lab.curves, &lab.analysis),
-        (&outcome.best.curves, &outcome.best.analysis),
+        (&outcome.best().curves, &outcome.best().analysis),
         &pressures,
         &history,
         cal.tolerance,

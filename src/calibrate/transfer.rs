@@ -75,7 +75,7 @@ pub fn stage_rows(outcome: &Outcome) -> Vec<StageRow> {
 }
 
 /// The transfer from the first stage to the second (`None` with one stage).
-pub fn transfer(outcome: &Outcome, lab_peaks_pa: &[f64]) -> Option<Transfer> {
+pub fn transfer(outcome: &Outcome) -> Option<Transfer> {
     let [first, second, ..] = outcome.stages.as_slice() else {
         return None;
     };
@@ -86,13 +86,7 @@ pub fn transfer(outcome: &Outcome, lab_peaks_pa: &[f64]) -> Option<Transfer> {
         to: second.fidelity.name().into(),
         score_from: from.score,
         score_to: to.score,
-        peak_relative_errors: to
-            .response
-            .peaks_pa
-            .iter()
-            .zip(lab_peaks_pa)
-            .map(|(d, l)| d / l - 1.0)
-            .collect(),
+        peak_relative_errors: to.residuals[..to.response.peaks_pa.len()].to_vec(),
         peak_ratios: to
             .response
             .peaks_pa

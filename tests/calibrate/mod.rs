@@ -101,7 +101,7 @@ fn run(dir: &Path, cal: &Calibration, out: &str, resume: bool, workers: usize) -
 /// The scene of the best evaluation, resolved (the analysis profile left at the template's).
 fn best_spec(cal: &Calibration, outcome: &Outcome) -> TriaxialSpec {
     cal.space
-        .scene(&outcome.best.values)
+        .scene(&outcome.best().values)
         .unwrap()
         .resolve()
         .unwrap()
@@ -189,7 +189,7 @@ fn physics_loop_reaches_every_peak_within_two_percent_in_at_most_30_runs() {
     // Each row says whether the calibration aimed at it: the peaks always, E and nu by weight.
     assert_eq!(
         table.matches("| target (tolerance 2.0 %) |").count(),
-        outcome.best.response.peaks_pa.len(),
+        outcome.best().response.peaks_pa.len(),
         "{table}"
     );
     assert!(
@@ -218,15 +218,15 @@ fn plain_nelder_mead_needs_more_runs_on_the_same_problem() {
     let plain = run(&plain_dir, &plain_cal, "out", false, 0);
     eprintln!(
         "physics: {:?} in {} runs ({:.4} s); nelder-mead: {:?} in {} runs ({:.4} s), best score {:.4}",
-        physics.stop,
+        physics.stop(),
         physics.dem_runs,
         physics.wall_time_s,
-        plain.stop,
+        plain.stop(),
         plain.dem_runs,
         plain.wall_time_s,
-        plain.best.score
+        plain.best().score
     );
-    assert_eq!(physics.stop, Stop::Converged);
+    assert_eq!(physics.stop(), Stop::Converged);
     assert!(physics.dem_runs < plain.dem_runs);
     // Runs to reach 2 % (or never): the plain optimiser's first evaluation within tolerance.
     let plain_to_tol = plain
@@ -251,8 +251,8 @@ fn resume_after_a_kill_mid_write_ends_where_an_uninterrupted_run_does() {
     std::fs::create_dir_all(dir.join("resumed")).unwrap();
     std::fs::write(dir.join("resumed").join(RUN_LOG_FILE), cut).unwrap();
     let resumed = run(&dir, &cal, "resumed", true, 2);
-    assert_eq!(resumed.best.values, full.best.values);
-    assert_eq!(resumed.stop, full.stop);
+    assert_eq!(resumed.best().values, full.best().values);
+    assert_eq!(resumed.stop(), full.stop());
     assert_eq!(resumed.dem_runs, full.dem_runs);
     // The runs before the cut came from the log, the rest were simulated again.
     assert_eq!(full.replayed_runs, 0);
@@ -417,11 +417,12 @@ fn physics_steps_reach_half_a_percent_within_30_runs() {
     let outcome = run(&dir, &cal, "out", false, 0);
     eprintln!(
         "physics at 0.5 %: {:?} in {} runs",
-        outcome.stop, outcome.dem_runs
+        outcome.stop(),
+        outcome.dem_runs
     );
-    assert_eq!(outcome.stop, Stop::Converged);
+    assert_eq!(outcome.stop(), Stop::Converged);
     assert!(outcome.dem_runs <= 30);
-    assert!(outcome.best.score <= 0.005);
+    assert!(outcome.best().score <= 0.005);
 }
 
 #[test]
@@ -725,7 +726,7 @@ fn a_budget_in_runs_or_in_time_stops_the_loop_honestly() {
             resume: false,
         };
         let outcome = calibrate(&cal, &lab, &at_any(model), &opts, &pool(1), &Silent).unwrap();
-        assert_eq!(outcome.stop, Stop::BudgetExhausted, "{name}");
+        assert_eq!(outcome.stop(), Stop::BudgetExhausted, "{name}");
         // Runs: two evaluations fit in 9 runs, a third would not. Time: after 6 runs (60 s)
         // the next evaluation is refused, so the loop stops at 8 runs (80 s).
         assert_eq!(outcome.dem_runs, max_runs, "{name}");

@@ -116,7 +116,7 @@ fn the_cheap_answer_is_carried_to_the_costlier_preset_in_at_most_three_evaluatio
         ("hydrostone.friction", 1.0 / SMOOTHER),
     ] {
         let k = names.iter().position(|n| n == name).unwrap();
-        let ratio = outcome.best.values[k] / first.values[k];
+        let ratio = outcome.best().values[k] / first.values[k];
         assert!((ratio / factor - 1.0).abs() < 0.05, "{name}: {ratio}");
     }
     let scene = std::fs::read_to_string(dir.join("out/calibrated.toml")).unwrap();

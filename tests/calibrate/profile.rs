@@ -64,8 +64,8 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
     // The simulated side: the best point's curves against the same runs without correction.
     let mut spec = best_spec(&cal, &outcome);
     let seed = cal.seeds[0];
-    assert_eq!(outcome.best.curves.len(), lab.points.len());
-    for (curve, point) in outcome.best.curves.iter().zip(&lab.points) {
+    assert_eq!(outcome.best().curves.len(), lab.points.len());
+    for (curve, point) in outcome.best().curves.iter().zip(&lab.points) {
         spec.analysis = AnalysisProfile::default();
         let uncorrected = Surrogate.run(&spec, point.confining_pa, seed).unwrap();
         assert_membrane_corrected(curve, &uncorrected.curve, spec.diameter_m);
@@ -92,6 +92,9 @@ fn a_membrane_corrected_calibration_corrects_lab_and_simulated_curves_alike() {
             .copied()
             .fold(f64::MIN, f64::max)
     };
-    let test = &outcome.best.analysis.tests[0];
-    assert_eq!(test.peak.deviator_stress_pa, peak(&outcome.best.curves[0]));
+    let test = &outcome.best().analysis.tests[0];
+    assert_eq!(
+        test.peak.deviator_stress_pa,
+        peak(&outcome.best().curves[0])
+    );
 }
