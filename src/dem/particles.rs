@@ -50,10 +50,12 @@ pub struct ParticleSet {
     pub material: Vec<u32>,
     /// Fixity bits (see [`fix`]).
     pub fixity: Vec<u8>,
-    /// Applied external force in N (constant until changed, e.g. membrane pressure).
-    pub ext_force: Vec<Vec3>,
-    /// Applied external moment in N m.
-    pub ext_torque: Vec<Vec3>,
+    /// Applied external force in N (constant until changed, e.g. membrane pressure); empty
+    /// until a particle gets one, so a scene without external loads carries no array (read
+    /// and set it through [`Self::external_force`] and [`Self::set_external_force`]).
+    pub(in crate::dem) ext_force: Vec<Vec3>,
+    /// Applied external moment in N m; empty until a particle gets one.
+    pub(in crate::dem) ext_torque: Vec<Vec3>,
     /// Index the particle had when it was added (stable across spatial sorting); outputs
     /// name particles by it.
     pub id: Vec<u32>,
@@ -87,8 +89,11 @@ impl ParticleSet {
         self.inertial_inertia.push(inertia);
         self.material.push(material);
         self.fixity.push(0);
-        self.ext_force.push(Vec3::zeros());
-        self.ext_torque.push(Vec3::zeros());
+        for loads in [&mut self.ext_force, &mut self.ext_torque] {
+            if !loads.is_empty() {
+                loads.push(Vec3::zeros());
+            }
+        }
         self.id.push(self.pos.len() as u32 - 1);
         self.pos.len() - 1
     }
@@ -105,6 +110,28 @@ impl ParticleSet {
         self.inertial_inertia[q] = inertia;
     }
 
+    /// The external force on particle `q` in N (zero unless set).
+    #[inline(always)]
+    pub fn external_force(&self, q: usize) -> Vec3 {
+        self.ext_force.get(q).copied().unwrap_or_else(Vec3::zeros)
+    }
+
+    /// The external moment on particle `q` in N m (zero unless set).
+    #[inline(always)]
+    pub fn external_torque(&self, q: usize) -> Vec3 {
+        self.ext_torque.get(q).copied().unwrap_or_else(Vec3::zeros)
+    }
+
+    /// Sets the external force on particle `q` (N); it stays until changed.
+    pub fn set_external_force(&mut self, q: usize, force: Vec3) {
+        set_load(&mut self.ext_force, self.pos.len(), q, force);
+    }
+
+    /// Sets the external moment on particle `q` (N m); it stays until changed.
+    pub fn set_external_torque(&mut self, q: usize, torque: Vec3) {
+        set_load(&mut self.ext_torque, self.pos.len(), q, torque);
+    }
+
     /// Largest radius in m (0 when empty).
     pub fn max_radius(&self) -> f64 {
         self.radius.iter().copied().fold(0.0, f64::max)
@@ -118,7 +145,9 @@ impl ParticleSet {
     /// Reorders the particles: new particle k is old particle `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
         fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            *v = order.iter().map(|&o| v[o as usize]).collect();
+            if !v.is_empty() {
+                *v = order.iter().map(|&o| v[o as usize]).collect();
+            }
         }
         apply(&mut self.pos, order);
         apply(&mut self.vel, order);
@@ -149,6 +178,56 @@ impl ParticleSet {
     /// Bytes held by this set's vectors (their lengths, not capacities).
     pub fn memory_bytes(&self) -> usize {
         let n = self.len();
-        n * (7 * std::mem::size_of::<Vec3>() + 5 * std::mem::size_of::<f64>() + 4 + 4 + 1)
+        let loads = self.ext_force.len() + self.ext_torque.len();
+        n * (5 * std::mem::size_of::<Vec3>() + 5 * std::mem::size_of::<f64>() + 4 + 4 + 1)
+            + loads * std::mem::size_of::<Vec3>()
+    }
+}
+
+/// Sets entry `q` of a sparse load array of `n` particles, allocating it (zeros) on the
+/// first non-zero load.
+fn set_load(loads: &mut Vec<Vec3>, n: usize, q: usize, load: Vec3) {
+    if loads.is_empty() {
+        if load == Vec3::zeros() {
+            return;
+        }
+        *loads = vec![Vec3::zeros(); n];
+    }
+    loads[q] = load;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn three() -> ParticleSet {
+        let mut p = ParticleSet::default();
+        for k in 0..3 {
+            p.add(Vec3::new(k as f64, 0.0, 0.0), 0.1, 1000.0, 0);
+        }
+        p
+    }
+
+    #[test]
+    fn external_loads_take_memory_only_once_one_is_applied() {
+        let mut p = three();
+        let bare = p.memory_bytes();
+        // A zero load is no load: nothing is allocated.
+        p.set_external_force(1, Vec3::zeros());
+        assert_eq!(p.memory_bytes(), bare);
+        assert_eq!(p.external_force(1), Vec3::zeros());
+        p.set_external_force(1, Vec3::new(0.0, 2.0, 0.0));
+        assert_eq!(p.memory_bytes(), bare + 3 * std::mem::size_of::<Vec3>());
+        assert_eq!(p.external_force(1), Vec3::new(0.0, 2.0, 0.0));
+        assert_eq!(p.external_force(0), Vec3::zeros());
+        assert_eq!(p.external_torque(1), Vec3::zeros());
+        // Later particles get a (zero) entry; a reordering carries the loads along.
+        p.add(Vec3::new(3.0, 0.0, 0.0), 0.1, 1000.0, 0);
+        p.set_external_torque(3, Vec3::new(0.0, 0.0, 5.0));
+        p.permute(&[3, 1, 2, 0]);
+        assert_eq!(p.external_force(1), Vec3::new(0.0, 2.0, 0.0));
+        assert_eq!(p.external_torque(0), Vec3::new(0.0, 0.0, 5.0));
+        assert_eq!(p.external_force(3), Vec3::zeros());
+        assert_eq!(p.external_torque(3), Vec3::zeros());
     }
 }

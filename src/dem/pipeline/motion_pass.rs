@@ -68,6 +68,7 @@ struct Shared<'a> {
     im: &'a [f64],
     ii: &'a [f64],
     fixity: &'a [u8],
+    /// External force and moment (empty: none applied).
     ext_f: &'a [Vec3],
     ext_t: &'a [Vec3],
     dt: f64,
@@ -135,10 +136,12 @@ impl Shared<'_> {
     fn move_particle<const ENERGY: bool>(&self, c: &mut Chunk, k: usize, s: &mut MotionSums) {
         let (params, dt) = (self.params, self.dt);
         let q = c.q0 + k;
-        let f_ext = self.ext_f[q] + params.gravity * self.mass[q];
+        let zero = Vec3::zeros();
+        let ext_t = self.ext_t.get(q).copied().unwrap_or(zero);
+        let f_ext = self.ext_f.get(q).copied().unwrap_or(zero) + params.gravity * self.mass[q];
         // A's share of the ball-ball contacts was summed by the contact pass.
         let mut f = c.force[k] + f_ext;
-        let mut t = c.torque[k] + self.ext_t[q];
+        let mut t = c.torque[k] + ext_t;
         for w in &self.walls.forces[self.walls.slots_of(q)] {
             f -= w.force;
             t += w.torque;
@@ -165,7 +168,7 @@ impl Shared<'_> {
             let rot = advance::<ENERGY>(
                 &mut c.spin[k],
                 t,
-                self.ext_t[q],
+                ext_t,
                 self.ii[q],
                 fx >> 3,
                 params.local_damping,

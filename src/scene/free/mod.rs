@@ -224,8 +224,8 @@ fn add_particles<L: ContactLaw>(
         let q = world.add_particle(Vec3::from(p.position), p.radius, m)?;
         world.particles.vel[q] = vec3(p.velocity);
         world.particles.spin[q] = vec3(p.spin);
-        world.particles.ext_force[q] = vec3(p.force);
-        world.particles.ext_torque[q] = vec3(p.torque);
+        world.particles.set_external_force(q, vec3(p.force));
+        world.particles.set_external_torque(q, vec3(p.torque));
         world.particles.fixity[q] = fixity_bits(&format!("particles[{k}].fixed"), &p.fixed)?;
     }
     if let Some(pk) = &scene.packing {

@@ -89,7 +89,7 @@ impl<L: ContactLaw> Boundary<L> for Membrane {
         let forces = membrane_forces(self.pressure_pa + correction, area, &radii);
         for (&q, f) in self.ring.iter().zip(forces) {
             let (fx, fy) = radially_inward(p.pos[q].x, p.pos[q].y, f);
-            p.ext_force[q] = Vec3::new(fx, fy, 0.0);
+            p.set_external_force(q, Vec3::new(fx, fy, 0.0));
         }
         Ok(())
     }
@@ -115,7 +115,7 @@ impl<L: ContactLaw> Lateral<L> for Membrane {
         let total: f64 = self
             .ring
             .iter()
-            .map(|&q| world.particles.ext_force[q].norm())
+            .map(|&q| world.particles.external_force(q).norm())
             .sum();
         Some(total / (2.0 * PI * specimen.radius_m * specimen.height_m))
     }
