@@ -427,10 +427,10 @@ pub fn write_outputs(
     write(dir, "table.md", &table_markdown(&s))?;
     write(dir, "table.csv", &table_csv(&s))?;
     let pressures: Vec<f64> = lab.points.iter().map(|p| p.confining_pa).collect();
-    let history: Vec<(usize, f64)> = outcome
+    let history: Vec<_> = outcome
         .evaluations()
         .into_iter()
-        .map(|(_, runs, e)| (runs, e.score))
+        .map(|(preset, runs, e)| (preset.name(), runs, e.score))
         .collect();
     let figures = calibration_figures(
         (&lab.curves, &lab.analysis),

@@ -111,31 +111,54 @@ pub fn envelopes_chart(lab: &Analysis, dem: &Analysis, units: StressUnits) -> Re
     })
 }
 
+/// One evaluation of a calibration for the error figure: its stage (the fidelity preset's
+/// name), the DEM runs used when it finished (all stages), and its score (the largest
+/// weighted relative error, a fraction).
+pub type HistoryPoint<'a> = (&'a str, usize, f64);
+
 /// The score (largest weighted relative error, %) after each evaluation against the DEM runs
-/// used so far, with the tolerance as a line.
-pub fn error_chart(runs_and_scores: &[(usize, f64)], tolerance: f64) -> Result<Chart> {
-    if runs_and_scores.is_empty() {
+/// used so far, with the tolerance as a line. A calibration of several stages draws each
+/// stage as its own series (its preset named), since their scores are measured on different
+/// specimens.
+pub fn error_chart(history: &[HistoryPoint], tolerance: f64) -> Result<Chart> {
+    let Some(&(_, last, _)) = history.last() else {
         return Err(Error::analysis("figure `error per run`", "no evaluations"));
+    };
+    let mut stages: Vec<(&str, Vec<(f64, f64)>)> = Vec::new();
+    for &(stage, runs, score) in history {
+        let point = (runs as f64, 100.0 * score);
+        match stages.last_mut() {
+            Some((name, points)) if *name == stage => points.push(point),
+            _ => stages.push((stage, vec![point])),
+        }
     }
-    let points: Vec<(f64, f64)> = runs_and_scores
-        .iter()
-        .map(|&(runs, score)| (runs as f64, 100.0 * score))
-        .collect();
-    let last = points.last().map_or(1.0, |p| p.0);
+    let several = stages.len() > 1;
+    let mut series = Vec::new();
+    for (k, (stage, points)) in stages.into_iter().enumerate() {
+        let label = if several {
+            format!("evaluation at `{stage}`")
+        } else {
+            "evaluation".to_string()
+        };
+        series.push(Series::new(
+            label,
+            test_color(k),
+            Mark::Markers,
+            points.clone(),
+        ));
+        series.push(Series::new("path", test_color(k), Mark::Line, points).unlisted());
+    }
+    series.push(Series::new(
+        format!("tolerance {} %", sig4(100.0 * tolerance)),
+        FIT_COLOR,
+        Mark::Dashed,
+        vec![(0.0, 100.0 * tolerance), (last as f64, 100.0 * tolerance)],
+    ));
     Ok(Chart {
         title: "Calibration error per evaluation".into(),
         x_label: "DEM runs used".into(),
         y_label: "Largest relative error (%)".into(),
-        series: vec![
-            Series::new("evaluation", test_color(0), Mark::Markers, points.clone()),
-            Series::new("path", test_color(0), Mark::Line, points).unlisted(),
-            Series::new(
-                format!("tolerance {} %", sig4(100.0 * tolerance)),
-                FIT_COLOR,
-                Mark::Dashed,
-                vec![(0.0, 100.0 * tolerance), (last, 100.0 * tolerance)],
-            ),
-        ],
+        series,
         y_range: Some((0.0, 100.0 * tolerance)),
         integer_x: true,
         legend: Some(LegendCorner::Free),
@@ -148,7 +171,7 @@ pub fn calibration_figures(
     lab: (&[Curve], &Analysis),
     dem: (&[Curve], &Analysis),
     pressures_pa: &[f64],
-    runs_and_scores: &[(usize, f64)],
+    history: &[HistoryPoint],
     tolerance: f64,
     units: StressUnits,
 ) -> Result<Vec<(&'static str, String)>> {
@@ -163,7 +186,7 @@ pub fn calibration_figures(
         ),
         (
             "error.svg",
-            series_chart(&error_chart(runs_and_scores, tolerance)?)?,
+            series_chart(&error_chart(history, tolerance)?)?,
         ),
     ])
 }
@@ -208,16 +231,46 @@ mod tests {
 
     #[test]
     fn error_chart_plots_percent_and_rejects_no_history() {
-        let chart = error_chart(&[(4, 0.05), (8, 0.01)], 0.02).unwrap();
+        let chart = error_chart(&[("fast", 4, 0.05), ("fast", 8, 0.01)], 0.02).unwrap();
         assert_eq!(chart.series[0].points, vec![(4.0, 5.0), (8.0, 1.0)]);
+        assert_eq!(chart.series[0].name, "evaluation");
         assert_eq!(chart.series[2].points, vec![(0.0, 2.0), (8.0, 2.0)]);
         assert!(error_chart(&[], 0.02).is_err());
         assert!(series_chart(&chart).unwrap().starts_with("<svg"));
     }
 
     #[test]
+    fn error_chart_draws_each_stage_apart_with_its_preset_named() {
+        let history = [
+            ("balanced", 8, 0.3),
+            ("balanced", 16, 0.01),
+            ("accurate", 28, 0.15),
+            ("accurate", 40, 0.015),
+        ];
+        let chart = error_chart(&history, 0.02).unwrap();
+        let listed: Vec<&str> = chart
+            .series
+            .iter()
+            .filter(|s| s.in_legend)
+            .map(|s| s.name.as_str())
+            .collect();
+        assert_eq!(
+            listed,
+            [
+                "evaluation at `balanced`",
+                "evaluation at `accurate`",
+                "tolerance 2 %"
+            ]
+        );
+        assert_eq!(chart.series[2].points, vec![(28.0, 15.0), (40.0, 1.5)]);
+        assert_ne!(chart.series[0].color, chart.series[2].color);
+        assert_eq!(chart.series[4].points, vec![(0.0, 2.0), (40.0, 2.0)]);
+    }
+
+    #[test]
     fn run_counts_are_labelled_as_whole_numbers() {
-        let svg = series_chart(&error_chart(&[(1, 0.3), (2, 0.01)], 0.02).unwrap()).unwrap();
+        let history = [("fast", 1, 0.3), ("fast", 2, 0.01)];
+        let svg = series_chart(&error_chart(&history, 0.02).unwrap()).unwrap();
         let numbers: Vec<String> = texts(&svg)
             .into_iter()
             .map(|t| t.1)
