@@ -188,7 +188,8 @@ impl ParticleSet {
 /// first non-zero load.
 fn set_load(loads: &mut Vec<Vec3>, n: usize, q: usize, load: Vec3) {
     if loads.is_empty() {
-        if load == Vec3::zeros() {
+        // Only +0 in every component is what an unallocated entry reads as (a -0 is kept).
+        if load.iter().all(|c| c.to_bits() == 0) {
             return;
         }
         *loads = vec![Vec3::zeros(); n];
@@ -229,5 +230,9 @@ mod tests {
         assert_eq!(p.external_torque(0), Vec3::new(0.0, 0.0, 5.0));
         assert_eq!(p.external_force(3), Vec3::zeros());
         assert_eq!(p.external_torque(3), Vec3::zeros());
+        // A negative zero is kept as given (a sum with it can differ in the sign of zero).
+        let mut q = three();
+        q.set_external_force(0, Vec3::new(-0.0, 0.0, 0.0));
+        assert!(q.external_force(0).x.is_sign_negative());
     }
 }

@@ -136,7 +136,7 @@ pub fn error_chart(history: &[HistoryPoint], tolerance: f64) -> Result<Chart> {
     let mut series = Vec::new();
     for (k, (stage, points)) in stages.into_iter().enumerate() {
         let label = if several {
-            format!("evaluation at `{stage}`")
+            format!("evaluation at {stage}")
         } else {
             "evaluation".to_string()
         };
@@ -257,8 +257,8 @@ mod tests {
         assert_eq!(
             listed,
             [
-                "evaluation at `balanced`",
-                "evaluation at `accurate`",
+                "evaluation at balanced",
+                "evaluation at accurate",
                 "tolerance 2 %"
             ]
         );
