@@ -1,7 +1,7 @@
 #!/bin/sh
 # Regenerates reports/fidelity_hydrostone_300psi.{csv,md,svg}: the fidelity ladder of the
 # hydrostone scene at 300 psi (scenes/hydrostone_300psi.toml, Table 4.1/4.2), every axis,
-# 2 packings, on 2 worker threads. 21 minutes on 2 quiet cores (the four 15102-ball runs at
+# 2 packings, on 2 worker threads. 28 minutes on 2 quiet cores (the four 15102-ball runs at
 # 2.5/s and 1.25/s take most of it).
 set -e
 cd "$(dirname "$0")/.."
