@@ -15,7 +15,7 @@ scene run with --fidelity must already be at that preset's resolution.
 import json, os, statistics as st, subprocess, sys, time
 from concurrent.futures import ThreadPoolExecutor
 
-TRIAX = os.path.abspath("target/release/triax")
+TRIAX = os.path.abspath(os.environ.get("TRIAX", "target/release/triax"))
 
 
 def scene(base, seed, psi, body, packing):

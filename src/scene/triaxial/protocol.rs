@@ -382,8 +382,16 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     fn shear_step(&mut self, refs: &Reference) -> Result<()> {
         let time_s = self.world.time - refs.t0;
         let strain = self.strain(refs.l0);
-        self.platens.set_strain_rate(self.rate.rate(strain));
-        self.control(strain, Stage::Shear { time_s })?;
+        let rate = self.rate.rate(strain);
+        self.platens.set_strain_rate(rate);
+        let rate_factor = rate / self.spec.strain_rate;
+        self.control(
+            strain,
+            Stage::Shear {
+                time_s,
+                rate_factor,
+            },
+        )?;
         self.world.step()
     }
 

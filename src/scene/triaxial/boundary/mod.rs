@@ -34,6 +34,9 @@ pub enum Stage {
     Shear {
         /// Time since the start of shearing, s.
         time_s: f64,
+        /// The strain rate of this step over the scene's `loading.strain_rate` (1 at a
+        /// constant rate, above 1 while an adaptive rate is fast).
+        rate_factor: f64,
     },
 }
 
@@ -76,15 +79,74 @@ pub fn servo_gain(
 }
 
 /// A servo-controlled wall's velocity (away from the specimen positive), m/s:
-/// `G (sigma_measured - sigma_target)`, clamped to `max_speed`. A wall that pushes harder
-/// than the target moves away.
-pub fn servo_velocity(gain: f64, measured_pa: f64, target_pa: f64, max_speed: f64) -> f64 {
-    (gain * (measured_pa - target_pa)).clamp(-max_speed, max_speed)
+/// `G (sigma_measured - sigma_target) + feed` ([`servo_feed`], 0 but for a faster adaptive
+/// rate), clamped to `max_speed`. A wall that pushes harder than the target moves away.
+pub fn servo_velocity(
+    gain: f64,
+    measured_pa: f64,
+    target_pa: f64,
+    feed: f64,
+    max_speed: f64,
+) -> f64 {
+    (gain * (measured_pa - target_pa) + feed).clamp(-max_speed, max_speed)
+}
+
+/// The part of a servo's previous velocity `previous` (m/s) it carries into this step while
+/// the loading runs `rate_factor` times the scene's rate: `(1 - 1 / rate_factor) previous`.
+/// A servo that follows the specimen at speed v holds the stress error v / G; with this feed
+/// its error is v / (rate_factor G), the error it holds at the scene's rate, so a faster
+/// adaptive rate confines the specimen as the constant rate does. 0 at the scene's rate.
+pub fn servo_feed(previous: f64, rate_factor: f64) -> f64 {
+    if rate_factor > 1.0 {
+        (1.0 - 1.0 / rate_factor) * previous
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A wall servo pressing on a surface that moves outward at `surface_speed`: the stress
+    /// error after `steps` steps with the feed at `rate_factor` (stress rises with the
+    /// overlap, k_sum (surface - wall) dt / A per step).
+    fn follow(surface_speed: f64, rate_factor: f64, steps: usize) -> f64 {
+        let (alpha, area, k_sum, dt, target) = (0.5, 1e-3, 4e7, 1e-7, 2e6);
+        let gain = servo_gain(alpha, area, k_sum, dt);
+        let (mut stress, mut v) = (target, 0.0);
+        for _ in 0..steps {
+            v = servo_velocity(
+                gain,
+                stress,
+                target,
+                servo_feed(v, rate_factor),
+                f64::INFINITY,
+            );
+            stress += k_sum * (surface_speed - v) * dt / area;
+        }
+        stress - target
+    }
+
+    #[test]
+    fn feed_keeps_the_scene_rates_error_at_a_faster_rate() {
+        // Without the feed the error grows with the speed followed (v / G); with it a
+        // surface four times faster leaves the error of the scene's rate.
+        let (u0, steps) = (1e-3, 400);
+        let base = follow(u0, 1.0, steps);
+        let gain = servo_gain(0.5, 1e-3, 4e7, 1e-7);
+        assert!(base > 0.0 && (base - u0 / gain).abs() < 1e-9 * base);
+        assert!((follow(4.0 * u0, 1.0, steps) - 4.0 * base).abs() < 1e-9 * base);
+        for factor in [2.0, 4.0, 8.0] {
+            let fed = follow(factor * u0, factor, steps);
+            assert!(
+                (fed - base).abs() < 1e-6 * base,
+                "{factor}: {fed} vs {base}"
+            );
+        }
+        assert_eq!(servo_feed(3.0, 1.0), 0.0);
+        assert_eq!(servo_feed(3.0, 4.0), 2.25);
+    }
 
     #[test]
     fn servo_step_halves_the_error_at_relaxation_one_half() {
@@ -93,10 +155,10 @@ mod tests {
         let (alpha, area, k_sum, dt) = (0.5, 1e-3, 4e7, 1e-7);
         let g = servo_gain(alpha, area, k_sum, dt);
         let error = 1e5;
-        let v = servo_velocity(g, 2e6 + error, 2e6, f64::INFINITY);
+        let v = servo_velocity(g, 2e6 + error, 2e6, 0.0, f64::INFINITY);
         let stress_change = k_sum * v * dt / area;
         assert!((stress_change - alpha * error).abs() < 1e-6 * error);
-        assert_eq!(servo_velocity(g, 3e6, 2e6, 0.1), 0.1);
+        assert_eq!(servo_velocity(g, 3e6, 2e6, 0.0, 0.1), 0.1);
         assert_eq!(servo_gain(0.5, area, 0.0, dt), 0.0);
     }
 }

@@ -107,11 +107,11 @@ impl<L: ContactLaw> Boundary<L> for Platens {
                     let measured = wall.force.z.abs() / area;
                     let gain =
                         servo_gain(self.relaxation, area, wall.stiffness_sum, world.timestep());
-                    let v = servo_velocity(gain, measured, self.target_pa, self.max_speed);
+                    let v = servo_velocity(gain, measured, self.target_pa, 0.0, self.max_speed);
                     world.wall_mut(w).velocity = Vec3::new(0.0, 0.0, sign * v);
                 }
             }
-            Stage::Shear { time_s } => {
+            Stage::Shear { time_s, .. } => {
                 let l0 = self.initial_height_m;
                 self.speed = platen_speed(l0, self.strain_rate, time_s, self.ramp_s);
                 world.wall_mut(bottom).velocity = Vec3::new(0.0, 0.0, self.speed);

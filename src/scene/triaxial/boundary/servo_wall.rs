@@ -1,8 +1,10 @@
 //! The rigid cylindrical wall servo-controlled to the confining stress (a displacement
 //! boundary): its radial velocity follows the stress error at the Potyondy & Cundall (2004)
-//! gain, capped, and a servo that stays at its cap or lets the radius run away fails.
+//! gain, capped, and a servo that stays at its cap or lets the radius run away fails. While an
+//! adaptive rate shears faster than the scene's rate, the wall carries part of its previous
+//! velocity forward ([`servo_feed`]) so that the confinement lags as at the scene's rate.
 
-use super::{Boundary, Lateral, Specimen, Stage, servo_gain, servo_velocity};
+use super::{Boundary, Lateral, Specimen, Stage, servo_feed, servo_gain, servo_velocity};
 use crate::dem::{ContactLaw, WallId, WallShape, World};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
@@ -75,7 +77,7 @@ fn wall_radius<L: ContactLaw>(world: &World<L>, wall: WallId) -> f64 {
 }
 
 impl<L: ContactLaw> Boundary<L> for ServoWall {
-    fn control(&mut self, world: &mut World<L>, specimen: &Specimen, _stage: Stage) -> Result<()> {
+    fn control(&mut self, world: &mut World<L>, specimen: &Specimen, stage: Stage) -> Result<()> {
         let target = self.target_pa;
         let measured = Boundary::<L>::delivered_pa(self, world, specimen);
         let (r, h) = (specimen.radius_m, specimen.height_m);
@@ -85,7 +87,13 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
             world.wall(self.wall).stiffness_sum,
             world.timestep(),
         );
-        let v = servo_velocity(gain, measured, target, self.max_speed);
+        let feed = match stage {
+            Stage::Shear { rate_factor, .. } => {
+                servo_feed(world.wall(self.wall).radial_velocity, rate_factor)
+            }
+            Stage::Consolidation => 0.0,
+        };
+        let v = servo_velocity(gain, measured, target, feed, self.max_speed);
         world.wall_mut(self.wall).radial_velocity = v;
         self.check_saturation(v, measured)?;
         if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
