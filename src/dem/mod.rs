@@ -58,7 +58,7 @@ pub mod walls;
 pub mod world;
 
 pub use bond::contact_bond::ContactBond;
-pub use bond::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
+pub use bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond, ParallelBondParams};
 pub use bond::{BondType, Crack, CrackKind};
 pub use energy::Energy;
 pub use law::{ContactLaw, HertzMindlin, Linear};

@@ -6,7 +6,7 @@
 
 use super::bond::Crack;
 use super::bond::contact_bond::ContactBond;
-use super::bond::parallel_bond::{BondStiffness, ParallelBond};
+use super::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
 use super::contacts::ContactSet;
 use super::energy::{Energy, Work};
 use super::law::ContactLaw;
@@ -39,6 +39,9 @@ pub struct World<L: ContactLaw> {
     /// Stiffnesses of the parallel bonds, one entry per distinct set installed
     /// ([`ParallelBond::stiffness_index`]).
     pub bond_stiffness: Vec<BondStiffness>,
+    /// Strengths of the parallel bonds ([`ParallelBond::strength_index`]): one entry per
+    /// installing call without strength scatter, one per bond with it.
+    pub bond_strengths: Vec<BondStrength>,
     /// Contact bonds, indexed by [`ContactState::bond`](super::law::ContactState::bond) (a
     /// broken one stays, unreferenced).
     pub contact_bonds: Vec<ContactBond>,
@@ -81,6 +84,7 @@ impl<L: ContactLaw> World<L> {
             wall_contacts: ContactSet::default(),
             bonds: Vec::new(),
             bond_stiffness: Vec::new(),
+            bond_strengths: Vec::new(),
             contact_bonds: Vec::new(),
             params,
             cracks: Vec::new(),
@@ -262,6 +266,7 @@ impl<L: ContactLaw> World<L> {
             + self.wall_contacts.memory_bytes()
             + self.bonds.len() * std::mem::size_of::<ParallelBond>()
             + self.bond_stiffness.len() * std::mem::size_of::<BondStiffness>()
+            + self.bond_strengths.len() * std::mem::size_of::<BondStrength>()
             + self.contact_bonds.len() * std::mem::size_of::<ContactBond>()
             + self.pipeline.memory_bytes()
     }

@@ -137,11 +137,12 @@ fn bonds_by_material(bonded: bool) -> Vec<((u32, u32), [f64; 4])> {
         .iter()
         .map(|b| {
             let k = w.bond_stiffness[b.stiffness_index as usize];
+            let s = w.bond_strengths[b.strength_index as usize];
             let (x, y) = (mat(b.i), mat(b.j));
             // Pairs named (stiff = 0, soft = 1) whatever the material table's order.
             let key = |m: u32| u32::from(m == soft);
             let pair = (key(x).min(key(y)), key(x).max(key(y)));
-            (pair, [k.kn, k.ks, b.tensile_strength, b.shear_strength])
+            (pair, [k.kn, k.ks, s.tensile, s.shear])
         })
         .collect()
 }

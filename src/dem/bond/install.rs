@@ -3,7 +3,7 @@
 //! touching particles.
 
 use super::contact_bond::ContactBond;
-use super::parallel_bond::{BondStiffness, ParallelBond, ParallelBondParams};
+use super::parallel_bond::{BondStiffness, BondStrength, ParallelBond, ParallelBondParams};
 use crate::dem::law::{ContactLaw, ContactState};
 use crate::dem::material::{non_negative, positive};
 use crate::dem::world::World;
@@ -74,7 +74,7 @@ impl<L: ContactLaw> World<L> {
         validate_bond_params(params)?;
         self.prepare()?;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
-        let stiffness = self.stiffness_index(params);
+        let stiffness = self.stiffness_index(params)?;
         let pairs: Vec<(u32, u32)> = self
             .contacts
             .states
@@ -82,19 +82,27 @@ impl<L: ContactLaw> World<L> {
             .filter(|c| self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap)
             .map(|c| (c.i, c.j))
             .collect();
+        // Without scatter every bond of the call shares one entry of the strength table.
+        let scatter = params.tensile_std > 0.0 || params.shear_std > 0.0;
+        let shared = match scatter {
+            true => None,
+            false => Some(self.shared_strength_index(mean_strength(params))?),
+        };
         for &(i, j) in &pairs {
-            let tensile = draw(&mut rng, params.tensile_strength, params.tensile_std);
-            let shear = draw(&mut rng, params.shear_strength, params.shear_std);
+            let strength = match shared {
+                Some(at) => at,
+                None => self.push_strength(BondStrength {
+                    tensile: draw(&mut rng, params.tensile_strength, params.tensile_std),
+                    shear: draw(&mut rng, params.shear_strength, params.shear_std),
+                })?,
+            };
             let p = &self.particles;
             self.bonds.push(ParallelBond::new(
-                i,
-                j,
-                p.radius[i as usize],
-                p.radius[j as usize],
-                params,
+                (i, j),
+                (p.radius[i as usize], p.radius[j as usize]),
+                params.radius_multiplier,
                 stiffness,
-                tensile,
-                shear,
+                strength,
             ));
         }
         self.bonds_changed();
@@ -111,7 +119,8 @@ impl<L: ContactLaw> World<L> {
     ) -> Result<usize> {
         validate_bond_params(params)?;
         self.check_pair(i, j)?;
-        let stiffness = self.stiffness_index(params);
+        let stiffness = self.stiffness_index(params)?;
+        let strength = self.shared_strength_index(mean_strength(params))?;
         let p = &self.particles;
         let (a, b) = (i.min(j), i.max(j));
         let key = (a as u32, b as u32);
@@ -120,14 +129,11 @@ impl<L: ContactLaw> World<L> {
         self.bonds.insert(
             at,
             ParallelBond::new(
-                key.0,
-                key.1,
-                p.radius[a],
-                p.radius[b],
-                params,
+                key,
+                (p.radius[a], p.radius[b]),
+                params.radius_multiplier,
                 stiffness,
-                params.tensile_strength,
-                params.shear_strength,
+                strength,
             ),
         );
         self.pipeline.invalidate_neighbors();
@@ -135,18 +141,35 @@ impl<L: ContactLaw> World<L> {
     }
 
     /// Index of `params`' stiffnesses in [`World::bond_stiffness`], added if new.
-    fn stiffness_index(&mut self, params: &ParallelBondParams) -> u32 {
+    fn stiffness_index(&mut self, params: &ParallelBondParams) -> Result<u16> {
         let k = BondStiffness {
             kn: params.kn,
             ks: params.ks,
         };
-        match self.bond_stiffness.iter().position(|s| *s == k) {
-            Some(at) => at as u32,
+        let at = match self.bond_stiffness.iter().position(|s| *s == k) {
+            Some(at) => at,
             None => {
                 self.bond_stiffness.push(k);
-                self.bond_stiffness.len() as u32 - 1
+                self.bond_stiffness.len() - 1
             }
+        };
+        u16::try_from(at).map_err(|_| table_full("parallel-bond stiffnesses", u16::MAX as usize))
+    }
+
+    /// Index of strengths `s` in [`World::bond_strengths`], shared with an equal entry.
+    fn shared_strength_index(&mut self, s: BondStrength) -> Result<u32> {
+        match self.bond_strengths.iter().position(|t| *t == s) {
+            Some(at) => Ok(at as u32),
+            None => self.push_strength(s),
         }
+    }
+
+    /// Adds strengths `s` to [`World::bond_strengths`]; returns their index.
+    fn push_strength(&mut self, s: BondStrength) -> Result<u32> {
+        let at = u32::try_from(self.bond_strengths.len())
+            .map_err(|_| table_full("parallel-bond strengths", u32::MAX as usize))?;
+        self.bond_strengths.push(s);
+        Ok(at)
     }
 
     /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
@@ -203,6 +226,22 @@ fn require_tension<L: ContactLaw>() -> Result<()> {
 
 /// A strength drawn from the normal distribution (`mean`, `std`) truncated to positive
 /// values (`mean` itself when `std` is 0).
+/// The mean strengths of `params`.
+fn mean_strength(params: &ParallelBondParams) -> BondStrength {
+    BondStrength {
+        tensile: params.tensile_strength,
+        shear: params.shear_strength,
+    }
+}
+
+/// The error of a shared bond table that would outgrow its index type.
+fn table_full(what: &str, max: usize) -> Error {
+    Error::parameter(
+        "bonds",
+        format!("more than {max} distinct {what} (the most a world holds)"),
+    )
+}
+
 fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
     if std <= 0.0 {
         return mean;
@@ -247,5 +286,47 @@ mod tests {
         assert!((mean - 1.28760).abs() < 0.016, "mean {mean}");
         assert!((sd - 0.79353).abs() < 0.012, "sd {sd}");
         assert_eq!(draw(&mut rng, 2.5e6, 0.0), 2.5e6);
+    }
+
+    /// Five touching balls in a row, bonded with strength sd `std` (Pa).
+    fn bonded_row(std: f64) -> World<crate::dem::Linear> {
+        let m = crate::dem::Material::linear("m", 1000.0, 1e5, 1e5, 0.5);
+        let mut w = World::new(vec![m], crate::dem::Params::default()).unwrap();
+        for k in 0..5 {
+            w.add_particle(crate::dem::Vec3::new(0.02 * k as f64, 0.0, 0.0), 0.01, 0)
+                .unwrap();
+        }
+        let params = ParallelBondParams {
+            kn: 1e9,
+            ks: 1e9,
+            radius_multiplier: 1.0,
+            tensile_strength: 1e6,
+            shear_strength: 2e6,
+            tensile_std: std,
+            shear_std: std,
+        };
+        assert_eq!(w.install_parallel_bonds(0, 0, &params, 1e-6, 3).unwrap(), 4);
+        w
+    }
+
+    #[test]
+    fn bonds_share_their_strengths_unless_they_scatter() {
+        let mean = BondStrength {
+            tensile: 1e6,
+            shear: 2e6,
+        };
+        let w = bonded_row(0.0);
+        assert_eq!(w.bond_strengths, vec![mean]);
+        assert!(w.bonds.iter().all(|b| b.strength_index == 0));
+        let w = bonded_row(1e5);
+        assert_eq!(w.bond_strengths.len(), 4);
+        let mut indices: Vec<u32> = w.bonds.iter().map(|b| b.strength_index).collect();
+        indices.sort();
+        assert_eq!(indices, vec![0, 1, 2, 3]);
+        assert!(
+            w.bond_strengths
+                .iter()
+                .all(|s| *s != mean && s.tensile > 0.0)
+        );
     }
 }

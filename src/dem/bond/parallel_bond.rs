@@ -36,16 +36,29 @@ pub struct BondStiffness {
     pub ks: f64,
 }
 
-/// One parallel bond and its state (104 B: the area and moments of inertia follow from the
-/// radius, the stiffnesses sit in a shared table, the normal is the contact slot's).
+/// Strengths of parallel bonds, in a shared table: one entry per distinct pair of strengths
+/// (one per group of bonds without strength scatter, one per bond with it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondStrength {
+    /// Tensile strength in Pa.
+    pub tensile: f64,
+    /// Shear strength in Pa.
+    pub shear: f64,
+}
+
+/// One parallel bond and its state (88 B: the area and moments of inertia follow from the
+/// radius, the stiffnesses and strengths sit in shared tables, the normal is the contact
+/// slot's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParallelBond {
     /// First particle (A).
     pub i: u32,
     /// Second particle (B).
     pub j: u32,
+    /// Index of the bond's strengths in [`World::bond_strengths`](crate::dem::World).
+    pub strength_index: u32,
     /// Index of the bond's stiffnesses in [`World::bond_stiffness`](crate::dem::World).
-    pub stiffness_index: u32,
+    pub stiffness_index: u16,
     /// False once broken (then it carries nothing).
     pub intact: bool,
     /// Normal force on B in N, compression positive.
@@ -58,10 +71,6 @@ pub struct ParallelBond {
     pub bending_moment: Vec3,
     /// Bond radius in m.
     pub radius: f64,
-    /// Tensile strength of this bond in Pa.
-    pub tensile_strength: f64,
-    /// Shear strength of this bond in Pa.
-    pub shear_strength: f64,
 }
 
 /// The result of one bond update.
@@ -81,30 +90,26 @@ pub struct BondOutcome {
 
 impl ParallelBond {
     /// A new bond with zero force and moment between `i` and `j` (radii `ri`, `rj` in m),
-    /// radius multiplier from `p`, stiffnesses at `stiffness_index` of the world's table.
-    #[allow(clippy::too_many_arguments)]
+    /// radius multiplier `radius_multiplier`, stiffnesses and strengths at `stiffness_index`
+    /// and `strength_index` of the world's tables.
     pub fn new(
-        i: u32,
-        j: u32,
-        ri: f64,
-        rj: f64,
-        p: &ParallelBondParams,
-        stiffness_index: u32,
-        tensile: f64,
-        shear: f64,
+        (i, j): (u32, u32),
+        (ri, rj): (f64, f64),
+        radius_multiplier: f64,
+        stiffness_index: u16,
+        strength_index: u32,
     ) -> Self {
         ParallelBond {
             i,
             j,
+            strength_index,
             stiffness_index,
             intact: true,
             normal_force: 0.0,
             shear_force: Vec3::zeros(),
             twist_moment: 0.0,
             bending_moment: Vec3::zeros(),
-            radius: p.radius_multiplier * ri.min(rj),
-            tensile_strength: tensile,
-            shear_strength: shear,
+            radius: radius_multiplier * ri.min(rj),
         }
     }
 
@@ -132,22 +137,22 @@ impl ParallelBond {
         (sigma, tau)
     }
 
-    /// The failure mode, if the peripheral stresses reach a strength (tensile checked first):
-    /// the comparisons of [`ParallelBond::peripheral_stresses`] rearranged so that a bond
-    /// that holds costs one division and no square root.
+    /// The failure mode, if the peripheral stresses reach strength `s` (tensile checked
+    /// first): the comparisons of [`ParallelBond::peripheral_stresses`] rearranged so that a
+    /// bond that holds costs one division and no square root.
     #[inline(always)]
-    fn failure(&self) -> Option<CrackKind> {
+    fn failure(&self, s: &BondStrength) -> Option<CrackKind> {
         let inv_r = 1.0 / self.radius;
         // 1/A = 1/(pi R^2) and R/I = 4/(pi R^3).
         let inv_a = inv_r * inv_r * (1.0 / PI);
         let r_over_i = 4.0 * inv_a * inv_r;
         // sigma >= s  <=>  |M^s| R/I >= s + F^n/A.
-        let rhs = self.tensile_strength + self.normal_force * inv_a;
+        let rhs = s.tensile + self.normal_force * inv_a;
         if rhs <= 0.0 || self.bending_moment.norm_squared() * (r_over_i * r_over_i) >= rhs * rhs {
             return Some(CrackKind::Tensile);
         }
         // tau >= s  <=>  |F^s|/A >= s - |M^n| R/J.
-        let rhs = self.shear_strength - self.twist_moment.abs() * (0.5 * r_over_i);
+        let rhs = s.shear - self.twist_moment.abs() * (0.5 * r_over_i);
         if rhs <= 0.0 || self.shear_force.norm_squared() * (inv_a * inv_a) >= rhs * rhs {
             return Some(CrackKind::Shear);
         }
@@ -171,16 +176,16 @@ impl ParallelBond {
         ((k.kn * a).max(k.ks * a), (k.kn * i).max(k.ks * 2.0 * i))
     }
 
-    /// Advances the bond by `dt` (s) with stiffnesses `k`, given the frame rotation of this
-    /// step (from the pair's last unit normal to the new one `n`, turned by the mean twist:
-    /// the world shares it with the contact of the same pair), the velocity of B relative to
-    /// A at the contact point (m/s) and the relative spin omega_B - omega_A (rad/s). The
-    /// strain energy is evaluated only if `energy`.
+    /// Advances the bond by `dt` (s) with stiffnesses `k` and strengths `s`, given the frame
+    /// rotation of this step (from the pair's last unit normal to the new one `n`, turned by
+    /// the mean twist: the world shares it with the contact of the same pair), the velocity
+    /// of B relative to A at the contact point (m/s) and the relative spin omega_B - omega_A
+    /// (rad/s). The strain energy is evaluated only if `energy`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn update_in_frame(
         &mut self,
-        k: &BondStiffness,
+        (k, s): (&BondStiffness, &BondStrength),
         frame: &FrameRotation,
         n: Vec3,
         rel_vel: Vec3,
@@ -204,7 +209,7 @@ impl ParallelBond {
         self.shear_force -= du_s * (k.ks * a);
         self.twist_moment -= k.ks * j * dth_n;
         self.bending_moment -= dth_s * (k.kn * i);
-        if let Some(kind) = self.failure() {
+        if let Some(kind) = self.failure(s) {
             let (sigma, tau) = self.peripheral_stresses();
             // The trial force is never applied: what the bond held is released, less the
             // half step of work the trial force would have done (trapezoid bookkeeping).

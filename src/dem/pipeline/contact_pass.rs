@@ -6,7 +6,7 @@
 use super::geometry::{PairGeometry, old_rel_vel, pair_geometry};
 use super::{CHUNK, PassSums};
 use crate::dem::bond::contact_bond::ContactBond;
-use crate::dem::bond::parallel_bond::{BondStiffness, ParallelBond};
+use crate::dem::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
 use crate::dem::bond::{BondType, Crack, CrackKind, to_array};
 use crate::dem::contacts::PairForce;
 use crate::dem::law::{ContactLaw, ContactState, update_contact_in_frame};
@@ -38,6 +38,7 @@ struct Shared<'a, L: ContactLaw> {
     time: f64,
     step: u64,
     bond_stiffness: &'a [BondStiffness],
+    bond_strengths: &'a [BondStrength],
     contact_bonds: &'a [ContactBond],
     dt: f64,
 }
@@ -71,6 +72,7 @@ impl<L: ContactLaw> World<L> {
             time: self.time,
             step: self.step_count,
             bond_stiffness: &self.bond_stiffness,
+            bond_strengths: &self.bond_strengths,
             contact_bonds: &self.contact_bonds,
             dt,
         };
@@ -262,7 +264,10 @@ impl<L: ContactLaw> Shared<'_, L> {
             .filter(|b| b.intact)
         {
             let o = b.update_in_frame(
-                &self.bond_stiffness[b.stiffness_index as usize],
+                (
+                    &self.bond_stiffness[b.stiffness_index as usize],
+                    &self.bond_strengths[b.strength_index as usize],
+                ),
                 frame,
                 g.kin.normal,
                 g.kin.rel_vel,
