@@ -124,6 +124,47 @@ fn samples_are_spaced_by_platen_travel_at_either_rate() {
     assert!(slow.len() > 5 && slow.iter().all(|&g| g == 20), "{slow:?}");
 }
 
+/// Mean relative excess of the confinement over `target_pa` over the samples with axial strain
+/// in `range`.
+fn confinement_lag(outcome: &TriaxialOutcome, range: (f64, f64), target_pa: f64) -> f64 {
+    let excess: Vec<f64> = outcome
+        .run
+        .samples
+        .iter()
+        .filter(|s| s.axial_strain >= range.0 && s.axial_strain <= range.1)
+        .map(|s| s.confining_pa / target_pa - 1.0)
+        .collect();
+    assert!(excess.len() > 5, "{} samples in {range:?}", excess.len());
+    excess.iter().sum::<f64>() / excess.len() as f64
+}
+
+#[test]
+fn the_servo_confines_as_at_the_scene_rate_while_the_rate_is_faster() {
+    // The servo wall's stress error grows with the radial speed it follows; fed forward, it
+    // lags at four times the rate as it lags at the scene's rate over the same strains.
+    let constant = run(&brittle());
+    let fast = run(&(brittle()
+        + "[loading.adaptive_rate]\nfast_factor = 4\nonset_cracks = 0.05\ntransition_strain = 2e-4\n"));
+    let at_full_speed: Vec<f64> = rates(&fast)
+        .into_iter()
+        .filter(|&(_, r)| r == 80.0)
+        .map(|(e, _)| e)
+        .collect();
+    let range = (at_full_speed[0], *at_full_speed.last().unwrap());
+    let target = 50.0 * 6894.757293168;
+    let (lag_constant, lag_fast) = (
+        confinement_lag(&constant, range, target),
+        confinement_lag(&fast, range, target),
+    );
+    // Measured: 2.3 times the constant rate's lag without the feed, 2.7 times with the last
+    // step's velocity fed forward unaveraged, 1.00 times with the average.
+    assert!(lag_constant > 1e-4, "constant-rate lag {lag_constant:e}");
+    assert!(
+        (lag_fast / lag_constant - 1.0).abs() < 0.25,
+        "lag {lag_fast:e} at 4x against {lag_constant:e} at the scene's rate"
+    );
+}
+
 /// The brittle scene in two layers, sand below and the bonded hydrostone above.
 fn layered() -> String {
     brittle()

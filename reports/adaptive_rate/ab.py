@@ -8,7 +8,10 @@ window 45-70 %), and the ratio of the mean shearing steps.
 Usage (from the repository root, after `cargo build --release`):
   python3 reports/adaptive_rate/ab.py SCENE.toml OUT_DIR SEEDS PSI [--fidelity P] VARIANT...
 VARIANT is name:key=value,key=value (e.g. f2:fast_factor=2,resume_drop=0.05).
-Runs go 2 at a time (WORKERS=N to change). Each seed's packing is generated once (by its
+Runs go 2 at a time (WORKERS=N to change); TRIAX=PATH runs another binary; with
+PACKINGS=DIR every run of seed S reads DIR/sS.txt where that file exists (a packing kept from
+an earlier run, so its genesis is not repeated). A run whose folder already holds its scene
+and summary is read, not run again. Each seed's packing is generated once (by its
 constant-rate run at the first pressure) and read back by every other run of that seed, so a
 scene run with --fidelity must already be at that preset's resolution.
 """
@@ -52,24 +55,35 @@ def main():
         d = os.path.abspath(f"{out}/{name}_s{seed}_{psi}psi")
         os.makedirs(d, exist_ok=True)
         packing = None
-        if (name, psi) != ("constant", first):
+        kept = os.path.abspath(f"{os.environ.get('PACKINGS', '')}/s{seed}.txt")
+        if os.environ.get("PACKINGS") and os.path.exists(kept):
+            packing = kept
+        elif (name, psi) != ("constant", first):
             packing = os.path.abspath(f"{out}/constant_s{seed}_{first}psi/o/packing.txt")
             while not os.path.exists(packing.replace("packing.txt", "summary.json")):
                 time.sleep(5)
-        open(f"{d}/scene.toml", "w").write(
-            scene(base, seed, psi, modes[name], packing))
+        text = scene(base, seed, psi, modes[name], packing)
+        done = os.path.exists(f"{d}/o/summary.json")
+        if done and open(f"{d}/scene.toml").read() == text:
+            return (name, seed, psi), result(d)
+        open(f"{d}/scene.toml", "w").write(text)
+
         r = subprocess.run([TRIAX, "simulate", f"{d}/scene.toml", "--out", f"{d}/o", "--quiet",
                             *fidelity], capture_output=True, text=True)
         if r.returncode:
             sys.exit(f"{d}: {r.stderr}")
+        return (name, seed, psi), result(d)
+
+    def result(d):
         j = json.load(open(f"{d}/o/summary.json"))
         e = {m["method"]: m["value_pa"] for m in j["youngs_modulus"]}
         nu = {m["method"]: m["value"] for m in j["poisson_ratio"]}
-        return (name, seed, psi), dict(
+        return dict(
             peak=j["peak"]["deviator_stress_pa"], E=e["tangent_50"], E_auto=e["linear_auto"],
             nu=nu["tangent_50"], nu_auto=nu["linear_auto"],
             shear_steps=j["steps"] - j["consolidation_steps"],
             run_s=j["wall_time_s"] - j["genesis"]["wall_time_s"],
+            confinement=j["confining"]["mean_applied_pa"] / j["confining"]["target_pa"],
             warnings=[w for w in j["warnings"] if "adaptive_rate" in w])
 
     # Constant runs at the first pressure first: they make the packings.
@@ -93,7 +107,7 @@ def main():
             warned = sum(len(a["warnings"]) for a, _ in pairs)
             print(f"{name:10s} {psi:>5s} psi: peak {diff('peak')}, E {diff('E')}, "
                   f"E auto {diff('E_auto')}, nu {diff('nu')}, nu auto {diff('nu_auto')}, "
-                  f"shear steps x{steps:.3f}, warnings {warned}")
+                  f"confinement {diff('confinement')}, shear steps x{steps:.3f}, warnings {warned}")
 
 
 main()

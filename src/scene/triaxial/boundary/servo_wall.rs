@@ -29,7 +29,15 @@ pub struct ServoWall {
     radius0: f64,
     /// Consecutive steps at the speed limit.
     saturated: u64,
+    /// The wall's radial velocity during shearing, averaged over the last
+    /// [`FEED_SMOOTHING_STEPS`] or so (exponentially), m/s: what the feed carries forward.
+    mean_velocity: f64,
 }
+
+/// Steps over which the servo's fed-forward velocity is averaged: long against the
+/// step-to-step chatter of the wall's contacts (fed forward unaveraged, it raised the lag it
+/// was meant to remove), short against a change of loading rate (hundreds of steps and more).
+const FEED_SMOOTHING_STEPS: f64 = 20.0;
 
 impl ServoWall {
     /// The servo of cylinder `wall` (initially of radius `radius_m`) to `target_pa` with the
@@ -48,6 +56,7 @@ impl ServoWall {
             max_speed,
             radius0: radius_m,
             saturated: 0,
+            mean_velocity: 0.0,
         }
     }
 
@@ -88,13 +97,14 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
             world.timestep(),
         );
         let feed = match stage {
-            Stage::Shear { rate_factor, .. } => {
-                servo_feed(world.wall(self.wall).radial_velocity, rate_factor)
-            }
+            Stage::Shear { rate_factor, .. } => servo_feed(self.mean_velocity, rate_factor),
             Stage::Consolidation => 0.0,
         };
         let v = servo_velocity(gain, measured, target, feed, self.max_speed);
         world.wall_mut(self.wall).radial_velocity = v;
+        if let Stage::Shear { .. } = stage {
+            self.mean_velocity += (v - self.mean_velocity) / FEED_SMOOTHING_STEPS;
+        }
         self.check_saturation(v, measured)?;
         if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
             return Err(Error::Numerical {
@@ -117,6 +127,7 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
 
     fn start_shearing(&mut self, _world: &mut World<L>) {
         self.saturated = 0;
+        self.mean_velocity = 0.0;
     }
 }
 
