@@ -11,7 +11,7 @@ VARIANT is name:key=value,key=value (e.g. f2:fast_factor=2,resume_drop=0.05).
 Runs go 2 at a time (WORKERS=N to change); TRIAX=PATH runs another binary; with
 PACKINGS=DIR every run of seed S reads DIR/sS.txt where that file exists (a packing kept from
 an earlier run, so its genesis is not repeated). A run whose folder already holds its scene
-and summary is read, not run again. Each seed's packing is generated once (by its
+and a summary made by the same binary (its path, in binary.txt) is read, not run again. Each seed's packing is generated once (by its
 constant-rate run at the first pressure) and read back by every other run of that seed, so a
 scene run with --fidelity must already be at that preset's resolution.
 """
@@ -63,15 +63,19 @@ def main():
             while not os.path.exists(packing.replace("packing.txt", "summary.json")):
                 time.sleep(5)
         text = scene(base, seed, psi, modes[name], packing)
-        done = os.path.exists(f"{d}/o/summary.json")
-        if done and open(f"{d}/scene.toml").read() == text:
+        made_by = f"{d}/binary.txt"
+        done = os.path.exists(f"{d}/o/summary.json") and os.path.exists(made_by)
+        if done and open(f"{d}/scene.toml").read() == text and open(made_by).read() == TRIAX:
             return (name, seed, psi), result(d)
         open(f"{d}/scene.toml", "w").write(text)
+        if os.path.exists(made_by):
+            os.remove(made_by)
 
         r = subprocess.run([TRIAX, "simulate", f"{d}/scene.toml", "--out", f"{d}/o", "--quiet",
                             *fidelity], capture_output=True, text=True)
         if r.returncode:
             sys.exit(f"{d}: {r.stderr}")
+        open(made_by, "w").write(TRIAX)
         return (name, seed, psi), result(d)
 
     def result(d):

@@ -39,8 +39,9 @@ pub struct World<L: ContactLaw> {
     /// Stiffnesses of the parallel bonds, one entry per distinct set installed
     /// ([`ParallelBond::stiffness_index`]).
     pub bond_stiffness: Vec<BondStiffness>,
-    /// Strengths of the parallel bonds ([`ParallelBond::strength_index`]): one entry per
-    /// installing call without strength scatter, one per bond with it.
+    /// Strengths of the parallel bonds ([`ParallelBond::strength_index`]): bonds installed
+    /// without strength scatter share the entry of their strengths, a bond with scatter has
+    /// its own.
     pub bond_strengths: Vec<BondStrength>,
     /// Contact bonds, indexed by [`ContactState::bond`](super::law::ContactState::bond) (a
     /// broken one stays, unreferenced).

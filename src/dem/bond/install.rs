@@ -148,12 +148,14 @@ impl<L: ContactLaw> World<L> {
         };
         let at = match self.bond_stiffness.iter().position(|s| *s == k) {
             Some(at) => at,
-            None => {
-                self.bond_stiffness.push(k);
-                self.bond_stiffness.len() - 1
-            }
+            None => self.bond_stiffness.len(),
         };
-        u16::try_from(at).map_err(|_| table_full("parallel-bond stiffnesses", u16::MAX as usize))
+        let index = u16::try_from(at)
+            .map_err(|_| table_full("parallel-bond stiffnesses", u16::MAX as usize + 1))?;
+        if at == self.bond_stiffness.len() {
+            self.bond_stiffness.push(k);
+        }
+        Ok(index)
     }
 
     /// Index of strengths `s` in [`World::bond_strengths`], shared with an equal entry.
@@ -167,7 +169,7 @@ impl<L: ContactLaw> World<L> {
     /// Adds strengths `s` to [`World::bond_strengths`]; returns their index.
     fn push_strength(&mut self, s: BondStrength) -> Result<u32> {
         let at = u32::try_from(self.bond_strengths.len())
-            .map_err(|_| table_full("parallel-bond strengths", u32::MAX as usize))?;
+            .map_err(|_| table_full("parallel-bond strengths", u32::MAX as usize + 1))?;
         self.bond_strengths.push(s);
         Ok(at)
     }
@@ -224,8 +226,6 @@ fn require_tension<L: ContactLaw>() -> Result<()> {
     Ok(())
 }
 
-/// A strength drawn from the normal distribution (`mean`, `std`) truncated to positive
-/// values (`mean` itself when `std` is 0).
 /// The mean strengths of `params`.
 fn mean_strength(params: &ParallelBondParams) -> BondStrength {
     BondStrength {
@@ -234,7 +234,7 @@ fn mean_strength(params: &ParallelBondParams) -> BondStrength {
     }
 }
 
-/// The error of a shared bond table that would outgrow its index type.
+/// The error of a shared bond table that would outgrow its index type (`max` entries).
 fn table_full(what: &str, max: usize) -> Error {
     Error::parameter(
         "bonds",
@@ -242,6 +242,8 @@ fn table_full(what: &str, max: usize) -> Error {
     )
 }
 
+/// A strength drawn from the normal distribution (`mean`, `std`) truncated to positive
+/// values (`mean` itself when `std` is 0).
 fn draw(rng: &mut rand_xoshiro::Xoshiro256PlusPlus, mean: f64, std: f64) -> f64 {
     if std <= 0.0 {
         return mean;
@@ -319,7 +321,15 @@ mod tests {
         assert_eq!(w.bond_strengths, vec![mean]);
         assert!(w.bonds.iter().all(|b| b.strength_index == 0));
         let w = bonded_row(1e5);
-        assert_eq!(w.bond_strengths.len(), 4);
+        // Drawn per bond in installation order, tensile before shear, from the call's seed.
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let drawn: Vec<BondStrength> = (0..4)
+            .map(|_| BondStrength {
+                tensile: draw(&mut rng, 1e6, 1e5),
+                shear: draw(&mut rng, 2e6, 1e5),
+            })
+            .collect();
+        assert_eq!(w.bond_strengths, drawn);
         let mut indices: Vec<u32> = w.bonds.iter().map(|b| b.strength_index).collect();
         indices.sort();
         assert_eq!(indices, vec![0, 1, 2, 3]);

@@ -27,7 +27,7 @@ pub struct ParallelBondParams {
     pub shear_std: f64,
 }
 
-/// Stiffnesses of a group of parallel bonds (shared: one entry per installing call).
+/// Stiffnesses of parallel bonds (in a shared table: one entry per distinct kn, ks).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BondStiffness {
     /// Normal stiffness per unit area in N/m^3.
@@ -36,8 +36,8 @@ pub struct BondStiffness {
     pub ks: f64,
 }
 
-/// Strengths of parallel bonds, in a shared table: one entry per distinct pair of strengths
-/// (one per group of bonds without strength scatter, one per bond with it).
+/// Strengths of parallel bonds, in a shared table: bonds installed without strength scatter
+/// share the entry of their two strengths, a bond with scatter has its own.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BondStrength {
     /// Tensile strength in Pa.

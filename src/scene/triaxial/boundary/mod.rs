@@ -79,7 +79,7 @@ pub fn servo_gain(
 }
 
 /// A servo-controlled wall's velocity (away from the specimen positive), m/s:
-/// `G (sigma_measured - sigma_target) + feed` ([`servo_feed`], 0 but for a faster adaptive
+/// `G (sigma_measured - sigma_target) + feed` ([`ServoFeed`], 0 but for a faster adaptive
 /// rate), clamped to `max_speed`. A wall that pushes harder than the target moves away.
 pub fn servo_velocity(
     gain: f64,
@@ -91,16 +91,36 @@ pub fn servo_velocity(
     (gain * (measured_pa - target_pa) + feed).clamp(-max_speed, max_speed)
 }
 
-/// The part of a servo's previous velocity `previous` (m/s) it carries into this step while
-/// the loading runs `rate_factor` times the scene's rate: `(1 - 1 / rate_factor) previous`.
-/// A servo that follows the specimen at speed v holds the stress error v / G; with this feed
-/// its error is v / (rate_factor G), the error it holds at the scene's rate, so a faster
-/// adaptive rate confines the specimen as the constant rate does. 0 at the scene's rate.
-pub fn servo_feed(previous: f64, rate_factor: f64) -> f64 {
-    if rate_factor > 1.0 {
-        (1.0 - 1.0 / rate_factor) * previous
-    } else {
-        0.0
+/// Steps over which a servo's fed-forward velocity is averaged: long against the step-to-step
+/// chatter of the wall's contacts (fed forward unaveraged, it raised the lag it was meant to
+/// remove), short against a change of loading rate (hundreds of steps and more).
+const FEED_SMOOTHING_STEPS: f64 = 20.0;
+
+/// A servo's velocity fed forward while the loading runs faster than the scene's rate: its own
+/// velocity averaged (exponentially) over about [`FEED_SMOOTHING_STEPS`] steps, of which it
+/// carries `1 - 1 / rate_factor` into each step. A servo that follows the specimen at speed v
+/// holds the stress error v / G; with the feed its error in a steady state is
+/// v / (rate_factor G), the error it holds at the scene's rate, so a faster adaptive rate
+/// confines the specimen as the constant rate does. Nothing is fed at the scene's rate.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ServoFeed {
+    /// The averaged velocity, m/s.
+    mean_velocity: f64,
+}
+
+impl ServoFeed {
+    /// The velocity to add to this step's servo velocity, m/s.
+    pub fn feed(&self, rate_factor: f64) -> f64 {
+        if rate_factor > 1.0 {
+            (1.0 - 1.0 / rate_factor) * self.mean_velocity
+        } else {
+            0.0
+        }
+    }
+
+    /// Takes this step's velocity `v` (m/s) into the average.
+    pub fn record(&mut self, v: f64) {
+        self.mean_velocity += (v - self.mean_velocity) / FEED_SMOOTHING_STEPS;
     }
 }
 
@@ -114,15 +134,10 @@ mod tests {
     fn follow(surface_speed: f64, rate_factor: f64, steps: usize) -> f64 {
         let (alpha, area, k_sum, dt, target) = (0.5, 1e-3, 4e7, 1e-7, 2e6);
         let gain = servo_gain(alpha, area, k_sum, dt);
-        let (mut stress, mut v) = (target, 0.0);
+        let (mut stress, mut feed) = (target, ServoFeed::default());
         for _ in 0..steps {
-            v = servo_velocity(
-                gain,
-                stress,
-                target,
-                servo_feed(v, rate_factor),
-                f64::INFINITY,
-            );
+            let v = servo_velocity(gain, stress, target, feed.feed(rate_factor), f64::INFINITY);
+            feed.record(v);
             stress += k_sum * (surface_speed - v) * dt / area;
         }
         stress - target
@@ -131,8 +146,8 @@ mod tests {
     #[test]
     fn feed_keeps_the_scene_rates_error_at_a_faster_rate() {
         // Without the feed the error grows with the speed followed (v / G); with it a
-        // surface four times faster leaves the error of the scene's rate.
-        let (u0, steps) = (1e-3, 400);
+        // surface up to eight times faster leaves the error of the scene's rate.
+        let (u0, steps) = (1e-3, 2000);
         let base = follow(u0, 1.0, steps);
         let gain = servo_gain(0.5, 1e-3, 4e7, 1e-7);
         assert!(base > 0.0 && (base - u0 / gain).abs() < 1e-9 * base);
@@ -144,8 +159,9 @@ mod tests {
                 "{factor}: {fed} vs {base}"
             );
         }
-        assert_eq!(servo_feed(3.0, 1.0), 0.0);
-        assert_eq!(servo_feed(3.0, 4.0), 2.25);
+        let mut feed = ServoFeed::default();
+        feed.record(20.0);
+        assert_eq!((feed.feed(1.0), feed.feed(4.0)), (0.0, 0.75));
     }
 
     #[test]

@@ -1,10 +1,10 @@
 //! The rigid cylindrical wall servo-controlled to the confining stress (a displacement
 //! boundary): its radial velocity follows the stress error at the Potyondy & Cundall (2004)
 //! gain, capped, and a servo that stays at its cap or lets the radius run away fails. While an
-//! adaptive rate shears faster than the scene's rate, the wall carries part of its previous
-//! velocity forward ([`servo_feed`]) so that the confinement lags as at the scene's rate.
+//! adaptive rate shears faster than the scene's rate, the wall carries part of its averaged
+//! velocity forward ([`ServoFeed`]) so that the confinement lags as at the scene's rate.
 
-use super::{Boundary, Lateral, Specimen, Stage, servo_feed, servo_gain, servo_velocity};
+use super::{Boundary, Lateral, ServoFeed, Specimen, Stage, servo_gain, servo_velocity};
 use crate::dem::{ContactLaw, WallId, WallShape, World};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
@@ -29,15 +29,9 @@ pub struct ServoWall {
     radius0: f64,
     /// Consecutive steps at the speed limit.
     saturated: u64,
-    /// The wall's radial velocity during shearing, averaged over the last
-    /// [`FEED_SMOOTHING_STEPS`] or so (exponentially), m/s: what the feed carries forward.
-    mean_velocity: f64,
+    /// The velocity fed forward at a faster rate (its average over the shear stage).
+    feed: ServoFeed,
 }
-
-/// Steps over which the servo's fed-forward velocity is averaged: long against the
-/// step-to-step chatter of the wall's contacts (fed forward unaveraged, it raised the lag it
-/// was meant to remove), short against a change of loading rate (hundreds of steps and more).
-const FEED_SMOOTHING_STEPS: f64 = 20.0;
 
 impl ServoWall {
     /// The servo of cylinder `wall` (initially of radius `radius_m`) to `target_pa` with the
@@ -56,7 +50,7 @@ impl ServoWall {
             max_speed,
             radius0: radius_m,
             saturated: 0,
-            mean_velocity: 0.0,
+            feed: ServoFeed::default(),
         }
     }
 
@@ -97,13 +91,13 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
             world.timestep(),
         );
         let feed = match stage {
-            Stage::Shear { rate_factor, .. } => servo_feed(self.mean_velocity, rate_factor),
+            Stage::Shear { rate_factor, .. } => self.feed.feed(rate_factor),
             Stage::Consolidation => 0.0,
         };
         let v = servo_velocity(gain, measured, target, feed, self.max_speed);
         world.wall_mut(self.wall).radial_velocity = v;
         if let Stage::Shear { .. } = stage {
-            self.mean_velocity += (v - self.mean_velocity) / FEED_SMOOTHING_STEPS;
+            self.feed.record(v);
         }
         self.check_saturation(v, measured)?;
         if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
@@ -127,7 +121,7 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
 
     fn start_shearing(&mut self, _world: &mut World<L>) {
         self.saturated = 0;
-        self.mean_velocity = 0.0;
+        self.feed = ServoFeed::default();
     }
 }
 
