@@ -152,7 +152,7 @@ fn the_servo_confines_as_at_the_scene_rate_while_the_rate_is_faster() {
         .collect();
     assert!(!at_full_speed.is_empty(), "no sample at 4x");
     let range = (at_full_speed[0], *at_full_speed.last().unwrap());
-    let target = 50.0 * 6894.757293168;
+    let target = constant.summary.confining.target_pa;
     let (lag_constant, lag_fast) = (
         confinement_lag(&constant, range, target),
         confinement_lag(&fast, range, target),

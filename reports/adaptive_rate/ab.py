@@ -11,14 +11,16 @@ VARIANT is name:key=value,key=value (e.g. f2:fast_factor=2,resume_drop=0.05).
 Runs go 2 at a time (WORKERS=N to change); TRIAX=PATH runs another binary; with
 PACKINGS=DIR every run of seed S reads DIR/sS.txt where that file exists (a packing kept from
 an earlier run, so its genesis is not repeated). A run whose folder already holds its scene
-and a summary made by the same binary (its path, in binary.txt) is read, not run again. Each seed's packing is generated once (by its
-constant-rate run at the first pressure) and read back by every other run of that seed, so a
-scene run with --fidelity must already be at that preset's resolution.
+and a summary made by the same binary (its path, in binary.txt) is read, not run again.
+Each seed's packing is generated once (by its constant-rate run at the first pressure) and
+read back by every other run of that seed, so a scene run with --fidelity must already be at
+that preset's resolution.
 """
 import json, os, statistics as st, subprocess, sys, time
 from concurrent.futures import ThreadPoolExecutor
 
 TRIAX = os.path.abspath(os.environ.get("TRIAX", "target/release/triax"))
+PACKINGS = os.environ.get("PACKINGS")
 
 
 def scene(base, seed, psi, body, packing):
@@ -55,8 +57,8 @@ def main():
         d = os.path.abspath(f"{out}/{name}_s{seed}_{psi}psi")
         os.makedirs(d, exist_ok=True)
         packing = None
-        kept = os.path.abspath(f"{os.environ.get('PACKINGS', '')}/s{seed}.txt")
-        if os.environ.get("PACKINGS") and os.path.exists(kept):
+        kept = PACKINGS and os.path.abspath(f"{PACKINGS}/s{seed}.txt")
+        if kept and os.path.exists(kept):
             packing = kept
         elif (name, psi) != ("constant", first):
             packing = os.path.abspath(f"{out}/constant_s{seed}_{first}psi/o/packing.txt")
@@ -70,7 +72,6 @@ def main():
         open(f"{d}/scene.toml", "w").write(text)
         if os.path.exists(made_by):
             os.remove(made_by)
-
         r = subprocess.run([TRIAX, "simulate", f"{d}/scene.toml", "--out", f"{d}/o", "--quiet",
                             *fidelity], capture_output=True, text=True)
         if r.returncode:

@@ -146,32 +146,27 @@ impl<L: ContactLaw> World<L> {
             kn: params.kn,
             ks: params.ks,
         };
-        let at = match self.bond_stiffness.iter().position(|s| *s == k) {
-            Some(at) => at,
-            None => self.bond_stiffness.len(),
-        };
-        let index = u16::try_from(at)
-            .map_err(|_| table_full("parallel-bond stiffnesses", u16::MAX as usize + 1))?;
-        if at == self.bond_stiffness.len() {
-            self.bond_stiffness.push(k);
-        }
-        Ok(index)
+        table_index(
+            &mut self.bond_stiffness,
+            k,
+            true,
+            "parallel-bond stiffnesses",
+        )
     }
 
     /// Index of strengths `s` in [`World::bond_strengths`], shared with an equal entry.
     fn shared_strength_index(&mut self, s: BondStrength) -> Result<u32> {
-        match self.bond_strengths.iter().position(|t| *t == s) {
-            Some(at) => Ok(at as u32),
-            None => self.push_strength(s),
-        }
+        table_index(&mut self.bond_strengths, s, true, "parallel-bond strengths")
     }
 
     /// Adds strengths `s` to [`World::bond_strengths`]; returns their index.
     fn push_strength(&mut self, s: BondStrength) -> Result<u32> {
-        let at = u32::try_from(self.bond_strengths.len())
-            .map_err(|_| table_full("parallel-bond strengths", u32::MAX as usize + 1))?;
-        self.bond_strengths.push(s);
-        Ok(at)
+        table_index(
+            &mut self.bond_strengths,
+            s,
+            false,
+            "parallel-bond strengths",
+        )
     }
 
     /// Restores the order of `bonds` (stable, by key) and asks for a rebuild, which gives
@@ -234,12 +229,34 @@ fn mean_strength(params: &ParallelBondParams) -> BondStrength {
     }
 }
 
-/// The error of a shared bond table that would outgrow its index type (`max` entries).
-fn table_full(what: &str, max: usize) -> Error {
-    Error::parameter(
-        "bonds",
-        format!("more than {max} distinct {what} (the most a world holds)"),
-    )
+/// Index of `entry` in a shared bond table, as the index type `I`: an equal entry's if
+/// `share`, else (or if none) that of `entry` appended. A table that would outgrow `I` is an
+/// error naming `what`, and is left as it was.
+fn table_index<T: PartialEq, I: TryFrom<usize>>(
+    table: &mut Vec<T>,
+    entry: T,
+    share: bool,
+    what: &str,
+) -> Result<I> {
+    let found = if share {
+        table.iter().position(|t| *t == entry)
+    } else {
+        None
+    };
+    let at = found.unwrap_or(table.len());
+    let index = I::try_from(at).map_err(|_| {
+        Error::parameter(
+            "bonds",
+            format!(
+                "more distinct {what} than a {} index counts (the most a world holds)",
+                std::any::type_name::<I>()
+            ),
+        )
+    })?;
+    if found.is_none() {
+        table.push(entry);
+    }
+    Ok(index)
 }
 
 /// A strength drawn from the normal distribution (`mean`, `std`) truncated to positive

@@ -378,8 +378,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
     }
 
     /// One step of shearing: the boundaries set for it at the schedule's rate, then the
-    /// world stepped.
-    fn shear_step(&mut self, refs: &Reference) -> Result<()> {
+    /// world stepped. Returns the step's rate over the scene's.
+    fn shear_step(&mut self, refs: &Reference) -> Result<f64> {
         let time_s = self.world.time - refs.t0;
         let strain = self.strain(refs.l0);
         let rate = self.rate.rate(strain);
@@ -392,7 +392,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
                 rate_factor,
             },
         )?;
-        self.world.step()
+        self.world.step()?;
+        Ok(rate_factor)
     }
 
     /// Consolidates and checks the walls held the specimen.
@@ -432,8 +433,7 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         // more often while the adaptive rate is faster.
         let (curve_every, mut travel) = (spec.output.curve_every as f64, 0.0);
         let stop = loop {
-            self.shear_step(refs)?;
-            travel += self.platens.strain_rate() / spec.strain_rate;
+            travel += self.shear_step(refs)?;
             let step = self.world.step_count - refs.s0;
             let strain = self.strain(refs.l0);
             let confining = self.confining(strain);
@@ -549,7 +549,7 @@ impl<'a, L: ContactLaw> Shearing<'a, L> {
 
     /// One step of shearing.
     pub fn step(&mut self) -> Result<()> {
-        self.test.shear_step(&self.refs)
+        self.test.shear_step(&self.refs).map(|_| ())
     }
 
     /// The world.

@@ -29,7 +29,7 @@ pub struct ServoWall {
     radius0: f64,
     /// Consecutive steps at the speed limit.
     saturated: u64,
-    /// The velocity fed forward at a faster rate (its average over the shear stage).
+    /// The velocity fed forward at a faster rate (averaged from the start of shearing).
     feed: ServoFeed,
 }
 
@@ -96,9 +96,7 @@ impl<L: ContactLaw> Boundary<L> for ServoWall {
         };
         let v = servo_velocity(gain, measured, target, feed, self.max_speed);
         world.wall_mut(self.wall).radial_velocity = v;
-        if let Stage::Shear { .. } = stage {
-            self.feed.record(v);
-        }
+        self.feed.record(v);
         self.check_saturation(v, measured)?;
         if r < 0.5 * self.radius0 || r > 2.0 * self.radius0 {
             return Err(Error::Numerical {
