@@ -369,3 +369,27 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(a.record.channels, b.record.channels);
     assert_eq!(a.summary.peak, b.summary.peak);
 }
+
+#[test]
+fn platen_friction_grips_the_ends_and_defaults_to_the_wall_friction() {
+    // Frictional platens hold the specimen's ends from spreading, so the peak rises; the
+    // 250-ball scene at 300 psi, the same packing each time.
+    let scene = include_str!("fixtures/study_tiny_scene.toml")
+        .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05");
+    let with = |walls: &str| {
+        let dir = out_dir(&format!("platens-{}", walls.len()));
+        run(&dir, &format!("{scene}[walls]\nkn = 2e7\n{walls}"))
+            .peak
+            .sigma1_pa
+    };
+    let frictionless = with("");
+    let explicit = with("friction = 0.0\nplaten_friction = 0.0\n");
+    assert_eq!(frictionless, explicit, "unset: the walls' friction, 0");
+    let gripped = with("platen_friction = 0.5\n");
+    let rise = gripped / frictionless - 1.0;
+    assert!(
+        rise > 0.03,
+        "peak {:+.2} % with platen friction 0.5",
+        100.0 * rise
+    );
+}

@@ -80,7 +80,9 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
         poisson: None,
         normal_damping: 0.0,
     };
-    let [bottom, top, lateral] = vessel(spec.diameter_m, spec.height_m, surface);
+    let [mut bottom, mut top, lateral] = vessel(spec.diameter_m, spec.height_m, surface);
+    bottom.surface.friction = spec.platen_friction;
+    top.surface.friction = spec.platen_friction;
     let platens = [world.add_wall(bottom), world.add_wall(top)];
     let lateral_wall = (spec.lateral == LateralBoundary::Servo).then(|| world.add_wall(lateral));
     let n_mat = spec.materials.len();

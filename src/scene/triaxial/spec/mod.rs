@@ -175,9 +175,13 @@ pub struct WallsFile {
     /// Wall normal stiffness, N/m.
     #[serde(default = "default_wall_kn")]
     pub kn: f64,
-    /// Wall friction coefficient.
+    /// Wall friction coefficient (platens and servo wall).
     #[serde(default)]
     pub friction: f64,
+    /// Friction coefficient of the platens alone (default: `friction`): a load frame's steel
+    /// platens grip the specimen's ends while the confining fluid does not shear its sides.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platen_friction: Option<f64>,
 }
 
 fn default_wall_kn() -> f64 {
@@ -189,6 +193,7 @@ impl Default for WallsFile {
         WallsFile {
             kn: default_wall_kn(),
             friction: 0.0,
+            platen_friction: None,
         }
     }
 }
@@ -399,8 +404,10 @@ pub struct TriaxialSpec {
     pub interface_roughness_m: Option<(f64, f64)>,
     /// Wall stiffness, N/m, and friction.
     pub wall_kn: f64,
-    /// Wall friction coefficient.
+    /// Wall friction coefficient (the servo wall's).
     pub wall_friction: f64,
+    /// Friction coefficient of the platens.
+    pub platen_friction: f64,
     /// Confining stress, Pa.
     pub confining_pa: f64,
     /// Lateral boundary.

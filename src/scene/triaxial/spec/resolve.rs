@@ -82,6 +82,10 @@ impl TriaxialFile {
             interface_roughness_m,
             wall_kn: positive("walls.kn", self.walls.kn)?,
             wall_friction: non_negative("walls.friction", self.walls.friction)?,
+            platen_friction: match self.walls.platen_friction {
+                Some(f) => non_negative("walls.platen_friction", f)?,
+                None => self.walls.friction,
+            },
             confining_pa,
             lateral: l.lateral,
             law,
