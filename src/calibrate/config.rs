@@ -93,8 +93,33 @@ pub struct FreeFile {
     pub scale: Scale,
 }
 
-/// `[targets]`: optional modulus and Poisson's-ratio targets. Their relative errors are
-/// multiplied by the weight before comparing with the tolerance (weight 0: not a target).
+/// The weights of the property targets, in their residual order after the peaks (0: not a
+/// target); the peaks are always targets.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TargetWeights {
+    /// Weight of Young's modulus.
+    pub youngs_modulus: f64,
+    /// Weight of Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Weight of the envelope's UCS.
+    #[serde(default)]
+    pub ucs: f64,
+    /// Weight of the envelope's friction coefficient.
+    #[serde(default)]
+    pub friction_coefficient: f64,
+}
+
+impl TargetWeights {
+    /// The residual row of the UCS target after `peaks` peak rows, when it is one.
+    pub fn ucs_row(&self, peaks: usize) -> Option<usize> {
+        let before = [self.youngs_modulus, self.poisson_ratio];
+        (self.ucs > 0.0).then(|| peaks + before.iter().filter(|w| **w > 0.0).count())
+    }
+}
+
+/// `[targets]`: optional modulus, Poisson's-ratio and envelope (UCS, friction coefficient)
+/// targets. Their relative errors are multiplied by the weight before comparing with the
+/// tolerance (weight 0: not a target).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TargetsFile {
@@ -104,6 +129,12 @@ pub struct TargetsFile {
     /// Weight of Poisson's ratio (default 0).
     #[serde(default)]
     pub poisson_ratio_weight: f64,
+    /// Weight of the Mohr-Coulomb envelope's UCS (default 0).
+    #[serde(default)]
+    pub ucs_weight: f64,
+    /// Weight of the Mohr-Coulomb envelope's friction coefficient (default 0).
+    #[serde(default)]
+    pub friction_coefficient_weight: f64,
     /// Confining pressure of lab tests left out of the fit (e.g. `"1000 psi"`): the calibrated
     /// values then predict their peak, reported as `out_of_sample` in `summary.json`.
     pub leave_out: Option<QuantityValue>,
@@ -185,10 +216,8 @@ pub struct Calibration {
     pub import: ImportOptions,
     /// The analysis profile of the lab records and the simulated tests alike.
     pub analysis: AnalysisProfile,
-    /// Weight of the Young's-modulus target (0: none).
-    pub youngs_modulus_weight: f64,
-    /// Weight of the Poisson's-ratio target (0: none).
-    pub poisson_ratio_weight: f64,
+    /// Weights of the property targets (0: none).
+    pub weights: TargetWeights,
     /// Confining pressure of the lab tests left out of the fit, Pa.
     pub leave_out_pa: Option<f64>,
     /// Packing seeds per evaluation.
@@ -350,8 +379,12 @@ pub fn validate(file: &CalibrationFile, template: TriaxialFile) -> Result<Calibr
         lab_paths: file.lab.paths.iter().map(PathBuf::from).collect(),
         import,
         analysis,
-        youngs_modulus_weight: file.targets.youngs_modulus_weight,
-        poisson_ratio_weight: file.targets.poisson_ratio_weight,
+        weights: TargetWeights {
+            youngs_modulus: file.targets.youngs_modulus_weight,
+            poisson_ratio: file.targets.poisson_ratio_weight,
+            ucs: file.targets.ucs_weight,
+            friction_coefficient: file.targets.friction_coefficient_weight,
+        },
         leave_out_pa,
         seeds: seeds_from(seed0, file.packings),
         scatter_seeds: seeds_from(seed0, scatter_packings),
@@ -473,6 +506,11 @@ fn check_numbers(file: &CalibrationFile) -> Result<()> {
         (
             "targets.poisson_ratio_weight",
             file.targets.poisson_ratio_weight,
+        ),
+        ("targets.ucs_weight", file.targets.ucs_weight),
+        (
+            "targets.friction_coefficient_weight",
+            file.targets.friction_coefficient_weight,
         ),
     ] {
         if !(w.is_finite() && w >= 0.0) {

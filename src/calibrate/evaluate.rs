@@ -29,7 +29,8 @@ pub struct Evaluation {
     pub analysis: Analysis,
     /// The response at the target pressures.
     pub response: Response,
-    /// Signed relative errors: one per peak, then E and nu (weighted) when targeted.
+    /// Signed relative errors: one per peak, then E, nu, UCS and the friction coefficient
+    /// (weighted) when targeted.
     pub residuals: Vec<f64>,
     /// Largest absolute residual: the figure compared with the tolerance.
     pub score: f64,
@@ -217,7 +218,7 @@ impl<'a> Evaluator<'a> {
         let curves: Vec<Curve> = entries.iter().map(|e| e.curve.clone()).collect();
         let analysis = analyze_tests(tests, props);
         let response = response_at(&analysis, &self.lab.points);
-        let residuals = self.residuals(&response)?;
+        let residuals = self.residuals(&analysis, &response)?;
         let score = residuals.iter().fold(0.0f64, |m, r| m.max(r.abs()));
         let evaluation = Evaluation {
             values: values.to_vec(),
@@ -320,26 +321,42 @@ impl<'a> Evaluator<'a> {
         Ok((entry, Some(props)))
     }
 
-    fn residuals(&self, dem: &Response) -> Result<Vec<f64>> {
+    fn residuals(&self, analysis: &Analysis, dem: &Response) -> Result<Vec<f64>> {
         let mut r: Vec<f64> = dem
             .peaks_pa
             .iter()
             .zip(&self.lab.points)
             .map(|(d, l)| d / l.peak_sigma1_pa - 1.0)
             .collect();
-        let lab = &self.lab.response;
+        let (lab, w) = (&self.lab.response, &self.cal.weights);
+        let (lab_mc, dem_mc) = (
+            self.lab.analysis.envelope.mohr_coulomb.as_ref(),
+            analysis.envelope.mohr_coulomb.as_ref(),
+        );
         let pairs = [
             (
                 "Young's modulus",
-                self.cal.youngs_modulus_weight,
+                w.youngs_modulus,
                 lab.youngs_modulus_pa,
                 dem.youngs_modulus_pa,
             ),
             (
                 "Poisson's ratio",
-                self.cal.poisson_ratio_weight,
+                w.poisson_ratio,
                 lab.poisson_ratio,
                 dem.poisson_ratio,
+            ),
+            (
+                "the envelope's UCS",
+                w.ucs,
+                lab_mc.map(|m| m.ucs_pa),
+                dem_mc.map(|m| m.ucs_pa),
+            ),
+            (
+                "the envelope's friction coefficient",
+                w.friction_coefficient,
+                lab_mc.map(|m| m.friction_coefficient),
+                dem_mc.map(|m| m.friction_coefficient),
             ),
         ];
         for (name, weight, lab, dem) in pairs {
@@ -355,7 +372,7 @@ impl<'a> Evaluator<'a> {
             let Some(d) = dem else {
                 return Err(Error::analysis(
                     "calibration",
-                    format!("{name} is a target but a simulated curve does not give one"),
+                    format!("{name} is a target but the simulated tests do not give one"),
                 ));
             };
             r.push(weight * (d / l - 1.0));

@@ -258,11 +258,11 @@ impl StageContext<'_> {
         };
         observer.start(cal.max_runs as u64, &unit);
         let ev = Evaluator::new(cal, lab, model, log, self.pool, observer);
-        let (weight, tol) = (cal.youngs_modulus_weight, cal.tolerance);
+        let (weights, tol) = (&cal.weights, cal.tolerance);
         let end = match (cal.method, start) {
-            (Method::Physics, Start::Template) => physics::run(&ev, &cal.space, lab, weight, tol)?,
+            (Method::Physics, Start::Template) => physics::run(&ev, &cal.space, lab, weights, tol)?,
             (Method::Physics, Start::Answer(values, jacobian)) => {
-                physics::refine(&ev, &cal.space, lab, weight, tol, (&values, jacobian))?
+                physics::refine(&ev, &cal.space, lab, weights, tol, (&values, jacobian))?
             }
             (Method::NelderMead, _) => physics::LoopEnd {
                 stop: plain::run(&ev, &cal.space, tol)?,

@@ -2,8 +2,9 @@
 //! the template with the calibrated values), `summary.json`, the comparison table
 //! (`table.md`, `table.csv`: [`super::table`]) and the SVG figures.
 
-use super::config::Calibration;
+use super::config::{Calibration, TargetWeights};
 use super::evaluate::Evaluation;
+use super::params::WALLS;
 use super::table::{table_csv, table_markdown};
 use super::targets::{LabTargets, Response, TargetPoint, nearest_point};
 use super::transfer::{StageRow, Transfer, stage_rows, transfer};
@@ -105,15 +106,6 @@ pub struct Scatter {
     pub peak_relative_sd: Vec<f64>,
     /// The largest of them.
     pub max_peak_relative_sd: f64,
-}
-
-/// The weights of the property targets (0: not a target); the peaks are always targets.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct TargetWeights {
-    /// Weight of Young's modulus.
-    pub youngs_modulus: f64,
-    /// Weight of Poisson's ratio.
-    pub poisson_ratio: f64,
 }
 
 /// One evaluation in `summary.json`.
@@ -253,10 +245,7 @@ pub fn summary(cal: &Calibration, lab: &LabTargets, outcome: &Outcome) -> Summar
             .fold(0.0, |m, t| f64::max(m, t.relative_error.abs())),
         targets,
         out_of_sample,
-        target_weights: TargetWeights {
-            youngs_modulus: cal.youngs_modulus_weight,
-            poisson_ratio: cal.poisson_ratio_weight,
-        },
+        target_weights: cal.weights,
         score: best.score,
         tolerance: cal.tolerance,
         dem_runs: outcome.dem_runs,
@@ -319,6 +308,7 @@ fn scatter_warning(
 }
 
 /// The summary's warnings: the outcome's own, envelope properties off that are not targets,
+/// a calibrated wall property (it travels with the scene, not with the materials),
 /// an unbonded scene against a cohesive lab envelope, a packing scatter the targets' means
 /// do not average below half the tolerance (`max_sd` over `packings`), and simulated tests
 /// that ended before failure.
@@ -331,15 +321,17 @@ fn warnings(
     max_sd: f64,
 ) -> Vec<String> {
     let mut warnings = outcome.warnings.clone();
-    for (name, l, d) in [
-        ("UCS", lab_props.ucs_pa, dem_props.ucs_pa),
+    let w = &cal.weights;
+    for (name, weight, l, d) in [
+        ("UCS", w.ucs, lab_props.ucs_pa, dem_props.ucs_pa),
         (
             "friction coefficient",
+            w.friction_coefficient,
             lab_props.friction_coefficient,
             dem_props.friction_coefficient,
         ),
     ] {
-        if let (Some(l), Some(d)) = (l, d) {
+        if let (0.0, Some(l), Some(d)) = (weight, l, d) {
             let error = d / l - 1.0;
             if error.abs() > cal.tolerance {
                 warnings.push(format!(
@@ -361,6 +353,12 @@ fn warnings(
             ucs / 1e6
         ));
     }
+    warnings.extend(cal.space.free.iter().filter(|p| p.path.material == WALLS).map(|p| {
+        format!(
+            "{} is calibrated: it belongs with the materials at this fidelity preset; a scene that takes only the materials (materials_from) keeps its own [walls] and so other peaks",
+            p.path.name
+        )
+    }));
     warnings.extend(scatter_warning(
         max_sd,
         packings,

@@ -54,6 +54,11 @@ const FIELDS: [(&str, Role); 10] = [
 pub const INTERFACE: &str = "interface";
 /// The calibratable fields of `[interface]`.
 const INTERFACE_FIELDS: [(&str, Role); 1] = [("friction", Role::Shape)];
+/// The pseudo-material naming the `[walls]` table: `walls.platen_friction`, `walls.friction`.
+pub const WALLS: &str = "walls";
+/// The calibratable fields of `[walls]`.
+const WALLS_FIELDS: [(&str, Role); 2] =
+    [("friction", Role::Shape), ("platen_friction", Role::Shape)];
 
 /// A parameter path split into its material and field, with the field's role.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,10 +82,10 @@ impl ParamPath {
                 format!("`{name}` is not of the form MATERIAL.FIELD"),
             )
         })?;
-        let fields: &[(&str, Role)] = if material == INTERFACE {
-            &INTERFACE_FIELDS
-        } else {
-            &FIELDS
+        let fields: &[(&str, Role)] = match material {
+            INTERFACE => &INTERFACE_FIELDS,
+            WALLS => &WALLS_FIELDS,
+            _ => &FIELDS,
         };
         let role = fields
             .iter()
@@ -116,6 +121,13 @@ impl ParamPath {
                     .fold(f64::INFINITY, f64::min)
             }));
         }
+        if self.material == WALLS {
+            let walls = &scene.walls;
+            return Ok(match self.field.as_str() {
+                "friction" => walls.friction,
+                _ => walls.platen_friction.unwrap_or(walls.friction),
+            });
+        }
         let m = self.material_of(scene)?;
         let pb = || {
             m.parallel_bond.as_ref().ok_or_else(|| {
@@ -145,6 +157,13 @@ impl ParamPath {
     pub fn set(&self, scene: &mut TriaxialFile, value: f64) -> Result<()> {
         if self.material == INTERFACE {
             scene.interface.friction = Some(value);
+            return Ok(());
+        }
+        if self.material == WALLS {
+            match self.field.as_str() {
+                "friction" => scene.walls.friction = value,
+                _ => scene.walls.platen_friction = Some(value),
+            }
             return Ok(());
         }
         let name = self.name.clone();
@@ -357,6 +376,22 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("kn") && err.contains("friction"), "{err}");
+    }
+
+    #[test]
+    fn platen_friction_defaults_to_the_wall_friction_and_reaches_the_platens_only() {
+        let mut scene: TriaxialFile = toml::from_str(SCENE).unwrap();
+        scene.walls.friction = 0.1;
+        let p = ParamPath::parse("walls.platen_friction", "free").unwrap();
+        assert_eq!(p.role, Role::Shape);
+        assert_eq!(p.get(&scene).unwrap(), 0.1, "unset: the wall friction");
+        p.set(&mut scene, 0.25).unwrap();
+        assert_eq!(p.get(&scene).unwrap(), 0.25);
+        let spec = scene.resolve().unwrap();
+        assert_eq!((spec.platen_friction, spec.wall_friction), (0.25, 0.1));
+        let walls = ParamPath::parse("walls.friction", "free").unwrap();
+        walls.set(&mut scene, 0.0).unwrap();
+        assert_eq!(p.get(&scene).unwrap(), 0.25, "set platens keep their own");
     }
 
     #[test]

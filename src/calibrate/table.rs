@@ -29,7 +29,10 @@ fn table_rows(s: &Summary) -> Vec<Row> {
         0.0 => "not a target".to_string(),
         w => format!("target (weight {w})"),
     };
-    let from_peaks = "not a target: follows from the peaks' envelope".to_string();
+    let envelope = |w: f64| match w {
+        0.0 => "not a target: follows from the peaks' envelope".to_string(),
+        w => weighted(w),
+    };
     let peak = |t: &TargetRow, role: &str| Row {
         name: "Peak sigma1",
         unit: "MPa",
@@ -55,7 +58,7 @@ fn table_rows(s: &Summary) -> Vec<Row> {
             unit: "MPa",
             lab: mpa(s.lab.ucs_pa),
             dem: mpa(s.dem.ucs_pa),
-            role: from_peaks.clone(),
+            role: envelope(w.ucs),
         },
         Row {
             name: "Friction coefficient",
@@ -63,7 +66,7 @@ fn table_rows(s: &Summary) -> Vec<Row> {
             unit: "",
             lab: s.lab.friction_coefficient,
             dem: s.dem.friction_coefficient,
-            role: from_peaks,
+            role: envelope(w.friction_coefficient),
         },
         Row {
             name: "Young's modulus",

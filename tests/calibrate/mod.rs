@@ -380,6 +380,14 @@ fn config_errors_name_the_field() {
             CONFIG.replace("[lab]", "[materials_from]\ngranite = \"scene.toml\"\n[lab]"),
             "materials_from.granite",
         ),
+        (
+            CONFIG.replace("[targets]", "[targets]\nfriction_coefficient_weight = -1"),
+            "targets.friction_coefficient_weight",
+        ),
+        (
+            CONFIG.replace("\"hydrostone.friction\"]", "\"walls.stickiness\"]"),
+            "calibratable: friction, platen_friction",
+        ),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let dir = setup(&format!("bad{i}"), text);
@@ -458,6 +466,14 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     assert!(stderr.contains("/320 DEM runs: best error"), "{stderr}");
     assert_eq!(s.targets.len(), 4);
     assert!(s.dem_runs <= 320);
+    // The platens' friction is free: the summary says it travels with the scene.
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.starts_with("walls.platen_friction is calibrated")),
+        "{:?}",
+        s.warnings
+    );
     // The shipped config's targets are ensemble means over 8 packings.
     for t in &s.targets {
         assert_eq!(t.dem_peaks_pa.len(), 8, "{t:?}");
@@ -529,6 +545,39 @@ fn physics_loop_also_matches_poisson_ratio_with_kn_over_ks_free() {
     assert!(
         (dem_nu / lab_nu - 1.0).abs() <= 0.02,
         "nu {dem_nu} vs {lab_nu}"
+    );
+}
+
+#[test]
+fn physics_loop_also_matches_the_envelope_ucs_and_friction_coefficient() {
+    // The surrogate's slope depends on the ball friction (free in CONFIG): with the UCS and f
+    // as targets at weight 1 the calibrated envelope must match the lab's within 2 %, which the
+    // four peaks within 2 % alone do not force.
+    let config = CONFIG.replace(
+        "[targets]",
+        "[targets]\nucs_weight = 1.0\nfriction_coefficient_weight = 1.0",
+    );
+    let dir = setup("envelope", &config);
+    let cal = config::load(&dir.join("calibration.toml")).unwrap();
+    let outcome = run(&dir, &cal, "out", false, 0);
+    let s = summary(&dir, "out");
+    eprintln!(
+        "physics with UCS and f: {:?} in {} runs",
+        s.status, s.dem_runs
+    );
+    assert_eq!(s.status, Stop::Converged);
+    assert!(outcome.dem_runs <= 30);
+    assert_eq!(s.target_weights.friction_coefficient, 1.0);
+    // Four peaks, E, UCS and f.
+    assert_eq!(outcome.best().residuals.len(), 7);
+    let rel = |dem: Option<f64>, lab: Option<f64>| dem.unwrap() / lab.unwrap() - 1.0;
+    let (du, df) = (
+        rel(s.dem.ucs_pa, s.lab.ucs_pa),
+        rel(s.dem.friction_coefficient, s.lab.friction_coefficient),
+    );
+    assert!(
+        du.abs() <= 0.02 && df.abs() <= 0.02,
+        "UCS {du:+.4}, f {df:+.4}"
     );
 }
 

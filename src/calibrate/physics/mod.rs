@@ -2,7 +2,8 @@
 //! (reference dem.md 3.4) fix two directions of the search without extra runs:
 //! - peaks are homogeneous of degree one in (bond strengths, sigma3), so scaling every free
 //!   strength by `exp(t)` changes sigma1 at fixed sigma3 by `d sigma1/dt = sigma1 - n sigma3`
-//!   (Euler's relation, n the slope of the simulated envelope);
+//!   (Euler's relation, n the slope of the simulated envelope); the envelope's UCS scales with
+//!   them (`d ln UCS/dt = 1`), its slope and so its friction coefficient do not;
 //! - E is linear in the stiffnesses at fixed ratios, so `d ln E/d ln(stiffness level) = 1`,
 //!   and the peaks do not depend on it.
 //!
@@ -15,6 +16,7 @@
 mod layout;
 
 use super::Stop;
+use super::config::TargetWeights;
 use super::evaluate::{Evaluation, Evaluator, Refusal};
 use super::params::ParamSpace;
 use super::targets::LabTargets;
@@ -44,13 +46,18 @@ struct Rows {
     sigma3: Vec<f64>,
     /// Row and weight of the E residual, when E is a target.
     youngs_modulus: Option<(usize, f64)>,
+    /// Row and weight of the UCS residual, when the UCS is a target.
+    ucs: Option<(usize, f64)>,
 }
 
 impl Rows {
-    fn of(lab: &LabTargets, youngs_weight: f64) -> Rows {
+    fn of(lab: &LabTargets, weights: &TargetWeights) -> Rows {
         let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
+        let peaks = lab_peaks.len();
+        let e = weights.youngs_modulus;
         Rows {
-            youngs_modulus: (youngs_weight > 0.0).then_some((lab_peaks.len(), youngs_weight)),
+            youngs_modulus: (e > 0.0).then_some((peaks, e)),
+            ucs: weights.ucs_row(peaks).map(|row| (row, weights.ucs)),
             sigma3: lab.points.iter().map(|p| p.confining_pa).collect(),
             lab_peaks,
         }
@@ -65,6 +72,10 @@ fn physics_columns(layout: &Layout, rows: &Rows, e: &Evaluation, j: &mut DMatrix
             Coord::StrengthLevel => {
                 for (i, (&lab, &s3)) in rows.lab_peaks.iter().zip(&rows.sigma3).enumerate() {
                     j[(i, c)] = (e.response.peaks_pa[i] - slope * s3) / lab;
+                }
+                // The envelope's intercept scales with the strengths (its slope does not).
+                if let Some((row, w)) = rows.ucs {
+                    j[(row, c)] = e.residuals[row] + w;
                 }
             }
             Coord::StiffnessLevel => {
@@ -176,11 +187,11 @@ pub fn run(
     ev: &Evaluator,
     space: &ParamSpace,
     lab: &LabTargets,
-    youngs_weight: f64,
+    weights: &TargetWeights,
     tolerance: f64,
 ) -> Result<LoopEnd> {
     let v0 = space.initial()?;
-    let mut search = match Search::start(ev, space, lab, youngs_weight, tolerance, &v0)? {
+    let mut search = match Search::start(ev, space, lab, weights, tolerance, &v0)? {
         Ok(search) => search,
         Err(stop) => return Ok(LoopEnd::without_jacobian(stop)),
     };
@@ -209,12 +220,12 @@ pub fn refine(
     ev: &Evaluator,
     space: &ParamSpace,
     lab: &LabTargets,
-    youngs_weight: f64,
+    weights: &TargetWeights,
     tolerance: f64,
     start: (&[f64], Option<DMatrix<f64>>),
 ) -> Result<LoopEnd> {
     let (values, jacobian) = start;
-    let search = match Search::start(ev, space, lab, youngs_weight, tolerance, values)? {
+    let search = match Search::start(ev, space, lab, weights, tolerance, values)? {
         Ok(search) => search,
         Err(stop) => return Ok(LoopEnd { stop, jacobian }),
     };
@@ -262,11 +273,11 @@ impl<'a> Search<'a> {
         ev: &'a Evaluator<'a>,
         space: &'a ParamSpace,
         lab: &'a LabTargets,
-        youngs_weight: f64,
+        weights: &TargetWeights,
         tolerance: f64,
         values: &[f64],
     ) -> Result<std::result::Result<Search<'a>, Stop>> {
-        let layout = Layout::new(space, space.initial()?, youngs_weight > 0.0);
+        let layout = Layout::new(space, space.initial()?, weights.youngs_modulus > 0.0);
         let best = match ev.evaluate(values) {
             Ok(e) => e,
             Err(refusal) => return super::first_evaluation_refused(refusal).map(Err),
@@ -279,7 +290,7 @@ impl<'a> Search<'a> {
             space,
             x: layout.to_coords(space, &best.values),
             layout,
-            rows: Rows::of(lab, youngs_weight),
+            rows: Rows::of(lab, weights),
             tolerance,
             best,
         }))
