@@ -4,18 +4,37 @@
 # peak sigma1 at 300 and 1000 psi over packings SEEDS (default 1-8); prints each variant's mean peaks, the
 # slope n = d sigma1 / d sigma3 (the lab's: 2.91) and the friction coefficient it implies,
 # f = (n - 1) / (2 sqrt n).
-# Usage: bash reports/calibration_hydrostone/slope_levers.sh   (16 runs per variant of 10-20 s, 2 at a time)
+# Usage: [ONLY="base platen_friction_0.1"] [BASE=calibrated.toml] bash reports/calibration_hydrostone/slope_levers.sh
+# (16 runs per variant of 10-20 s, 2 at a time; ONLY picks variants by name)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 triax=${TRIAX:-./target/release/triax}
-base=reports/calibration_hydrostone/calibrated.toml
+base=${BASE:-reports/calibration_hydrostone/calibrated.toml}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 variants=("base|" "bond_radius_0.6|s/^radius_multiplier = 0.85/radius_multiplier = 0.6/"
   "bond_radius_1.0|s/^radius_multiplier = 0.85/radius_multiplier = 1.0/"
   "ball_kn_over_ks_1.5|0,/^kn_over_ks = 3.5/s//kn_over_ks = 1.5/"
   "ball_kn_over_ks_1.0|0,/^kn_over_ks = 3.5/s//kn_over_ks = 1.0/"
-  "both|s/^radius_multiplier = 0.85/radius_multiplier = 1.0/;0,/^kn_over_ks = 3.5/s//kn_over_ks = 1.5/")
+  "both|s/^radius_multiplier = 0.85/radius_multiplier = 1.0/;0,/^kn_over_ks = 3.5/s//kn_over_ks = 1.5/"
+  "rate_5|s/^strain_rate = 10.0/strain_rate = 5.0/"
+  "constant_rate|s/^fast_factor = 2.0/fast_factor = 1.0/"
+  "damping_0.3|s/^damping = 0.7/damping = 0.3/"
+  "strength_sd_0.2|s/^strength_sd_fraction = 0.0/strength_sd_fraction = 0.2/"
+  "membrane|s/^lateral = \"servo\"/lateral = \"membrane\"/"
+  "wall_friction_0.05|s/^friction = 0.0/friction = 0.05/"
+  "wall_friction_0.5|s/^friction = 0.0/friction = 0.5/"
+  "frictionless_platens|s/^platen_friction = .*/platen_friction = 0.0/"
+  "platen_friction_0.05|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.05/"
+  "platen_friction_0.1|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.1/"
+  "platen_friction_0.2|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.2/")
+if [ -n "${ONLY:-}" ]; then
+  picked=()
+  for v in "${variants[@]}"; do
+    case " $ONLY " in *" ${v%%|*} "*) picked+=("$v") ;; esac
+  done
+  variants=("${picked[@]}")
+fi
 seeds=${SEEDS:-1 2 3 4 5 6 7 8}
 jobs=()
 for v in "${variants[@]}"; do
