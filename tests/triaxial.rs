@@ -373,23 +373,32 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn platen_friction_grips_the_ends_and_defaults_to_the_wall_friction() {
     // Frictional platens hold the specimen's ends from spreading, so the peak rises; the
-    // 250-ball scene at 300 psi, the same packing each time.
+    // 250-ball scene at 300 psi, the same packing each time. Unset, the platens take
+    // `walls.friction`; set, the servo wall keeps `walls.friction`.
     let scene = include_str!("fixtures/study_tiny_scene.toml")
         .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05");
-    let with = |walls: &str| {
-        let dir = out_dir(&format!("platens-{}", walls.len()));
+    let with = |name: &str, walls: &str| {
+        let dir = out_dir(&format!("platens-{name}"));
         run(&dir, &format!("{scene}[walls]\nkn = 2e7\n{walls}"))
             .peak
             .sigma1_pa
     };
-    let frictionless = with("");
-    let explicit = with("friction = 0.0\nplaten_friction = 0.0\n");
-    assert_eq!(frictionless, explicit, "unset: the walls' friction, 0");
-    let gripped = with("platen_friction = 0.5\n");
+    let frictionless = with("none", "");
+    let gripped = with("platens", "platen_friction = 0.5\n");
     let rise = gripped / frictionless - 1.0;
     assert!(
         rise > 0.03,
         "peak {:+.2} % with platen friction 0.5",
         100.0 * rise
+    );
+    let every_wall = with("every", "friction = 0.5\n");
+    let both_set = with("both", "friction = 0.5\nplaten_friction = 0.5\n");
+    assert_eq!(
+        every_wall, both_set,
+        "unset, the platens take walls.friction"
+    );
+    assert_ne!(
+        every_wall, gripped,
+        "platen friction alone leaves the servo wall frictionless"
     );
 }

@@ -22,12 +22,12 @@ variants=("base|" "bond_radius_0.6|s/^radius_multiplier = 0.85/radius_multiplier
   "damping_0.3|s/^damping = 0.7/damping = 0.3/"
   "strength_sd_0.2|s/^strength_sd_fraction = 0.0/strength_sd_fraction = 0.2/"
   "membrane|s/^lateral = \"servo\"/lateral = \"membrane\"/"
-  "wall_friction_0.05|s/^friction = 0.0/friction = 0.05/"
-  "wall_friction_0.5|s/^friction = 0.0/friction = 0.5/"
-  "frictionless_platens|s/^platen_friction = .*/platen_friction = 0.0/"
-  "platen_friction_0.05|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.05/"
-  "platen_friction_0.1|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.1/"
-  "platen_friction_0.2|s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.2/")
+  "wall_friction_0.05|/^platen_friction = /d;s/^friction = 0.0/friction = 0.05/"
+  "wall_friction_0.5|/^platen_friction = /d;s/^friction = 0.0/friction = 0.5/"
+  "frictionless_platens|/^platen_friction = /d"
+  "platen_friction_0.05|/^platen_friction = /d;s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.05/"
+  "platen_friction_0.1|/^platen_friction = /d;s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.1/"
+  "platen_friction_0.2|/^platen_friction = /d;s/^friction = 0.0/friction = 0.0\nplaten_friction = 0.2/")
 if [ -n "${ONLY:-}" ]; then
   picked=()
   for v in "${variants[@]}"; do

@@ -596,4 +596,19 @@ mod tests {
             .to_string();
         assert!(err.starts_with("c.toml:2:13:"), "{err}");
     }
+
+    #[test]
+    fn the_ucs_row_follows_the_peaks_and_the_targeted_properties() {
+        let w = |youngs_modulus, poisson_ratio, ucs| TargetWeights {
+            youngs_modulus,
+            poisson_ratio,
+            ucs,
+            friction_coefficient: 0.4,
+        };
+        assert_eq!(w(0.4, 0.4, 0.4).ucs_row(4), Some(6));
+        assert_eq!(w(0.0, 0.4, 0.4).ucs_row(4), Some(5));
+        assert_eq!(w(0.4, 0.0, 0.4).ucs_row(3), Some(4));
+        assert_eq!(w(0.0, 0.0, 0.4).ucs_row(4), Some(4));
+        assert_eq!(w(0.4, 0.4, 0.0).ucs_row(4), None);
+    }
 }

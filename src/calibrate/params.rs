@@ -111,6 +111,7 @@ impl ParamPath {
 
     /// The value of this parameter in a scene file, SI.
     pub fn get(&self, scene: &TriaxialFile) -> Result<f64> {
+        self.check_not_shadowed(scene)?;
         if self.material == INTERFACE {
             // Unset, the interface friction is the smaller of the materials' (as the scene does).
             return Ok(scene.interface.friction.unwrap_or_else(|| {
@@ -155,6 +156,7 @@ impl ParamPath {
 
     /// Writes `value` (SI) into the scene file.
     pub fn set(&self, scene: &mut TriaxialFile, value: f64) -> Result<()> {
+        self.check_not_shadowed(scene)?;
         if self.material == INTERFACE {
             scene.interface.friction = Some(value);
             return Ok(());
@@ -201,6 +203,22 @@ impl ParamPath {
             }
         };
         *slot = value;
+        Ok(())
+    }
+
+    /// A material named as one of the scene's tables (`interface`, `walls`) cannot be
+    /// addressed: the path names the table.
+    fn check_not_shadowed(&self, scene: &TriaxialFile) -> Result<()> {
+        let table = [INTERFACE, WALLS].contains(&self.material.as_str());
+        if table && scene.materials.contains_key(&self.material) {
+            return Err(Error::parameter(
+                &self.name,
+                format!(
+                    "`{}.` names the scene's [{}] table, so the material `{}` cannot be calibrated: rename it",
+                    self.material, self.material, self.material
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -392,6 +410,14 @@ mod tests {
         let walls = ParamPath::parse("walls.friction", "free").unwrap();
         walls.set(&mut scene, 0.0).unwrap();
         assert_eq!(p.get(&scene).unwrap(), 0.25, "set platens keep their own");
+        // A material called `walls` would be shadowed by the table: refused by name.
+        let hydrostone = scene.materials["hydrostone"].clone();
+        scene.materials.insert("walls".into(), hydrostone);
+        let err = walls.get(&scene).unwrap_err().to_string();
+        assert!(
+            err.contains("walls.friction") && err.contains("rename"),
+            "{err}"
+        );
     }
 
     #[test]
