@@ -4,6 +4,7 @@
 //! invalid values. Schema: `docs/calibration.md`.
 
 use super::params::{FreeParam, ParamPath, ParamSpace, Role, Scale};
+use super::targets::TargetWeights;
 use crate::analysis::AnalysisProfile;
 use crate::analysis::profile::AnalysisFile;
 use crate::error::{Error, Result};
@@ -91,30 +92,6 @@ pub struct FreeFile {
     /// `linear` (default) or `log`.
     #[serde(default)]
     pub scale: Scale,
-}
-
-/// The weights of the property targets, in their residual order after the peaks (0: not a
-/// target); the peaks are always targets.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct TargetWeights {
-    /// Weight of Young's modulus.
-    pub youngs_modulus: f64,
-    /// Weight of Poisson's ratio.
-    pub poisson_ratio: f64,
-    /// Weight of the envelope's UCS.
-    #[serde(default)]
-    pub ucs: f64,
-    /// Weight of the envelope's friction coefficient.
-    #[serde(default)]
-    pub friction_coefficient: f64,
-}
-
-impl TargetWeights {
-    /// The residual row of the UCS target after `peaks` peak rows, when it is one.
-    pub fn ucs_row(&self, peaks: usize) -> Option<usize> {
-        let before = [self.youngs_modulus, self.poisson_ratio];
-        (self.ucs > 0.0).then(|| peaks + before.iter().filter(|w| **w > 0.0).count())
-    }
 }
 
 /// `[targets]`: optional modulus, Poisson's-ratio and envelope (UCS, friction coefficient)
@@ -595,20 +572,5 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.starts_with("c.toml:2:13:"), "{err}");
-    }
-
-    #[test]
-    fn the_ucs_row_follows_the_peaks_and_the_targeted_properties() {
-        let w = |youngs_modulus, poisson_ratio, ucs| TargetWeights {
-            youngs_modulus,
-            poisson_ratio,
-            ucs,
-            friction_coefficient: 0.4,
-        };
-        assert_eq!(w(0.4, 0.4, 0.4).ucs_row(4), Some(6));
-        assert_eq!(w(0.0, 0.4, 0.4).ucs_row(4), Some(5));
-        assert_eq!(w(0.4, 0.0, 0.4).ucs_row(3), Some(4));
-        assert_eq!(w(0.0, 0.0, 0.4).ucs_row(4), Some(4));
-        assert_eq!(w(0.4, 0.4, 0.0).ucs_row(4), None);
     }
 }

@@ -2,11 +2,11 @@
 //! the template with the calibrated values), `summary.json`, the comparison table
 //! (`table.md`, `table.csv`: [`super::table`]) and the SVG figures.
 
-use super::config::{Calibration, TargetWeights};
+use super::config::Calibration;
 use super::evaluate::Evaluation;
 use super::params::WALLS;
 use super::table::{table_csv, table_markdown};
-use super::targets::{LabTargets, Response, TargetPoint, nearest_point};
+use super::targets::{LabTargets, Response, TargetPoint, TargetWeights, nearest_point};
 use super::transfer::{StageRow, Transfer, stage_rows, transfer};
 use super::{Outcome, Stop};
 use crate::analysis::AnalysisProfile;

@@ -1,7 +1,7 @@
 //! Lab targets and DEM responses, both read by the same analysis code and the calibration's
 //! one analysis profile ([`crate::analysis::analyze`] for lab records, the scene's own
 //! reduction for simulated ones): peak sigma1 per confining pressure, Young's modulus,
-//! Poisson's ratio.
+//! Poisson's ratio; and the weights of the property targets.
 
 use super::config::Calibration;
 use crate::analysis::properties::PropertyOptions;
@@ -11,12 +11,37 @@ use crate::analysis::{analyze, analyze_curves};
 use crate::error::{Error, Result};
 use crate::labdata::import_path;
 use crate::units::{Dimension, show};
+use serde::{Deserialize, Serialize};
 
 /// Two confining pressures closer than this fraction of the larger (or than
 /// [`SAME_PRESSURE_PA`]) are the same target.
 const SAME_PRESSURE_FRACTION: f64 = 0.02;
 /// Absolute closeness of confining pressures, Pa (for UCS tests at sigma3 = 0).
 const SAME_PRESSURE_PA: f64 = 1e4;
+
+/// The weights of the property targets, in their residual order after the peaks (0: not a
+/// target); the peaks are always targets.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TargetWeights {
+    /// Weight of Young's modulus.
+    pub youngs_modulus: f64,
+    /// Weight of Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Weight of the envelope's UCS.
+    #[serde(default)]
+    pub ucs: f64,
+    /// Weight of the envelope's friction coefficient.
+    #[serde(default)]
+    pub friction_coefficient: f64,
+}
+
+impl TargetWeights {
+    /// The residual row of the UCS target after `peaks` peak rows, when it is one.
+    pub fn ucs_row(&self, peaks: usize) -> Option<usize> {
+        let before = [self.youngs_modulus, self.poisson_ratio];
+        (self.ucs > 0.0).then(|| peaks + before.iter().filter(|w| **w > 0.0).count())
+    }
+}
 
 /// One peak target: the lab tests at one confining pressure.
 #[derive(Debug, Clone, PartialEq)]
@@ -227,4 +252,24 @@ pub fn relative_sd(values: &[f64]) -> f64 {
     let m = mean(values.iter().copied());
     let var = values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (values.len() - 1) as f64;
     if m != 0.0 { var.sqrt() / m.abs() } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ucs_row_follows_the_peaks_and_the_targeted_properties() {
+        let w = |youngs_modulus, poisson_ratio, ucs| TargetWeights {
+            youngs_modulus,
+            poisson_ratio,
+            ucs,
+            friction_coefficient: 0.4,
+        };
+        assert_eq!(w(0.4, 0.4, 0.4).ucs_row(4), Some(6));
+        assert_eq!(w(0.0, 0.4, 0.4).ucs_row(4), Some(5));
+        assert_eq!(w(0.4, 0.0, 0.4).ucs_row(3), Some(4));
+        assert_eq!(w(0.0, 0.0, 0.4).ucs_row(4), Some(4));
+        assert_eq!(w(0.4, 0.4, 0.0).ucs_row(4), None);
+    }
 }

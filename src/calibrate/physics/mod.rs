@@ -16,10 +16,10 @@
 mod layout;
 
 use super::Stop;
-use super::config::TargetWeights;
+
 use super::evaluate::{Evaluation, Evaluator, Refusal};
 use super::params::ParamSpace;
-use super::targets::LabTargets;
+use super::targets::{LabTargets, TargetWeights};
 use crate::error::Result;
 use layout::{Coord, Layout};
 use nalgebra::{DMatrix, DVector};
