@@ -6,7 +6,7 @@
 use super::config::Calibration;
 use super::model::TriaxialModel;
 use super::runlog::{RunEntry, RunKey, RunLog};
-use super::targets::{LabTargets, Response, response_at};
+use super::targets::{LabTargets, Property, Response, response_at};
 use crate::analysis::properties::test_properties;
 use crate::analysis::result::{Analysis, Curve, TestResult};
 use crate::analysis::select::{poisson_ratio, youngs_modulus};
@@ -333,36 +333,29 @@ impl<'a> Evaluator<'a> {
             self.lab.analysis.envelope.mohr_coulomb.as_ref(),
             analysis.envelope.mohr_coulomb.as_ref(),
         );
-        let pairs = [
-            (
-                "Young's modulus",
-                w.youngs_modulus,
-                lab.youngs_modulus_pa,
-                dem.youngs_modulus_pa,
-            ),
-            (
-                "Poisson's ratio",
-                w.poisson_ratio,
-                lab.poisson_ratio,
-                dem.poisson_ratio,
-            ),
-            (
-                "the envelope's UCS",
-                w.ucs,
-                lab_mc.map(|m| m.ucs_pa),
-                dem_mc.map(|m| m.ucs_pa),
-            ),
-            (
-                "the envelope's friction coefficient",
-                w.friction_coefficient,
-                lab_mc.map(|m| m.friction_coefficient),
-                dem_mc.map(|m| m.friction_coefficient),
-            ),
-        ];
-        for (name, weight, lab, dem) in pairs {
+        for p in Property::ALL {
+            let weight = w.weight(p);
             if weight == 0.0 {
                 continue;
             }
+            let (name, lab, dem) = match p {
+                Property::YoungsModulus => (
+                    "Young's modulus",
+                    lab.youngs_modulus_pa,
+                    dem.youngs_modulus_pa,
+                ),
+                Property::PoissonRatio => ("Poisson's ratio", lab.poisson_ratio, dem.poisson_ratio),
+                Property::Ucs => (
+                    "the envelope's UCS",
+                    lab_mc.map(|m| m.ucs_pa),
+                    dem_mc.map(|m| m.ucs_pa),
+                ),
+                Property::FrictionCoefficient => (
+                    "the envelope's friction coefficient",
+                    lab_mc.map(|m| m.friction_coefficient),
+                    dem_mc.map(|m| m.friction_coefficient),
+                ),
+            };
             let Some(l) = lab.filter(|l| *l != 0.0) else {
                 return Err(Error::analysis(
                     "calibration targets",

@@ -35,11 +35,49 @@ pub struct TargetWeights {
     pub friction_coefficient: f64,
 }
 
+/// A property target, beside the peaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Property {
+    /// Young's modulus.
+    YoungsModulus,
+    /// Poisson's ratio.
+    PoissonRatio,
+    /// The Mohr-Coulomb envelope's UCS.
+    Ucs,
+    /// The Mohr-Coulomb envelope's friction coefficient.
+    FrictionCoefficient,
+}
+
+impl Property {
+    /// Every property target, in residual order after the peaks.
+    pub const ALL: [Property; 4] = [
+        Property::YoungsModulus,
+        Property::PoissonRatio,
+        Property::Ucs,
+        Property::FrictionCoefficient,
+    ];
+}
+
 impl TargetWeights {
-    /// The residual row of the UCS target after `peaks` peak rows, when it is one.
-    pub fn ucs_row(&self, peaks: usize) -> Option<usize> {
-        let before = [self.youngs_modulus, self.poisson_ratio];
-        (self.ucs > 0.0).then(|| peaks + before.iter().filter(|w| **w > 0.0).count())
+    /// The weight of `p` (0: not a target).
+    pub fn weight(&self, p: Property) -> f64 {
+        match p {
+            Property::YoungsModulus => self.youngs_modulus,
+            Property::PoissonRatio => self.poisson_ratio,
+            Property::Ucs => self.ucs,
+            Property::FrictionCoefficient => self.friction_coefficient,
+        }
+    }
+
+    /// The residual row of `p` after `peaks` peak rows, with its weight, when it is a target.
+    pub fn row(&self, peaks: usize, p: Property) -> Option<(usize, f64)> {
+        let before = Property::ALL
+            .iter()
+            .take_while(|q| **q != p)
+            .filter(|q| self.weight(**q) > 0.0)
+            .count();
+        let w = self.weight(p);
+        (w > 0.0).then_some((peaks + before, w))
     }
 }
 
@@ -266,10 +304,13 @@ mod tests {
             ucs,
             friction_coefficient: 0.4,
         };
-        assert_eq!(w(0.4, 0.4, 0.4).ucs_row(4), Some(6));
-        assert_eq!(w(0.0, 0.4, 0.4).ucs_row(4), Some(5));
-        assert_eq!(w(0.4, 0.0, 0.4).ucs_row(3), Some(4));
-        assert_eq!(w(0.0, 0.0, 0.4).ucs_row(4), Some(4));
-        assert_eq!(w(0.4, 0.4, 0.0).ucs_row(4), None);
+        let ucs_row = |w: TargetWeights, peaks| w.row(peaks, Property::Ucs).map(|(row, _)| row);
+        assert_eq!(ucs_row(w(0.4, 0.4, 0.4), 4), Some(6));
+        assert_eq!(ucs_row(w(0.0, 0.4, 0.4), 4), Some(5));
+        assert_eq!(ucs_row(w(0.4, 0.0, 0.4), 3), Some(4));
+        assert_eq!(ucs_row(w(0.0, 0.0, 0.4), 4), Some(4));
+        assert_eq!(ucs_row(w(0.4, 0.4, 0.0), 4), None);
+        let f = w(0.4, 0.0, 0.4).row(4, Property::FrictionCoefficient);
+        assert_eq!(f, Some((6, 0.4)));
     }
 }

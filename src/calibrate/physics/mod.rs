@@ -19,7 +19,7 @@ use super::Stop;
 
 use super::evaluate::{Evaluation, Evaluator, Refusal};
 use super::params::ParamSpace;
-use super::targets::{LabTargets, TargetWeights};
+use super::targets::{LabTargets, Property, TargetWeights};
 use crate::error::Result;
 use layout::{Coord, Layout};
 use nalgebra::{DMatrix, DVector};
@@ -54,10 +54,9 @@ impl Rows {
     fn of(lab: &LabTargets, weights: &TargetWeights) -> Rows {
         let lab_peaks: Vec<f64> = lab.points.iter().map(|p| p.peak_sigma1_pa).collect();
         let peaks = lab_peaks.len();
-        let e = weights.youngs_modulus;
         Rows {
-            youngs_modulus: (e > 0.0).then_some((peaks, e)),
-            ucs: weights.ucs_row(peaks).map(|row| (row, weights.ucs)),
+            youngs_modulus: weights.row(peaks, Property::YoungsModulus),
+            ucs: weights.row(peaks, Property::Ucs),
             sigma3: lab.points.iter().map(|p| p.confining_pa).collect(),
             lab_peaks,
         }
