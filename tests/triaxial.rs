@@ -297,6 +297,46 @@ fn progress_names_each_phase_and_ends_full_when_the_post_peak_drop_stops_the_run
 }
 
 #[test]
+fn a_shorter_post_peak_strain_stops_sooner_at_the_same_peak() {
+    let run = |text: &str| {
+        let spec = triax::scene::triaxial::read_scene(Path::new("brittle.toml"), text).unwrap();
+        let outcome = triax::scene::triaxial::run_triaxial(&spec, &Default::default()).unwrap();
+        (outcome.summary.peak.deviator_stress_pa, outcome.run)
+    };
+    let (peak, long) = run(&brittle());
+    let short_text = brittle().replace(
+        "post_peak_drop = 0.1",
+        "post_peak_drop = 0.1\npost_peak_strain = 0.001",
+    );
+    let (short_peak, short) = run(&short_text);
+    // The run to the peak is the same to the bit; the default waits 0.5 % strain past it.
+    assert_eq!(short_peak, peak);
+    let strain_at = |run: &triax::scene::triaxial::protocol::Run| {
+        let s = &run.samples;
+        let q = |k: usize| s[k].axial_stress_pa - s[k].confining_pa;
+        let at = (0..s.len()).max_by(|&a, &b| q(a).total_cmp(&q(b))).unwrap();
+        (s[at].axial_strain, s.last().unwrap().axial_strain)
+    };
+    let ((peak_at, long_end), (short_peak_at, short_end)) = (strain_at(&long), strain_at(&short));
+    assert_eq!(peak_at, short_peak_at);
+    assert!(long_end >= peak_at + 5e-3, "{long_end} {peak_at}");
+    assert!(
+        short_end >= peak_at + 1e-3 && short_end < long_end,
+        "{short_end} {long_end} {peak_at}"
+    );
+    assert!(short.shear_steps < long.shear_steps);
+    // Outside [0, 1] it is refused by name.
+    let bad = brittle().replace(
+        "post_peak_drop = 0.1",
+        "post_peak_drop = 0.1\npost_peak_strain = -0.001",
+    );
+    let err = triax::scene::triaxial::read_scene(Path::new("brittle.toml"), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("loading.post_peak_strain"), "{err}");
+}
+
+#[test]
 fn an_exported_packing_is_reused_as_is() {
     let dir = out_dir("packing");
     let first = run(&dir, SMALL);

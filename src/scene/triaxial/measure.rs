@@ -80,10 +80,6 @@ mod tests {
     }
 }
 
-/// A post-peak drop only stops the test this much strain past the peak (early fluctuations of
-/// a small deviator are not a failure).
-const POST_PEAK_STRAIN: f64 = 5e-3;
-
 /// The confinement applied during shearing (from the strain the protocol counts it at).
 #[derive(Default)]
 pub(super) struct ConfinementStats {
@@ -143,12 +139,9 @@ impl PeakTracker {
         new
     }
 
-    /// True once deviator `q` at `strain` is `drop` below the peak [`POST_PEAK_STRAIN`] past it.
-    pub(super) fn dropped(&self, q: f64, strain: f64, drop: Option<f64>) -> bool {
-        drop.is_some_and(|d| {
-            self.q_peak > 0.0
-                && q < (1.0 - d) * self.q_peak
-                && strain >= self.strain_at_peak + POST_PEAK_STRAIN
-        })
+    /// True once deviator `q` at `strain` is the fraction `drop` below the peak, at least
+    /// `past` axial strain beyond it.
+    pub(super) fn dropped(&self, q: f64, strain: f64, drop: f64, past: f64) -> bool {
+        self.q_peak > 0.0 && q < (1.0 - drop) * self.q_peak && strain >= self.strain_at_peak + past
     }
 }

@@ -494,7 +494,8 @@ impl<'a, L: ContactLaw> Test<'a, L> {
         if shear.peak.take(q, strain) && spec.output.vtk_every > 0 {
             shear.peak_state = Some(self.state(step, refs));
         }
-        shear.peak.dropped(q, strain, spec.post_peak_drop)
+        spec.post_peak_drop
+            .is_some_and(|drop| shear.peak.dropped(q, strain, drop, spec.post_peak_strain))
     }
 }
 

@@ -225,6 +225,9 @@ pub struct LoadingFile {
     pub axial_strain_limit: f64,
     /// Stop once the deviator has dropped this fraction below its peak (e.g. 0.3); none when omitted.
     pub post_peak_drop: Option<f64>,
+    /// Axial strain past the peak before `post_peak_drop` may stop the test (fraction).
+    #[serde(default = "default_post_peak_strain")]
+    pub post_peak_strain: f64,
     /// `[loading.adaptive_rate]`: shear faster while the specimen is intact (constant rate
     /// when omitted).
     #[serde(default, skip_serializing_if = "is_constant")]
@@ -243,6 +246,12 @@ fn default_strain_rate() -> f64 {
 }
 fn default_strain_limit() -> f64 {
     0.03
+}
+
+/// Early fluctuations of a small deviator are not a failure: a drop stops the test only this
+/// far past its peak.
+fn default_post_peak_strain() -> f64 {
+    5e-3
 }
 
 /// `[numerics]` (PFC 4.0 defaults).
@@ -420,6 +429,8 @@ pub struct TriaxialSpec {
     pub axial_strain_limit: f64,
     /// Post-peak stop fraction.
     pub post_peak_drop: Option<f64>,
+    /// Axial strain past the peak before the post-peak drop may stop the test, fraction.
+    pub post_peak_strain: f64,
     /// How the strain rate follows the specimen.
     pub adaptive_rate: AdaptiveRate,
     /// Numerics.

@@ -98,6 +98,7 @@ impl TriaxialFile {
                 .post_peak_drop
                 .map(|d| in_unit_interval("loading.post_peak_drop", d))
                 .transpose()?,
+            post_peak_strain: in_unit_interval("loading.post_peak_strain", l.post_peak_strain)?,
             adaptive_rate: l.adaptive_rate.validated("loading.adaptive_rate")?,
             numerics: n.clone(),
             output: self.output.clone(),
