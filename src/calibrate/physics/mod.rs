@@ -24,8 +24,15 @@ use crate::error::Result;
 use layout::{Coord, Layout};
 use nalgebra::{DMatrix, DVector};
 
-/// Largest step of any coordinate in one iteration (a log step of 0.5 is a factor 1.65).
-const MAX_STEP: f64 = 0.5;
+/// Largest move of any coordinate in one iteration at the start (a log step of 0.5 is a
+/// factor 1.65). The cap doubles after every step that it held and that lowered the score,
+/// up to [`STEP_CAP_LIMIT`], and falls back to this after a worse step: a target far away
+/// along a well-modelled direction (Poisson's ratio through the bond's kn/ks, a factor 5 on
+/// the main job) is reached in fewer evaluations, a poorly modelled one is still approached
+/// in short steps.
+const STEP_CAP: f64 = 0.5;
+/// The largest the step cap grows to (a log step of 2 is a factor 7.4).
+const STEP_CAP_LIMIT: f64 = 2.0;
 /// Marquardt damping (relative to the diagonal of J^T J): start, smallest, and the value
 /// beyond which the loop gives up (the step has shrunk to nothing).
 const DAMPING_START: f64 = 1e-2;
@@ -117,9 +124,36 @@ fn envelope_slope(e: &Evaluation) -> f64 {
 }
 
 /// The Levenberg-Marquardt step over the free coordinates, with no coordinate moving more
-/// than [`MAX_STEP`]; a coordinate with a `fixed` move takes it (0: it stays), and the
-/// others are solved for the residuals that move leaves.
-fn step(j: &DMatrix<f64>, r: &[f64], fixed: &[Option<f64>], damping: f64) -> Vec<f64> {
+/// than `cap`: a coordinate with a `fixed` move takes it (0: it stays), and the others are
+/// solved for the residuals that move leaves. A coordinate whose solved move exceeds the cap
+/// is held at the cap (the largest first) and the others re-solved, so that the levels,
+/// whose columns the physics knows, still take their full move beside a capped shape
+/// coordinate. Returns the step and whether the cap held a coordinate.
+fn step(
+    j: &DMatrix<f64>,
+    r: &[f64],
+    fixed: &[Option<f64>],
+    damping: f64,
+    cap: f64,
+) -> (Vec<f64>, bool) {
+    let mut fixed = fixed.to_vec();
+    let mut capped = false;
+    loop {
+        let d = damped_solve(j, r, &fixed, damping);
+        let over = (0..d.len())
+            .filter(|&c| fixed[c].is_none() && d[c].abs() > cap)
+            .max_by(|&a, &b| d[a].abs().total_cmp(&d[b].abs()));
+        let Some(c) = over else {
+            return (d, capped);
+        };
+        fixed[c] = Some(cap.copysign(d[c]));
+        capped = true;
+    }
+}
+
+/// The damped least-squares move of the coordinates without a `fixed` move, for the
+/// residuals `r` that the fixed moves leave (the fixed ones take theirs).
+fn damped_solve(j: &DMatrix<f64>, r: &[f64], fixed: &[Option<f64>], damping: f64) -> Vec<f64> {
     let cols: Vec<usize> = (0..j.ncols()).filter(|&c| fixed[c].is_none()).collect();
     let mut d: Vec<f64> = fixed.iter().map(|f| f.unwrap_or(0.0)).collect();
     if cols.is_empty() {
@@ -136,17 +170,10 @@ fn step(j: &DMatrix<f64>, r: &[f64], fixed: &[Option<f64>], damping: f64) -> Vec
         a[(i, i)] += damping * a[(i, i)].max(1e-12 * scale);
     }
     let b = -(sub.transpose() * rv);
-    let Some(sol) = a.lu().solve(&b) else {
-        return d;
-    };
-    let largest = sol.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let shrink = if largest > MAX_STEP {
-        MAX_STEP / largest
-    } else {
-        1.0
-    };
-    for (k, &c) in cols.iter().enumerate() {
-        d[c] = sol[k] * shrink;
+    if let Some(sol) = a.lu().solve(&b) {
+        for (k, &c) in cols.iter().enumerate() {
+            d[c] = sol[k];
+        }
     }
     d
 }
@@ -374,15 +401,15 @@ impl Search<'_> {
         Ok(None)
     }
 
-    /// The step of one iteration: a coordinate the step carries past its bound moves to the
-    /// bound (stays, when it is there already), and the others are re-solved for that
-    /// shorter move. Returns the step and whether a coordinate at its bound was pushed
-    /// against it.
-    fn bounded_step(&self, jac: &DMatrix<f64>, damping: f64) -> (Vec<f64>, bool) {
+    /// The step of one iteration (no coordinate moving more than `cap`): a coordinate the
+    /// step carries past its bound moves to the bound (stays, when it is there already), and
+    /// the others are re-solved for that shorter move. Returns the step, whether a coordinate
+    /// at its bound was pushed against it, and whether the cap held a coordinate.
+    fn bounded_step(&self, jac: &DMatrix<f64>, damping: f64, cap: f64) -> (Vec<f64>, bool, bool) {
         let (layout, space, x) = (&self.layout, self.space, &self.x);
         let m = layout.coords.len();
         let mut fixed = vec![None; m];
-        let mut d = step(jac, &self.best.residuals, &fixed, damping);
+        let (mut d, mut capped) = step(jac, &self.best.residuals, &fixed, damping, cap);
         let clamped = layout.to_coords(space, &layout.to_values(space, &add(x, &d)));
         let mut pushed = false;
         for c in 0..m {
@@ -393,9 +420,9 @@ impl Search<'_> {
             }
         }
         if fixed.iter().any(Option::is_some) {
-            d = step(jac, &self.best.residuals, &fixed, damping);
+            (d, capped) = step(jac, &self.best.residuals, &fixed, damping, cap);
         }
-        (d, pushed)
+        (d, pushed, capped)
     }
 
     /// Levenberg-Marquardt steps with Broyden updates until convergence, a stall or the budget.
@@ -408,13 +435,13 @@ impl Search<'_> {
     }
 
     fn iterate(&mut self, jac: &mut DMatrix<f64>) -> Result<Stop> {
-        let mut damping = DAMPING_START;
+        let (mut damping, mut cap) = (DAMPING_START, STEP_CAP);
         let (mut progress_mark, mut stale) = (self.best.score, 0);
         loop {
             if self.best.score <= self.tolerance {
                 return Ok(Stop::Converged);
             }
-            let (d, pushed) = self.bounded_step(jac, damping);
+            let (d, pushed, capped) = self.bounded_step(jac, damping, cap);
             let values = self.layout.to_values(self.space, &add(&self.x, &d));
             let x_try = self.layout.to_coords(self.space, &values);
             let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
@@ -441,8 +468,12 @@ impl Search<'_> {
                 self.best = e;
                 self.x = x_try;
                 damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);
+                if capped {
+                    cap = (2.0 * cap).min(STEP_CAP_LIMIT);
+                }
             } else {
                 damping *= DAMPING_FACTOR;
+                cap = STEP_CAP;
             }
             if self.best.score < progress_mark * (1.0 - STALL_IMPROVEMENT) {
                 progress_mark = self.best.score;
@@ -499,16 +530,28 @@ mod tests {
         // r + J d = 0 with J = diag(2, 4), r = (-0.2, 0.4): d = (0.1, -0.1), up to the
         // relative damping 1e-6 (the smallest the loop uses).
         let j = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
-        let d = step(&j, &[-0.2, 0.4], &[None, None], DAMPING_MIN);
+        let (d, capped) = step(&j, &[-0.2, 0.4], &[None, None], DAMPING_MIN, STEP_CAP);
         assert!(
-            (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6,
+            (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6 && !capped,
             "{d:?}"
         );
-        let d = step(&j, &[-0.2, 0.4], &[None, Some(0.0)], DAMPING_MIN);
+        let (d, _) = step(&j, &[-0.2, 0.4], &[None, Some(0.0)], DAMPING_MIN, STEP_CAP);
         assert_eq!(d[1], 0.0);
-        // A huge residual is capped at MAX_STEP.
-        let d = step(&j, &[-200.0, 0.0], &[None, None], DAMPING_MIN);
-        assert!((d[0] - MAX_STEP).abs() < 1e-12, "{d:?}");
+        // A huge residual is capped.
+        let (d, capped) = step(&j, &[-200.0, 0.0], &[None, None], DAMPING_MIN, STEP_CAP);
+        assert!((d[0] - STEP_CAP).abs() < 1e-12 && capped, "{d:?}");
+    }
+
+    #[test]
+    fn a_capped_coordinate_leaves_the_others_their_full_move() {
+        // r + J d = 0 with J = [[1, 1], [0, 1]], r = (-0.3, -2): d = (-1.7, 2). The cap holds
+        // the second coordinate at 0.5 and the first is re-solved for the first residual:
+        // d0 = 0.3 - 0.5 = -0.2, where shrinking the whole step would give (-0.425, 0.5).
+        let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
+        let (d, capped) = step(&j, &[-0.3, -2.0], &[None, None], DAMPING_MIN, STEP_CAP);
+        assert!(capped);
+        assert_eq!(d[1], STEP_CAP);
+        assert!((d[0] + 0.2).abs() < 1e-6, "{d:?}");
     }
 
     #[test]
@@ -517,12 +560,18 @@ mod tests {
         // second coordinate held to 0.05 (its bound), the first makes up the rest of the
         // first residual: min (d0 + 0.05 - 0.3)^2 gives d0 = 0.25, not the free step's 0.2.
         let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
-        let free = step(&j, &[-0.3, -0.1], &[None, None], DAMPING_MIN);
+        let (free, _) = step(&j, &[-0.3, -0.1], &[None, None], DAMPING_MIN, STEP_CAP);
         assert!(
             (free[0] - 0.2).abs() < 1e-6 && (free[1] - 0.1).abs() < 1e-6,
             "{free:?}"
         );
-        let held = step(&j, &[-0.3, -0.1], &[None, Some(0.05)], DAMPING_MIN);
+        let (held, _) = step(
+            &j,
+            &[-0.3, -0.1],
+            &[None, Some(0.05)],
+            DAMPING_MIN,
+            STEP_CAP,
+        );
         assert_eq!(held[1], 0.05);
         assert!((held[0] - 0.25).abs() < 1e-6, "{held:?}");
     }
