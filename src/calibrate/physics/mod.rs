@@ -437,6 +437,8 @@ impl Search<'_> {
     fn iterate(&mut self, jac: &mut DMatrix<f64>) -> Result<Stop> {
         let (mut damping, mut cap) = (DAMPING_START, STEP_CAP);
         let (mut progress_mark, mut stale) = (self.best.score, 0);
+        // The last trial that did not lower the score: trying it again gives the same runs.
+        let mut rejected: Option<Vec<f64>> = None;
         loop {
             if self.best.score <= self.tolerance {
                 return Ok(Stop::Converged);
@@ -445,7 +447,9 @@ impl Search<'_> {
             let values = self.layout.to_values(self.space, &add(&self.x, &d));
             let x_try = self.layout.to_coords(self.space, &values);
             let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
-            if dx.iter().all(|v| v.abs() < 1e-12)
+            let repeats = rejected.as_ref().is_some_and(|r| near(r, &x_try));
+            if near(&x_try, &self.x)
+                || repeats
                 || damping > DAMPING_MAX
                 || stale >= STALL_EVALUATIONS
             {
@@ -468,12 +472,14 @@ impl Search<'_> {
                 self.best = e;
                 self.x = x_try;
                 damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);
+                rejected = None;
                 if capped {
                     cap = (2.0 * cap).min(STEP_CAP_LIMIT);
                 }
             } else {
                 damping *= DAMPING_FACTOR;
                 cap = STEP_CAP;
+                rejected = Some(x_try);
             }
             if self.best.score < progress_mark * (1.0 - STALL_IMPROVEMENT) {
                 progress_mark = self.best.score;
@@ -492,6 +498,11 @@ fn blocked_or(pushed: bool, other: Stop) -> Stop {
     } else {
         other
     }
+}
+
+/// True when two coordinate vectors are the same point (to 1e-12 in every coordinate).
+fn near(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
 }
 
 fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
