@@ -45,12 +45,16 @@ pub(super) struct Pipeline<L: ContactLaw> {
     wall_pairs: Vec<L::Pair>,
     stale_pairs: bool,
     rebuild_due: bool,
-    /// Positions at the last neighbour rebuild.
-    ref_pos: Vec<Vec3>,
+    /// Positions at the last neighbour rebuild, in single precision (12 B per ball; the
+    /// displacement check allows for the rounding, [`Pipeline::ref_rounding`]).
+    ref_pos: Vec<nalgebra::Vector3<f32>>,
+    /// Bound in m on the error of a displacement measured from `ref_pos` that its rounding
+    /// to single precision causes.
+    ref_rounding: f64,
     /// Largest wall travel summed since the last rebuild, in m.
     wall_travel: f64,
     /// The network's stiffest mode at the last timestep refresh (warm start of the next).
-    mode: Vec<[Vec3; 2]>,
+    mode: network::StoredMode,
     team: TeamSlot,
 }
 
@@ -63,6 +67,7 @@ impl<L: ContactLaw> Default for Pipeline<L> {
             stale_pairs: true,
             rebuild_due: true,
             ref_pos: Vec::new(),
+            ref_rounding: 0.0,
             wall_travel: 0.0,
             mode: Vec::new(),
             team: TeamSlot::default(),
@@ -88,13 +93,23 @@ impl<L: ContactLaw> Pipeline<L> {
 
     /// Bytes held by the reference positions and the stiffest mode.
     pub(super) fn memory_bytes(&self) -> usize {
-        self.ref_pos.len() * std::mem::size_of::<Vec3>()
-            + self.mode.len() * std::mem::size_of::<[Vec3; 2]>()
+        self.ref_pos.len() * std::mem::size_of::<nalgebra::Vector3<f32>>()
+            + self.mode.len() * std::mem::size_of::<[nalgebra::Vector3<f32>; 2]>()
     }
 
     /// Forgets the stiffest mode (the particles were renumbered or replaced).
     pub(super) fn forget_mode(&mut self) {
         self.mode.clear();
+    }
+
+    /// Keeps `pos` as the reference positions of the displacement check, in single
+    /// precision, with the bound on their rounding: half an f32 unit in the last place of the
+    /// largest coordinate, on each of three components.
+    fn keep_reference_positions(&mut self, pos: &[Vec3]) {
+        self.ref_pos.clear();
+        self.ref_pos.extend(pos.iter().map(|p| p.cast::<f32>()));
+        let largest = pos.iter().fold(0.0f64, |m, p| m.max(p.amax()));
+        self.ref_rounding = 3f64.sqrt() * 0.5 * f64::from(f32::EPSILON) * largest;
     }
 }
 
@@ -198,7 +213,7 @@ impl<L: ContactLaw> World<L> {
         self.step_count += 1;
         self.pipeline.wall_travel += travel;
         let skin = self.skin();
-        let d = max_disp2.sqrt();
+        let d = max_disp2.sqrt() + self.pipeline.ref_rounding;
         if 2.0 * d >= skin || d + self.pipeline.wall_travel >= skin {
             self.pipeline.rebuild_due = true;
         }
@@ -278,5 +293,41 @@ impl<L: ContactLaw> World<L> {
         cracks.extend(bond.cracks);
         cracks.extend(wall.cracks);
         self.cracks.extend(cracks);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::Linear;
+
+    #[test]
+    fn the_reference_rounding_bounds_every_rounded_position() {
+        // Positions of a 25 mm specimen centred off the origin, with awkward last bits.
+        let pos: Vec<Vec3> = (0..1000)
+            .map(|k| {
+                let t = k as f64 * 0.618_033_988_749;
+                Vec3::new(0.0127 * t.sin(), 0.0127 * t.cos(), 0.0508 * t.fract() + 0.1)
+            })
+            .collect();
+        let mut pipeline = Pipeline::<Linear>::default();
+        pipeline.keep_reference_positions(&pos);
+        let worst = pos
+            .iter()
+            .zip(&pipeline.ref_pos)
+            .map(|(p, r)| (p - r.cast::<f64>()).norm())
+            .fold(0.0f64, f64::max);
+        assert!(
+            worst > 0.0 && worst <= pipeline.ref_rounding,
+            "{worst} {}",
+            pipeline.ref_rounding
+        );
+        // The bound is tight to within the sqrt 3 of its three components and a factor 2
+        // of the largest coordinate's binade: it does not hide the displacement check.
+        assert!(
+            pipeline.ref_rounding < 8.0 * worst,
+            "{worst} {}",
+            pipeline.ref_rounding
+        );
     }
 }

@@ -62,7 +62,7 @@ struct Shared<'a> {
     params: Params,
     contacts: &'a ContactSet,
     walls: &'a ContactSet,
-    ref_pos: &'a [Vec3],
+    ref_pos: &'a [nalgebra::Vector3<f32>],
     mass: &'a [f64],
     radius: &'a [f64],
     im: &'a [f64],
@@ -185,10 +185,9 @@ impl Shared<'_> {
         if s.bad.len() < BAD_SHOWN && runaway(c.pos[k], c.vel[k], c.spin[k], self.radius[q], dt) {
             s.bad.push(q);
         }
-        let d2 = self
-            .ref_pos
-            .get(q)
-            .map_or(f64::INFINITY, |r| (c.pos[k] - r).norm_squared());
+        let d2 = self.ref_pos.get(q).map_or(f64::INFINITY, |r| {
+            (c.pos[k] - r.cast::<f64>()).norm_squared()
+        });
         s.max_disp2 = s.max_disp2.max(d2);
     }
 }

@@ -41,6 +41,10 @@ struct Spring {
 /// Displacements and rotations of every ball (one mode of the network).
 type Mode = Vec<[Vec3; 2]>;
 
+/// The mode kept between refreshes for the warm start, in single precision (a starting
+/// vector needs no more): 24 B per ball instead of 48.
+pub(super) type StoredMode = Vec<[nalgebra::Vector3<f32>; 2]>;
+
 impl Spring {
     /// Adds this spring's share of K x to `y`.
     #[inline]
@@ -246,15 +250,18 @@ impl<L: ContactLaw> World<L> {
             dofs.constrain(&mut x);
             dofs.normalise(&mut x);
             for (v, w) in x.iter_mut().zip(&warm) {
-                v[0] = w[0] + v[0] * FRESH_WEIGHT;
-                v[1] = w[1] + v[1] * FRESH_WEIGHT;
+                v[0] = w[0].cast::<f64>() + v[0] * FRESH_WEIGHT;
+                v[1] = w[1].cast::<f64>() + v[1] * FRESH_WEIGHT;
             }
             REFRESH_ITERATIONS
         } else {
             FIRST_ITERATIONS
         };
         let lambda = largest_eigenvalue(&springs, &dofs, &mut x, iterations);
-        self.pipeline.mode = x;
+        self.pipeline.mode = x
+            .iter()
+            .map(|v| [v[0].cast::<f32>(), v[1].cast::<f32>()])
+            .collect();
         let network = if lambda > 0.0 {
             2.0 / lambda.sqrt()
         } else {

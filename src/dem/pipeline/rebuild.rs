@@ -74,7 +74,7 @@ impl<L: ContactLaw> World<L> {
             })
             .concat();
         self.wall_contacts.rebuild(&wall_keys, p.len(), false);
-        self.pipeline.ref_pos.clone_from(&self.particles.pos);
+        self.pipeline.keep_reference_positions(&self.particles.pos);
         self.pipeline.wall_travel = 0.0;
         self.pipeline.rebuild_due = false;
         self.update_timestep()
