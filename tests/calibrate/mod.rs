@@ -463,9 +463,9 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
     assert!(stdout.contains("Status:"), "{stdout}");
     // Not on a terminal, the progress is a line per evaluation, not silence.
     let stderr = String::from_utf8_lossy(&ok.stderr);
-    assert!(stderr.contains("/320 DEM runs: best error"), "{stderr}");
+    assert!(stderr.contains("/280 DEM runs: best error"), "{stderr}");
     assert_eq!(s.targets.len(), 4);
-    assert!(s.dem_runs <= 320);
+    assert!(s.dem_runs <= 280);
     // The platens' friction is free: the summary says it travels with the scene.
     assert!(
         s.warnings
@@ -474,9 +474,9 @@ fn cli_runs_the_example_with_the_surrogate_and_labels_its_runs() {
         "{:?}",
         s.warnings
     );
-    // The shipped config's targets are ensemble means over 8 packings.
+    // The shipped config's targets are ensemble means over 7 packings.
     for t in &s.targets {
-        assert_eq!(t.dem_peaks_pa.len(), 8, "{t:?}");
+        assert_eq!(t.dem_peaks_pa.len(), 7, "{t:?}");
     }
     // Running again without --resume would overwrite the log: refused, naming the flag.
     let again = triax(&["--model", "surrogate"]);
@@ -676,7 +676,7 @@ lower = "5 MPa"
 upper = "400 MPa"
 scale = "log"
 [budget]
-dem_runs = 20
+dem_runs = 28
 "#;
     std::fs::write(dir.join("calibration.toml"), config).unwrap();
     let command = calibrate_command(&dir);
@@ -685,10 +685,11 @@ dem_runs = 20
 
     // At 0.4 % strain the small specimen has not failed: its peaks are lower bounds, far
     // below the lab's, and raising the strength cannot lift them. The real DEM loop says so
-    // (stalled, not converged, each test named as ended before failure) within its budget.
+    // (stalled after 4 quasi-Newton steps without progress, not converged, each test named
+    // as ended before failure) within its budget.
     assert_eq!(whole.status, Stop::Stalled, "{whole:?}");
     assert!(
-        whole.dem_runs > 4 && whole.dem_runs <= 20,
+        whole.dem_runs > 4 && whole.dem_runs <= 28,
         "{} runs",
         whole.dem_runs
     );

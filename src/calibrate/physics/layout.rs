@@ -117,10 +117,17 @@ impl Layout {
     }
 
     pub(super) fn fd_step(&self, space: &ParamSpace, j: usize) -> f64 {
-        match self.coords[j] {
-            Coord::Shape(i) if space.free[i].scale == Scale::Linear => FD_LINEAR_STEP,
-            _ => FD_LOG_STEP,
+        if self.is_linear(space, j) {
+            FD_LINEAR_STEP
+        } else {
+            FD_LOG_STEP
         }
+    }
+
+    /// True for a coordinate on a linear scale (a fraction of its parameter's range);
+    /// the others are logarithms.
+    pub(super) fn is_linear(&self, space: &ParamSpace, j: usize) -> bool {
+        matches!(self.coords[j], Coord::Shape(i) if space.free[i].scale == Scale::Linear)
     }
 }
 

@@ -25,13 +25,12 @@ use layout::{Coord, Layout};
 use nalgebra::{DMatrix, DVector};
 
 /// Largest move of any coordinate in one iteration at the start (a log step of 0.5 is a
-/// factor 1.65). The cap doubles after every step that it held and that lowered the score,
-/// up to [`STEP_CAP_LIMIT`], and falls back to this after a worse step: a target far away
-/// along a well-modelled direction (Poisson's ratio through the bond's kn/ks, a factor 5 on
-/// the main job) is reached in fewer evaluations, a poorly modelled one is still approached
-/// in short steps.
+/// factor 1.65; on a linear coordinate half its range), and always on a linear coordinate.
+/// [`next_cap`] grows and shrinks it: a target far away along a well-modelled direction
+/// (Poisson's ratio through the bond's kn/ks, a factor 5 on the main job) is reached in fewer
+/// evaluations, a poorly modelled one is approached in shorter steps.
 const STEP_CAP: f64 = 0.5;
-/// The largest the step cap grows to (a log step of 2 is a factor 7.4).
+/// The largest the step cap of a logarithmic coordinate grows to (a factor 7.4).
 const STEP_CAP_LIMIT: f64 = 2.0;
 /// Marquardt damping (relative to the diagonal of J^T J): start, smallest, and the value
 /// beyond which the loop gives up (the step has shrunk to nothing).
@@ -46,6 +45,10 @@ const STALL_IMPROVEMENT: f64 = 0.01;
 const LEVEL_FIRST_ABOVE: f64 = 0.1;
 /// Factor the damping grows by after a worse step and shrinks by after a better one.
 const DAMPING_FACTOR: f64 = 10.0;
+/// A step whose linear model lowers the squared residuals by less than this fraction is no
+/// step: the Jacobian has no direction left that helps (a flat response, whose secant
+/// update zeroed its column), and the loop stalls instead of spending runs on it.
+const NO_PREDICTED_PROGRESS: f64 = 1e-6;
 
 /// What the physics columns need to know about the residual layout.
 struct Rows {
@@ -123,31 +126,44 @@ fn envelope_slope(e: &Evaluation) -> f64 {
         .map_or(1.0, |mc| mc.n)
 }
 
-/// The Levenberg-Marquardt step over the free coordinates, with no coordinate moving more
-/// than `cap`: a coordinate with a `fixed` move takes it (0: it stays), and the others are
-/// solved for the residuals that move leaves. A coordinate whose solved move exceeds the cap
-/// is held at the cap (the largest first) and the others re-solved, so that the levels,
-/// whose columns the physics knows, still take their full move beside a capped shape
-/// coordinate. Returns the step and whether the cap held a coordinate.
+/// The Levenberg-Marquardt step over the free coordinates, with no coordinate `c` moving
+/// more than `caps[c]`: a coordinate with a `fixed` move takes it (0: it stays), and the
+/// others are solved for the residuals that move leaves. A coordinate whose solved move
+/// exceeds its cap is held at the cap (the furthest over first) and the others re-solved, so
+/// that the levels, whose columns the physics knows, still take their full move beside a
+/// capped shape coordinate (a held coordinate stays held). Returns the step and whether the
+/// cap held a coordinate.
 fn step(
     j: &DMatrix<f64>,
     r: &[f64],
     fixed: &[Option<f64>],
     damping: f64,
-    cap: f64,
+    caps: &[f64],
 ) -> (Vec<f64>, bool) {
     let mut fixed = fixed.to_vec();
     let mut capped = false;
     loop {
         let d = damped_solve(j, r, &fixed, damping);
         let over = (0..d.len())
-            .filter(|&c| fixed[c].is_none() && d[c].abs() > cap)
-            .max_by(|&a, &b| d[a].abs().total_cmp(&d[b].abs()));
+            .filter(|&c| fixed[c].is_none() && d[c].abs() > caps[c])
+            .max_by(|&a, &b| (d[a].abs() / caps[a]).total_cmp(&(d[b].abs() / caps[b])));
         let Some(c) = over else {
             return (d, capped);
         };
-        fixed[c] = Some(cap.copysign(d[c]));
+        fixed[c] = Some(caps[c].copysign(d[c]));
         capped = true;
+    }
+}
+
+/// The step cap after a trial whose largest move was `largest_move`: doubled (up to
+/// [`STEP_CAP_LIMIT`]) after a better trial that the cap held, kept after a better one it did
+/// not hold, and half that largest move (at most [`STEP_CAP`]) after a worse trial, so the
+/// next trial is shorter than the one that failed.
+fn next_cap(cap: f64, better: bool, capped: bool, largest_move: f64) -> f64 {
+    match (better, capped) {
+        (true, true) => (2.0 * cap).min(STEP_CAP_LIMIT),
+        (true, false) => cap,
+        (false, _) => STEP_CAP.min(0.5 * largest_move),
     }
 }
 
@@ -180,13 +196,13 @@ fn damped_solve(j: &DMatrix<f64>, r: &[f64], fixed: &[Option<f64>], damping: f64
 
 /// Broyden's rank-one update of the Jacobian after a step `dx` that changed the residuals by `dr`.
 fn broyden(j: &mut DMatrix<f64>, dx: &[f64], dr: &[f64]) {
-    let norm2: f64 = dx.iter().map(|x| x * x).sum();
-    if norm2 == 0.0 {
+    let dx2 = norm2(dx);
+    if dx2 == 0.0 {
         return;
     }
     let dxv = DVector::from_column_slice(dx);
     let y = DVector::from_column_slice(dr) - &*j * &dxv;
-    *j += y * dxv.transpose() / norm2;
+    *j += y * dxv.transpose() / dx2;
 }
 
 /// How the loop ended, and the Jacobian it ended with (residuals by coordinates), which a
@@ -401,15 +417,25 @@ impl Search<'_> {
         Ok(None)
     }
 
-    /// The step of one iteration (no coordinate moving more than `cap`): a coordinate the
-    /// step carries past its bound moves to the bound (stays, when it is there already), and
-    /// the others are re-solved for that shorter move. Returns the step, whether a coordinate
-    /// at its bound was pushed against it, and whether the cap held a coordinate.
+    /// The step of one iteration (no logarithmic coordinate moving more than `cap`, no
+    /// linear one more than [`STEP_CAP`] nor `cap`): a coordinate the step carries past its
+    /// bound moves to the bound (stays, when it is there already), and the others are
+    /// re-solved for that shorter move. Returns the step, whether a coordinate at its bound
+    /// was pushed against it, and whether the cap held a coordinate.
     fn bounded_step(&self, jac: &DMatrix<f64>, damping: f64, cap: f64) -> (Vec<f64>, bool, bool) {
         let (layout, space, x) = (&self.layout, self.space, &self.x);
         let m = layout.coords.len();
+        let caps: Vec<f64> = (0..m)
+            .map(|c| {
+                if layout.is_linear(space, c) {
+                    cap.min(STEP_CAP)
+                } else {
+                    cap
+                }
+            })
+            .collect();
         let mut fixed = vec![None; m];
-        let (mut d, mut capped) = step(jac, &self.best.residuals, &fixed, damping, cap);
+        let (mut d, mut capped) = step(jac, &self.best.residuals, &fixed, damping, &caps);
         let clamped = layout.to_coords(space, &layout.to_values(space, &add(x, &d)));
         let mut pushed = false;
         for c in 0..m {
@@ -420,7 +446,7 @@ impl Search<'_> {
             }
         }
         if fixed.iter().any(Option::is_some) {
-            (d, capped) = step(jac, &self.best.residuals, &fixed, damping, cap);
+            (d, capped) = step(jac, &self.best.residuals, &fixed, damping, &caps);
         }
         (d, pushed, capped)
     }
@@ -437,8 +463,6 @@ impl Search<'_> {
     fn iterate(&mut self, jac: &mut DMatrix<f64>) -> Result<Stop> {
         let (mut damping, mut cap) = (DAMPING_START, STEP_CAP);
         let (mut progress_mark, mut stale) = (self.best.score, 0);
-        // The last trial that did not lower the score: trying it again gives the same runs.
-        let mut rejected: Option<Vec<f64>> = None;
         loop {
             if self.best.score <= self.tolerance {
                 return Ok(Stop::Converged);
@@ -447,9 +471,10 @@ impl Search<'_> {
             let values = self.layout.to_values(self.space, &add(&self.x, &d));
             let x_try = self.layout.to_coords(self.space, &values);
             let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
-            let repeats = rejected.as_ref().is_some_and(|r| near(r, &x_try));
+            let hopeless = predicted_reduction(jac, &self.best.residuals, &dx)
+                <= NO_PREDICTED_PROGRESS * norm2(&self.best.residuals);
             if near(&x_try, &self.x)
-                || repeats
+                || hopeless
                 || damping > DAMPING_MAX
                 || stale >= STALL_EVALUATIONS
             {
@@ -467,19 +492,16 @@ impl Search<'_> {
                 .map(|(a, b)| a - b)
                 .collect();
             broyden(jac, &dx, &dr);
-            if e.score < self.best.score {
+            let better = e.score < self.best.score;
+            let largest_move = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            cap = next_cap(cap, better, capped, largest_move);
+            if better {
                 physics_columns(&self.layout, &self.rows, &e, jac);
                 self.best = e;
                 self.x = x_try;
                 damping = (damping / DAMPING_FACTOR).max(DAMPING_MIN);
-                rejected = None;
-                if capped {
-                    cap = (2.0 * cap).min(STEP_CAP_LIMIT);
-                }
             } else {
                 damping *= DAMPING_FACTOR;
-                cap = STEP_CAP;
-                rejected = Some(x_try);
             }
             if self.best.score < progress_mark * (1.0 - STALL_IMPROVEMENT) {
                 progress_mark = self.best.score;
@@ -500,6 +522,18 @@ fn blocked_or(pushed: bool, other: Stop) -> Stop {
     }
 }
 
+/// How much the linear model `r + J dx` lowers the sum of squared residuals.
+fn predicted_reduction(j: &DMatrix<f64>, r: &[f64], dx: &[f64]) -> f64 {
+    let r = DVector::from_column_slice(r);
+    let after = &r + j * DVector::from_column_slice(dx);
+    r.norm_squared() - after.norm_squared()
+}
+
+/// The sum of squares of `v`.
+fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum()
+}
+
 /// True when two coordinate vectors are the same point (to 1e-12 in every coordinate).
 fn near(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
@@ -510,80 +544,4 @@ fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn broyden_update_satisfies_the_secant_condition() {
-        let mut j = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
-        let (dx, dr) = ([0.3, -0.1], [0.5, 0.7]);
-        broyden(&mut j, &dx, &dr);
-        let got = &j * DVector::from_column_slice(&dx);
-        assert!((got[0] - dr[0]).abs() < 1e-12 && (got[1] - dr[1]).abs() < 1e-12);
-    }
-
-    #[test]
-    fn strength_level_step_is_exact_for_a_linear_envelope() {
-        // Simulated peaks 30 MPa + 3 sigma3, lab peaks 45 MPa + 3 sigma3: scaling the strengths
-        // by 1.5 scales the intercept only, so the step is ln 1.5 to rounding.
-        let sigma3 = [2e6, 3.5e6, 5e6, 7e6];
-        let sim: Vec<f64> = sigma3.iter().map(|s| 30e6 + 3.0 * s).collect();
-        let lab: Vec<f64> = sigma3.iter().map(|s| 45e6 + 3.0 * s).collect();
-        let t = strength_level_step(&lab, &sigma3, &sim, 3.0);
-        assert!((t - 1.5f64.ln()).abs() < 1e-12, "{t}");
-        // No information (every simulated peak equal to n sigma3): no step.
-        let flat: Vec<f64> = sigma3.iter().map(|s| 3.0 * s).collect();
-        assert_eq!(strength_level_step(&lab, &sigma3, &flat, 3.0), 0.0);
-    }
-
-    #[test]
-    fn step_solves_a_linear_problem_and_respects_frozen_coordinates() {
-        // r + J d = 0 with J = diag(2, 4), r = (-0.2, 0.4): d = (0.1, -0.1), up to the
-        // relative damping 1e-6 (the smallest the loop uses).
-        let j = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
-        let (d, capped) = step(&j, &[-0.2, 0.4], &[None, None], DAMPING_MIN, STEP_CAP);
-        assert!(
-            (d[0] - 0.1).abs() < 1e-6 && (d[1] + 0.1).abs() < 1e-6 && !capped,
-            "{d:?}"
-        );
-        let (d, _) = step(&j, &[-0.2, 0.4], &[None, Some(0.0)], DAMPING_MIN, STEP_CAP);
-        assert_eq!(d[1], 0.0);
-        // A huge residual is capped.
-        let (d, capped) = step(&j, &[-200.0, 0.0], &[None, None], DAMPING_MIN, STEP_CAP);
-        assert!((d[0] - STEP_CAP).abs() < 1e-12 && capped, "{d:?}");
-    }
-
-    #[test]
-    fn a_capped_coordinate_leaves_the_others_their_full_move() {
-        // r + J d = 0 with J = [[1, 1], [0, 1]], r = (-0.3, -2): d = (-1.7, 2). The cap holds
-        // the second coordinate at 0.5 and the first is re-solved for the first residual:
-        // d0 = 0.3 - 0.5 = -0.2, where shrinking the whole step would give (-0.425, 0.5).
-        let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
-        let (d, capped) = step(&j, &[-0.3, -2.0], &[None, None], DAMPING_MIN, STEP_CAP);
-        assert!(capped);
-        assert_eq!(d[1], STEP_CAP);
-        assert!((d[0] + 0.2).abs() < 1e-6, "{d:?}");
-    }
-
-    #[test]
-    fn a_coordinate_held_short_of_its_step_leaves_the_others_re_solved() {
-        // r + J d = 0 with J = [[1, 1], [0, 1]], r = (-0.3, -0.1): d = (0.2, 0.1). With the
-        // second coordinate held to 0.05 (its bound), the first makes up the rest of the
-        // first residual: min (d0 + 0.05 - 0.3)^2 gives d0 = 0.25, not the free step's 0.2.
-        let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]);
-        let (free, _) = step(&j, &[-0.3, -0.1], &[None, None], DAMPING_MIN, STEP_CAP);
-        assert!(
-            (free[0] - 0.2).abs() < 1e-6 && (free[1] - 0.1).abs() < 1e-6,
-            "{free:?}"
-        );
-        let (held, _) = step(
-            &j,
-            &[-0.3, -0.1],
-            &[None, Some(0.05)],
-            DAMPING_MIN,
-            STEP_CAP,
-        );
-        assert_eq!(held[1], 0.05);
-        assert!((held[0] - 0.25).abs() < 1e-6, "{held:?}");
-    }
-}
+mod tests;
