@@ -3,6 +3,7 @@
 //! costlier preset (the transfer error).
 
 use super::{Outcome, Stage, Stop};
+use crate::analysis::result::MohrCoulomb;
 use crate::calibrate::evaluate::Evaluation;
 use serde::{Deserialize, Serialize};
 
@@ -67,6 +68,12 @@ pub struct Transfer {
     pub youngs_modulus_ratio: Option<f64>,
     /// Mean Poisson's ratio at `to` over that at `from`.
     pub poisson_ratio_ratio: Option<f64>,
+    /// The simulated Mohr-Coulomb envelope's UCS at `to` over that at `from`.
+    #[serde(default)]
+    pub ucs_ratio: Option<f64>,
+    /// Its friction coefficient at `to` over that at `from`.
+    #[serde(default)]
+    pub friction_coefficient_ratio: Option<f64>,
 }
 
 /// One row per stage.
@@ -81,6 +88,9 @@ pub fn transfer(outcome: &Outcome) -> Option<Transfer> {
     };
     let (from, to): (&Evaluation, &Evaluation) = (&first.best, second.history.first()?);
     let ratio = |a: Option<f64>, b: Option<f64>| Some(a? / b?).filter(|r: &f64| r.is_finite());
+    let envelope = |e: &Evaluation, of: fn(&MohrCoulomb) -> f64| {
+        e.analysis.envelope.mohr_coulomb.as_ref().map(of)
+    };
     Some(Transfer {
         from: first.fidelity.name().into(),
         to: second.fidelity.name().into(),
@@ -99,5 +109,10 @@ pub fn transfer(outcome: &Outcome) -> Option<Transfer> {
             from.response.youngs_modulus_pa,
         ),
         poisson_ratio_ratio: ratio(to.response.poisson_ratio, from.response.poisson_ratio),
+        ucs_ratio: ratio(envelope(to, |mc| mc.ucs_pa), envelope(from, |mc| mc.ucs_pa)),
+        friction_coefficient_ratio: ratio(
+            envelope(to, |mc| mc.friction_coefficient),
+            envelope(from, |mc| mc.friction_coefficient),
+        ),
     })
 }

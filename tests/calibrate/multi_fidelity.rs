@@ -106,6 +106,9 @@ fn the_cheap_answer_is_carried_to_the_costlier_preset_in_at_most_three_evaluatio
         (t.youngs_modulus_ratio.unwrap() - SOFTER).abs() < 0.01,
         "{t:?}"
     );
+    // The envelope: smoother balls lean it (f lower), and the intercept follows the peaks.
+    let (ucs, f) = (t.ucs_ratio.unwrap(), t.friction_coefficient_ratio.unwrap());
+    assert!(ucs > 1.0 && f < 1.0, "{t:?}");
     // The answer at the costlier preset undoes the shift: strengths lower, stiffnesses and
     // friction higher than the cheap answer by about the factors.
     let first = &outcome.stages[0].best;
