@@ -320,11 +320,25 @@ fn a_shorter_post_peak_strain_stops_sooner_at_the_same_peak() {
     let ((peak_at, long_end), (short_peak_at, short_end)) = (strain_at(&long), strain_at(&short));
     assert_eq!(peak_at, short_peak_at);
     assert!(long_end >= peak_at + 5e-3, "{long_end} {peak_at}");
-    assert!(
-        short_end >= peak_at + 1e-3 && short_end < long_end,
+    assert!(short.shear_steps < long.shear_steps);
+    // The two runs are the same sample for sample up to the short one's stop, which is the
+    // first sample 0.1 % past the peak and 10 % below it.
+    let q = |s: &triax::scene::triaxial::protocol::Sample| s.axial_stress_pa - s.confining_pa;
+    let q_peak = short.samples.iter().map(q).fold(f64::MIN, f64::max);
+    let stop = long
+        .samples
+        .iter()
+        .position(|s| s.axial_strain >= peak_at + 1e-3 && q(s) < 0.9 * q_peak)
+        .unwrap();
+    assert_eq!(
+        short.samples.len(),
+        stop + 1,
         "{short_end} {long_end} {peak_at}"
     );
-    assert!(short.shear_steps < long.shear_steps);
+    assert_eq!(
+        short.samples.last().unwrap().axial_strain,
+        long.samples[stop].axial_strain
+    );
     // Outside [0, 1] it is refused by name.
     let bad = brittle().replace(
         "post_peak_drop = 0.1",

@@ -430,6 +430,7 @@ pub struct TriaxialSpec {
     /// Post-peak stop fraction.
     pub post_peak_drop: Option<f64>,
     /// Axial strain past the peak before the post-peak drop may stop the test, fraction.
+    #[serde(default = "default_post_peak_strain")]
     pub post_peak_strain: f64,
     /// How the strain rate follows the specimen.
     pub adaptive_rate: AdaptiveRate,
