@@ -311,10 +311,12 @@ fn a_shorter_post_peak_strain_stops_sooner_at_the_same_peak() {
     let (short_peak, short) = run(&short_text);
     // The run to the peak is the same to the bit; the default waits 0.5 % strain past it.
     assert_eq!(short_peak, peak);
+    let q = |s: &triax::scene::triaxial::protocol::Sample| s.axial_stress_pa - s.confining_pa;
     let strain_at = |run: &triax::scene::triaxial::protocol::Run| {
         let s = &run.samples;
-        let q = |k: usize| s[k].axial_stress_pa - s[k].confining_pa;
-        let at = (0..s.len()).max_by(|&a, &b| q(a).total_cmp(&q(b))).unwrap();
+        let at = (0..s.len())
+            .max_by(|&a, &b| q(&s[a]).total_cmp(&q(&s[b])))
+            .unwrap();
         (s[at].axial_strain, s.last().unwrap().axial_strain)
     };
     let ((peak_at, long_end), (short_peak_at, short_end)) = (strain_at(&long), strain_at(&short));
@@ -323,7 +325,6 @@ fn a_shorter_post_peak_strain_stops_sooner_at_the_same_peak() {
     assert!(short.shear_steps < long.shear_steps);
     // The two runs are the same sample for sample up to the short one's stop, which is the
     // first sample 0.1 % past the peak and 10 % below it.
-    let q = |s: &triax::scene::triaxial::protocol::Sample| s.axial_stress_pa - s.confining_pa;
     let q_peak = short.samples.iter().map(q).fold(f64::MIN, f64::max);
     let stop = long
         .samples
@@ -335,9 +336,13 @@ fn a_shorter_post_peak_strain_stops_sooner_at_the_same_peak() {
         stop + 1,
         "{short_end} {long_end} {peak_at}"
     );
-    assert_eq!(
-        short.samples.last().unwrap().axial_strain,
-        long.samples[stop].axial_strain
+    let state = |s: &triax::scene::triaxial::protocol::Sample| (s.axial_strain, q(s));
+    assert!(
+        short
+            .samples
+            .iter()
+            .map(state)
+            .eq(long.samples[..=stop].iter().map(state))
     );
     // Outside [0, 1] it is refused by name.
     let bad = brittle().replace(

@@ -471,9 +471,10 @@ impl Search<'_> {
             let values = self.layout.to_values(self.space, &add(&self.x, &d));
             let x_try = self.layout.to_coords(self.space, &values);
             let dx: Vec<f64> = x_try.iter().zip(&self.x).map(|(a, b)| a - b).collect();
+            let largest_move = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let hopeless = predicted_reduction(jac, &self.best.residuals, &dx)
                 <= NO_PREDICTED_PROGRESS * norm2(&self.best.residuals);
-            if near(&x_try, &self.x)
+            if largest_move < 1e-12
                 || hopeless
                 || damping > DAMPING_MAX
                 || stale >= STALL_EVALUATIONS
@@ -493,7 +494,6 @@ impl Search<'_> {
                 .collect();
             broyden(jac, &dx, &dr);
             let better = e.score < self.best.score;
-            let largest_move = dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             cap = next_cap(cap, better, capped, largest_move);
             if better {
                 physics_columns(&self.layout, &self.rows, &e, jac);
@@ -532,11 +532,6 @@ fn predicted_reduction(j: &DMatrix<f64>, r: &[f64], dx: &[f64]) -> f64 {
 /// The sum of squares of `v`.
 fn norm2(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum()
-}
-
-/// True when two coordinate vectors are the same point (to 1e-12 in every coordinate).
-fn near(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
 }
 
 fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
