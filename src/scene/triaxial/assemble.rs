@@ -182,3 +182,40 @@ fn membrane_ring<L: ContactLaw>(world: &World<L>, spec: &TriaxialSpec) -> Vec<us
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::{Linear, Vec3};
+    use crate::scene::triaxial::genesis::generate;
+    use crate::scene::triaxial::tests::TINY;
+    use crate::scene::triaxial::{genesis_input, read_scene};
+
+    /// Mean distance between consecutive centres, m.
+    fn mean_step(centres: &[Vec3]) -> f64 {
+        let steps = centres.windows(2).map(|w| (w[1] - w[0]).norm());
+        steps.sum::<f64>() / (centres.len() - 1) as f64
+    }
+
+    #[test]
+    fn the_test_world_holds_the_packing_in_cell_order() {
+        let spec = read_scene(std::path::Path::new("tiny.toml"), TINY).unwrap();
+        let packing = generate(&genesis_input(&spec)).unwrap().0;
+        let p = assemble::<Linear>(&spec, &packing).unwrap().world.particles;
+        // Every ball of the packing once, named by its index there.
+        let mut ids = p.id.clone();
+        ids.sort_unstable();
+        assert!(ids.iter().enumerate().all(|(k, &id)| id as usize == k));
+        for k in 0..p.len() {
+            let q = p.id[k] as usize;
+            assert_eq!(
+                (p.pos[k], p.radius[k]),
+                (packing.centres[q], packing.radii[q])
+            );
+        }
+        // Placement order is random over the specimen; cell order steps to a neighbouring
+        // cell (a few diameters) but at the end of a row or plane.
+        let (placed, sorted) = (mean_step(&packing.centres), mean_step(&p.pos));
+        assert!(sorted < 0.5 * placed, "{sorted} m against {placed} m");
+    }
+}
