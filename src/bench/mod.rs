@@ -139,13 +139,11 @@ pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
     read_scene(Path::new("bench.toml"), &text)
 }
 
-/// Packs (scene genesis), assembles and consolidates `spec`; the sand at the peers' fixed
-/// timestep [`SAND_TIMESTEP`]. The particles are renumbered in cell order first (the
-/// engine's layout for memory locality; the servo scene refers to no particle by index).
+/// Packs (scene genesis), assembles (the balls in cell order, as in every triaxial test) and
+/// consolidates `spec`; the sand at the peers' fixed timestep [`SAND_TIMESTEP`].
 pub fn build(scene: BenchScene, spec: &TriaxialSpec) -> Result<Shearing<'_, Linear>> {
     let packing = genesis::generate(&genesis_input(spec))?.0;
     let mut assembly = assemble::<Linear>(spec, &packing)?;
-    assembly.world.sort_spatially();
     if scene == BenchScene::Sand && spec.numerics.timestep == TimestepEstimate::PerBall {
         assembly.world.params.timestep = TimestepMode::Unchecked { dt: SAND_TIMESTEP };
         assembly.world.invalidate_neighbors();

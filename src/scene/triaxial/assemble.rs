@@ -203,6 +203,7 @@ mod tests {
         let packing = generate(&genesis_input(&spec)).unwrap().0;
         let p = assemble::<Linear>(&spec, &packing).unwrap().world.particles;
         // Every ball of the packing once, named by its index there.
+        assert_eq!(p.len(), packing.radii.len());
         let mut ids = p.id.clone();
         ids.sort_unstable();
         assert!(ids.iter().enumerate().all(|(k, &id)| id as usize == k));
