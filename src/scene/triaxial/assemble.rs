@@ -86,7 +86,7 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
     let platens = [world.add_wall(bottom), world.add_wall(top)];
     let lateral_wall = (spec.lateral == LateralBoundary::Servo).then(|| world.add_wall(lateral));
     // Genesis leaves the balls in the random order of their placement: in cell order the
-    // passes read neighbours close in memory (a 15102-ball test takes about 25 % less CPU
+    // passes read neighbours close in memory (a 15102-ball test takes 25-30 % less CPU
     // time). Outputs name balls by `particles.id`, their index in the packing.
     world.sort_spatially();
     let n_mat = spec.materials.len();
