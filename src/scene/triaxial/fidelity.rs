@@ -146,6 +146,9 @@ struct PresetRow {
     timestep_safety: f64,
     /// The adaptive rate's `fast_factor` (1: constant rate).
     fast_factor: f64,
+    /// The adaptive rate's `onset_cracks`: the fraction of the bonds whose breaking ends the
+    /// fast start.
+    onset_cracks: f64,
 }
 
 /// The presets. Resolution 20.32 is Table 4.1's mean diameter 1.25 mm on the 1 in specimen;
@@ -163,6 +166,7 @@ const PRESETS: [PresetRow; 3] = [
         damping: 0.7,
         timestep_safety: 0.8,
         fast_factor: 2.0,
+        onset_cracks: 1e-3,
     },
     PresetRow {
         preset: Preset::Balanced,
@@ -173,6 +177,7 @@ const PRESETS: [PresetRow; 3] = [
         damping: 0.7,
         timestep_safety: 0.8,
         fast_factor: 2.0,
+        onset_cracks: 1e-3,
     },
     PresetRow {
         preset: Preset::Accurate,
@@ -183,6 +188,7 @@ const PRESETS: [PresetRow; 3] = [
         damping: 0.7,
         timestep_safety: 0.8,
         fast_factor: 2.0,
+        onset_cracks: 1e-2,
     },
 ];
 
@@ -217,6 +223,7 @@ impl Preset {
             lateral: None,
             adaptive_rate: Some(AdaptiveRate {
                 fast_factor: r.fast_factor,
+                onset_cracks: r.onset_cracks,
                 resume_drop: Some(PRESET_RESUME_DROP),
                 ..AdaptiveRate::default()
             }),
