@@ -6,10 +6,11 @@ consolidation and shearing (genesis excluded: every run reads its packing) and t
 deviator, then the cost ratios and the adaptive rate's paired peak differences.
 
 Variants:
-  A  OLD binary, the preset as it stood before the network timestep and the adaptive rate:
-     per-ball timestep, constant 2.5/s, the default post-peak guard (0.5 % strain); seed 1.
-  C  NEW binary, network timestep, constant 2.5/s, the scene's post-peak stop: the
-     constant-rate reference of the adaptive rate's peaks; every seed.
+  A  OLD binary, the preset and template as they stood before the network timestep and the
+     adaptive rate: per-ball timestep, constant 2.5/s, stop 10 % below the peak after the
+     default post-peak guard (0.5 % strain); seed 1.
+  C  NEW binary, network timestep, constant 2.5/s, stop 10 % below the peak and 0.1 % past
+     it: the constant-rate reference of the adaptive rate's peaks; every seed.
   B  NEW binary, `--fidelity accurate` (the preset: network timestep, adaptive 2x); every seed.
 
 Usage (from the repository root):
@@ -35,7 +36,7 @@ def scene(seed, packing, variant):
     if packing:
         t = t.replace('material = "hydrostone"\n', f'material = "hydrostone"\npacking = "{packing}"\n', 1)
     if variant in "AC":
-        t = t.replace("strain_rate = 10.0", "strain_rate = 2.5")
+        t = t.replace("strain_rate = 10.0", "strain_rate = 2.5").replace("post_peak_drop = 0.05", "post_peak_drop = 0.1")
         t = re.sub(r"\[loading.adaptive_rate\][^\[]*", "", t)
     if variant == "A":
         t = t.replace("post_peak_strain = 0.001\n", "").replace('timestep = "network"', 'timestep = "per_ball"')
