@@ -17,7 +17,8 @@ Usage (from the repository root):
   OLD=path/to/triax NEW=target/release/triax python3 reports/bench_round10/accurate_run.py OUT SEEDS
 SEEDS is e.g. 1,2,3; a seed's packing is OUT/packings/sS.txt, made by NEW where missing (a run
 stopped at 1e-4 axial strain, so its genesis is not timed). A run whose folder holds its scene
-and binary from an earlier call (OUT/NAME/made) is read, not run again.
+and binary path from an earlier call (OUT/NAME/made) is read, not run again: after a rebuild
+at the same path, delete the folders (or their `made`) that must run again.
 """
 import json, os, re, statistics as st, subprocess, sys
 from concurrent.futures import ThreadPoolExecutor
