@@ -37,7 +37,8 @@ def scene(seed, packing, variant):
     if packing:
         t = t.replace('material = "hydrostone"\n', f'material = "hydrostone"\npacking = "{packing}"\n', 1)
     if variant in "AC":
-        t = t.replace("strain_rate = 10.0", "strain_rate = 2.5").replace("post_peak_drop = 0.05", "post_peak_drop = 0.1")
+        t = t.replace("strain_rate = 10.0", "strain_rate = 2.5")
+        t = re.sub(r"post_peak_drop = .*", "post_peak_drop = 0.1", t)
         t = re.sub(r"\[loading.adaptive_rate\][^\[]*", "", t)
     if variant == "A":
         t = t.replace("post_peak_strain = 0.001\n", "").replace('timestep = "network"', 'timestep = "per_ball"')
