@@ -428,3 +428,62 @@ fn every_command_exits_1_on_bad_input_and_2_on_a_bad_command_line() {
         );
     }
 }
+
+#[test]
+fn bench_reuses_a_packing_file_to_the_bit_and_names_a_bad_one() {
+    let dir = std::env::temp_dir().join(format!("triax-bench-packing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("sand_200.txt");
+    let _ = std::fs::remove_file(&file);
+    let path = file.to_str().unwrap();
+    let args = [
+        "bench",
+        "--scene",
+        "sand",
+        "--particles",
+        "200",
+        "--steps",
+        "20",
+        "--packing",
+        path,
+        "--json",
+    ];
+    let run = || {
+        let out = triax(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    // The first run makes the packing and writes it; the second reads it back.
+    let made = run();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let header = "# triax bench packing: scene sand, 200 particles, seed 1";
+    assert!(text.starts_with(header), "{text}");
+    let balls = made["particles"].as_u64().unwrap() as usize;
+    assert_eq!(
+        text.lines().count(),
+        2 + balls,
+        "two header lines, a line per ball"
+    );
+    let read = run();
+    for key in ["lateral_stress", "axial_strain", "contacts_per_particle"] {
+        assert!(made[key].is_number(), "{key}");
+        assert_eq!(made[key], read[key], "{key}");
+    }
+    // A packing made for another scene or size is refused, and so is a ball outside the
+    // specimen; the error names the file and the line or ball.
+    for (text, names) in [
+        (text.replace("200 particles", "2000 particles"), "line 1"),
+        (format!("{header}\n1 1 1 5e-4\n"), "particle 1"),
+    ] {
+        std::fs::write(&file, text).unwrap();
+        let out = triax(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains(path) && err.contains(names), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

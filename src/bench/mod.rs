@@ -8,7 +8,8 @@
 use crate::dem::team::Team;
 use crate::dem::{Linear, TimestepMode};
 use crate::error::{Error, Result};
-use crate::scene::triaxial::assemble::assemble;
+use crate::scene::packing::Packing;
+use crate::scene::triaxial::assemble::{assemble, check_packing};
 use crate::scene::triaxial::protocol::Shearing;
 use crate::scene::triaxial::spec::{TimestepEstimate, TriaxialSpec};
 use crate::scene::triaxial::{genesis, genesis_input, read_scene};
@@ -32,6 +33,16 @@ pub enum BenchScene {
     Sand,
     /// Table 4.2 hydrostone: the sand packing with parallel bonds at every contact.
     Hydrostone,
+}
+
+impl BenchScene {
+    /// The scene's name on the command line (`sand`, `hydrostone`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchScene::Sand => "sand",
+            BenchScene::Hydrostone => "hydrostone",
+        }
+    }
 }
 
 impl std::str::FromStr for BenchScene {
@@ -67,7 +78,8 @@ pub struct BenchReport {
     /// Simulated time per wall-clock second of the timed steps (s/s): the rate at which a
     /// test advances, which a larger timestep raises at the same cost per step.
     pub simulated_s_per_s: f64,
-    /// Wall-clock time of genesis, consolidation and bonding in s (not timed below).
+    /// Wall-clock time of genesis (or reading the packing file), consolidation and bonding in
+    /// s (not timed below).
     pub build_s: f64,
     /// Wall-clock time of the timed steps in s.
     pub run_s: f64,
@@ -122,9 +134,9 @@ pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
     }
     let radius = cylinder_radius(n);
     let (name, kn, friction, bond) = match scene {
-        BenchScene::Sand => ("sand", 2.6e6, 1.5, ""),
+        BenchScene::Sand => (scene.name(), 2.6e6, 1.5, ""),
         BenchScene::Hydrostone => (
-            "hydrostone",
+            scene.name(),
             2e7,
             0.56,
             "[materials.hydrostone.parallel_bond]\nkn = 6.56e12\nkn_over_ks = 3.5\nradius_multiplier = 0.85\nnormal_strength = 4e7\nshear_strength = 4e7\n",
@@ -139,10 +151,49 @@ pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
     read_scene(Path::new("bench.toml"), &text)
 }
 
-/// Packs (scene genesis), assembles (the balls in cell order, as in every triaxial test) and
-/// consolidates `spec`; the sand at the peers' fixed timestep [`SAND_TIMESTEP`].
-pub fn build(scene: BenchScene, spec: &TriaxialSpec) -> Result<Shearing<'_, Linear>> {
+/// The packing of `spec`: read from `file` if it exists, else made by the scene's genesis
+/// and, with a `file`, written there for the next run. The file's first line names the
+/// scene, ball count and seed it was made for; a file made for another is refused.
+fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Result<Packing> {
+    let header = format!(
+        "# triax bench packing: scene {}, {} particles, seed {}",
+        scene.name(),
+        spec.particles,
+        spec.seed
+    );
+    if let Some(file) = file.filter(|f| f.exists()) {
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
+        let first = text.lines().next().unwrap_or("");
+        if first != header {
+            return Err(Error::parameter(
+                "--packing",
+                format!(
+                    "{name}: line 1 is `{first}`, not `{header}`: the file was not made by this bench scene and size"
+                ),
+            ));
+        }
+        let packing = crate::scene::packing::read(file)?;
+        check_packing(spec, &packing, &name)?;
+        return Ok(packing);
+    }
     let packing = genesis::generate(&genesis_input(spec))?.0;
+    if let Some(file) = file {
+        let text = format!("{header}\n{}", crate::scene::packing::text(&packing));
+        crate::atomic::write_atomically(file, &text)?;
+    }
+    Ok(packing)
+}
+
+/// Packs (scene genesis, or the packing `file`, see [`packing`]), assembles (the balls in
+/// cell order, as in every triaxial test) and consolidates `spec`; the sand at the peers'
+/// fixed timestep [`SAND_TIMESTEP`].
+pub fn build<'a>(
+    scene: BenchScene,
+    spec: &'a TriaxialSpec,
+    file: Option<&Path>,
+) -> Result<Shearing<'a, Linear>> {
+    let packing = packing(scene, spec, file)?;
     let mut assembly = assemble::<Linear>(spec, &packing)?;
     if scene == BenchScene::Sand && spec.numerics.timestep == TimestepEstimate::PerBall {
         assembly.world.params.timestep = TimestepMode::Unchecked { dt: SAND_TIMESTEP };
@@ -208,11 +259,12 @@ pub fn run(
     n: usize,
     steps: u64,
     estimate: TimestepEstimate,
+    packing_file: Option<&Path>,
 ) -> Result<BenchReport> {
     let t0 = Instant::now();
     let mut spec = spec(scene, n, 1)?;
     spec.numerics.timestep = estimate;
-    let mut b = build(scene, &spec)?;
+    let mut b = build(scene, &spec, packing_file)?;
     let build_s = t0.elapsed().as_secs_f64();
     let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
     for _ in 0..steps {
@@ -265,11 +317,7 @@ fn report(
         .count()
         .max(w.intact_bond_count());
     BenchReport {
-        scene: match scene {
-            BenchScene::Sand => "sand",
-            BenchScene::Hydrostone => "hydrostone",
-        }
-        .into(),
+        scene: scene.name().into(),
         particles: n,
         threads,
         steps,
@@ -299,7 +347,7 @@ mod tests {
     #[test]
     fn consolidated_sand_is_dense_and_near_the_confinement() {
         let spec = spec(BenchScene::Sand, 600, 3).unwrap();
-        let b = build(BenchScene::Sand, &spec).unwrap();
+        let b = build(BenchScene::Sand, &spec, None).unwrap();
         let active = b
             .world()
             .contacts
@@ -319,6 +367,6 @@ mod tests {
     #[test]
     fn bad_arguments_are_named() {
         assert!("clay".parse::<BenchScene>().is_err());
-        assert!(run(BenchScene::Sand, 10, 1, TimestepEstimate::PerBall).is_err());
+        assert!(run(BenchScene::Sand, 10, 1, TimestepEstimate::PerBall, None).is_err());
     }
 }

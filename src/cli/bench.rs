@@ -23,6 +23,11 @@ pub struct BenchArgs {
     /// sand then runs at the peers' fixed step) or `network` (the whole network's).
     #[arg(long, default_value = "per_ball", value_parser = ["per_ball", "network"])]
     pub timestep: String,
+    /// Packing file (`x y z r` lines in m): read if it exists (it must fit the specimen of
+    /// `--particles` balls), else made by genesis and written there, so that later runs skip
+    /// genesis (`build_s` then times assembly and consolidation only).
+    #[arg(long, value_name = "FILE")]
+    pub packing: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -41,7 +46,15 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     } else {
         TimestepEstimate::PerBall
     };
-    let r = pool.install(|| bench::run(scene, args.particles, args.steps, estimate))?;
+    let r = pool.install(|| {
+        bench::run(
+            scene,
+            args.particles,
+            args.steps,
+            estimate,
+            args.packing.as_deref(),
+        )
+    })?;
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
         return Ok(());
