@@ -10,7 +10,8 @@
 # Debian packages lammps, liggghts, yade and time are installed if missing (apt-get, as root
 # or through sudo), and the YADE packing yade/packs/sand_N.txt that every peer starts from is
 # made if missing (about 1 min for N = 2000, 25-45 min for 15000 on a 2-core host; kept
-# for the next run). A peer that still cannot run is reported and skipped.
+# for the next run). A peer that still cannot run is reported and skipped. triax keeps its own
+# packing in target/bench_packings (`triax bench --packing`), made by genesis on the first run.
 set -u
 N=${1:-15000}; T=${2:-1}; SCENE=${3:-sand}
 case $SCENE in sand|hydrostone) ;; *) echo "SCENE must be sand or hydrostone, not $SCENE" >&2; exit 2;; esac
@@ -58,7 +59,9 @@ for line in sys.stdin:
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 # About 2e7 particle-steps, at least 2000 steps: long enough to time at small N.
 STEPS=$(( 20000000 / N )); [ "$STEPS" -lt 2000 ] && STEPS=2000
-ours=$("$TRIAX" bench --scene "$SCENE" --particles "$N" --threads "$T" --steps "$STEPS" --json | rate)
+mkdir -p "$ROOT/target/bench_packings"
+ours=$("$TRIAX" bench --scene "$SCENE" --particles "$N" --threads "$T" --steps "$STEPS" \
+  --packing "$ROOT/target/bench_packings/${SCENE}_$N.txt" --json | rate)
 if [ -z "$ours" ]; then echo "triax bench failed" >&2; exit 1; fi
 printf '%-10s %12.3e particle-steps/s\n' triax "$ours"
 run_peer() { # name binary script args...
