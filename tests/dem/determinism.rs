@@ -1,5 +1,7 @@
 //! Determinism: the same bonded, walled, frictional scene gives bitwise-identical states,
-//! energies and crack logs on one, two and three threads (fixed work chunks, gathered sums).
+//! energies and crack logs on one, two and three threads (fixed work chunks, gathered sums;
+//! one thread moves each chunk right behind the contact pass, more threads run the two passes
+//! one after the other).
 
 use rand::{Rng, SeedableRng};
 use triax::dem::{

@@ -14,6 +14,7 @@ use crate::dem::math::{FrameRotation, Vec3};
 use crate::dem::particles::ParticleSet;
 use crate::dem::team::Team;
 use crate::dem::world::World;
+use std::ops::Range;
 
 /// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
 const BATCH: usize = 8;
@@ -55,12 +56,14 @@ struct Chunk<'a> {
 }
 
 impl<L: ContactLaw> World<L> {
-    /// Runs the pass over the world's contact slots; returns the contact and the bond sums
-    /// apart.
+    /// Runs the pass over the contact slots of the particle chunks `chunks` (all of them:
+    /// `0..n.div_ceil(CHUNK)`); returns the contact and the bond sums apart. Only the force
+    /// and torque sums of those chunks' particles are written.
     pub(super) fn contact_pass<const ENERGY: bool>(
         &mut self,
         team: &Team,
         dt: f64,
+        chunks: Range<usize>,
     ) -> (PassSums, PassSums) {
         let n = self.particles.len();
         let mut acc_f = std::mem::take(&mut self.particles.force);
@@ -77,29 +80,30 @@ impl<L: ContactLaw> World<L> {
             dt,
         };
         let starts = &self.contacts.starts;
-        let n_chunks = n.div_ceil(CHUNK);
-        // Slot (and bond) ranges of the particle chunks: contiguous and disjoint.
-        let slot_end = |c: usize| starts[((c + 1) * CHUNK).min(n)] as usize;
-        let slot_ends = (0..n_chunks).map(slot_end);
-        let states = split_at_ends(&mut self.contacts.states, slot_ends.clone());
-        let forces = split_at_ends(&mut self.contacts.forces, slot_ends.clone());
-        // The bonds of a chunk: those whose A is in it (both lists are sorted by key).
-        let bond_ends: Vec<usize> = (0..n_chunks)
-            .map(|c| {
-                let p_end = ((c + 1) * CHUNK).min(n);
-                self.bonds.partition_point(|b| (b.i as usize) < p_end)
-            })
-            .collect();
-        let bonds = split_at_ends(&mut self.bonds, bond_ends.into_iter());
-        let chunks: Vec<Chunk> = states
+        // Particle, slot and bond ranges of the chunks: contiguous and disjoint (the bonds
+        // of a chunk are those whose A is in it; both lists are sorted by key).
+        let first_particle = |c: usize| (c * CHUNK).min(n);
+        let (p_lo, p_hi) = (first_particle(chunks.start), first_particle(chunks.end));
+        let first_slot = |c: usize| starts[first_particle(c)] as usize;
+        let bonds = &self.bonds;
+        let first_bond = |c: usize| bonds.partition_point(|b| (b.i as usize) < first_particle(c));
+        let (s_lo, b_lo) = (first_slot(chunks.start), first_bond(chunks.start));
+        let ends = chunks.start + 1..=chunks.end;
+        let slot_ends = ends.clone().map(|c| first_slot(c) - s_lo);
+        let bond_ends: Vec<usize> = ends.map(|c| first_bond(c) - b_lo).collect();
+        let (s_hi, b_hi) = (first_slot(chunks.end), first_bond(chunks.end));
+        let states = split_at_ends(&mut self.contacts.states[s_lo..s_hi], slot_ends.clone());
+        let forces = split_at_ends(&mut self.contacts.forces[s_lo..s_hi], slot_ends);
+        let bonds = split_at_ends(&mut self.bonds[b_lo..b_hi], bond_ends.into_iter());
+        let pieces: Vec<Chunk> = states
             .into_iter()
             .zip(forces)
             .zip(bonds)
-            .zip(acc_f.chunks_mut(CHUNK))
-            .zip(acc_t.chunks_mut(CHUNK))
+            .zip(acc_f[p_lo..p_hi].chunks_mut(CHUNK))
+            .zip(acc_t[p_lo..p_hi].chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((((states, forces), bonds), fa), ta))| Chunk {
-                p0: c * CHUNK,
+            .map(|(k, ((((states, forces), bonds), fa), ta))| Chunk {
+                p0: (chunks.start + k) * CHUNK,
                 states,
                 forces,
                 bonds,
@@ -108,7 +112,7 @@ impl<L: ContactLaw> World<L> {
             })
             .collect();
         let parts: Vec<(PassSums, PassSums)> =
-            team.map(chunks, |_, mut chunk| shared.chunk::<ENERGY>(&mut chunk));
+            team.map(pieces, |_, mut chunk| shared.chunk::<ENERGY>(&mut chunk));
         self.particles.force = acc_f;
         self.particles.torque = acc_t;
         let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();

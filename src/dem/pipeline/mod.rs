@@ -1,11 +1,11 @@
 //! The calculation cycle, one [`World::step`] at a time:
 //! 1. [`rebuild`]: pair tables when properties changed, and the neighbour list (cell grid
 //!    plus Verlet skin) with the timestep when a particle may have crossed the skin;
-//! 2. [`contact_pass`]: contact and bond forces in parallel over chunks of whole particles,
+//! 2. [`wall_pass`]: the ball-wall forces and each wall's measurements;
+//!    [`contact_pass`]: contact and bond forces in parallel over chunks of whole particles,
 //!    A's share summed as the pass goes, B's left in a flat per-contact record;
-//!    [`wall_pass`]: the ball-wall forces and each wall's measurements;
 //! 3. [`motion_pass`]: each particle gathers the rest in a fixed order, adds damping and
-//!    moves (leapfrog);
+//!    moves (leapfrog); on one thread chunk by chunk behind the contact pass;
 //! 4. walls move and the energies are booked.
 //!
 //! Steps 1 to 3 run on the world's [`Team`] chunk by chunk (as many threads as the rayon pool
@@ -220,15 +220,34 @@ impl<L: ContactLaw> World<L> {
         Ok(())
     }
 
-    /// The force passes and the motion pass of one step.
+    /// The force passes and the motion pass of one step. The wall pass runs first; it
+    /// reads the state at the start of the step, as the contact pass does. On one thread the
+    /// particles of each chunk move as soon as the contact pass has been over the chunk's
+    /// slots, while their records are still in the cache: the slots of later chunks read none
+    /// of them (a slot's B comes after its A), so the results are those of the two passes
+    /// one after the other, to the bit.
     fn passes<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> StepSums {
-        let (contact, bond) = self.contact_pass::<ENERGY>(team, dt);
         let wall = if self.walls.is_empty() {
             PassSums::default()
         } else {
             self.wall_pass::<ENERGY>(team, dt)
         };
-        let motion = self.motion_pass::<ENERGY>(team, dt);
+        let n_chunks = self.particles.len().div_ceil(CHUNK);
+        let (contact, bond, motion) = if team.threads() > 1 {
+            let (contact, bond) = self.contact_pass::<ENERGY>(team, dt, 0..n_chunks);
+            let motion = self.motion_pass::<ENERGY>(team, dt, 0..n_chunks);
+            (contact, bond, motion)
+        } else {
+            let (mut contact, mut bond, mut motion) = (Vec::new(), Vec::new(), Vec::new());
+            for c in 0..n_chunks {
+                let (contact_sums, bond_sums) = self.contact_pass::<ENERGY>(team, dt, c..c + 1);
+                contact.push(contact_sums);
+                bond.push(bond_sums);
+                motion.push(self.motion_pass::<ENERGY>(team, dt, c..c + 1));
+            }
+            let merged = (PassSums::merge(contact), PassSums::merge(bond));
+            (merged.0, merged.1, MotionSums::merge(motion))
+        };
         StepSums {
             contact,
             bond,

@@ -11,6 +11,7 @@ use crate::dem::math::Vec3;
 use crate::dem::params::Params;
 use crate::dem::team::Team;
 use crate::dem::world::World;
+use std::ops::Range;
 
 /// How many offending particles an unstable-motion error names.
 const BAD_SHOWN: usize = 8;
@@ -41,7 +42,7 @@ impl MotionSums {
     }
 
     /// The chunks' sums added in chunk order (the first [`BAD_SHOWN`] bad particles kept).
-    fn merge(parts: Vec<MotionSums>) -> MotionSums {
+    pub(super) fn merge(parts: Vec<MotionSums>) -> MotionSums {
         let mut total = MotionSums::default();
         for s in parts {
             total.kinetic += s.kinetic;
@@ -85,9 +86,17 @@ struct Chunk<'a> {
 }
 
 impl<L: ContactLaw> World<L> {
-    /// Runs the pass over all particles.
-    pub(super) fn motion_pass<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> MotionSums {
+    /// Runs the pass over the particles of chunks `chunks` (all of them:
+    /// `0..n.div_ceil(CHUNK)`).
+    pub(super) fn motion_pass<const ENERGY: bool>(
+        &mut self,
+        team: &Team,
+        dt: f64,
+        chunks: Range<usize>,
+    ) -> MotionSums {
         let p = &mut self.particles;
+        let n = p.len();
+        let range = (chunks.start * CHUNK).min(n)..(chunks.end * CHUNK).min(n);
         let shared = Shared {
             params: self.params,
             contacts: &self.contacts,
@@ -102,16 +111,15 @@ impl<L: ContactLaw> World<L> {
             ext_t: &p.ext_torque,
             dt,
         };
-        let chunks: Vec<_> = p
-            .pos
+        let pieces: Vec<_> = p.pos[range.clone()]
             .chunks_mut(CHUNK)
-            .zip(p.vel.chunks_mut(CHUNK))
-            .zip(p.spin.chunks_mut(CHUNK))
-            .zip(p.force.chunks_mut(CHUNK))
-            .zip(p.torque.chunks_mut(CHUNK))
+            .zip(p.vel[range.clone()].chunks_mut(CHUNK))
+            .zip(p.spin[range.clone()].chunks_mut(CHUNK))
+            .zip(p.force[range.clone()].chunks_mut(CHUNK))
+            .zip(p.torque[range].chunks_mut(CHUNK))
             .enumerate()
-            .map(|(c, ((((pos, vel), spin), force), torque))| Chunk {
-                q0: c * CHUNK,
+            .map(|(k, ((((pos, vel), spin), force), torque))| Chunk {
+                q0: (chunks.start + k) * CHUNK,
                 pos,
                 vel,
                 spin,
@@ -119,7 +127,7 @@ impl<L: ContactLaw> World<L> {
                 torque,
             })
             .collect();
-        let parts: Vec<MotionSums> = team.map(chunks, |_, mut chunk| {
+        let parts: Vec<MotionSums> = team.map(pieces, |_, mut chunk| {
             let mut s = MotionSums::default();
             for k in 0..chunk.pos.len() {
                 shared.move_particle::<ENERGY>(&mut chunk, k, &mut s);
