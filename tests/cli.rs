@@ -460,8 +460,13 @@ fn bench_reuses_a_packing_file_to_the_bit_and_names_a_bad_one() {
     // The first run makes the packing and writes it; the second reads it back.
     let made = run();
     let text = std::fs::read_to_string(&file).unwrap();
-    let header = "# triax bench packing: scene sand, 200 particles, seed 1";
-    assert!(text.starts_with(header), "{text}");
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with(
+            "# triax bench packing: scene sand, 200 particles, seed 1, genesis input "
+        ),
+        "{header}"
+    );
     let balls = made["particles"].as_u64().unwrap() as usize;
     assert_eq!(
         text.lines().count(),
@@ -473,11 +478,16 @@ fn bench_reuses_a_packing_file_to_the_bit_and_names_a_bad_one() {
         assert!(made[key].is_number(), "{key}");
         assert_eq!(made[key], read[key], "{key}");
     }
-    // A packing made for another scene or size is refused, and so is a ball outside the
-    // specimen; the error names the file and the line or ball.
+    // A packing made for another scene or size is refused, and so is one with another
+    // number of balls or a ball outside the specimen; the error names the file.
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[2] = "1 0 1e-2 5e-4";
+    let outside = lines.join("\n");
     for (text, names) in [
         (text.replace("200 particles", "2000 particles"), "line 1"),
-        (format!("{header}\n1 1 1 5e-4\n"), "particle 1"),
+        (format!("{header}\n1 1 1 5e-4\n"), "1 balls, not 200"),
+        (text.replacen("\n-", "\n9e-3 0 1 5e-4\n-", 1), "201 balls"),
+        (outside, "particle 1 "),
     ] {
         std::fs::write(&file, text).unwrap();
         let out = triax(&args);

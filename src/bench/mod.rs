@@ -153,31 +153,49 @@ pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
 
 /// The packing of `spec`: read from `file` if it exists, else made by the scene's genesis
 /// and, with a `file`, written there for the next run. The file's first line names the
-/// scene, ball count and seed it was made for; a file made for another is refused.
+/// scene, ball count, seed and genesis input it was made for; a file made for others, or
+/// holding another number of balls, is refused.
 fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Result<Packing> {
+    let input = genesis_input(spec);
     let header = format!(
-        "# triax bench packing: scene {}, {} particles, seed {}",
+        "# triax bench packing: scene {}, {} particles, seed {}, genesis input {}",
         scene.name(),
         spec.particles,
-        spec.seed
+        spec.seed,
+        genesis::input_fingerprint(&input)
     );
+    let refuse = |file: &Path, why: String| {
+        Error::parameter("--packing", format!("{}: {why}", file.display()))
+    };
     if let Some(file) = file.filter(|f| f.exists()) {
-        let name = file.display().to_string();
         let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
         let first = text.lines().next().unwrap_or("");
         if first != header {
-            return Err(Error::parameter(
-                "--packing",
+            return Err(refuse(
+                file,
                 format!(
-                    "{name}: line 1 is `{first}`, not `{header}`: the file was not made by this bench scene and size"
+                    "line 1 is `{first}`, not `{header}`: the file was made for another bench scene, size or genesis"
                 ),
             ));
         }
         let packing = crate::scene::packing::read(file)?;
-        check_packing(spec, &packing, &name)?;
+        if packing.radii.len() != spec.particles {
+            return Err(refuse(
+                file,
+                format!("{} balls, not {}", packing.radii.len(), spec.particles),
+            ));
+        }
+        check_packing(spec, &packing, &file.display().to_string())?;
         return Ok(packing);
     }
-    let packing = genesis::generate(&genesis_input(spec))?.0;
+    if let Some(file) = file {
+        // Found out before genesis, not minutes after it.
+        let folder = file.parent().filter(|d| !d.as_os_str().is_empty());
+        if folder.is_some_and(|d| !d.is_dir()) {
+            return Err(refuse(file, "its folder does not exist".into()));
+        }
+    }
+    let packing = genesis::generate(&input)?.0;
     if let Some(file) = file {
         let text = format!("{header}\n{}", crate::scene::packing::text(&packing));
         crate::atomic::write_atomically(file, &text)?;

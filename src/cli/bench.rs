@@ -23,9 +23,10 @@ pub struct BenchArgs {
     /// sand then runs at the peers' fixed step) or `network` (the whole network's).
     #[arg(long, default_value = "per_ball", value_parser = ["per_ball", "network"])]
     pub timestep: String,
-    /// Packing file (`x y z r` lines in m): read if it exists (it must fit the specimen of
-    /// `--particles` balls), else made by genesis and written there, so that later runs skip
-    /// genesis (`build_s` then times assembly and consolidation only).
+    /// Packing file: read if it exists, else made by genesis and written there, so that later
+    /// runs skip genesis (`build_s` then times assembly, consolidation and bonding). Its first
+    /// line names the scene, size, seed and genesis input it was made for, and must match
+    /// (docs/bench.md).
     #[arg(long, value_name = "FILE")]
     pub packing: Option<std::path::PathBuf>,
     /// Print one JSON object instead of text.

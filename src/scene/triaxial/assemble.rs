@@ -33,7 +33,9 @@ pub fn check_packing(spec: &TriaxialSpec, packing: &Packing, source: &str) -> Re
     let radius = 0.5 * spec.diameter_m;
     for (q, (x, &r)) in packing.centres.iter().zip(&packing.radii).enumerate() {
         let rho = x.x.hypot(x.y);
-        if r.is_nan() || r <= 0.0 || rho > radius || x.z < 0.0 || x.z > spec.height_m {
+        let inside =
+            r > 0.0 && r.is_finite() && rho <= radius && (0.0..=spec.height_m).contains(&x.z);
+        if !inside {
             return Err(Error::parameter(
                 "specimen.packing",
                 format!(

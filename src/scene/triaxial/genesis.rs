@@ -208,6 +208,15 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
 
 type CacheKey = [u64; 9];
 
+/// The genesis input as hexadecimal words (every bit of each field): what a packing file
+/// kept for later runs records, so that a file made from other inputs is recognised.
+pub fn input_fingerprint(input: &GenesisInput) -> String {
+    cache_key(input)
+        .iter()
+        .map(|w| format!("{w:016x}"))
+        .collect()
+}
+
 fn cache_key(input: &GenesisInput) -> CacheKey {
     [
         input.diameter_m.to_bits(),
