@@ -68,7 +68,8 @@ impl Csr {
 /// history, sorted by key, plus their force records and adjacency.
 #[derive(Debug, Clone, Default)]
 pub struct ContactSet {
-    /// Contact states, sorted by (i, j).
+    /// Contact states, sorted by (i, j); ball-ball keys have i < j (the one-thread step
+    /// moves a chunk's balls once the slots of later chunks can no longer read them).
     pub states: Vec<ContactState>,
     /// Force record of each contact from the last step (see [`PairForce`]).
     pub forces: Vec<PairForce>,
@@ -145,6 +146,10 @@ impl ContactSet {
                 }
             }
         }
+        debug_assert!(
+            !index_b || merged.iter().all(|c| c.i < c.j),
+            "a ball-ball key with i >= j"
+        );
         self.states = merged;
         self.spare = old;
         self.forces.clear();

@@ -19,7 +19,8 @@ fn scene() -> World<Linear> {
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
     for i in 0..16 {
         for j in 0..16 {
-            for k in 0..12 {
+            // 2816 balls: five full chunks of 512 and a part one.
+            for k in 0..11 {
                 let x = Vec3::new(i as f64, j as f64, k as f64) * 1.98 * r
                     + Vec3::new(
                         rng.random::<f64>(),
@@ -55,7 +56,7 @@ fn scene() -> World<Linear> {
     let mut top = Wall::new(
         "top",
         WallShape::Plane {
-            point: Vec3::new(0.0, 0.0, 11.0 * 1.98 * r + r),
+            point: Vec3::new(0.0, 0.0, 10.0 * 1.98 * r + r),
             normal: -Vec3::z(),
         },
         s,

@@ -223,9 +223,10 @@ impl<L: ContactLaw> World<L> {
     /// The force passes and the motion pass of one step. The wall pass runs first; it
     /// reads the state at the start of the step, as the contact pass does. On one thread the
     /// particles of each chunk move as soon as the contact pass has been over the chunk's
-    /// slots, while their records are still in the cache: the slots of later chunks read none
-    /// of them (a slot's B comes after its A), so the results are those of the two passes
-    /// one after the other, to the bit.
+    /// slots, while their records are still in the cache. A slot's B comes after its A, so
+    /// the slots of later chunks read none of the chunk's particles, and a particle's gather
+    /// reads only the records of slots in its own chunk or earlier ones: the results are
+    /// those of the two passes one after the other, to the bit.
     fn passes<const ENERGY: bool>(&mut self, team: &Team, dt: f64) -> StepSums {
         let wall = if self.walls.is_empty() {
             PassSums::default()
@@ -245,8 +246,11 @@ impl<L: ContactLaw> World<L> {
                 bond.push(bond_sums);
                 motion.push(self.motion_pass::<ENERGY>(team, dt, c..c + 1));
             }
-            let merged = (PassSums::merge(contact), PassSums::merge(bond));
-            (merged.0, merged.1, MotionSums::merge(motion))
+            (
+                PassSums::merge(contact),
+                PassSums::merge(bond),
+                MotionSums::merge(motion),
+            )
         };
         StepSums {
             contact,
