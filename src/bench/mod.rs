@@ -178,7 +178,7 @@ fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Resul
                 ),
             ));
         }
-        let packing = crate::scene::packing::read(file)?;
+        let packing = crate::scene::packing::parse(file, &text)?;
         if packing.radii.len() != spec.particles {
             return Err(refuse(
                 file,

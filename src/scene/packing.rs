@@ -27,8 +27,13 @@ pub fn text(packing: &Packing) -> String {
 
 /// Reads the packing file at `path`; errors name the file, line and column.
 pub fn read(path: &Path) -> Result<Packing> {
+    parse(path, &read_text(path)?)
+}
+
+/// The packing in `text`, the contents of `file` (which errors name with line and column).
+pub fn parse(file: &Path, text: &str) -> Result<Packing> {
     let mut packing = Packing::default();
-    for (_, (x, r)) in read_lines(path)? {
+    for (_, (x, r)) in parse_lines(file, text)? {
         packing.centres.push(x);
         packing.radii.push(r);
     }
@@ -37,7 +42,16 @@ pub fn read(path: &Path) -> Result<Packing> {
 
 /// Reads the packing file at `file` as (1-based line number, (centre, radius)) per sphere.
 pub fn read_lines(file: &Path) -> Result<Vec<(usize, (Vec3, f64))>> {
-    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
+    parse_lines(file, &read_text(file)?)
+}
+
+/// The text of `file`.
+fn read_text(file: &Path) -> Result<String> {
+    std::fs::read_to_string(file).map_err(|e| Error::io(file, e))
+}
+
+/// The spheres in `text` (the contents of `file`) with their 1-based line numbers.
+fn parse_lines(file: &Path, text: &str) -> Result<Vec<(usize, (Vec3, f64))>> {
     let mut out = Vec::new();
     for (k, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("");
