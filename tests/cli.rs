@@ -455,6 +455,12 @@ fn bench_reuses_a_packing_file_to_the_bit_and_names_a_bad_one() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
+        // The progress bar draws only on a terminal: nothing goes into a pipe.
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
     // The first run makes the packing and writes it; the second reads it back.

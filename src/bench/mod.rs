@@ -8,6 +8,7 @@
 use crate::dem::team::Team;
 use crate::dem::{Linear, TimestepMode};
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 use crate::scene::packing::Packing;
 use crate::scene::triaxial::assemble::{assemble, check_packing};
 use crate::scene::triaxial::protocol::Shearing;
@@ -205,19 +206,24 @@ fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Resul
 
 /// Packs (scene genesis, or the packing `file`, see [`packing`]), assembles (the balls in
 /// cell order, as in every triaxial test) and consolidates `spec`; the sand at the peers'
-/// fixed timestep [`SAND_TIMESTEP`].
+/// fixed timestep [`SAND_TIMESTEP`]. The packing and consolidation phases are reported to
+/// `observer`.
 pub fn build<'a>(
     scene: BenchScene,
     spec: &'a TriaxialSpec,
     file: Option<&Path>,
+    observer: &dyn Observer,
 ) -> Result<Shearing<'a, Linear>> {
+    let from_file = file.is_some_and(Path::exists);
+    observer.start(0, if from_file { "packing" } else { "genesis" });
     let packing = packing(scene, spec, file)?;
+    observer.finish(&format!("{} particles", packing.radii.len()));
     let mut assembly = assemble::<Linear>(spec, &packing)?;
     if scene == BenchScene::Sand && spec.numerics.timestep == TimestepEstimate::PerBall {
         assembly.world.params.timestep = TimestepMode::Unchecked { dt: SAND_TIMESTEP };
         assembly.world.invalidate_neighbors();
     }
-    Shearing::start(spec, assembly)
+    Shearing::start(spec, assembly, observer)
 }
 
 /// Peak resident set size (VmHWM of /proc/self/status) in B, 0 if unavailable.
@@ -271,25 +277,37 @@ pub fn stream_bytes_per_s(bytes: usize, threads: usize) -> f64 {
 }
 
 /// Builds the scene of `n` balls with the timestep `estimate`, then times `steps` shearing
-/// steps, on the caller's rayon pool (its size is the report's `threads`).
+/// steps, on the caller's rayon pool (its size is the report's `threads`). The phases
+/// (genesis or the packing file, consolidation, the timed steps) are reported to `observer`.
 pub fn run(
     scene: BenchScene,
     n: usize,
     steps: u64,
     estimate: TimestepEstimate,
     packing_file: Option<&Path>,
+    observer: &dyn Observer,
 ) -> Result<BenchReport> {
     let t0 = Instant::now();
     let mut spec = spec(scene, n, 1)?;
     spec.numerics.timestep = estimate;
-    let mut b = build(scene, &spec, packing_file)?;
+    let mut b = build(scene, &spec, packing_file, observer)?;
     let build_s = t0.elapsed().as_secs_f64();
+    observer.start(steps, "timed steps");
+    // About a hundred reports over the run, so that the observer costs nothing measurable.
+    let every = (steps / 100).max(1);
     let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
-    for _ in 0..steps {
+    for k in 1..=steps {
         b.step()?;
+        if k % every == 0 {
+            observer.advance(k, "");
+        }
     }
     let run_s = t1.elapsed().as_secs_f64().max(1e-9);
     let cpu_s = process_cpu_s() - c1;
+    observer.finish(&format!(
+        "{:.3e} particle-steps/s",
+        (n as u64 * steps) as f64 / run_s
+    ));
     let threads = rayon::current_num_threads();
     let timed = Timed {
         steps,
@@ -365,7 +383,7 @@ mod tests {
     #[test]
     fn consolidated_sand_is_dense_and_near_the_confinement() {
         let spec = spec(BenchScene::Sand, 600, 3).unwrap();
-        let b = build(BenchScene::Sand, &spec, None).unwrap();
+        let b = build(BenchScene::Sand, &spec, None, &crate::progress::Silent).unwrap();
         let active = b
             .world()
             .contacts
@@ -385,6 +403,47 @@ mod tests {
     #[test]
     fn bad_arguments_are_named() {
         assert!("clay".parse::<BenchScene>().is_err());
-        assert!(run(BenchScene::Sand, 10, 1, TimestepEstimate::PerBall, None).is_err());
+        let silent = &crate::progress::Silent;
+        assert!(
+            run(
+                BenchScene::Sand,
+                10,
+                1,
+                TimestepEstimate::PerBall,
+                None,
+                silent
+            )
+            .is_err()
+        );
+    }
+
+    /// Records the tasks started and the last count reported.
+    #[derive(Default)]
+    struct Phases(std::sync::Mutex<(Vec<String>, u64)>);
+
+    impl Observer for Phases {
+        fn start(&self, _total: u64, unit: &str) {
+            self.0.lock().unwrap().0.push(unit.to_string());
+        }
+        fn advance(&self, done: u64, _status: &str) {
+            self.0.lock().unwrap().1 = done;
+        }
+    }
+
+    #[test]
+    fn every_phase_is_reported_and_the_timed_steps_counted_to_the_end() {
+        let phases = Phases::default();
+        let r = run(
+            BenchScene::Sand,
+            200,
+            30,
+            TimestepEstimate::PerBall,
+            None,
+            &phases,
+        )
+        .unwrap();
+        let (started, last) = phases.0.into_inner().unwrap();
+        assert_eq!(started, ["genesis", "consolidation", "timed steps"]);
+        assert_eq!(last, r.steps);
     }
 }

@@ -1,7 +1,9 @@
 //! `triax bench`: time the DEM engine on a consolidated triaxial-like scene.
 
+use super::progress::Bar;
 use anyhow::Context;
 use triax::bench::{self, BenchScene};
+use triax::progress::Silent;
 use triax::scene::triaxial::spec::TimestepEstimate;
 
 /// Arguments of `triax bench`.
@@ -32,6 +34,10 @@ pub struct BenchArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// No progress bar (the phases on standard error: genesis or the packing file,
+    /// consolidation, the timed steps; drawn only where standard error is a terminal).
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Runs `triax bench`.
@@ -47,6 +53,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     } else {
         TimestepEstimate::PerBall
     };
+    let bar = Bar::labelled(format!("bench {} {}", scene.name(), args.particles));
     let r = pool.install(|| {
         bench::run(
             scene,
@@ -54,6 +61,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             args.steps,
             estimate,
             args.packing.as_deref(),
+            if args.quiet { &Silent } else { &bar },
         )
     })?;
     if args.json {

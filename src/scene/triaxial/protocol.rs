@@ -18,7 +18,7 @@ use super::rate::{RateHistory, RateSchedule};
 use super::spec::TriaxialSpec;
 use crate::dem::{ContactLaw, CrackKind, Vec3, World};
 use crate::error::{Error, Result};
-use crate::progress::{Observer, Silent};
+use crate::progress::Observer;
 use std::f64::consts::PI;
 
 /// One measurement during shearing (SI, compression positive).
@@ -540,10 +540,14 @@ pub struct Shearing<'a, L: ContactLaw> {
 }
 
 impl<'a, L: ContactLaw> Shearing<'a, L> {
-    /// Consolidates `assembly` as [`run`] does and starts shearing.
-    pub fn start(spec: &'a TriaxialSpec, assembly: Assembly<L>) -> Result<Self> {
+    /// Consolidates `assembly` as [`run`] does, reporting to `observer`, and starts shearing.
+    pub fn start(
+        spec: &'a TriaxialSpec,
+        assembly: Assembly<L>,
+        observer: &dyn Observer,
+    ) -> Result<Self> {
         let mut test = Test::new(spec, assembly)?;
-        test.consolidated(&Silent)?;
+        test.consolidated(observer)?;
         let refs = test.start_shearing();
         Ok(Shearing { test, refs })
     }
