@@ -156,7 +156,12 @@ pub fn spec(scene: BenchScene, n: usize, seed: u64) -> Result<TriaxialSpec> {
 /// and, with a `file`, written there for the next run. The file's first line names the
 /// scene, ball count, seed and genesis input it was made for; a file made for others, or
 /// holding another number of balls, is refused.
-fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Result<Packing> {
+fn packing(
+    scene: BenchScene,
+    spec: &TriaxialSpec,
+    file: Option<&Path>,
+    observer: &dyn Observer,
+) -> Result<Packing> {
     let input = genesis_input(spec);
     let header = format!(
         "# triax bench packing: scene {}, {} particles, seed {}, genesis input {}",
@@ -196,7 +201,7 @@ fn packing(scene: BenchScene, spec: &TriaxialSpec, file: Option<&Path>) -> Resul
             return Err(refuse(file, "its folder does not exist".into()));
         }
     }
-    let packing = genesis::generate(&input)?.0;
+    let packing = genesis::generate(&input, observer)?.0;
     if let Some(file) = file {
         let text = format!("{header}\n{}", crate::scene::packing::text(&packing));
         crate::atomic::write_atomically(file, &text)?;
@@ -216,7 +221,7 @@ pub fn build<'a>(
 ) -> Result<Shearing<'a, Linear>> {
     let from_file = file.is_some_and(Path::exists);
     observer.start(0, if from_file { "packing" } else { "genesis" });
-    let packing = packing(scene, spec, file)?;
+    let packing = packing(scene, spec, file, observer)?;
     observer.finish(&format!("{} particles", packing.radii.len()));
     let mut assembly = assemble::<Linear>(spec, &packing)?;
     if scene == BenchScene::Sand && spec.numerics.timestep == TimestepEstimate::PerBall {
@@ -417,16 +422,18 @@ mod tests {
         );
     }
 
-    /// Records the tasks started and the last count reported.
+    /// Records the tasks started, the notes reported and the last count.
     #[derive(Default)]
-    struct Phases(std::sync::Mutex<(Vec<String>, u64)>);
+    struct Phases(std::sync::Mutex<(Vec<String>, Vec<String>, u64)>);
 
     impl Observer for Phases {
         fn start(&self, _total: u64, unit: &str) {
             self.0.lock().unwrap().0.push(unit.to_string());
         }
-        fn advance(&self, done: u64, _status: &str) {
-            self.0.lock().unwrap().1 = done;
+        fn advance(&self, done: u64, status: &str) {
+            let mut seen = self.0.lock().unwrap();
+            seen.1.push(status.to_string());
+            seen.2 = done;
         }
     }
 
@@ -442,8 +449,13 @@ mod tests {
             &phases,
         )
         .unwrap();
-        let (started, last) = phases.0.into_inner().unwrap();
+        let (started, notes, last) = phases.0.into_inner().unwrap();
         assert_eq!(started, ["genesis", "consolidation", "timed steps"]);
         assert_eq!(last, r.steps);
+        // Genesis reports its stages: every expansion stage, then the stress corrections.
+        let expansion = notes.iter().filter(|n| n.starts_with("expansion ")).count();
+        assert_eq!(expansion, 20, "{notes:?}");
+        let stress = notes.iter().position(|n| n.starts_with("stress "));
+        assert!(stress.is_some_and(|k| k >= expansion), "{notes:?}");
     }
 }

@@ -7,6 +7,7 @@ use super::wall_surface;
 use std::f64::consts::PI;
 use std::path::Path;
 use triax::dem::{Linear, Material, Params, TimestepMode, Vec3, Wall, WallShape, World};
+use triax::progress::Silent;
 use triax::scene::triaxial::assemble::assemble;
 use triax::scene::triaxial::genesis::generate;
 use triax::scene::triaxial::{genesis_input, read_scene};
@@ -105,7 +106,7 @@ fn a_triaxial_scene_scales_the_inertial_masses_only() {
     let assembled = |scale: f64| {
         let scene = format!("{text}[numerics]\ndensity_scale = {scale}\n");
         let spec = read_scene(Path::new("tiny.toml"), &scene).unwrap();
-        let packing = generate(&genesis_input(&spec)).unwrap().0;
+        let packing = generate(&genesis_input(&spec), &Silent).unwrap().0;
         let mut a = assemble::<Linear>(&spec, &packing).unwrap();
         a.world.step().unwrap();
         a.world

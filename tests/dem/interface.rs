@@ -4,6 +4,7 @@
 
 use std::path::Path;
 use triax::dem::{Linear, Material, Params, TimestepMode, Vec3, World, fix};
+use triax::progress::Silent;
 use triax::scene::triaxial::assemble::assemble;
 use triax::scene::triaxial::genesis::generate;
 use triax::scene::triaxial::{genesis_input, read_scene};
@@ -123,7 +124,7 @@ confining = "300 psi"
 /// strength in Pa).
 fn bonds_by_material(bonded: bool) -> Vec<((u32, u32), [f64; 4])> {
     let spec = read_scene(Path::new("two_layers.toml"), &two_layers(bonded)).unwrap();
-    let packing = generate(&genesis_input(&spec)).unwrap().0;
+    let packing = generate(&genesis_input(&spec), &Silent).unwrap().0;
     let a = assemble::<Linear>(&spec, &packing).unwrap();
     let w = &a.world;
     let mat = |q: u32| w.particles.material[q as usize];

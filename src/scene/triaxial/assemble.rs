@@ -189,6 +189,7 @@ fn membrane_ring<L: ContactLaw>(world: &World<L>, spec: &TriaxialSpec) -> Vec<us
 mod tests {
     use super::*;
     use crate::dem::{Linear, Vec3};
+    use crate::progress::Silent;
     use crate::scene::triaxial::genesis::generate;
     use crate::scene::triaxial::tests::TINY;
     use crate::scene::triaxial::{genesis_input, read_scene};
@@ -202,7 +203,7 @@ mod tests {
     #[test]
     fn the_test_world_holds_the_packing_in_cell_order() {
         let spec = read_scene(std::path::Path::new("tiny.toml"), TINY).unwrap();
-        let packing = generate(&genesis_input(&spec)).unwrap().0;
+        let packing = generate(&genesis_input(&spec), &Silent).unwrap().0;
         let p = assemble::<Linear>(&spec, &packing).unwrap().world.particles;
         // Every ball of the packing once, named by its index there.
         assert_eq!(p.len(), packing.radii.len());

@@ -15,7 +15,9 @@ use crate::dem::{
     Linear, Material, Params, Surface, TimestepMode, Vec3, Wall, WallId, WallShape, World,
 };
 use crate::error::{Error, Result};
+use crate::progress::Observer;
 pub use crate::scene::packing::Packing;
+use crate::units::sig4;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::HashMap;
@@ -136,8 +138,9 @@ pub fn vessel_stress(
     (axial + 2.0 * radial) / 3.0
 }
 
-/// Runs genesis (see the module doc).
-pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
+/// Runs genesis (see the module doc), reporting each stage to `observer` (the steps taken
+/// so far, and the stage: expansion, stress correction, floaters).
+pub fn generate(input: &GenesisInput, observer: &dyn Observer) -> Result<(Packing, GenesisStats)> {
     crate::scene::memory::check_particles("specimen.particles", input.particles)?;
     let start = std::time::Instant::now();
     let radius = 0.5 * input.diameter_m;
@@ -164,20 +167,28 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
         vessel(input.diameter_m, input.height_m, material.surface()).map(|w| world.add_wall(w));
     // (2) Expansion to the drawn radii in stages.
     let stage_factor = (1.0 / PLACEMENT_SCALE).powf(1.0 / GROWTH_STAGES as f64);
-    for _ in 0..GROWTH_STAGES {
+    for stage in 1..=GROWTH_STAGES {
         scale_radii(&mut world, |_| stage_factor);
         world.run(STEPS_PER_STAGE)?;
         calm(&mut world);
+        let status = format!("expansion {stage}/{GROWTH_STAGES}");
+        observer.advance(world.step_count, &status);
     }
     // (3) The isotropic stress.
     let r_mean = 0.5 * (r_min + r_max);
-    install_stress(&mut world, walls, input, r_mean)?;
+    install_stress(&mut world, walls, input, r_mean, observer)?;
     // (4) Floaters.
     let mut floaters = floater_list(&world);
-    for _ in 0..FLOATER_ROUNDS {
+    for round in 1..=FLOATER_ROUNDS {
         if floaters.len() * 200 <= world.particles.len() {
             break;
         }
+        let status = format!(
+            "floaters: {} of {} balls, round {round}/{FLOATER_ROUNDS}",
+            floaters.len(),
+            world.particles.len()
+        );
+        observer.advance(world.step_count, &status);
         let mut grow = vec![1.0; world.particles.len()];
         for &q in &floaters {
             grow[q] = 1.0 + FLOATER_GROWTH;
@@ -189,7 +200,7 @@ pub fn generate(input: &GenesisInput) -> Result<(Packing, GenesisStats)> {
     // Floater growth raises the stress of a packing at jamming (a 0.5 % solid volume is
     // a 0.2 % strain, several MPa): install the isotropic stress again, which also relaxes
     // the few large overlaps of grown floaters (bonds installed on them would break at once).
-    let stress = install_stress(&mut world, walls, input, r_mean)?;
+    let stress = install_stress(&mut world, walls, input, r_mean, observer)?;
     calm(&mut world);
     let floaters = floater_list(&world);
     let stats = GenesisStats {
@@ -246,9 +257,13 @@ impl PackingCache {
         Self::default()
     }
 
-    /// [`generate`], or the packing this cache already holds for the same input (its
-    /// `wall_time_s` is then 0). At most 16 packings are kept.
-    pub fn generate(&self, input: &GenesisInput) -> Result<Arc<(Packing, GenesisStats)>> {
+    /// [`generate`] (its progress reported to `observer`), or the packing this cache already
+    /// holds for the same input (its `wall_time_s` is then 0). At most 16 packings are kept.
+    pub fn generate(
+        &self,
+        input: &GenesisInput,
+        observer: &dyn Observer,
+    ) -> Result<Arc<(Packing, GenesisStats)>> {
         let key = cache_key(input);
         let hit = self.lock().get(&key).cloned();
         if let Some(hit) = hit {
@@ -256,7 +271,7 @@ impl PackingCache {
             stats.wall_time_s = 0.0;
             return Ok(Arc::new((hit.0.clone(), stats)));
         }
-        let fresh = Arc::new(generate(input)?);
+        let fresh = Arc::new(generate(input, observer)?);
         let mut map = self.lock();
         if map.len() >= CACHE_CAPACITY {
             map.clear();
@@ -289,12 +304,13 @@ fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
 /// Scales all radii until the mean vessel stress is `input.stress_pa` (within
 /// STRESS_TOLERANCE); returns it. With linear contacts the stress is proportional to the mean
 /// overlap, so the overlap is scaled by target / stress (a Newton step at a fixed contact
-/// network, with an adaptive gain).
+/// network, with an adaptive gain). Each correction's stress is reported to `observer`.
 fn install_stress(
     world: &mut World<Linear>,
     vessel: [WallId; 3],
     input: &GenesisInput,
     r_mean: f64,
+    observer: &dyn Observer,
 ) -> Result<f64> {
     let radius = 0.5 * input.diameter_m;
     let target = input.stress_pa;
@@ -305,7 +321,7 @@ fn install_stress(
     // step is too timid near jamming: the gain doubles while the error shrinks by under 20 % and
     // halves when the error changes sign.
     let (mut gain, mut last_error) = (1.0f64, 0.0);
-    for _ in 0..STRESS_ROUNDS {
+    for round in 1..=STRESS_ROUNDS {
         calm(world);
         world.run(STRESS_STEPS / 2)?;
         settle(world)?;
@@ -316,6 +332,12 @@ fn install_stress(
             stress += vessel_stress(world, vessel, radius, input.height_m);
         }
         stress /= (STRESS_STEPS / 2) as f64;
+        let status = format!(
+            "stress {} of {} MPa, correction {round}",
+            sig4(stress / 1e6),
+            sig4(target / 1e6)
+        );
+        observer.advance(world.step_count, &status);
         good = if (stress - target).abs() <= STRESS_TOLERANCE * target {
             good + 1
         } else {

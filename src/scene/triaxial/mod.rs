@@ -162,7 +162,7 @@ fn run_here<L: ContactLaw>(
         None => "genesis",
     };
     observer.start(0, phase);
-    let (packing, genesis) = starting_packing(spec, packings)?;
+    let (packing, genesis) = starting_packing(spec, packings, observer)?;
     let assembly = assemble::assemble::<L>(spec, &packing)?;
     let installed = summary::Installed {
         bonds: assembly.bonds_installed,
@@ -203,10 +203,11 @@ fn run_here<L: ContactLaw>(
 }
 
 /// The packing the test starts from: the scene's packing file, or genesis (through
-/// `packings`), with its statistics.
+/// `packings`, its progress reported to `observer`), with its statistics.
 fn starting_packing(
     spec: &TriaxialSpec,
     packings: &PackingCache,
+    observer: &dyn Observer,
 ) -> Result<(Arc<Packing>, GenesisStats)> {
     let (packing, genesis) = match &spec.packing {
         Some(file) => {
@@ -222,7 +223,7 @@ fn starting_packing(
             (Arc::new(packing), stats)
         }
         None => {
-            let generated = packings.generate(&genesis_input(spec))?;
+            let generated = packings.generate(&genesis_input(spec), observer)?;
             (Arc::new(generated.0.clone()), generated.1)
         }
     };

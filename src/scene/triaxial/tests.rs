@@ -139,6 +139,7 @@ use super::assemble::assemble;
 use super::genesis::{GenesisInput, generate};
 use super::{genesis_input, run_triaxial};
 use crate::dem::Linear;
+use crate::progress::Silent;
 use crate::scene::packing::{read as read_packing, text as packing_text};
 
 /// A coarse Table 4.1 specimen (1 in x 2 in, radii x3: about 560 particles) with the
@@ -168,7 +169,7 @@ fn small_genesis() -> GenesisInput {
 #[test]
 fn genesis_fills_the_vessel_at_the_requested_stress() {
     let input = small_genesis();
-    let (packing, stats) = generate(&input).unwrap();
+    let (packing, stats) = generate(&input, &Silent).unwrap();
     assert_eq!(packing.radii.len(), 944);
     let (radius, h) = (0.5 * input.diameter_m, input.height_m);
     for (x, &r) in packing.centres.iter().zip(&packing.radii) {
@@ -213,7 +214,7 @@ fn genesis_ends_jammed_in_equilibrium() {
     // per ball, O'Hern et al. 2003, Phys. Rev. E 68, 011306), fewer at the walls and on
     // rattlers. Below 4 the packing was still moving when genesis stopped (its vessel stress a
     // dynamic overshoot), and it would rearrange under the test.
-    let (packing, _) = generate(&small_genesis()).unwrap();
+    let (packing, _) = generate(&small_genesis(), &Silent).unwrap();
     let n = packing.radii.len();
     let mut touching = 0;
     for i in 0..n {
@@ -235,10 +236,13 @@ fn genesis_ends_jammed_in_equilibrium() {
 fn a_vessel_far_too_large_for_its_balls_names_the_particle_count() {
     // 50 balls fill 3 % of the vessel: the stress installation grows them by at most
     // 1.005^200 = 2.7x, about what jamming would need, and runs out of corrections.
-    let error = generate(&GenesisInput {
-        particles: 50,
-        ..small_genesis()
-    })
+    let error = generate(
+        &GenesisInput {
+            particles: 50,
+            ..small_genesis()
+        },
+        &Silent,
+    )
     .unwrap_err()
     .to_string();
     assert!(error.contains("specimen.particles"), "{error}");
@@ -248,10 +252,12 @@ fn a_vessel_far_too_large_for_its_balls_names_the_particle_count() {
 #[test]
 fn genesis_is_deterministic_and_seeded() {
     let input = small_genesis();
-    let a = generate(&input).unwrap().0;
-    let b = generate(&input).unwrap().0;
+    let a = generate(&input, &Silent).unwrap().0;
+    let b = generate(&input, &Silent).unwrap().0;
     assert_eq!(a, b);
-    let c = generate(&GenesisInput { seed: 8, ..input }).unwrap().0;
+    let c = generate(&GenesisInput { seed: 8, ..input }, &Silent)
+        .unwrap()
+        .0;
     assert_ne!(a.centres, c.centres);
 }
 
@@ -276,7 +282,7 @@ fn genesis_ignores_strengths_and_friction() {
 
 #[test]
 fn packing_text_round_trips_exactly() {
-    let (packing, _) = generate(&small_genesis()).unwrap();
+    let (packing, _) = generate(&small_genesis(), &Silent).unwrap();
     let path = std::env::temp_dir().join(format!("triax-packing-{}.txt", std::process::id()));
     std::fs::write(&path, packing_text(&packing)).unwrap();
     // `{:e}` prints the shortest decimal that parses back to the same f64.
@@ -289,7 +295,7 @@ fn layers_assign_materials_and_bond_only_hydrostone() {
     let text = coarse("servo").replace("material = \"hydrostone\"\n[materials", "[materials")
         + "[materials.sand]\nkn = 1.3e6\nkn_over_ks = 3.5\nfriction = 1.5\n[alternating]\ncount = 2\nmaterials = [\"hydrostone\", \"sand\"]\n";
     let spec = parse(&text).resolve().unwrap();
-    let packing = generate(&genesis_input(&spec)).unwrap().0;
+    let packing = generate(&genesis_input(&spec), &Silent).unwrap().0;
     let a = assemble::<Linear>(&spec, &packing).unwrap();
     let w = &a.world;
     let hydro = spec
@@ -502,7 +508,7 @@ fn a_scene_models_only_what_it_requires() {
     let path = std::path::Path::new("sand.toml");
     let sand = super::read_scene(path, &sand_text).unwrap();
     assert!(sand.materials[0].parallel_bond.is_none());
-    let packing = super::genesis::generate(&super::genesis_input(&sand)).unwrap();
+    let packing = super::genesis::generate(&super::genesis_input(&sand), &Silent).unwrap();
     let servo = super::assemble::assemble::<Linear>(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
