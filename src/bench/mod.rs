@@ -303,7 +303,7 @@ pub fn run(
     let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
     for k in 1..=steps {
         b.step()?;
-        if k % every == 0 {
+        if k % every == 0 || k == steps {
             observer.advance(k, "");
         }
     }
@@ -440,10 +440,11 @@ mod tests {
     #[test]
     fn every_phase_is_reported_and_the_timed_steps_counted_to_the_end() {
         let phases = Phases::default();
+        // 350 steps: reported every 3, so the last report is the closing one.
         let r = run(
             BenchScene::Sand,
             200,
-            30,
+            350,
             TimestepEstimate::PerBall,
             None,
             &phases,
@@ -451,11 +452,19 @@ mod tests {
         .unwrap();
         let (started, notes, last) = phases.0.into_inner().unwrap();
         assert_eq!(started, ["genesis", "consolidation", "timed steps"]);
-        assert_eq!(last, r.steps);
-        // Genesis reports its stages: every expansion stage, then the stress corrections.
-        let expansion = notes.iter().filter(|n| n.starts_with("expansion ")).count();
-        assert_eq!(expansion, 20, "{notes:?}");
+        assert_eq!(last, 350);
+        assert_eq!(r.steps, 350);
+        // Genesis reports its stages: every expansion stage (k/n, k = 1..=n), then the stress
+        // corrections.
+        let stages: Vec<&str> = notes
+            .iter()
+            .filter_map(|n| n.strip_prefix("expansion "))
+            .collect();
+        let numbered: Vec<String> = (1..=stages.len())
+            .map(|k| format!("{k}/{}", stages.len()))
+            .collect();
+        assert!(stages.len() > 1 && stages == numbered, "{notes:?}");
         let stress = notes.iter().position(|n| n.starts_with("stress "));
-        assert!(stress.is_some_and(|k| k >= expansion), "{notes:?}");
+        assert!(stress.is_some_and(|k| k >= stages.len()), "{notes:?}");
     }
 }

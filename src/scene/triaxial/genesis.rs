@@ -138,8 +138,9 @@ pub fn vessel_stress(
     (axial + 2.0 * radial) / 3.0
 }
 
-/// Runs genesis (see the module doc), reporting each stage to `observer` (the steps taken
-/// so far, and the stage: expansion, stress correction, floaters).
+/// Runs genesis (see the module doc), reporting each stage to `observer` as advances of the
+/// caller's task (the steps taken so far, and the stage: expansion, stress correction,
+/// floaters); the caller starts and finishes that task.
 pub fn generate(input: &GenesisInput, observer: &dyn Observer) -> Result<(Packing, GenesisStats)> {
     crate::scene::memory::check_particles("specimen.particles", input.particles)?;
     let start = std::time::Instant::now();
@@ -176,7 +177,7 @@ pub fn generate(input: &GenesisInput, observer: &dyn Observer) -> Result<(Packin
     }
     // (3) The isotropic stress.
     let r_mean = 0.5 * (r_min + r_max);
-    install_stress(&mut world, walls, input, r_mean, observer)?;
+    install_stress(&mut world, walls, input, r_mean, ("stress", observer))?;
     // (4) Floaters.
     let mut floaters = floater_list(&world);
     for round in 1..=FLOATER_ROUNDS {
@@ -200,7 +201,13 @@ pub fn generate(input: &GenesisInput, observer: &dyn Observer) -> Result<(Packin
     // Floater growth raises the stress of a packing at jamming (a 0.5 % solid volume is
     // a 0.2 % strain, several MPa): install the isotropic stress again, which also relaxes
     // the few large overlaps of grown floaters (bonds installed on them would break at once).
-    let stress = install_stress(&mut world, walls, input, r_mean, observer)?;
+    let stress = install_stress(
+        &mut world,
+        walls,
+        input,
+        r_mean,
+        ("stress after the floaters", observer),
+    )?;
     calm(&mut world);
     let floaters = floater_list(&world);
     let stats = GenesisStats {
@@ -304,13 +311,14 @@ fn scale_radii(world: &mut World<Linear>, factor: impl Fn(usize) -> f64) {
 /// Scales all radii until the mean vessel stress is `input.stress_pa` (within
 /// STRESS_TOLERANCE); returns it. With linear contacts the stress is proportional to the mean
 /// overlap, so the overlap is scaled by target / stress (a Newton step at a fixed contact
-/// network, with an adaptive gain). Each correction's stress is reported to `observer`.
+/// network, with an adaptive gain). Each correction's stress is reported to `observer`
+/// under `stage`'s name.
 fn install_stress(
     world: &mut World<Linear>,
     vessel: [WallId; 3],
     input: &GenesisInput,
     r_mean: f64,
-    observer: &dyn Observer,
+    (stage, observer): (&str, &dyn Observer),
 ) -> Result<f64> {
     let radius = 0.5 * input.diameter_m;
     let target = input.stress_pa;
@@ -333,7 +341,7 @@ fn install_stress(
         }
         stress /= (STRESS_STEPS / 2) as f64;
         let status = format!(
-            "stress {} of {} MPa, correction {round}",
+            "{stage} {} of {} MPa, correction {round}",
             sig4(stress / 1e6),
             sig4(target / 1e6)
         );
