@@ -136,8 +136,7 @@ fn unknown_fields_are_rejected_by_name() {
 // ---- genesis, assembly and the protocol on small specimens (a few hundred particles) ----
 
 use super::assemble::assemble;
-use super::genesis::{GenesisInput, generate};
-use super::{genesis_input, run_triaxial};
+use super::{genesis::GenesisInput, genesis::generate, genesis_input, run_triaxial};
 use crate::dem::Linear;
 use crate::progress::Silent;
 use crate::scene::packing::{read as read_packing, text as packing_text};
@@ -236,15 +235,11 @@ fn genesis_ends_jammed_in_equilibrium() {
 fn a_vessel_far_too_large_for_its_balls_names_the_particle_count() {
     // 50 balls fill 3 % of the vessel: the stress installation grows them by at most
     // 1.005^200 = 2.7x, about what jamming would need, and runs out of corrections.
-    let error = generate(
-        &GenesisInput {
-            particles: 50,
-            ..small_genesis()
-        },
-        &Silent,
-    )
-    .unwrap_err()
-    .to_string();
+    let few = GenesisInput {
+        particles: 50,
+        ..small_genesis()
+    };
+    let error = generate(&few, &Silent).unwrap_err().to_string();
     assert!(error.contains("specimen.particles"), "{error}");
     assert!(error.contains("the radii grew"), "{error}");
 }
@@ -255,9 +250,8 @@ fn genesis_is_deterministic_and_seeded() {
     let a = generate(&input, &Silent).unwrap().0;
     let b = generate(&input, &Silent).unwrap().0;
     assert_eq!(a, b);
-    let c = generate(&GenesisInput { seed: 8, ..input }, &Silent)
-        .unwrap()
-        .0;
+    let reseeded = GenesisInput { seed: 8, ..input };
+    let c = generate(&reseeded, &Silent).unwrap().0;
     assert_ne!(a.centres, c.centres);
 }
 
@@ -508,7 +502,7 @@ fn a_scene_models_only_what_it_requires() {
     let path = std::path::Path::new("sand.toml");
     let sand = super::read_scene(path, &sand_text).unwrap();
     assert!(sand.materials[0].parallel_bond.is_none());
-    let packing = super::genesis::generate(&super::genesis_input(&sand), &Silent).unwrap();
+    let packing = generate(&genesis_input(&sand), &Silent).unwrap();
     let servo = super::assemble::assemble::<Linear>(&sand, &packing.0).unwrap();
     assert_eq!((servo.bonds_installed, servo.world.bonds.len()), (0, 0));
     assert!(servo.ring.is_empty());
