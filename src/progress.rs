@@ -24,3 +24,41 @@ pub trait Observer: Sync {
 pub struct Silent;
 
 impl Observer for Silent {}
+
+/// One report an observer received: the call (`"start"`, `"advance"`, `"replayed"` or
+/// `"finish"`), its count (the task's total, the units done, or 0 for `finish`) and its
+/// text (the unit, the status or the closing note; empty for `replayed`).
+pub type Event = (&'static str, u64, String);
+
+/// An observer that keeps every report in order: what a job reported, for tests and logs.
+#[derive(Debug, Default)]
+pub struct Recorder(std::sync::Mutex<Vec<Event>>);
+
+impl Recorder {
+    fn push(&self, event: &'static str, n: u64, text: &str) {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((event, n, text.to_string()));
+    }
+
+    /// The reports received, in order.
+    pub fn into_events(self) -> Vec<Event> {
+        self.0.into_inner().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Observer for Recorder {
+    fn start(&self, total: u64, unit: &str) {
+        self.push("start", total, unit);
+    }
+    fn advance(&self, done: u64, status: &str) {
+        self.push("advance", done, status);
+    }
+    fn replayed(&self, done: u64) {
+        self.push("replayed", done, "");
+    }
+    fn finish(&self, note: &str) {
+        self.push("finish", 0, note);
+    }
+}

@@ -6,7 +6,6 @@
 //! and every example scene resolves.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use triax::analysis::properties::{PropertyOptions, test_properties};
 use triax::analysis::reduce::{ReduceOptions, reduce};
 use triax::labdata::{ImportOptions, import_file};
@@ -239,38 +238,16 @@ fn snapshots_are_a_paraview_series_with_the_peak_and_the_end_and_replace_earlier
     assert!(!out.join("snapshots.pvd").exists() && !out.join("vtk").exists());
 }
 
-/// Records what a run reports: (event, count, text).
-#[derive(Default)]
-struct Recorder(Mutex<Vec<(&'static str, u64, String)>>);
-
-impl Recorder {
-    fn push(&self, event: &'static str, n: u64, text: &str) {
-        self.0.lock().unwrap().push((event, n, text.to_string()));
-    }
-}
-
-impl triax::progress::Observer for Recorder {
-    fn start(&self, total: u64, unit: &str) {
-        self.push("start", total, unit);
-    }
-    fn advance(&self, done: u64, status: &str) {
-        self.push("advance", done, status);
-    }
-    fn finish(&self, note: &str) {
-        self.push("finish", 0, note);
-    }
-}
-
 #[test]
 fn progress_names_each_phase_and_ends_full_when_the_post_peak_drop_stops_the_run() {
     let spec = triax::scene::triaxial::read_scene(Path::new("brittle.toml"), &brittle()).unwrap();
-    let recorder = Recorder::default();
+    let recorder = triax::progress::Recorder::default();
     let options = triax::scene::triaxial::RunOptions {
         observer: &recorder,
         ..Default::default()
     };
     let outcome = triax::scene::triaxial::run_triaxial(&spec, &options).unwrap();
-    let events = recorder.0.into_inner().unwrap();
+    let events = recorder.into_events();
     let phases: Vec<&str> = events
         .iter()
         .filter(|e| e.0 == "start")

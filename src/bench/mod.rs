@@ -422,24 +422,9 @@ mod tests {
         );
     }
 
-    /// Records the tasks started, the notes reported and the last count.
-    #[derive(Default)]
-    struct Phases(std::sync::Mutex<(Vec<String>, Vec<String>, u64)>);
-
-    impl Observer for Phases {
-        fn start(&self, _total: u64, unit: &str) {
-            self.0.lock().unwrap().0.push(unit.to_string());
-        }
-        fn advance(&self, done: u64, status: &str) {
-            let mut seen = self.0.lock().unwrap();
-            seen.1.push(status.to_string());
-            seen.2 = done;
-        }
-    }
-
     #[test]
     fn every_phase_is_reported_and_the_timed_steps_counted_to_the_end() {
-        let phases = Phases::default();
+        let recorder = crate::progress::Recorder::default();
         // 350 steps: reported every 3, so the last report is the closing one.
         let r = run(
             BenchScene::Sand,
@@ -447,12 +432,18 @@ mod tests {
             350,
             TimestepEstimate::PerBall,
             None,
-            &phases,
+            &recorder,
         )
         .unwrap();
-        let (started, notes, last) = phases.0.into_inner().unwrap();
+        let events = recorder.into_events();
+        let texts = |kind: &str| -> Vec<String> {
+            let of_kind = events.iter().filter(|e| e.0 == kind);
+            of_kind.map(|e| e.2.clone()).collect()
+        };
+        let (started, notes) = (texts("start"), texts("advance"));
         assert_eq!(started, ["genesis", "consolidation", "timed steps"]);
-        assert_eq!(last, 350);
+        let last = events.iter().rev().find(|e| e.0 == "advance").map(|e| e.1);
+        assert_eq!(last, Some(350));
         assert_eq!(r.steps, 350);
         // Genesis reports its stages: every expansion stage (k/n, k = 1..=n), then the stress
         // corrections.
