@@ -11,5 +11,6 @@ mod fuzz_corpus;
 mod labdata;
 mod loading_rate;
 mod report;
+mod scenes;
 mod study;
 mod triaxial;

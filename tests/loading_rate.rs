@@ -9,11 +9,15 @@ use std::path::Path;
 use triax::scene::triaxial::{RunOptions, TriaxialOutcome, read_scene, run_triaxial};
 
 /// The 250-ball brittle scene (weak bonds, 50 psi, 20/s, post-peak drop 10 %): halving its
-/// rate lowers its peak by about 20 %, so a peak reached at the fast rate would show.
+/// rate lowers its peak by 14 % (seed 1), so a peak reached at the fast rate would show. The
+/// scenario needs a packing that stays intact for several samples and whose first stress
+/// drop is its peak: seed 1 does. Of seeds 1-6 of the genesis in cell order, seed 3 (the
+/// fixture's) starts to crack within 4 samples, too few to check the spacing and the servo
+/// at the fast rate; on seeds 4, 5 and 6 the stress drops 5 % and then rises to a higher
+/// peak, which the rate reaches fast again (the run warns, see
+/// `a_peak_after_the_rate_rose_again_is_warned_about`).
 fn brittle() -> String {
-    include_str!("fixtures/study_tiny_scene.toml")
-        .replace("confining = \"300 psi\"", "confining = \"50 psi\"")
-        .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05")
+    crate::scenes::brittle(1)
 }
 
 const ADAPTIVE: &str = "[loading.adaptive_rate]\nfast_factor = 2\nresume_drop = 0.05\n";
@@ -55,7 +59,7 @@ fn the_peak_is_the_constant_rate_peak_for_fewer_steps() {
     let adaptive = run(&(brittle() + ADAPTIVE));
     let (c, a) = (&constant.summary, &adaptive.summary);
     let change = a.peak.deviator_stress_pa / c.peak.deviator_stress_pa - 1.0;
-    // A tenth of the change that halving the rate makes.
+    // A seventh of the change that halving the rate makes.
     assert!(change.abs() < 0.02, "peak {:+.2} %", 100.0 * change);
     let shear = |o: &TriaxialOutcome| o.run.shear_steps;
     assert!(
@@ -108,6 +112,29 @@ fn fast_while_intact_at_the_scene_rate_through_the_peak_fast_again_after_it() {
 }
 
 #[test]
+fn a_peak_after_the_rate_rose_again_is_warned_about() {
+    // Seed 4: the stress drops 5 % before its peak, the rate rises again, and the peak comes
+    // while the rate is still above the scene's.
+    let outcome = run(&(crate::scenes::brittle(4) + ADAPTIVE));
+    let s = &outcome.summary;
+    assert!(s.loading_rate.rate_at_peak > 20.0, "{:?}", s.loading_rate);
+    let fast_again = s.loading_rate.history.fast_again_at_strain.first();
+    assert!(
+        fast_again.is_some_and(|&e| e < s.peak.axial_strain),
+        "{:?}, peak at {}",
+        s.loading_rate,
+        s.peak.axial_strain
+    );
+    let warned: Vec<_> = s
+        .warnings
+        .iter()
+        .filter(|w| w.contains("adaptive_rate"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{:?}", s.warnings);
+    assert!(warned[0].contains("raise resume_drop"), "{}", warned[0]);
+}
+
+#[test]
 fn samples_are_spaced_by_platen_travel_at_either_rate() {
     // `curve_every = 20` steps at the scene's rate: every 10 steps at twice that rate.
     let outcome = run(&(brittle() + ADAPTIVE));
@@ -157,8 +184,9 @@ fn the_servo_confines_as_at_the_scene_rate_while_the_rate_is_faster() {
         confinement_lag(&constant, range, target),
         confinement_lag(&fast, range, target),
     );
-    // Measured: 2.3 times the constant rate's lag without the feed, 2.7 times with the last
-    // step's velocity fed forward unaveraged, 1.00 times with the average.
+    // Measured on an earlier packing: 2.3 times the constant rate's lag without the feed,
+    // 2.7 times with the last step's velocity fed forward unaveraged, 1.00 times with the
+    // average.
     assert!(lag_constant > 1e-4, "constant-rate lag {lag_constant:e}");
     assert!(
         (lag_fast / lag_constant - 1.0).abs() < 0.25,

@@ -131,9 +131,7 @@ fn curve_csv_is_read_back_by_the_lab_importer() {
 /// A 250-ball scene with weak bonds at 50 psi and room to fail: its post-peak drop ends it
 /// well before the strain limit, with bonds still breaking.
 fn brittle() -> String {
-    include_str!("fixtures/study_tiny_scene.toml")
-        .replace("confining = \"300 psi\"", "confining = \"50 psi\"")
-        .replace("axial_strain_limit = 0.02", "axial_strain_limit = 0.05")
+    crate::scenes::brittle(3)
 }
 
 fn brittle_with_snapshots_every(steps: u64) -> String {

@@ -87,9 +87,10 @@ pub fn assemble<L: ContactLaw>(spec: &TriaxialSpec, packing: &Packing) -> Result
     top.surface.friction = spec.platen_friction;
     let platens = [world.add_wall(bottom), world.add_wall(top)];
     let lateral_wall = (spec.lateral == LateralBoundary::Servo).then(|| world.add_wall(lateral));
-    // Genesis leaves the balls in the random order of their placement: in cell order the
-    // passes read neighbours close in memory (a 15102-ball test takes 25-30 % less CPU
-    // time). Outputs name balls by `particles.id`, their index in the packing.
+    // A packing file may list the balls in any order (genesis's are roughly in cell order
+    // already): in cell order the passes read neighbours close in memory (a 15102-ball test
+    // takes 25-30 % less CPU time than in placement order). Outputs name balls by
+    // `particles.id`, their index in the packing.
     world.sort_spatially();
     let n_mat = spec.materials.len();
     for a in 0..n_mat {
@@ -201,9 +202,18 @@ mod tests {
     }
 
     #[test]
-    fn the_test_world_holds_the_packing_in_cell_order() {
+    fn genesis_and_the_test_world_hold_the_balls_in_cell_order() {
+        use rand::SeedableRng;
+        use rand::seq::SliceRandom;
         let spec = read_scene(std::path::Path::new("tiny.toml"), TINY).unwrap();
-        let packing = generate(&genesis_input(&spec), &Silent).unwrap().0;
+        let generated = generate(&genesis_input(&spec), &Silent).unwrap().0;
+        // The same balls in a random order, as a packing file may list them.
+        let mut order: Vec<usize> = (0..generated.radii.len()).collect();
+        order.shuffle(&mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3));
+        let packing = Packing {
+            centres: order.iter().map(|&q| generated.centres[q]).collect(),
+            radii: order.iter().map(|&q| generated.radii[q]).collect(),
+        };
         let p = assemble::<Linear>(&spec, &packing).unwrap().world.particles;
         // Every ball of the packing once, named by its index there.
         assert_eq!(p.len(), packing.radii.len());
@@ -217,9 +227,14 @@ mod tests {
                 (packing.centres[q], packing.radii[q])
             );
         }
-        // Placement order is random over the specimen; cell order steps to a neighbouring
-        // cell (a few diameters) but at the end of a row or plane.
-        let (placed, sorted) = (mean_step(&packing.centres), mean_step(&p.pos));
-        assert!(sorted < 0.5 * placed, "{sorted} m against {placed} m");
+        // A random order steps across the specimen; cell order steps to a neighbouring cell
+        // (a few diameters) but at the end of a row or plane.
+        let shuffled = mean_step(&packing.centres);
+        let (genesis_step, sorted) = (mean_step(&generated.centres), mean_step(&p.pos));
+        assert!(
+            genesis_step < 0.5 * shuffled,
+            "{genesis_step} m against {shuffled} m"
+        );
+        assert!(sorted < 0.5 * shuffled, "{sorted} m against {shuffled} m");
     }
 }

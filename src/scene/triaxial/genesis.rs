@@ -4,7 +4,9 @@
 //! (3) installation of a small isotropic stress by scaling all radii, each correction measured
 //! once the packing is in equilibrium, (4) floater elimination (balls with fewer than 3
 //! contacts are enlarged a little and the packing re-cycled), then the isotropic stress once
-//! more (floater growth raises it) and a final calm.
+//! more (floater growth raises it) and a final calm. The balls are renumbered in cell order
+//! once they are placed (a step then takes 1.2-1.3x less time at 15000 balls), so the
+//! packing lists them roughly in cell order, not in the order of their placement.
 //!
 //! The result depends only on the geometry, the radius range, the particle count, the seed,
 //! the genesis stiffness and the genesis stress (see [`GenesisInput`]): material strengths and
@@ -166,6 +168,9 @@ pub fn generate(input: &GenesisInput, observer: &dyn Observer) -> Result<(Packin
     }
     let walls =
         vessel(input.diameter_m, input.height_m, material.surface()).map(|w| world.add_wall(w));
+    // Renumbered once in cell order, so that neighbours sit close in memory (in placement
+    // order every contact reads two random balls); the packing lists them in that order.
+    world.sort_spatially();
     // (2) Expansion to the drawn radii in stages.
     let stage_factor = (1.0 / PLACEMENT_SCALE).powf(1.0 / GROWTH_STAGES as f64);
     for stage in 1..=GROWTH_STAGES {

@@ -173,8 +173,17 @@ pub(crate) fn summarize<L: ContactLaw>(
     warnings.extend(measure::quasi_static_warning(inertial_number_max));
     let rate_at_peak = peak_sample.map_or(spec.strain_rate, |s| s.strain_rate);
     if rate_at_peak > spec.strain_rate * (1.0 + 1e-9) {
+        // Fast again before the peak: a drop of `resume_drop` that was not the peak.
+        let fast_again = run.rate_history.fast_again_at_strain.first();
+        let rose_before_peak =
+            peak_sample.is_some_and(|s| fast_again.is_some_and(|&e| e < s.axial_strain));
+        let hint = if rose_before_peak {
+            "the rate rose again after a drop that was not the peak: raise resume_drop"
+        } else {
+            "the onset came too late: lower onset_cracks or transition_strain"
+        };
         warnings.push(format!(
-            "loading.adaptive_rate: the peak came at {rate_at_peak:e}/s, above loading.strain_rate = {:e}/s (the onset came too late: lower onset_cracks or transition_strain)",
+            "loading.adaptive_rate: the peak came at {rate_at_peak:e}/s, above loading.strain_rate = {:e}/s ({hint})",
             spec.strain_rate
         ));
     }
