@@ -169,7 +169,7 @@ impl HistoryWriter {
                     p.id[c.i as usize],
                     p.id[c.j as usize],
                     c.overlap,
-                    c.normal_force,
+                    world.contact_normal_force(c),
                     c.shear.norm(),
                     c.bond.is_some()
                 )
@@ -182,7 +182,7 @@ impl HistoryWriter {
                     "{step},{time},{},wall:{name},{},{},{},false",
                     p.id[c.i as usize],
                     c.overlap,
-                    c.normal_force,
+                    world.wall_contact_normal_force(c),
                     c.shear.norm()
                 )
                 .map_err(|e| Error::io(&*path, e))?;

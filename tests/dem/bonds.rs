@@ -309,11 +309,19 @@ fn contact_bond_carries_tension_until_its_normal_strength() {
     // Normal force after k steps of motion = -K^n k v dt (total form), K^n = kn/2.
     let per_step = 1e7 * v * DT;
     let expected = (strength / per_step).ceil() as u64;
-    for _ in 0..10 * expected {
+    for step in 0..10 * expected {
         w.step().unwrap();
         if !w.cracks.is_empty() {
             break;
         }
+        // The contact's elastic normal force (from its overlap, a gap) is the bond's tension;
+        // rounding of the overlap is below 1e-11 N.
+        let tension = per_step * step as f64;
+        let elastic = w.contact_normal_force(&w.contacts.states[0]);
+        assert!(
+            (elastic + tension).abs() < 1e-9 * strength,
+            "step {step}: elastic normal force {elastic} N, want -{tension} N"
+        );
     }
     let c = w.cracks[0];
     assert_eq!(c.kind, CrackKind::Tensile);
@@ -322,6 +330,7 @@ fn contact_bond_carries_tension_until_its_normal_strength() {
     // Broken and apart: no force any more.
     w.step().unwrap();
     assert_eq!(w.particles.force[1].x, 0.0);
+    assert_eq!(w.contact_normal_force(&w.contacts.states[0]), 0.0);
 }
 
 #[test]

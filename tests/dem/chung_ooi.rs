@@ -53,13 +53,18 @@ fn record_impact<L: triax::dem::ContactLaw>(world: &mut World<L>, max_steps: u64
             (None, Some(c)) => -world.particles.force[c.i as usize].dot(&c.normal),
             _ => 0.0,
         };
+        let elastic = match (ball, wall) {
+            (Some(c), _) => world.contact_normal_force(c),
+            (None, Some(c)) => world.wall_contact_normal_force(c),
+            _ => 0.0,
+        };
         match ball.or(wall) {
             Some(c) => {
                 started = true;
                 j_plus += normal_total.max(0.0) * world.timestep();
                 steps_in_contact += 1;
                 u_max = u_max.max(c.overlap);
-                f_max = f_max.max(c.normal_force);
+                f_max = f_max.max(elastic);
             }
             None if started => break,
             None => {}

@@ -63,12 +63,11 @@ pub struct ContactState {
     pub normal: Vec3,
     /// Shear force on B in N (lies in the contact plane).
     pub shear: Vec3,
-    /// Elastic normal force on B along `normal` in N, compression positive.
-    pub normal_force: f64,
-    /// Overlap in m at the last update (negative: a gap).
+    /// Overlap in m at the last update (negative: a gap; -inf: never updated). The elastic
+    /// normal force follows from it ([`ContactState::normal_force`]).
     pub overlap: f64,
     /// The contact bond, if any: its index in the world's table of contact bonds
-    /// ([`World::contact_bonds`](crate::dem::World)), so that the state stays 80 B.
+    /// ([`World::contact_bonds`](crate::dem::World)), so that the state stays 72 B.
     pub bond: Option<u32>,
 }
 
@@ -80,7 +79,6 @@ impl ContactState {
             j,
             normal: Vec3::zeros(),
             shear: Vec3::zeros(),
-            normal_force: 0.0,
             overlap: f64::NEG_INFINITY,
             bond: None,
         }
@@ -89,6 +87,19 @@ impl ContactState {
     /// True if the two touch or are bonded (the contact carries force).
     pub fn is_active(&self) -> bool {
         self.overlap > 0.0 || self.bond.is_some()
+    }
+
+    /// Elastic normal force on B along `normal` in N (compression positive) at the last
+    /// update, for the contact's pair `p` and effective radius `r_eff` (m): the law's force
+    /// at the stored overlap while the contact carries force (a bond's tension in a gap
+    /// included), else 0.
+    #[inline(always)]
+    pub fn normal_force<L: ContactLaw>(&self, p: &L::Pair, r_eff: f64) -> f64 {
+        if self.is_active() && self.overlap.is_finite() {
+            L::normal(p, self.overlap, r_eff).0
+        } else {
+            0.0
+        }
     }
 }
 
@@ -208,7 +219,6 @@ pub fn update_contact_in_frame<L: ContactLaw, const ENERGY: bool>(
     };
     st.normal = n;
     st.shear = fs;
-    st.normal_force = fn_el;
     st.overlap = k.overlap;
     Outcome {
         force: force_new + n * f_visc,
@@ -237,18 +247,17 @@ fn previous_books<L: ContactLaw, const ENERGY: bool>(
     k: &Kinematics,
     st: &ContactState,
 ) -> (f64, f64) {
-    let was_loaded = st.overlap > 0.0 || st.bond.is_some();
-    let energy_old = if ENERGY && was_loaded {
+    if !ENERGY {
+        return (0.0, 0.0);
+    }
+    let fn_old = st.normal_force::<L>(p, k.r_eff);
+    let energy_old = if st.is_active() {
         let ks_old = L::shear_stiffness(p, st.overlap.max(0.0), k.r_eff);
-        L::normal_energy(p, st.normal_force, k.r_eff) + shear_energy(st.shear, ks_old)
+        L::normal_energy(p, fn_old, k.r_eff) + shear_energy(st.shear, ks_old)
     } else {
         0.0
     };
-    let work_old = if ENERGY {
-        (st.normal * st.normal_force + st.shear).dot(&k.rel_vel_old)
-    } else {
-        0.0
-    };
+    let work_old = (st.normal * fn_old + st.shear).dot(&k.rel_vel_old);
     (energy_old, work_old)
 }
 

@@ -73,7 +73,12 @@ impl Watch {
         let mut followed = None;
         for (c, wall) in balls.chain(walls).filter(|(c, _)| c.overlap > 0.0) {
             self.max_overlap_m = self.max_overlap_m.max(c.overlap);
-            self.max_force_n = self.max_force_n.max(c.normal_force);
+            let force = if wall {
+                world.wall_contact_normal_force(c)
+            } else {
+                world.contact_normal_force(c)
+            };
+            self.max_force_n = self.max_force_n.max(force);
             let pair = pair(c.i, c.j, wall);
             if at_start {
                 self.excluded.insert(pair);
