@@ -9,8 +9,8 @@ use super::bond::contact_bond::ContactBond;
 use super::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
 use super::contacts::ContactSet;
 use super::energy::{Energy, Work};
-use super::law::ContactLaw;
-use super::material::Material;
+use super::law::{ContactLaw, ContactState};
+use super::material::{Material, Surface};
 use super::math::Vec3;
 use super::params::Params;
 use super::particles::ParticleSet;
@@ -247,6 +247,30 @@ impl<L: ContactLaw> World<L> {
     /// Number of ball-ball contacts carrying force.
     pub fn contact_count(&self) -> usize {
         self.contacts.active_count()
+    }
+
+    /// Elastic normal force in N (compression positive) of the ball-ball contact `c`: the
+    /// law's force at its stored overlap with the current radii and materials (the force of
+    /// its last update unless those changed since; 0 before the first).
+    pub fn contact_normal_force(&self, c: &ContactState) -> f64 {
+        let p = &self.particles;
+        let (i, j) = (c.i as usize, c.j as usize);
+        let (ra, rb) = (p.radius[i], p.radius[j]);
+        // A pair's friction override does not enter its normal force.
+        let pair = L::pair(&self.surface_of(i), &self.surface_of(j));
+        c.normal_force::<L>(&pair, ra * rb / (ra + rb))
+    }
+
+    /// Elastic normal force in N (compression positive) of the ball-wall contact `c` (`c.j`
+    /// the wall), as [`World::contact_normal_force`] with the wall's effective radius.
+    pub fn wall_contact_normal_force(&self, c: &ContactState) -> f64 {
+        let (i, wall) = (c.i as usize, &self.walls[c.j as usize]);
+        let pair = L::pair(&self.surface_of(i), &wall.surface);
+        c.normal_force::<L>(&pair, wall.effective_radius(self.particles.radius[i]))
+    }
+
+    fn surface_of(&self, ball: usize) -> Surface {
+        self.materials[self.particles.material[ball] as usize].surface()
     }
 
     /// Number of intact parallel bonds plus intact contact bonds.

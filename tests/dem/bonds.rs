@@ -334,6 +334,31 @@ fn contact_bond_carries_tension_until_its_normal_strength() {
 }
 
 #[test]
+fn a_contact_bond_installed_in_a_gap_carries_no_force_until_its_first_update() {
+    // Touching at 1e-8 m overlap, B leaves at v: after 20 steps the pair is apart and its
+    // state was last updated in the gap, with no force.
+    let v = 1e-2;
+    let mut w = pair(1e-8, DT);
+    prescribe(&mut w);
+    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
+    w.run(20).unwrap();
+    assert!(w.contacts.states[0].overlap < 0.0);
+    let strong = ContactBond {
+        normal_strength: 1e9,
+        shear_strength: 1e9,
+    };
+    w.add_contact_bond(0, 1, strong).unwrap();
+    assert_eq!(w.contact_normal_force(&w.contacts.states[0]), 0.0);
+    // The bonded update carries the tension of the gap: K^n = 2e7 / 2 (the balls in series).
+    w.step().unwrap();
+    let gap = -w.contacts.states[0].overlap;
+    let elastic = w.contact_normal_force(&w.contacts.states[0]);
+    assert!(gap > 0.0);
+    close(-elastic, 1e7 * gap, "tension of the bonded gap");
+    close(-w.particles.force[1].x, 1e7 * gap, "force on B");
+}
+
+#[test]
 fn a_contact_bond_holds_shear_without_slip_until_its_shear_strength() {
     // Touching balls (no overlap, no normal force): unbonded, friction would cap the shear
     // force at mu F_n = 0. Bonded, the shear spring loads without slip, K^s = ks/2 per unit

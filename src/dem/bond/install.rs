@@ -27,7 +27,10 @@ impl<L: ContactLaw> World<L> {
         for idx in 0..self.contacts.states.len() {
             let c = self.contacts.states[idx];
             if self.pair_matches(c.i, c.j, a, b) && self.gap(c.i, c.j) <= gap {
-                self.contacts.states[idx].bond = Some(self.contact_bonds.len() as u32);
+                bond_state(
+                    &mut self.contacts.states[idx],
+                    self.contact_bonds.len() as u32,
+                );
                 self.contact_bonds.push(bond);
                 count += 1;
             }
@@ -41,17 +44,17 @@ impl<L: ContactLaw> World<L> {
         self.check_pair(i, j)?;
         self.prepare()?;
         let key = (i.min(j) as u32, i.max(j) as u32);
-        let index = Some(self.contact_bonds.len() as u32);
+        let index = self.contact_bonds.len() as u32;
         self.contact_bonds.push(bond);
         match self
             .contacts
             .states
             .binary_search_by(|c| (c.i, c.j).cmp(&key))
         {
-            Ok(idx) => self.contacts.states[idx].bond = index,
+            Ok(idx) => bond_state(&mut self.contacts.states[idx], index),
             Err(idx) => {
                 let mut c = ContactState::new(key.0, key.1);
-                c.bond = index;
+                bond_state(&mut c, index);
                 self.contacts.states.insert(idx, c);
                 let keys: Vec<_> = self.contacts.states.iter().map(|c| (c.i, c.j)).collect();
                 self.contacts.rebuild(&keys, self.particles.len(), true);
@@ -205,6 +208,16 @@ impl<L: ContactLaw> World<L> {
         );
         (mi, mj) == (a, b) || (mi, mj) == (b, a)
     }
+}
+
+/// Gives contact state `c` the contact bond at `index` of the world's table. An unbonded
+/// state last updated in a gap carried no force then: its overlap is forgotten (as in a fresh
+/// state), so that the force derived from it stays 0 until the bonded update.
+fn bond_state(c: &mut ContactState, index: u32) {
+    if c.overlap <= 0.0 && c.bond.is_none() {
+        c.overlap = f64::NEG_INFINITY;
+    }
+    c.bond = Some(index);
 }
 
 /// Contact bonds need a normal spring that carries tension.

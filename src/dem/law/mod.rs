@@ -63,8 +63,9 @@ pub struct ContactState {
     pub normal: Vec3,
     /// Shear force on B in N (lies in the contact plane).
     pub shear: Vec3,
-    /// Overlap in m at the last update (negative: a gap; -inf: never updated). The elastic
-    /// normal force follows from it ([`ContactState::normal_force`]).
+    /// Overlap in m at the last update (negative: a gap; -inf: no force since the state was
+    /// made or bonded). The elastic normal force follows from it
+    /// ([`ContactState::normal_force`]).
     pub overlap: f64,
     /// The contact bond, if any: its index in the world's table of contact bonds
     /// ([`World::contact_bonds`](crate::dem::World)), so that the state stays 72 B.

@@ -23,7 +23,7 @@ mod timestep;
 mod wall_pass;
 
 use super::bond::Crack;
-use super::law::{ContactLaw, ContactState, Outcome};
+use super::law::{ContactLaw, Outcome};
 use super::math::Vec3;
 use super::team::{Team, TeamSlot};
 use super::world::World;
@@ -168,32 +168,6 @@ impl<L: ContactLaw> World<L> {
             self.rebuild()?;
         }
         Ok(())
-    }
-
-    /// Elastic normal force in N (compression positive) of the ball-ball contact `c` at its
-    /// last update (0 before the first step).
-    pub fn contact_normal_force(&self, c: &ContactState) -> f64 {
-        let p = &self.particles;
-        let (i, j) = (c.i as usize, c.j as usize);
-        let pair = p.material[i] as usize * self.materials.len() + p.material[j] as usize;
-        let (ra, rb) = (p.radius[i], p.radius[j]);
-        self.pipeline
-            .pairs
-            .get(pair)
-            .map_or(0.0, |pair| c.normal_force::<L>(pair, ra * rb / (ra + rb)))
-    }
-
-    /// Elastic normal force in N (compression positive) of the ball-wall contact `c` (`c.j`
-    /// the wall) at its last update (0 before the first step).
-    pub fn wall_contact_normal_force(&self, c: &ContactState) -> f64 {
-        let p = &self.particles;
-        let (i, w) = (c.i as usize, c.j as usize);
-        let pair = w * self.materials.len() + p.material[i] as usize;
-        let r_eff = self.walls[w].effective_radius(p.radius[i]);
-        self.pipeline
-            .wall_pairs
-            .get(pair)
-            .map_or(0.0, |pair| c.normal_force::<L>(pair, r_eff))
     }
 
     /// Runs `n` steps.
