@@ -47,16 +47,18 @@ fn record_impact<L: triax::dem::ContactLaw>(world: &mut World<L>, max_steps: u64
         world.step().unwrap();
         let ball = world.contacts.states.iter().find(|c| c.overlap > 0.0);
         let wall = world.wall_contacts.states.iter().find(|c| c.overlap > 0.0);
-        // Total normal force from the ball's unbalanced force (the contact is its only load).
-        let normal_total = match (ball, wall) {
-            (Some(c), _) => world.particles.force[c.j as usize].dot(&c.normal),
-            (None, Some(c)) => -world.particles.force[c.i as usize].dot(&c.normal),
-            _ => 0.0,
-        };
-        let elastic = match (ball, wall) {
-            (Some(c), _) => world.contact_normal_force(c),
-            (None, Some(c)) => world.wall_contact_normal_force(c),
-            _ => 0.0,
+        // Total normal force from the ball's unbalanced force (the contact is its only load),
+        // and the contact's elastic normal force.
+        let (normal_total, elastic) = match (ball, wall) {
+            (Some(c), _) => (
+                world.particles.force[c.j as usize].dot(&c.normal),
+                world.contact_normal_force(c),
+            ),
+            (None, Some(c)) => (
+                -world.particles.force[c.i as usize].dot(&c.normal),
+                world.wall_contact_normal_force(c),
+            ),
+            _ => (0.0, 0.0),
         };
         match ball.or(wall) {
             Some(c) => {
