@@ -1,8 +1,9 @@
 //! Parallel-bond closed forms (reference 4.5) under displacement control: with prescribed
 //! velocities every increment is exact, so the bond breaks at the predicted step and the
 //! force, moment and stresses at failure equal the closed forms to 1e-9 (rounding only).
-//! Also: axial stiffness of a bonded overlapping pair, objectivity under rigid rotation, and
-//! the contact bond's tension and shear strengths.
+//! Also: axial stiffness of a bonded overlapping pair (one bond, two bonds on the pair, and a
+//! bond after a broken one whose balls parted), objectivity under rigid rotation, and the
+//! contact bond's tension and shear strengths.
 
 use std::f64::consts::PI;
 use triax::dem::{
@@ -221,22 +222,73 @@ fn tension_plus_bending_breaks_on_the_interaction_line() {
     }
 }
 
+/// Pushes ball `q` (right of ball 0, velocities prescribed) towards ball 0 at constant speed;
+/// returns the change of the force on `q` over 50 steps divided by the approach (N/m).
+fn axial_stiffness(w: &mut World<Linear>, q: usize) -> f64 {
+    let v = -0.1;
+    w.particles.vel[q] = Vec3::new(v, 0.0, 0.0);
+    w.step().unwrap();
+    let f0 = w.particles.force[q].x;
+    let n = 50;
+    w.run(n).unwrap();
+    let f1 = w.particles.force[q].x;
+    (f1 - f0) / (-v * DT * n as f64)
+}
+
 #[test]
 fn axial_stiffness_is_contact_plus_bond() {
     // Overlapping bonded pair pushed together at constant speed: between two steps the
     // force on B changes by (K^n + kn A) times the approach (K^n = kn/2 for equal balls).
     let p = params(1e15, 1e15);
     let mut w = bonded_pair(&p, 1e-6);
-    let v = -0.1;
-    w.particles.vel[1] = Vec3::new(v, 0.0, 0.0);
-    w.step().unwrap();
-    let f0 = w.particles.force[1].x;
-    let n = 50;
-    w.run(n).unwrap();
-    let f1 = w.particles.force[1].x;
-    let d = -v * DT * n as f64;
     let (_, a, _, _) = section();
-    close((f1 - f0) / d, 2e7 / 2.0 + p.kn * a, "axial stiffness");
+    close(
+        axial_stiffness(&mut w, 1),
+        2e7 / 2.0 + p.kn * a,
+        "axial stiffness",
+    );
+}
+
+#[test]
+fn two_bonds_on_one_pair_both_carry_load() {
+    // The axial stiffness of an overlapping pair with two identical parallel bonds is the
+    // contact's plus twice the bond's.
+    let p = params(1e15, 1e15);
+    let mut w = bonded_pair(&p, 1e-6);
+    w.add_parallel_bond(0, 1, &p).unwrap();
+    let (_, a, _, _) = section();
+    let k = axial_stiffness(&mut w, 1);
+    close(k, 2e7 / 2.0 + 2.0 * p.kn * a, "axial stiffness");
+    assert_eq!(w.bonds.len(), 2);
+}
+
+#[test]
+fn a_broken_bond_whose_balls_parted_leaves_the_next_bond_of_its_ball_working() {
+    // Ball 1 left of ball 0, ball 2 right of it; bond (0, 1) breaks in tension and ball 1
+    // moves away, so the pair loses its contact slot. Bond (0, 2), after it in key order,
+    // must still act: its pair's axial stiffness is the contact's plus the bond's.
+    let strong = params(1e15, 1e15);
+    let mut w = pair(0.0, DT);
+    w.particles.pos[1] = Vec3::new(-2.0 * R, 0.0, 0.0);
+    w.add_particle(Vec3::new(2.0 * R - 1e-6, 0.0, 0.0), R, 0)
+        .unwrap();
+    w.add_parallel_bond(0, 1, &params(1.0, 1e15)).unwrap();
+    w.add_parallel_bond(0, 2, &strong).unwrap();
+    for q in 0..3 {
+        w.particles.fixity[q] = fix::VELOCITY | fix::SPIN;
+    }
+    w.particles.vel[1] = Vec3::new(-0.1, 0.0, 0.0);
+    steps_to_break(&mut w, 1000);
+    w.particles.vel[1] = Vec3::zeros();
+    w.particles.pos[1] = Vec3::new(-10.0 * R, 0.0, 0.0);
+    w.run(3).unwrap();
+    assert!(
+        w.contacts.states.iter().all(|c| (c.i, c.j) != (0, 1)),
+        "the parted pair kept its slot"
+    );
+    let (_, a, _, _) = section();
+    let k = axial_stiffness(&mut w, 2);
+    close(k, 2e7 / 2.0 + strong.kn * a, "axial stiffness");
 }
 
 /// Preloads the bond by moving B with `v` and spinning it with `spin` for 20 steps, then

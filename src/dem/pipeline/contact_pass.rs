@@ -24,9 +24,11 @@ const BATCH: usize = 8;
 struct Prepared {
     g: PairGeometry,
     frame: FrameRotation,
-    /// Index of the slot's first bond in the chunk's bonds.
+    /// The slot's index in the chunk.
+    slot: usize,
+    /// The slot's bonds are `first_bond..end_bond` of the chunk's (none: not bonded).
     first_bond: usize,
-    bonded: bool,
+    end_bond: usize,
     touching: bool,
 }
 
@@ -126,50 +128,66 @@ impl<L: ContactLaw> Shared<'_, L> {
     fn chunk<const ENERGY: bool>(&self, c: &mut Chunk) -> (PassSums, PassSums) {
         let mut sums = PassSums::default();
         let mut bond_sums = PassSums::default();
-        // The chunk's first bond whose key is not below the slot's.
+        // The chunk's first bond not yet visited.
         let mut next_bond = 0;
         c.fa.fill(Vec3::zeros());
         c.ta.fill(Vec3::zeros());
         for base in (0..c.states.len()).step_by(BATCH) {
             let end = (base + BATCH).min(c.states.len());
             let mut prepared = [None; BATCH];
-            self.prepare_batch(&c.states[base..end], c.bonds, &mut next_bond, &mut prepared);
+            self.prepare_batch(
+                base,
+                &c.states[base..end],
+                c.bonds,
+                &mut next_bond,
+                &mut prepared,
+            );
             // Phase 2: the force updates.
-            for (k, prep) in prepared[..end - base].iter().enumerate() {
-                let Some(prep) = prep else {
-                    continue;
-                };
-                self.update_slot::<ENERGY>(c, base + k, prep, &mut sums, &mut bond_sums);
+            for prep in prepared[..end - base].iter().flatten() {
+                self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
             }
         }
         (sums, bond_sums)
     }
 
-    /// Phase 1: geometry and frame rotation of a few slots at once; they do not depend on
-    /// each other, so their square roots and divisions overlap. `next_bond` advances to the
-    /// first bond whose key is not below the last slot's. A slot that carries no force
-    /// leaves its entry of `prepared` as it is (`None`).
+    /// Phase 1: geometry and frame rotation of a few slots at once (the slots `base..` of the
+    /// chunk); they do not depend on each other, so their square roots and divisions overlap.
+    /// A slot that carries no force leaves its entry of `prepared` as it is (`None`).
+    /// `next_bond` advances past the bonds of each slot as it is visited: whether a slot is
+    /// bonded is then a comparison, not the exit of a loop, which the branch predictor would
+    /// miss at random on a bonded specimen.
     #[inline(always)]
     fn prepare_batch(
         &self,
+        base: usize,
         states: &[ContactState],
         bonds: &[ParallelBond],
         next_bond: &mut usize,
         prepared: &mut [Option<Prepared>; BATCH],
     ) {
         let p = self.p;
-        for (st, prep) in states.iter().zip(prepared) {
+        for (k, st) in states.iter().enumerate() {
             let (i, j) = (st.i as usize, st.j as usize);
+            let key = slot_key(st.i, st.j);
+            // Bonds without a slot (broken ones whose balls moved apart) are skipped.
             while bonds
                 .get(*next_bond)
-                .is_some_and(|b| (b.i, b.j) < (st.i, st.j))
+                .is_some_and(|b| slot_key(b.i, b.j) < key)
             {
                 *next_bond += 1;
             }
             let first_bond = *next_bond;
             let bonded = bonds
                 .get(first_bond)
-                .is_some_and(|b| (b.i, b.j) == (st.i, st.j));
+                .is_some_and(|b| slot_key(b.i, b.j) == key);
+            *next_bond += usize::from(bonded);
+            // More bonds on the same pair: rare, so this loop is almost never entered.
+            while bonds
+                .get(*next_bond)
+                .is_some_and(|b| slot_key(b.i, b.j) == key)
+            {
+                *next_bond += 1;
+            }
             let reach = p.radius[i] + p.radius[j];
             let touching = st.bond.is_some()
                 || st.overlap > 0.0
@@ -185,29 +203,29 @@ impl<L: ContactLaw> Shared<'_, L> {
             // The frame rotation from the contact's last normal, shared with the bonds whose
             // last normal is the same (the usual case).
             let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
-            *prep = Some(Prepared {
+            prepared[k] = Some(Prepared {
                 g,
                 frame,
+                slot: base + k,
                 first_bond,
-                bonded,
+                end_bond: *next_bond,
                 touching,
             });
         }
     }
 
-    /// Phase 2 for slot `slot` of the chunk: the contact update, then its pair's bonds; A's
-    /// share goes into the chunk's sums, B's into the slot's force record.
+    /// Phase 2 for the slot of `prep`: the contact update, then its pair's bonds; A's share
+    /// goes into the chunk's sums, B's into the slot's force record.
     #[inline(always)]
     fn update_slot<const ENERGY: bool>(
         &self,
         c: &mut Chunk,
-        slot: usize,
         prep: &Prepared,
         sums: &mut PassSums,
         bond_sums: &mut PassSums,
     ) {
         let p = self.p;
-        let (st, out) = (&mut c.states[slot], &mut c.forces[slot]);
+        let (st, out) = (&mut c.states[prep.slot], &mut c.forces[prep.slot]);
         let (i, j) = (st.i as usize, st.j as usize);
         let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
         let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
@@ -231,11 +249,11 @@ impl<L: ContactLaw> Shared<'_, L> {
                     .push(self.crack(i, j, g.arm_a, BondType::Contact, crack));
             }
         }
-        if prep.bonded {
+        if prep.end_bond > prep.first_bond {
             // The bond's frame is the slot's: keep its normal current.
             st.normal = g.kin.normal;
             (force, moment) = self.update_bonds::<ENERGY>(
-                &mut c.bonds[prep.first_bond..],
+                &mut c.bonds[prep.first_bond..prep.end_bond],
                 st,
                 (&g, &prep.frame),
                 (force, moment),
@@ -250,8 +268,9 @@ impl<L: ContactLaw> Shared<'_, L> {
         };
     }
 
-    /// Updates the intact bonds of slot `st`'s pair (the first ones of `bonds`) with the
-    /// pair's geometry `g` in the slot's `frame`; returns `load` (force on B, moment) with their forces and moments added.
+    /// Updates the intact ones of `bonds` (those of slot `st`'s pair) with the pair's
+    /// geometry `g` in the slot's `frame`; returns `load` (force on B, moment) with their
+    /// forces and moments added.
     #[inline(always)]
     fn update_bonds<const ENERGY: bool>(
         &self,
@@ -262,11 +281,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         sums: &mut PassSums,
     ) -> (Vec3, Vec3) {
         let (mut force, mut moment) = load;
-        for b in bonds
-            .iter_mut()
-            .take_while(|b| (b.i, b.j) == (st.i, st.j))
-            .filter(|b| b.intact)
-        {
+        for b in bonds.iter_mut().filter(|b| b.intact) {
             let o = b.update_in_frame(
                 (
                     &self.bond_stiffness[b.stiffness_index as usize],
@@ -314,6 +329,12 @@ impl<L: ContactLaw> Shared<'_, L> {
             shear,
         }
     }
+}
+
+/// A slot's key (i, j) as one integer, in the same order.
+#[inline(always)]
+fn slot_key(i: u32, j: u32) -> u64 {
+    (u64::from(i) << 32) | u64::from(j)
 }
 
 /// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).
