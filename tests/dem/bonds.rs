@@ -259,7 +259,10 @@ fn two_bonds_on_one_pair_both_carry_load() {
     let (_, a, _, _) = section();
     let k = axial_stiffness(&mut w, 1);
     close(k, 2e7 / 2.0 + 2.0 * p.kn * a, "axial stiffness");
+    // Each bond was updated once per step: the two carry the same force.
     assert_eq!(w.bonds.len(), 2);
+    assert_eq!(w.bonds[0].normal_force, w.bonds[1].normal_force);
+    assert!(w.bonds[0].normal_force > 0.0);
 }
 
 #[test]
