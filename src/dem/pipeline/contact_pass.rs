@@ -24,6 +24,8 @@ const BATCH: usize = 8;
 struct Prepared {
     g: PairGeometry,
     frame: FrameRotation,
+    /// The pair's properties: its index in `pairs`.
+    pair: usize,
     /// The slot's index in the chunk.
     slot: usize,
     /// The slot's bonds are `first_bond..end_bond` of the chunk's (none: not bonded).
@@ -143,7 +145,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                 &mut prepared,
             );
             // Phase 2: the force updates.
-            for prep in prepared[..end - base].iter().flatten() {
+            for prep in prepared[..end - base].iter_mut().flatten() {
                 self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
             }
         }
@@ -166,7 +168,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         prepared: &mut [Option<Prepared>; BATCH],
     ) {
         let p = self.p;
-        for (k, st) in states.iter().enumerate() {
+        for (k, (st, entry)) in states.iter().zip(prepared.iter_mut()).enumerate() {
             let (i, j) = (st.i as usize, st.j as usize);
             let key = slot_key(st.i, st.j);
             // Bonds without a slot (broken ones whose balls moved apart) are skipped.
@@ -197,15 +199,16 @@ impl<L: ContactLaw> Shared<'_, L> {
                 // by that update, or by the rebuild).
                 continue;
             }
-            let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
-            let dashpot = L::damping_ratio(pair) > 0.0;
+            let pair = p.material[i] as usize * self.nm + p.material[j] as usize;
+            let dashpot = L::damping_ratio(&self.pairs[pair]) > 0.0;
             let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
             // The frame rotation from the contact's last normal, shared with the bonds whose
             // last normal is the same (the usual case).
             let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
-            prepared[k] = Some(Prepared {
+            *entry = Some(Prepared {
                 g,
                 frame,
+                pair,
                 slot: base + k,
                 first_bond,
                 end_bond: *next_bond,
@@ -220,19 +223,19 @@ impl<L: ContactLaw> Shared<'_, L> {
     fn update_slot<const ENERGY: bool>(
         &self,
         c: &mut Chunk,
-        prep: &Prepared,
+        prep: &mut Prepared,
         sums: &mut PassSums,
         bond_sums: &mut PassSums,
     ) {
         let p = self.p;
         let (st, out) = (&mut c.states[prep.slot], &mut c.forces[prep.slot]);
         let (i, j) = (st.i as usize, st.j as usize);
-        let pair = &self.pairs[p.material[i] as usize * self.nm + p.material[j] as usize];
+        let pair = &self.pairs[prep.pair];
         let (mut force, mut moment) = (Vec3::zeros(), Vec3::zeros());
-        let mut g = prep.g;
         if prep.touching && ENERGY {
-            g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
+            prep.g.kin.rel_vel_old = old_rel_vel(p, i, j, st.normal, st.overlap);
         }
+        let g = &prep.g;
         if prep.touching {
             let o = update_contact_in_frame::<L, ENERGY>(
                 pair,
@@ -243,7 +246,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                 Some(&prep.frame),
             );
             force = o.force;
-            sums.add_contact(&o);
+            sums.add_contact::<ENERGY>(&o);
             if let Some(crack) = o.crack {
                 sums.cracks
                     .push(self.crack(i, j, g.arm_a, BondType::Contact, crack));
@@ -255,7 +258,7 @@ impl<L: ContactLaw> Shared<'_, L> {
             (force, moment) = self.update_bonds::<ENERGY>(
                 &mut c.bonds[prep.first_bond..prep.end_bond],
                 st,
-                (&g, &prep.frame),
+                (g, &prep.frame),
                 (force, moment),
                 bond_sums,
             );

@@ -125,9 +125,13 @@ struct PassSums {
 }
 
 impl PassSums {
-    /// Adds one contact update's energy terms (its crack, if any, is recorded by the caller).
+    /// Adds one contact update's energy terms (its crack, if any, is recorded by the caller);
+    /// without `ENERGY` they are all zero, and nothing is added.
     #[inline(always)]
-    fn add_contact(&mut self, o: &Outcome) {
+    fn add_contact<const ENERGY: bool>(&mut self, o: &Outcome) {
+        if !ENERGY {
+            return;
+        }
         self.strain += o.strain;
         self.slip += o.slip;
         self.residual += o.residual;

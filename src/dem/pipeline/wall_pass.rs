@@ -136,7 +136,7 @@ impl<L: ContactLaw> Shared<'_, L> {
             force: o.force,
             torque: arm.cross(&(-o.force)),
         };
-        sums.add_contact(&o);
+        sums.add_contact::<ENERGY>(&o);
         if let Some((kind, tensile, shear)) = o.crack {
             sums.cracks.push(Crack {
                 kind,
