@@ -298,15 +298,8 @@ pub fn run(
     let mut b = build(scene, &spec, packing_file, observer)?;
     let build_s = t0.elapsed().as_secs_f64();
     observer.start(steps, "timed steps");
-    // About a hundred reports over the run, so that the observer costs nothing measurable.
-    let every = (steps / 100).max(1);
     let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
-    for k in 1..=steps {
-        b.step()?;
-        if k % every == 0 || k == steps {
-            observer.advance(k, "");
-        }
-    }
+    timed_steps(&mut b, steps, observer)?;
     let run_s = t1.elapsed().as_secs_f64().max(1e-9);
     let cpu_s = process_cpu_s() - c1;
     observer.finish(&format!(
@@ -322,6 +315,21 @@ pub fn run(
         simulated_s: b.world().time - time0,
     };
     Ok(report(scene, &b, threads, estimate, timed))
+}
+
+/// The timed steps of a bench run, reported to `observer` about a hundred times (so that
+/// it costs nothing measurable). Kept out of line: `benches/instructions.sh` counts the
+/// instructions of this function alone.
+#[inline(never)]
+fn timed_steps(b: &mut Shearing<Linear>, steps: u64, observer: &dyn Observer) -> Result<()> {
+    let every = (steps / 100).max(1);
+    for k in 1..=steps {
+        b.step()?;
+        if k % every == 0 || k == steps {
+            observer.advance(k, "");
+        }
+    }
+    Ok(())
 }
 
 /// What the timed part of a bench run took.
