@@ -284,6 +284,8 @@ impl<L: ContactLaw> Shared<'_, L> {
         sums: &mut PassSums,
     ) -> (Vec3, Vec3) {
         let (mut force, mut moment) = load;
+        let (i, j) = (st.i as usize, st.j as usize);
+        let rel_spin = self.p.spin[j] - self.p.spin[i];
         for b in bonds.iter_mut().filter(|b| b.intact) {
             let o = b.update_in_frame(
                 (
@@ -293,7 +295,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                 frame,
                 g.kin.normal,
                 g.kin.rel_vel,
-                g.rel_spin,
+                rel_spin,
                 self.dt,
                 ENERGY,
             );
@@ -302,7 +304,6 @@ impl<L: ContactLaw> Shared<'_, L> {
             sums.strain += o.strain;
             sums.released += o.released;
             if let Some(crack) = o.crack {
-                let (i, j) = (st.i as usize, st.j as usize);
                 sums.cracks
                     .push(self.crack(i, j, g.arm_a, BondType::Parallel, crack));
             }

@@ -12,8 +12,6 @@ pub(super) struct PairGeometry {
     /// Contact point minus centre of A, and minus centre of B (m).
     pub(super) arm_a: Vec3,
     pub(super) arm_b: Vec3,
-    /// Spin of B minus spin of A (rad/s).
-    pub(super) rel_spin: Vec3,
 }
 
 /// Relative velocity of B to A at the contact point of the previous step (normal `n_old`,
@@ -64,6 +62,5 @@ pub(super) fn pair_geometry(
         },
         arm_a,
         arm_b,
-        rel_spin: p.spin[j] - p.spin[i],
     }
 }
