@@ -16,6 +16,8 @@ case $SCENE in sand|hydrostone) ;; *) echo "SCENE must be sand or hydrostone, no
 for v in "$N" "$STEPS"; do
   case $v in ''|*[!0-9]*) echo "N and STEPS must be whole numbers, not $N and $STEPS" >&2; exit 2;; esac
 done
+N=$((10#$N)); STEPS=$((10#$STEPS))
+if [ "$N" -lt 1 ] || [ "$STEPS" -lt 1 ]; then echo "N and STEPS must be at least 1" >&2; exit 2; fi
 shift $(( $# < 3 ? $# : 3 ))
 command -v valgrind >/dev/null || { echo "valgrind is not installed (apt-get install valgrind)" >&2; exit 1; }
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -26,8 +28,9 @@ fi
 PACKINGS="$ROOT/target/bench_packings"
 mkdir -p "$PACKINGS"
 PACKING="$PACKINGS/${SCENE}_$N.txt"
-# The first run makes the packing if it is missing, outside valgrind.
-"$1" bench --scene "$SCENE" --particles "$N" --steps 1 --threads 1 --packing "$PACKING" --quiet >/dev/null
+# A missing packing is made first, outside valgrind.
+[ -f "$PACKING" ] || "$1" bench --scene "$SCENE" --particles "$N" --steps 1 --threads 1 \
+  --packing "$PACKING" --quiet >/dev/null
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 printf '%-28s %-10s %7s %14s %18s %8s\n' binary scene N "Ir/part-step" "lateral stress Pa" ratio
@@ -35,12 +38,16 @@ first=""
 for bin in "$@"; do
   valgrind --tool=callgrind --toggle-collect='triax::bench::timed_steps' \
     --callgrind-out-file="$OUT/cg.out" "$bin" bench --scene "$SCENE" --particles "$N" \
-    --steps "$STEPS" --threads 1 --packing "$PACKING" --json --quiet >"$OUT/json" 2>"$OUT/log"
+    --steps "$STEPS" --threads 1 --packing "$PACKING" --json --quiet >"$OUT/json" 2>"$OUT/log" ||
+    { cat "$OUT/log" >&2; echo "$bin failed under valgrind" >&2; exit 1; }
   ir=$(sed -n 's/^summary: //p' "$OUT/cg.out")
+  if [ -z "$ir" ] || [ "$ir" -eq 0 ]; then
+    echo "$bin: no instructions counted in bench::timed_steps (a build without that function?)" >&2
+    exit 1
+  fi
   stress=$(python3 -c 'import json,sys
 print([json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")][0]["lateral_stress"])' "$OUT/json")
-  per=$(python3 -c "print(f'{$ir / ($N * $STEPS):.1f}')")
-  [ -z "$first" ] && first=$per
-  ratio=$(python3 -c "print(f'{$per / $first:.4f}')")
-  printf '%-28s %-10s %7s %14s %18s %8s\n' "$(basename "$bin")" "$SCENE" "$N" "$per" "$stress" "$ratio"
+  [ -z "$first" ] && first=$ir
+  read -r per ratio < <(python3 -c "print(f'{$ir / ($N * $STEPS):.1f} {$ir / $first:.4f}')")
+  printf '%-28s %-10s %7s %14s %18s %8s\n' "$bin" "$SCENE" "$N" "$per" "$stress" "$ratio"
 done
