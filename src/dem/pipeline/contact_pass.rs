@@ -22,6 +22,7 @@ const BATCH: usize = 8;
 /// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force.
 #[derive(Clone, Copy)]
 struct Prepared {
+    /// The pair's geometry; phase 2 fills in `kin.rel_vel_old` where energy is booked.
     g: PairGeometry,
     frame: FrameRotation,
     /// The pair's properties: its index in `pairs`.
@@ -257,7 +258,7 @@ impl<L: ContactLaw> Shared<'_, L> {
             st.normal = g.kin.normal;
             (force, moment) = self.update_bonds::<ENERGY>(
                 &mut c.bonds[prep.first_bond..prep.end_bond],
-                st,
+                (i, j),
                 (g, &prep.frame),
                 (force, moment),
                 bond_sums,
@@ -271,20 +272,19 @@ impl<L: ContactLaw> Shared<'_, L> {
         };
     }
 
-    /// Updates the intact ones of `bonds` (those of slot `st`'s pair) with the pair's
-    /// geometry `g` in the slot's `frame`; returns `load` (force on B, moment) with their
+    /// Updates the intact ones of `bonds` (those of the pair (`i`, `j`)) with the pair's
+    /// geometry `g` in its slot's `frame`; returns `load` (force on B, moment) with their
     /// forces and moments added.
     #[inline(always)]
     fn update_bonds<const ENERGY: bool>(
         &self,
         bonds: &mut [ParallelBond],
-        st: &ContactState,
+        (i, j): (usize, usize),
         (g, frame): (&PairGeometry, &FrameRotation),
         load: (Vec3, Vec3),
         sums: &mut PassSums,
     ) -> (Vec3, Vec3) {
         let (mut force, mut moment) = load;
-        let (i, j) = (st.i as usize, st.j as usize);
         let rel_spin = self.p.spin[j] - self.p.spin[i];
         for b in bonds.iter_mut().filter(|b| b.intact) {
             let o = b.update_in_frame(
