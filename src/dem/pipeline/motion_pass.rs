@@ -31,10 +31,14 @@ pub(super) struct MotionSums {
 
 impl MotionSums {
     /// Adds one particle's (kinetic energy, damping work midpoint and pending, external
-    /// work midpoint and pending).
+    /// work midpoint and pending); without `ENERGY` the works are zero and only the kinetic
+    /// energy is added.
     #[inline(always)]
-    fn add(&mut self, sum: (f64, f64, f64, f64, f64)) {
+    fn add<const ENERGY: bool>(&mut self, sum: (f64, f64, f64, f64, f64)) {
         self.kinetic += sum.0;
+        if !ENERGY {
+            return;
+        }
         self.damping_mid += sum.1;
         self.damping_pending += sum.2;
         self.external_mid += sum.3;
@@ -183,12 +187,14 @@ impl Shared<'_> {
                 dt,
             );
             sum.0 += rot.0;
-            sum.1 += rot.1;
-            sum.2 += rot.2;
-            sum.3 += rot.3;
-            sum.4 += rot.4;
+            if ENERGY {
+                sum.1 += rot.1;
+                sum.2 += rot.2;
+                sum.3 += rot.3;
+                sum.4 += rot.4;
+            }
         }
-        s.add(sum);
+        s.add::<ENERGY>(sum);
         c.pos[k] += c.vel[k] * dt;
         if s.bad.len() < BAD_SHOWN && runaway(c.pos[k], c.vel[k], c.spin[k], self.radius[q], dt) {
             s.bad.push(q);
