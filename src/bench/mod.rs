@@ -282,13 +282,15 @@ pub fn stream_bytes_per_s(bytes: usize, threads: usize) -> f64 {
 }
 
 /// Builds the scene of `n` balls with the timestep `estimate`, then times `steps` shearing
-/// steps, on the caller's rayon pool (its size is the report's `threads`). The phases
-/// (genesis or the packing file, consolidation, the timed steps) are reported to `observer`.
+/// steps, on the caller's rayon pool (its size is the report's `threads`); `simd`: whether
+/// contacts may be updated in SIMD lanes (world parameter `simd`; results are the same to
+/// the bit either way). The phases (genesis or the packing file, consolidation, the timed
+/// steps) are reported to `observer`.
 pub fn run(
     scene: BenchScene,
     n: usize,
     steps: u64,
-    estimate: TimestepEstimate,
+    (estimate, simd): (TimestepEstimate, bool),
     packing_file: Option<&Path>,
     observer: &dyn Observer,
 ) -> Result<BenchReport> {
@@ -296,6 +298,7 @@ pub fn run(
     let mut spec = spec(scene, n, 1)?;
     spec.numerics.timestep = estimate;
     let mut b = build(scene, &spec, packing_file, observer)?;
+    b.set_simd(simd);
     let build_s = t0.elapsed().as_secs_f64();
     observer.start(steps, "timed steps");
     let (t1, c1, time0) = (Instant::now(), process_cpu_s(), b.world().time);
@@ -422,7 +425,7 @@ mod tests {
                 BenchScene::Sand,
                 10,
                 1,
-                TimestepEstimate::PerBall,
+                (TimestepEstimate::PerBall, true),
                 None,
                 silent
             )
@@ -438,7 +441,7 @@ mod tests {
             BenchScene::Sand,
             200,
             350,
-            TimestepEstimate::PerBall,
+            (TimestepEstimate::PerBall, true),
             None,
             &recorder,
         )

@@ -31,6 +31,10 @@ pub struct BenchArgs {
     /// (docs/bench.md).
     #[arg(long, value_name = "FILE")]
     pub packing: Option<std::path::PathBuf>,
+    /// Update every contact one at a time, without SIMD lanes (to compare the two paths;
+    /// the results are the same to the bit).
+    #[arg(long)]
+    pub no_simd: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -59,7 +63,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             scene,
             args.particles,
             args.steps,
-            estimate,
+            (estimate, !args.no_simd),
             args.packing.as_deref(),
             if args.quiet { &Silent } else { &bar },
         )

@@ -1,7 +1,8 @@
 //! Determinism: the same bonded, walled, frictional scene gives bitwise-identical states,
 //! energies and crack logs on one, two and three threads (fixed work chunks, gathered sums;
 //! one thread moves each chunk right behind the contact pass, more threads run the two passes
-//! one after the other).
+//! one after the other); and an unbonded one the same states with contacts updated in SIMD
+//! lanes or one at a time.
 
 use rand::{Rng, SeedableRng};
 use triax::dem::{
@@ -9,12 +10,29 @@ use triax::dem::{
 };
 
 fn scene() -> World<Linear> {
-    let r = 1e-3;
-    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.56);
     let prm = Params {
         gravity: Vec3::new(0.0, 0.0, -9.81),
         ..Params::default()
     };
+    let mut w = unbonded_scene(prm);
+    let pb = ParallelBondParams {
+        kn: 6.56e12,
+        ks: 6.56e12 / 3.5,
+        radius_multiplier: 0.85,
+        tensile_strength: 4e6,
+        shear_strength: 4e6,
+        tensile_std: 1e6,
+        shear_std: 1e6,
+    };
+    let bonded = w.install_parallel_bonds(0, 0, &pb, 1e-5, 42).unwrap();
+    assert!(bonded > 3000, "{bonded} bonds");
+    w
+}
+
+/// 2816 frictional balls of 1 mm, moving at random between a floor and a descending top.
+fn unbonded_scene(prm: Params) -> World<Linear> {
+    let r = 1e-3;
+    let mat = Material::linear("rock", 2650.0, 2e7, 2e7 / 3.5, 0.56);
     let mut w: World<Linear> = World::new(vec![mat], prm).unwrap();
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
     for i in 0..16 {
@@ -63,17 +81,6 @@ fn scene() -> World<Linear> {
     );
     top.velocity = Vec3::new(0.0, 0.0, -0.5);
     w.add_wall(top);
-    let pb = ParallelBondParams {
-        kn: 6.56e12,
-        ks: 6.56e12 / 3.5,
-        radius_multiplier: 0.85,
-        tensile_strength: 4e6,
-        shear_strength: 4e6,
-        tensile_std: 1e6,
-        shear_std: 1e6,
-    };
-    let bonded = w.install_parallel_bonds(0, 0, &pb, 1e-5, 42).unwrap();
-    assert!(bonded > 3000, "{bonded} bonds");
     w
 }
 
@@ -130,4 +137,36 @@ fn spatial_sorting_mid_run_keeps_the_dynamics() {
     assert!(worst < 1e-15, "sorted run departs by {worst:e} m");
     assert_eq!(a.cracks.len(), b.cracks.len());
     assert_eq!(a.intact_bond_count(), b.intact_bond_count());
+}
+
+#[test]
+fn contacts_in_simd_lanes_give_bitwise_identical_results() {
+    // Without energy books the linear contacts go through the lanes where the CPU has AVX2
+    // (elsewhere both runs update one contact at a time; the lanes' own test covers them).
+    let run = |simd: bool, threads: usize| {
+        let prm = Params {
+            track_energy: false,
+            simd,
+            ..Params::default()
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut w = unbonded_scene(prm);
+            w.run(400).unwrap();
+            w
+        })
+    };
+    let a = run(false, 1);
+    assert!(a.contacts.active_count() > 1000, "the balls should touch");
+    for (simd, threads) in [(true, 1), (true, 2)] {
+        let b = run(simd, threads);
+        assert_eq!(a.particles.pos, b.particles.pos, "{threads} threads");
+        assert_eq!(a.particles.vel, b.particles.vel);
+        assert_eq!(a.particles.spin, b.particles.spin);
+        assert_eq!(a.contacts.states, b.contacts.states);
+        assert_eq!(a.walls(), b.walls());
+    }
 }

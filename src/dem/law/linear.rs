@@ -9,7 +9,7 @@ use crate::dem::material::{Surface, series};
 pub struct Linear;
 
 /// Pair properties of the linear law.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LinearPair {
     /// Contact normal stiffness K^n in N/m.
     pub kn: f64,
@@ -57,6 +57,11 @@ impl ContactLaw for Linear {
     #[inline]
     fn shear_stiffness(p: &LinearPair, _u: f64, _r_eff: f64) -> f64 {
         p.ks
+    }
+
+    #[inline(always)]
+    fn plain_linear(p: &LinearPair) -> Option<LinearPair> {
+        (p.damping <= 0.0).then_some(*p)
     }
 
     #[inline]

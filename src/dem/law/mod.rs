@@ -50,6 +50,11 @@ pub trait ContactLaw: Send + Sync + 'static {
     fn shear_stiffness(p: &Self::Pair, u: f64, r_eff: f64) -> f64;
     /// Normal strain energy in J stored at elastic normal force `f` (N).
     fn normal_energy(p: &Self::Pair, f: f64, r_eff: f64) -> f64;
+    /// The pair as a linear pair without normal dashpot, if it is one: its contacts can be
+    /// updated in SIMD lanes. `None` unless the law says otherwise.
+    fn plain_linear(_p: &Self::Pair) -> Option<LinearPair> {
+        None
+    }
 }
 
 /// Stored state of one contact (ball-ball, or ball-wall with `j` the wall index).

@@ -4,6 +4,7 @@
 //! `torque` as the pass goes (slot order), B's is left in the record for the motion pass.
 
 use super::geometry::{PairGeometry, old_rel_vel, pair_geometry};
+use super::lanes::{self, LaneOutcomes, LaneSlot, Lanes};
 use super::{CHUNK, PassSums};
 use crate::dem::bond::contact_bond::ContactBond;
 use crate::dem::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
@@ -17,9 +18,17 @@ use crate::dem::world::World;
 use std::ops::Range;
 
 /// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
-const BATCH: usize = 8;
+const BATCH: usize = 32;
 
-/// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force.
+/// The lane slots of a batch (in slot order) and their outcomes, a group of lanes at a time.
+struct LaneBatch {
+    slots: [LaneSlot; BATCH],
+    outcomes: [LaneOutcomes; BATCH / lanes::WIDTH],
+    len: usize,
+}
+
+/// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force
+/// and is updated one at a time.
 #[derive(Clone, Copy)]
 struct Prepared {
     /// The pair's geometry; phase 2 fills in `kin.rel_vel_old` where energy is booked.
@@ -116,8 +125,15 @@ impl<L: ContactLaw> World<L> {
                 ta,
             })
             .collect();
-        let parts: Vec<(PassSums, PassSums)> =
-            team.map(pieces, |_, mut chunk| shared.chunk::<ENERGY>(&mut chunk));
+        let lanes = if !ENERGY && self.params.simd {
+            Lanes::detect()
+        } else {
+            None
+        };
+        let parts: Vec<(PassSums, PassSums)> = team.map(pieces, |_, mut chunk| match lanes {
+            Some(lanes) => shared.chunk::<ENERGY, true>(&mut chunk, Some(lanes)),
+            None => shared.chunk::<ENERGY, false>(&mut chunk, None),
+        });
         self.particles.force = acc_f;
         self.particles.torque = acc_t;
         let (contact, bond): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
@@ -126,28 +142,63 @@ impl<L: ContactLaw> World<L> {
 }
 
 impl<L: ContactLaw> Shared<'_, L> {
-    /// The pass over one chunk's slots, a batch at a time; its contact and bond sums.
+    /// The pass over one chunk's slots, a batch at a time; its contact and bond sums. With
+    /// `LANES` (and then `lanes`, never with `ENERGY`), the slots that allow it are updated
+    /// in SIMD lanes.
     #[inline(always)]
-    fn chunk<const ENERGY: bool>(&self, c: &mut Chunk) -> (PassSums, PassSums) {
+    fn chunk<const ENERGY: bool, const LANES: bool>(
+        &self,
+        c: &mut Chunk,
+        lanes: Option<Lanes>,
+    ) -> (PassSums, PassSums) {
         let mut sums = PassSums::default();
         let mut bond_sums = PassSums::default();
         // The chunk's first bond not yet visited.
         let mut next_bond = 0;
         c.fa.fill(Vec3::zeros());
         c.ta.fill(Vec3::zeros());
+        let mut lane_batch = LaneBatch {
+            slots: [LaneSlot::default(); BATCH],
+            outcomes: [LaneOutcomes::default(); BATCH / lanes::WIDTH],
+            len: 0,
+        };
         for base in (0..c.states.len()).step_by(BATCH) {
             let end = (base + BATCH).min(c.states.len());
             let mut prepared = [None; BATCH];
-            self.prepare_batch(
+            lane_batch.len = 0;
+            self.prepare_batch::<LANES>(
                 base,
                 &c.states[base..end],
                 c.bonds,
                 &mut next_bond,
                 &mut prepared,
+                &mut lane_batch,
             );
-            // Phase 2: the force updates.
-            for prep in prepared[..end - base].iter_mut().flatten() {
-                self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
+            if LANES
+                && let Some(lanes) = lanes
+                && lane_batch.len > 0
+            {
+                let n = lane_batch.len;
+                lanes.update_linear(
+                    self.p,
+                    c.states,
+                    &lane_batch.slots[..n],
+                    self.dt,
+                    &mut lane_batch.outcomes,
+                );
+            }
+            // Phase 2: the force updates, in slot order.
+            let mut next_lane = 0;
+            for (k, entry) in prepared[..end - base].iter_mut().enumerate() {
+                if LANES
+                    && next_lane < lane_batch.len
+                    && lane_batch.slots[next_lane].slot == base + k
+                {
+                    lane_batch.apply(next_lane, c);
+                    next_lane += 1;
+                } else if let Some(prep) = entry {
+                    self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
+                }
             }
         }
         (sums, bond_sums)
@@ -155,18 +206,20 @@ impl<L: ContactLaw> Shared<'_, L> {
 
     /// Phase 1: geometry and frame rotation of a few slots at once (the slots `base..` of the
     /// chunk); they do not depend on each other, so their square roots and divisions overlap.
-    /// A slot that carries no force leaves its entry of `prepared` as it is (`None`).
+    /// A slot that carries no force leaves its entry of `prepared` as it is (`None`); with
+    /// `LANES`, one that allows it is added to `lane_batch` instead of being prepared.
     /// `next_bond` advances past the bonds of each slot as it is visited: whether a slot is
     /// bonded is then a comparison, not the exit of a loop, which the branch predictor would
     /// miss at random on a bonded specimen.
     #[inline(always)]
-    fn prepare_batch(
+    fn prepare_batch<const LANES: bool>(
         &self,
         base: usize,
         states: &[ContactState],
         bonds: &[ParallelBond],
         next_bond: &mut usize,
         prepared: &mut [Option<Prepared>; BATCH],
+        lane_batch: &mut LaneBatch,
     ) {
         let p = self.p;
         for (k, (st, entry)) in states.iter().zip(prepared.iter_mut()).enumerate() {
@@ -201,6 +254,21 @@ impl<L: ContactLaw> Shared<'_, L> {
                 continue;
             }
             let pair = p.material[i] as usize * self.nm + p.material[j] as usize;
+            if LANES
+                && touching
+                && !bonded
+                && st.bond.is_none()
+                && let Some(linear) = L::plain_linear(&self.pairs[pair])
+            {
+                lane_batch.slots[lane_batch.len] = LaneSlot {
+                    slot: base + k,
+                    i,
+                    j,
+                    pair: linear,
+                };
+                lane_batch.len += 1;
+                continue;
+            }
             let dashpot = L::damping_ratio(&self.pairs[pair]) > 0.0;
             let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
             // The frame rotation from the contact's last normal, shared with the bonds whose
@@ -332,6 +400,21 @@ impl<L: ContactLaw> Shared<'_, L> {
             tensile,
             shear,
         }
+    }
+}
+
+impl LaneBatch {
+    /// Applies the outcome of lane slot `q` to its slot of chunk `c`.
+    #[inline(always)]
+    fn apply(&self, q: usize, c: &mut Chunk) {
+        let slot = self.slots[q].slot;
+        let a = self.slots[q].i - c.p0;
+        self.outcomes[q / lanes::WIDTH].apply(
+            q % lanes::WIDTH,
+            &mut c.states[slot],
+            (&mut c.fa[a], &mut c.ta[a]),
+            &mut c.forces[slot],
+        );
     }
 }
 

@@ -15,6 +15,7 @@
 
 mod contact_pass;
 mod geometry;
+mod lanes;
 mod motion_pass;
 mod network;
 mod rebuild;

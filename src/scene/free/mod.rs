@@ -208,6 +208,7 @@ fn params(r: &RunSpec) -> Result<Params> {
         skin: r.skin,
         rotation: r.rotation.unwrap_or(true),
         track_energy: true,
+        simd: true,
         threads: None,
     })
 }

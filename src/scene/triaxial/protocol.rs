@@ -562,6 +562,11 @@ impl<'a, L: ContactLaw> Shearing<'a, L> {
         &self.test.world
     }
 
+    /// Whether the world may update contacts in SIMD lanes (`Params::simd`).
+    pub fn set_simd(&mut self, simd: bool) {
+        self.test.world.params.simd = simd;
+    }
+
     /// Axial strain since the start of shearing.
     pub fn axial_strain(&self) -> f64 {
         self.test.strain(self.refs.l0)
