@@ -125,7 +125,7 @@ impl<L: ContactLaw> World<L> {
                 ta,
             })
             .collect();
-        let lanes = if !ENERGY && self.params.simd {
+        let lanes = if !ENERGY && self.params.simd && self.pipeline.lanes_pay {
             Lanes::detect()
         } else {
             None
@@ -179,6 +179,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                 && lane_batch.len > 0
             {
                 let n = lane_batch.len;
+                sums.lane_slots += n;
                 lanes.update_linear(
                     self.p,
                     c.states,
@@ -197,6 +198,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                     lane_batch.apply(next_lane, c);
                     next_lane += 1;
                 } else if let Some(prep) = entry {
+                    sums.scalar_slots += usize::from(LANES);
                     self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
                 }
             }

@@ -46,6 +46,10 @@ pub(super) struct Pipeline<L: ContactLaw> {
     wall_pairs: Vec<L::Pair>,
     stale_pairs: bool,
     rebuild_due: bool,
+    /// Whether the contact pass uses its SIMD lanes (where `Params::simd` allows them and the
+    /// CPU has them): set at each neighbour rebuild, and kept after a step only if most of
+    /// the slots that carried force went through the lanes (a bonded specimen's seldom do).
+    lanes_pay: bool,
     /// Positions at the last neighbour rebuild, in single precision (12 B per ball; the
     /// displacement check allows for the rounding, [`Pipeline::ref_rounding`]).
     ref_pos: Vec<nalgebra::Vector3<f32>>,
@@ -67,6 +71,7 @@ impl<L: ContactLaw> Default for Pipeline<L> {
             wall_pairs: Vec::new(),
             stale_pairs: true,
             rebuild_due: true,
+            lanes_pay: true,
             ref_pos: Vec::new(),
             ref_rounding: 0.0,
             wall_travel: 0.0,
@@ -117,6 +122,10 @@ impl<L: ContactLaw> Pipeline<L> {
 /// Per-chunk partial sums of a force pass.
 #[derive(Debug, Default)]
 struct PassSums {
+    /// Slots that carried force, updated in SIMD lanes and one at a time (counted only when
+    /// the lanes ran).
+    lane_slots: usize,
+    scalar_slots: usize,
     strain: f64,
     slip: f64,
     residual: f64,
@@ -143,6 +152,8 @@ impl PassSums {
     fn merge(parts: Vec<PassSums>) -> PassSums {
         let mut total = PassSums::default();
         for p in parts {
+            total.lane_slots += p.lane_slots;
+            total.scalar_slots += p.scalar_slots;
             total.strain += p.strain;
             total.slip += p.slip;
             total.residual += p.residual;
@@ -213,6 +224,10 @@ impl<L: ContactLaw> World<L> {
         }
         let travel = self.move_walls(dt);
         let max_disp2 = sums.motion.max_disp2;
+        let c = &sums.contact;
+        if c.lane_slots + c.scalar_slots > 0 {
+            self.pipeline.lanes_pay = c.lane_slots >= c.scalar_slots;
+        }
         self.book(sums);
         self.time += dt;
         self.step_count += 1;

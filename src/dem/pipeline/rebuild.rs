@@ -77,6 +77,7 @@ impl<L: ContactLaw> World<L> {
         self.pipeline.keep_reference_positions(&self.particles.pos);
         self.pipeline.wall_travel = 0.0;
         self.pipeline.rebuild_due = false;
+        self.pipeline.lanes_pay = true;
         self.update_timestep()
     }
 }
