@@ -94,6 +94,9 @@ pub struct BenchReport {
     pub particle_steps_per_s: f64,
     /// Ball-ball contacts (touching or bonded) times two over balls, at the end.
     pub contacts_per_particle: f64,
+    /// Share (0 to 1) of the contacts updated in the last timed step that went through the
+    /// SIMD lanes (0 with `--no-simd` or without AVX2).
+    pub lane_share: f64,
     /// Intact parallel bonds at the end.
     pub bonds: usize,
     /// Bytes held by the engine's arrays per ball (lengths, not capacities) in B.
@@ -382,6 +385,7 @@ fn report(
         steps_per_s: steps as f64 / run_s,
         particle_steps_per_s: (n as u64 * steps) as f64 / run_s,
         contacts_per_particle: 2.0 * active as f64 / n as f64,
+        lane_share: w.lane_share(),
         bonds: w.intact_bond_count(),
         engine_bytes_per_particle: w.memory_bytes() as f64 / n as f64,
         peak_rss_bytes: peak_rss_bytes(),

@@ -233,6 +233,12 @@ impl<L: ContactLaw> World<L> {
         self.pipeline.timestep()
     }
 
+    /// Share (0 to 1) of the contacts updated in the last step that went through the SIMD
+    /// lanes ([`Params::simd`](super::Params)); 0 where they did not run.
+    pub fn lane_share(&self) -> f64 {
+        self.pipeline.lane_share()
+    }
+
     /// Energies at the last step.
     pub fn energy(&self) -> Energy {
         self.energy

@@ -10,10 +10,14 @@ use triax::dem::{
 };
 
 fn scene() -> World<Linear> {
-    let prm = Params {
+    bonded_scene(Params {
         gravity: Vec3::new(0.0, 0.0, -9.81),
         ..Params::default()
-    };
+    })
+}
+
+/// [`unbonded_scene`] with parallel bonds between the touching balls.
+fn bonded_scene(prm: Params) -> World<Linear> {
     let mut w = unbonded_scene(prm);
     let pb = ParallelBondParams {
         kn: 6.56e12,
@@ -141,9 +145,12 @@ fn spatial_sorting_mid_run_keeps_the_dynamics() {
 
 #[test]
 fn contacts_in_simd_lanes_give_bitwise_identical_results() {
-    // Without energy books the linear contacts go through the lanes where the CPU has AVX2
-    // (elsewhere both runs update one contact at a time; the lanes' own test covers them).
-    let run = |simd: bool, threads: usize| {
+    // Without energy books the linear unbonded contacts go through the lanes where the CPU
+    // has AVX2 (elsewhere both runs update one contact at a time; the lanes' own test covers
+    // them). The bonded scene mixes lane slots and bonded slots in one batch where it tries
+    // the lanes (after each rebuild), and keeps them off in between.
+    let avx2 = cfg!(target_arch = "x86_64") && std::is_x86_feature_detected!("avx2");
+    let run = |bonded: bool, simd: bool, threads: usize| {
         let prm = Params {
             track_energy: false,
             simd,
@@ -154,19 +161,37 @@ fn contacts_in_simd_lanes_give_bitwise_identical_results() {
             .build()
             .unwrap();
         pool.install(|| {
-            let mut w = unbonded_scene(prm);
-            w.run(400).unwrap();
-            w
+            let mut w = if bonded {
+                bonded_scene(prm)
+            } else {
+                unbonded_scene(prm)
+            };
+            let mut largest_share = 0.0_f64;
+            for _ in 0..400 {
+                w.step().unwrap();
+                largest_share = largest_share.max(w.lane_share());
+            }
+            (w, largest_share)
         })
     };
-    let a = run(false, 1);
-    assert!(a.contacts.active_count() > 1000, "the balls should touch");
-    for (simd, threads) in [(true, 1), (true, 2)] {
-        let b = run(simd, threads);
-        assert_eq!(a.particles.pos, b.particles.pos, "{threads} threads");
-        assert_eq!(a.particles.vel, b.particles.vel);
-        assert_eq!(a.particles.spin, b.particles.spin);
-        assert_eq!(a.contacts.states, b.contacts.states);
-        assert_eq!(a.walls(), b.walls());
+    for bonded in [false, true] {
+        let (a, share) = run(bonded, false, 1);
+        assert_eq!(share, 0.0, "lanes ran with simd off");
+        assert!(a.contacts.active_count() > 1000, "the balls should touch");
+        for (simd, threads) in [(true, 1), (true, 2)] {
+            let (b, share) = run(bonded, simd, threads);
+            if avx2 {
+                // The lanes took most slots of the unbonded scene, and some of the bonded one.
+                let least = if bonded { 0.0 } else { 0.9 };
+                assert!(share > least, "lane share {share} (bonded: {bonded})");
+            }
+            let what = format!("bonded: {bonded}, {threads} threads");
+            assert_eq!(a.particles.pos, b.particles.pos, "{what}");
+            assert_eq!(a.particles.vel, b.particles.vel, "{what}");
+            assert_eq!(a.particles.spin, b.particles.spin, "{what}");
+            assert_eq!(a.contacts.states, b.contacts.states, "{what}");
+            assert_eq!(a.walls(), b.walls(), "{what}");
+            assert_eq!(a.cracks, b.cracks, "{what}");
+        }
     }
 }

@@ -19,6 +19,10 @@ use std::ops::Range;
 
 /// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
 const BATCH: usize = 32;
+const _: () = assert!(
+    BATCH.is_multiple_of(lanes::WIDTH),
+    "whole groups of lanes per batch"
+);
 
 /// The lane slots of a batch (in slot order) and their outcomes, a group of lanes at a time.
 struct LaneBatch {
@@ -131,7 +135,7 @@ impl<L: ContactLaw> World<L> {
             None
         };
         let parts: Vec<(PassSums, PassSums)> = team.map(pieces, |_, mut chunk| match lanes {
-            Some(lanes) => shared.chunk::<ENERGY, true>(&mut chunk, Some(lanes)),
+            Some(lanes) => shared.chunk::<false, true>(&mut chunk, Some(lanes)),
             None => shared.chunk::<ENERGY, false>(&mut chunk, None),
         });
         self.particles.force = acc_f;
@@ -151,6 +155,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         c: &mut Chunk,
         lanes: Option<Lanes>,
     ) -> (PassSums, PassSums) {
+        debug_assert!(LANES == lanes.is_some() && !(LANES && ENERGY));
         let mut sums = PassSums::default();
         let mut bond_sums = PassSums::default();
         // The chunk's first bond not yet visited.
@@ -256,9 +261,10 @@ impl<L: ContactLaw> Shared<'_, L> {
                 continue;
             }
             let pair = p.material[i] as usize * self.nm + p.material[j] as usize;
+            // Broken parallel bonds act no more: the slot's contact alone carries force.
             if LANES
                 && touching
-                && !bonded
+                && (!bonded || bonds[first_bond..*next_bond].iter().all(|b| !b.intact))
                 && st.bond.is_none()
                 && let Some(linear) = L::plain_linear(&self.pairs[pair])
             {

@@ -1,9 +1,10 @@
 //! The linear contact law in SIMD lanes: four contact slots at a time, one per lane, on CPUs
 //! with AVX2. It covers the commonest slot of an unbonded specimen: a ball-ball contact of
-//! the linear law without dashpot, contact bond or parallel bond, stepped without energy
-//! books. Each lane performs the IEEE-754 operations of the scalar path (`pair_geometry`,
-//! `FrameRotation`, `update_contact_in_frame` and the pass's sums) in the same order, so the
-//! results are the same to the bit on every CPU, with lanes or without.
+//! the linear law without dashpot, contact bond or intact parallel bond, stepped without
+//! energy books. Each lane performs the IEEE-754 operations of the scalar path (`pair_geometry`,
+//! `FrameRotation`, `update_contact_in_frame`, and the moments of the pass's `update_slot`)
+//! in the same order, and [`LaneOutcomes::apply`] adds them to the sums as that pass does, so
+//! the results are the same to the bit on every CPU, with lanes or without.
 //!
 //! The numbers are plain arrays with element-wise loops over the lane index; compiled inside
 //! a function with AVX2 enabled, each operation becomes one vector instruction.
@@ -18,7 +19,9 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 /// Slots per lane group.
 pub(super) const WIDTH: usize = 4;
 
-/// Proof that this CPU runs the lanes (x86-64 with AVX2): only [`Lanes::detect`] makes one.
+/// Proof that this CPU runs the lanes (x86-64 with AVX2): only [`Lanes::detect`] makes one
+/// (never on other architectures).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 #[derive(Clone, Copy)]
 pub(super) struct Lanes(());
 
@@ -33,7 +36,7 @@ impl Lanes {
     }
 
     /// Updates the lane slots `slots` of a chunk whose contact states are `states`, step
-    /// `dt` (s): slot `k`'s outcome is lane `k % WIDTH` of `out[k / WIDTH]`.
+    /// `dt` (s): the outcome of `slots[k]` is lane `k % WIDTH` of `out[k / WIDTH]`.
     pub(super) fn update_linear(
         self,
         p: &ParticleSet,
@@ -48,7 +51,7 @@ impl Lanes {
             update_linear_avx2(p, states, slots, dt, out)
         }
         #[cfg(not(target_arch = "x86_64"))]
-        update_linear(p, states, slots, dt, out)
+        kernel(p, states, slots, dt, out)
     }
 }
 
@@ -61,7 +64,7 @@ fn update_linear_avx2(
     dt: f64,
     out: &mut [LaneOutcomes],
 ) {
-    update_linear(p, states, slots, dt, out)
+    kernel(p, states, slots, dt, out)
 }
 
 /// A slot whose update runs in a lane: its index in the chunk, its particles and its pair.
@@ -109,9 +112,9 @@ impl LaneOutcomes {
     }
 }
 
-/// [`Lanes::update_linear`] for the instruction set of the caller.
+/// [`Lanes::update_linear`], compiled for the instruction set of its caller.
 #[inline(always)]
-fn update_linear(
+fn kernel(
     p: &ParticleSet,
     states: &[ContactState],
     slots: &[LaneSlot],
@@ -560,7 +563,7 @@ mod tests {
         );
         // 23 slots: five full groups of lanes and a part one.
         let mut out = vec![LaneOutcomes::default(); slots.len().div_ceil(WIDTH)];
-        update_linear(&p, &states, &slots, dt, &mut out);
+        kernel(&p, &states, &slots, dt, &mut out);
         check(&out, &expected, "lanes of this build's instruction set");
         // Where the CPU has AVX2, also the lanes compiled for it.
         if let Some(lanes) = Lanes::detect() {

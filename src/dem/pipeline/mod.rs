@@ -47,9 +47,12 @@ pub(super) struct Pipeline<L: ContactLaw> {
     stale_pairs: bool,
     rebuild_due: bool,
     /// Whether the contact pass uses its SIMD lanes (where `Params::simd` allows them and the
-    /// CPU has them): set at each neighbour rebuild, and kept after a step only if most of
-    /// the slots that carried force went through the lanes (a bonded specimen's seldom do).
+    /// CPU has them): set at each neighbour rebuild, and kept after a step only if at least
+    /// half of the slots it updated went through the lanes (a bonded specimen's seldom do).
     lanes_pay: bool,
+    /// Share of the slots updated in the last step that went through the lanes (0 when the
+    /// lanes did not run).
+    lane_share: f64,
     /// Positions at the last neighbour rebuild, in single precision (12 B per ball; the
     /// displacement check allows for the rounding, [`Pipeline::ref_rounding`]).
     ref_pos: Vec<nalgebra::Vector3<f32>>,
@@ -72,6 +75,7 @@ impl<L: ContactLaw> Default for Pipeline<L> {
             stale_pairs: true,
             rebuild_due: true,
             lanes_pay: true,
+            lane_share: 0.0,
             ref_pos: Vec::new(),
             ref_rounding: 0.0,
             wall_travel: 0.0,
@@ -82,6 +86,11 @@ impl<L: ContactLaw> Default for Pipeline<L> {
 }
 
 impl<L: ContactLaw> Pipeline<L> {
+    /// See [`World::lane_share`].
+    pub(super) fn lane_share(&self) -> f64 {
+        self.lane_share
+    }
+
     /// Current timestep in s (0 before the first rebuild).
     pub(super) fn timestep(&self) -> f64 {
         self.dt
@@ -122,8 +131,8 @@ impl<L: ContactLaw> Pipeline<L> {
 /// Per-chunk partial sums of a force pass.
 #[derive(Debug, Default)]
 struct PassSums {
-    /// Slots that carried force, updated in SIMD lanes and one at a time (counted only when
-    /// the lanes ran).
+    /// Slots updated (touching or bonded now or at the last update) in SIMD lanes and one at
+    /// a time, counted only when the lanes ran.
     lane_slots: usize,
     scalar_slots: usize,
     strain: f64,
@@ -225,9 +234,13 @@ impl<L: ContactLaw> World<L> {
         let travel = self.move_walls(dt);
         let max_disp2 = sums.motion.max_disp2;
         let c = &sums.contact;
-        if c.lane_slots + c.scalar_slots > 0 {
+        let updated = c.lane_slots + c.scalar_slots;
+        self.pipeline.lane_share = if updated > 0 {
             self.pipeline.lanes_pay = c.lane_slots >= c.scalar_slots;
-        }
+            c.lane_slots as f64 / updated as f64
+        } else {
+            0.0
+        };
         self.book(sums);
         self.time += dt;
         self.step_count += 1;
