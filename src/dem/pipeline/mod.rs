@@ -91,6 +91,17 @@ impl<L: ContactLaw> Pipeline<L> {
         self.lane_share
     }
 
+    /// Books a step's slots updated in the lanes and one at a time (both 0 where the lanes
+    /// did not run): the share, and whether the lanes stay on (see `lanes_pay`).
+    fn count_lanes(&mut self, lane_slots: usize, scalar_slots: usize) {
+        let updated = lane_slots + scalar_slots;
+        self.lane_share = 0.0;
+        if updated > 0 {
+            self.lanes_pay = lane_slots >= scalar_slots;
+            self.lane_share = lane_slots as f64 / updated as f64;
+        }
+    }
+
     /// Current timestep in s (0 before the first rebuild).
     pub(super) fn timestep(&self) -> f64 {
         self.dt
@@ -233,14 +244,8 @@ impl<L: ContactLaw> World<L> {
         }
         let travel = self.move_walls(dt);
         let max_disp2 = sums.motion.max_disp2;
-        let c = &sums.contact;
-        let updated = c.lane_slots + c.scalar_slots;
-        self.pipeline.lane_share = if updated > 0 {
-            self.pipeline.lanes_pay = c.lane_slots >= c.scalar_slots;
-            c.lane_slots as f64 / updated as f64
-        } else {
-            0.0
-        };
+        self.pipeline
+            .count_lanes(sums.contact.lane_slots, sums.contact.scalar_slots);
         self.book(sums);
         self.time += dt;
         self.step_count += 1;
