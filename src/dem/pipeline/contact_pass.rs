@@ -19,6 +19,10 @@ use std::ops::Range;
 
 /// Slots per batch of the contact pass: phase 1 prepares their geometry, phase 2 updates.
 const BATCH: usize = 32;
+/// How many batches ahead of the one being updated the pass asks the CPU to fetch the
+/// contact states and force records into its cache: the hardware prefetcher alone leaves the
+/// pass waiting for them in scenes past the caches.
+const FETCH_AHEAD: usize = 2;
 const _: () = assert!(
     BATCH.is_multiple_of(lanes::WIDTH),
     "whole groups of lanes per batch"
@@ -169,6 +173,10 @@ impl<L: ContactLaw> Shared<'_, L> {
         };
         for base in (0..c.states.len()).step_by(BATCH) {
             let end = (base + BATCH).min(c.states.len());
+            let ahead = (base + FETCH_AHEAD * BATCH).min(c.states.len());
+            let ahead = ahead..(ahead + BATCH).min(c.states.len());
+            prefetch(&c.states[ahead.clone()]);
+            prefetch(&c.forces[ahead]);
             let mut prepared = [None; BATCH];
             lane_batch.len = 0;
             self.prepare_batch::<LANES>(
@@ -430,6 +438,22 @@ impl LaneBatch {
 #[inline(always)]
 fn slot_key(i: u32, j: u32) -> u64 {
     (u64::from(i) << 32) | u64::from(j)
+}
+
+/// Asks the CPU to fetch the cache lines of `s` (a hint: no effect on results, none on
+/// architectures other than x86-64).
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
+fn prefetch<T>(s: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let start = s.as_ptr().cast::<i8>();
+        for offset in (0..std::mem::size_of_val(s)).step_by(64) {
+            // SAFETY: a prefetch reads nothing and cannot fault; SSE is part of x86-64.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(offset)) };
+        }
+    }
 }
 
 /// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).
