@@ -20,10 +20,10 @@ pub struct Params {
     pub rotation: bool,
     /// Keep the energy books (contact strain, slip, works); off saves some time per step.
     pub track_energy: bool,
-    /// Update the contacts that allow it (linear law, no dashpot, no contact bond or intact
-    /// parallel bond, no energy books) four at a time in SIMD lanes where the CPU has AVX2
-    /// (x86-64). The results are the same to the bit either way; false: always one contact
-    /// at a time.
+    /// Update the contacts that allow it (linear law, no dashpot, no contact bond, at most
+    /// one intact parallel bond, no energy books) four at a time in SIMD lanes where the CPU
+    /// has AVX2 (x86-64). The results are the same to the bit either way; false: always one
+    /// contact at a time.
     pub simd: bool,
     /// Threads that run a step's passes; `None`: as many as the rayon pool the world is
     /// stepped in. Results do not depend on it.

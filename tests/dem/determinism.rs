@@ -145,10 +145,11 @@ fn spatial_sorting_mid_run_keeps_the_dynamics() {
 
 #[test]
 fn contacts_in_simd_lanes_give_bitwise_identical_results() {
-    // Without energy books the linear unbonded contacts go through the lanes where the CPU
-    // has AVX2 (elsewhere both runs update one contact at a time; the lanes' own test covers
-    // them). The bonded scene mixes lane slots and bonded slots in one batch where it tries
-    // the lanes (after each rebuild), and keeps them off in between.
+    // Without energy books the linear contacts without contact bonds go through the lanes
+    // where the CPU has AVX2, with one intact parallel bond or none (elsewhere both runs
+    // update one contact at a time; the lanes' own tests cover them). The bonded scene mixes
+    // both kinds of lane slot in one batch, and its bonds that break in the lanes go back to
+    // the scalar path.
     let avx2 = cfg!(target_arch = "x86_64") && std::is_x86_feature_detected!("avx2");
     let run = |bonded: bool, simd: bool, threads: usize| {
         let prm = Params {
@@ -178,18 +179,21 @@ fn contacts_in_simd_lanes_give_bitwise_identical_results() {
         let (a, share) = run(bonded, false, 1);
         assert_eq!(share, 0.0, "lanes ran with simd off");
         assert!(a.contacts.active_count() > 1000, "the balls should touch");
+        if bonded {
+            assert!(a.cracks.len() > 10, "{} bonds broke", a.cracks.len());
+        }
         for (simd, threads) in [(true, 1), (true, 2)] {
             let (b, share) = run(bonded, simd, threads);
             if avx2 {
-                // The lanes took most slots of the unbonded scene, and some of the bonded one.
-                let least = if bonded { 0.0 } else { 0.9 };
-                assert!(share > least, "lane share {share} (bonded: {bonded})");
+                // The lanes took most slots of either scene.
+                assert!(share > 0.9, "lane share {share} (bonded: {bonded})");
             }
             let what = format!("bonded: {bonded}, {threads} threads");
             assert_eq!(a.particles.pos, b.particles.pos, "{what}");
             assert_eq!(a.particles.vel, b.particles.vel, "{what}");
             assert_eq!(a.particles.spin, b.particles.spin, "{what}");
             assert_eq!(a.contacts.states, b.contacts.states, "{what}");
+            assert_eq!(a.bonds, b.bonds, "{what}");
             assert_eq!(a.walls(), b.walls(), "{what}");
             assert_eq!(a.cracks, b.cracks, "{what}");
         }

@@ -4,7 +4,7 @@
 //! `torque` as the pass goes (slot order), B's is left in the record for the motion pass.
 
 use super::geometry::{PairGeometry, old_rel_vel, pair_geometry};
-use super::lanes::{self, LaneOutcomes, LaneSlot, Lanes};
+use super::lanes::{self, BondedOutcomes, BondedSlot, Bonds, LaneOutcomes, LaneSlot, Lanes};
 use super::{CHUNK, PassSums};
 use crate::dem::bond::contact_bond::ContactBond;
 use crate::dem::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
@@ -28,11 +28,71 @@ const _: () = assert!(
     "whole groups of lanes per batch"
 );
 
-/// The lane slots of a batch (in slot order) and their outcomes, a group of lanes at a time.
-struct LaneBatch {
-    slots: [LaneSlot; BATCH],
-    outcomes: [LaneOutcomes; BATCH / lanes::WIDTH],
+/// The lane slots of one kind in a batch, in slot order, their outcomes a group of lanes
+/// at a time, and the next one to apply.
+struct LaneBatch<S, O> {
+    slots: [S; BATCH],
+    outcomes: [O; BATCH / lanes::WIDTH],
     len: usize,
+    next: usize,
+}
+
+/// A lane slot of either kind: which slot of the chunk it is.
+trait ChunkSlot: Copy + Default {
+    fn slot(&self) -> usize;
+}
+
+impl ChunkSlot for LaneSlot {
+    #[inline(always)]
+    fn slot(&self) -> usize {
+        self.slot
+    }
+}
+
+impl ChunkSlot for BondedSlot {
+    #[inline(always)]
+    fn slot(&self) -> usize {
+        self.contact.slot
+    }
+}
+
+impl<S: ChunkSlot, O: Copy + Default> LaneBatch<S, O> {
+    fn new() -> Self {
+        LaneBatch {
+            slots: [S::default(); BATCH],
+            outcomes: [O::default(); BATCH / lanes::WIDTH],
+            len: 0,
+            next: 0,
+        }
+    }
+
+    /// Empties the batch.
+    #[inline(always)]
+    fn clear(&mut self) {
+        (self.len, self.next) = (0, 0);
+    }
+
+    #[inline(always)]
+    fn push(&mut self, s: S) {
+        self.slots[self.len] = s;
+        self.len += 1;
+    }
+
+    /// The next lane slot to apply, if it is the chunk's slot `slot`: its index in the batch.
+    #[inline(always)]
+    fn take_if_next(&mut self, slot: usize) -> Option<usize> {
+        let q = self.next;
+        (q < self.len && self.slots[q].slot() == slot).then(|| {
+            self.next += 1;
+            q
+        })
+    }
+}
+
+/// The lane slots of a batch: without intact parallel bond, and with one.
+struct Lanesets {
+    plain: LaneBatch<LaneSlot, LaneOutcomes>,
+    bonded: LaneBatch<BondedSlot, BondedOutcomes>,
 }
 
 /// What phase 1 of the contact pass leaves for phase 2 about one slot that carries force
@@ -166,10 +226,9 @@ impl<L: ContactLaw> Shared<'_, L> {
         let mut next_bond = 0;
         c.fa.fill(Vec3::zeros());
         c.ta.fill(Vec3::zeros());
-        let mut lane_batch = LaneBatch {
-            slots: [LaneSlot::default(); BATCH],
-            outcomes: [LaneOutcomes::default(); BATCH / lanes::WIDTH],
-            len: 0,
+        let mut lane = Lanesets {
+            plain: LaneBatch::new(),
+            bonded: LaneBatch::new(),
         };
         for base in (0..c.states.len()).step_by(BATCH) {
             let end = (base + BATCH).min(c.states.len());
@@ -178,40 +237,37 @@ impl<L: ContactLaw> Shared<'_, L> {
             prefetch(&c.states[ahead.clone()]);
             prefetch(&c.forces[ahead]);
             let mut prepared = [None; BATCH];
-            lane_batch.len = 0;
+            lane.plain.clear();
+            lane.bonded.clear();
             self.prepare_batch::<LANES>(
                 base,
                 &c.states[base..end],
                 c.bonds,
                 &mut next_bond,
                 &mut prepared,
-                &mut lane_batch,
+                &mut lane,
             );
-            if LANES
-                && let Some(lanes) = lanes
-                && lane_batch.len > 0
-            {
-                let n = lane_batch.len;
-                sums.lane_slots += n;
-                lanes.update_linear(
-                    self.p,
-                    c.states,
-                    &lane_batch.slots[..n],
-                    self.dt,
-                    &mut lane_batch.outcomes,
-                );
+            if LANES && let Some(lanes) = lanes {
+                self.update_lanes(lanes, c, &mut lane, &mut sums);
             }
             // Phase 2: the force updates, in slot order.
-            let mut next_lane = 0;
             for (k, entry) in prepared[..end - base].iter_mut().enumerate() {
-                if LANES
-                    && next_lane < lane_batch.len
-                    && lane_batch.slots[next_lane].slot == base + k
-                {
-                    lane_batch.apply(next_lane, c);
-                    next_lane += 1;
+                let slot = base + k;
+                if !LANES {
+                    if let Some(prep) = entry {
+                        self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
+                    }
+                } else if let Some(q) = lane.plain.take_if_next(slot) {
+                    lane.plain.apply(q, c);
+                } else if let Some(q) = lane.bonded.take_if_next(slot) {
+                    if !lane.bonded.apply(q, c) {
+                        // The bond breaks: the scalar path books the crack.
+                        let b = lane.bonded.slots[q].bond;
+                        let mut prep = self.prepare(&c.states[slot], slot, (b, b + 1), true);
+                        self.update_slot::<ENERGY>(c, &mut prep, &mut sums, &mut bond_sums);
+                    }
                 } else if let Some(prep) = entry {
-                    sums.scalar_slots += usize::from(LANES);
+                    sums.scalar_slots += 1;
                     self.update_slot::<ENERGY>(c, prep, &mut sums, &mut bond_sums);
                 }
             }
@@ -222,7 +278,7 @@ impl<L: ContactLaw> Shared<'_, L> {
     /// Phase 1: geometry and frame rotation of a few slots at once (the slots `base..` of the
     /// chunk); they do not depend on each other, so their square roots and divisions overlap.
     /// A slot that carries no force leaves its entry of `prepared` as it is (`None`); with
-    /// `LANES`, one that allows it is added to `lane_batch` instead of being prepared.
+    /// `LANES`, one that allows it is added to the plain or the bonded lanes of `lane` instead.
     /// `next_bond` advances past the bonds of each slot as it is visited: whether a slot is
     /// bonded is then a comparison, not the exit of a loop, which the branch predictor would
     /// miss at random on a bonded specimen.
@@ -234,7 +290,7 @@ impl<L: ContactLaw> Shared<'_, L> {
         bonds: &[ParallelBond],
         next_bond: &mut usize,
         prepared: &mut [Option<Prepared>; BATCH],
-        lane_batch: &mut LaneBatch,
+        lane: &mut Lanesets,
     ) {
         let p = self.p;
         for (k, (st, entry)) in states.iter().zip(prepared.iter_mut()).enumerate() {
@@ -268,37 +324,99 @@ impl<L: ContactLaw> Shared<'_, L> {
                 // by that update, or by the rebuild).
                 continue;
             }
-            let pair = p.material[i] as usize * self.nm + p.material[j] as usize;
-            // Broken parallel bonds act no more: the slot's contact alone carries force.
+            let slot_bonds = first_bond..*next_bond;
             if LANES
                 && touching
-                && (!bonded || bonds[first_bond..*next_bond].iter().all(|b| !b.intact))
                 && st.bond.is_none()
-                && let Some(linear) = L::plain_linear(&self.pairs[pair])
+                && let Some(linear) = L::plain_linear(&self.pairs[self.pair_index(i, j)])
             {
-                lane_batch.slots[lane_batch.len] = LaneSlot {
+                let contact = LaneSlot {
                     slot: base + k,
                     i,
                     j,
                     pair: linear,
                 };
-                lane_batch.len += 1;
-                continue;
+                if !bonded {
+                    lane.plain.push(contact);
+                    continue;
+                }
+                // Broken parallel bonds act no more: they leave the slot to its contact.
+                let mut intact = slot_bonds.clone().filter(|&b| bonds[b].intact);
+                match (intact.next(), intact.next()) {
+                    (None, _) => {
+                        lane.plain.push(contact);
+                        continue;
+                    }
+                    (Some(bond), None) => {
+                        lane.bonded.push(BondedSlot { contact, bond });
+                        continue;
+                    }
+                    _ => {}
+                }
             }
-            let dashpot = L::damping_ratio(&self.pairs[pair]) > 0.0;
-            let g = pair_geometry(p, i, j, L::NEEDS_RADIUS, dashpot);
-            // The frame rotation from the contact's last normal, shared with the bonds whose
-            // last normal is the same (the usual case).
-            let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
-            *entry = Some(Prepared {
-                g,
-                frame,
-                pair,
-                slot: base + k,
-                first_bond,
-                end_bond: *next_bond,
-                touching,
-            });
+            *entry = Some(self.prepare(st, base + k, (slot_bonds.start, slot_bonds.end), touching));
+        }
+    }
+
+    /// The index in `pairs` of the properties of the pair (`i`, `j`).
+    #[inline(always)]
+    fn pair_index(&self, i: usize, j: usize) -> usize {
+        self.p.material[i] as usize * self.nm + self.p.material[j] as usize
+    }
+
+    /// What phase 2 needs to update slot `slot` of the chunk (state `st`, bonds
+    /// `bonds.0..bonds.1` of the chunk's, the contact `touching` or not) one at a time.
+    #[inline(always)]
+    fn prepare(
+        &self,
+        st: &ContactState,
+        slot: usize,
+        (first_bond, end_bond): (usize, usize),
+        touching: bool,
+    ) -> Prepared {
+        let (i, j) = (st.i as usize, st.j as usize);
+        let pair = self.pair_index(i, j);
+        let dashpot = L::damping_ratio(&self.pairs[pair]) > 0.0;
+        let g = pair_geometry(self.p, i, j, L::NEEDS_RADIUS, dashpot);
+        // The frame rotation from the contact's last normal, shared with the bonds whose
+        // last normal is the same (the usual case).
+        let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
+        Prepared {
+            g,
+            frame,
+            pair,
+            slot,
+            first_bond,
+            end_bond,
+            touching,
+        }
+    }
+
+    /// Updates the lane slots of the batch `lane` (of chunk `c`) in SIMD lanes and counts
+    /// them in `sums`.
+    #[inline(always)]
+    fn update_lanes(&self, lanes: Lanes, c: &Chunk, lane: &mut Lanesets, sums: &mut PassSums) {
+        let (plain, bonded) = (&mut lane.plain, &mut lane.bonded);
+        sums.lane_slots += plain.len + bonded.len;
+        if plain.len > 0 {
+            let slots = &plain.slots[..plain.len];
+            lanes.update_linear(self.p, c.states, slots, self.dt, &mut plain.outcomes);
+        }
+        if bonded.len > 0 {
+            let bonds = Bonds {
+                bonds: c.bonds,
+                stiffness: self.bond_stiffness,
+                strengths: self.bond_strengths,
+            };
+            let slots = &bonded.slots[..bonded.len];
+            lanes.update_bonded(
+                self.p,
+                c.states,
+                bonds,
+                slots,
+                self.dt,
+                &mut bonded.outcomes,
+            );
         }
     }
 
@@ -419,18 +537,34 @@ impl<L: ContactLaw> Shared<'_, L> {
     }
 }
 
-impl LaneBatch {
+impl LaneBatch<LaneSlot, LaneOutcomes> {
     /// Applies the outcome of lane slot `q` to its slot of chunk `c`.
     #[inline(always)]
     fn apply(&self, q: usize, c: &mut Chunk) {
-        let slot = self.slots[q].slot;
-        let a = self.slots[q].i - c.p0;
+        let (slot, a) = (self.slots[q].slot, self.slots[q].i - c.p0);
         self.outcomes[q / lanes::WIDTH].apply(
             q % lanes::WIDTH,
             &mut c.states[slot],
             (&mut c.fa[a], &mut c.ta[a]),
             &mut c.forces[slot],
         );
+    }
+}
+
+impl LaneBatch<BondedSlot, BondedOutcomes> {
+    /// Applies the outcome of bonded lane slot `q` to its slot of chunk `c` and its bond;
+    /// false, nothing applied, if the bond breaks.
+    #[inline(always)]
+    fn apply(&self, q: usize, c: &mut Chunk) -> bool {
+        let s = &self.slots[q];
+        let (slot, a) = (s.contact.slot, s.contact.i - c.p0);
+        self.outcomes[q / lanes::WIDTH].apply(
+            q % lanes::WIDTH,
+            &mut c.states[slot],
+            (&mut c.fa[a], &mut c.ta[a]),
+            &mut c.forces[slot],
+            &mut c.bonds[s.bond],
+        )
     }
 }
 

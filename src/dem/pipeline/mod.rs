@@ -48,7 +48,8 @@ pub(super) struct Pipeline<L: ContactLaw> {
     rebuild_due: bool,
     /// Whether the contact pass uses its SIMD lanes (where `Params::simd` allows them and the
     /// CPU has them): set at each neighbour rebuild, and kept after a step only if at least
-    /// half of the slots it updated went through the lanes (a bonded specimen's seldom do).
+    /// half of the slots it updated went through the lanes (those of contact-bonded or damped
+    /// specimens seldom do).
     lanes_pay: bool,
     /// Share of the slots updated in the last step that went through the lanes (0 when the
     /// lanes did not run).
