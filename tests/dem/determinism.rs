@@ -1,8 +1,8 @@
 //! Determinism: the same bonded, walled, frictional scene gives bitwise-identical states,
 //! energies and crack logs on one, two and three threads (fixed work chunks, gathered sums;
 //! one thread moves each chunk right behind the contact pass, more threads run the two passes
-//! one after the other); and an unbonded one the same states with contacts updated in SIMD
-//! lanes or one at a time.
+//! one after the other); and an unbonded and a bonded scene the same states with contacts
+//! and bonds updated in SIMD lanes or one at a time.
 
 use rand::{Rng, SeedableRng};
 use triax::dem::{

@@ -262,6 +262,8 @@ impl<L: ContactLaw> Shared<'_, L> {
                 } else if let Some(q) = lane.bonded.take_if_next(slot) {
                     if !lane.bonded.apply(q, c) {
                         // The bond breaks: the scalar path books the crack.
+                        sums.lane_slots -= 1;
+                        sums.scalar_slots += 1;
                         let b = lane.bonded.slots[q].bond;
                         let mut prep = self.prepare(&c.states[slot], slot, (b, b + 1), true);
                         self.update_slot::<ENERGY>(c, &mut prep, &mut sums, &mut bond_sums);
@@ -378,8 +380,8 @@ impl<L: ContactLaw> Shared<'_, L> {
         let pair = self.pair_index(i, j);
         let dashpot = L::damping_ratio(&self.pairs[pair]) > 0.0;
         let g = pair_geometry(self.p, i, j, L::NEEDS_RADIUS, dashpot);
-        // The frame rotation from the contact's last normal, shared with the bonds whose
-        // last normal is the same (the usual case).
+        // The frame rotation from the slot's last normal, shared with the slot's bonds (they
+        // turn with the slot's normal).
         let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * self.dt);
         Prepared {
             g,

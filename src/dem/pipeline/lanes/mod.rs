@@ -1,10 +1,12 @@
-//! The linear contact law in SIMD lanes: four contact slots at a time, one per lane, on CPUs
-//! with AVX2. It covers the commonest slots of both kinds of specimen: a ball-ball contact
-//! of the linear law without dashpot or contact bond, stepped without energy books, with no
-//! intact parallel bond or with one ([`bond`]). Each lane performs the IEEE-754 operations of the scalar path (`pair_geometry`,
-//! `FrameRotation`, `update_contact_in_frame`, and the moments of the pass's `update_slot`)
-//! in the same order, and [`LaneOutcomes::apply`] adds them to the sums as that pass does, so
-//! the results are the same to the bit on every CPU, with lanes or without.
+//! The linear contact law, and the parallel bond where a slot has one, in SIMD lanes: four
+//! contact slots at a time, one per lane, on CPUs with AVX2. It covers the commonest slots of
+//! both kinds of specimen: a ball-ball contact of the linear law without dashpot or contact
+//! bond, stepped without energy books, with no intact parallel bond or with one ([`bond`]).
+//! Each lane performs the IEEE-754 operations of the scalar path (`pair_geometry`,
+//! `FrameRotation`, `update_contact_in_frame`, `ParallelBond::update_in_frame` with its
+//! strength check, and the moments of the pass's `update_slot`) in the same order, and
+//! [`LaneOutcomes::apply`] adds them to the sums as that pass does, so the results are the
+//! same to the bit on every CPU, with lanes or without.
 //!
 //! The numbers are plain arrays with element-wise loops over the lane index; compiled inside
 //! a function with AVX2 enabled, each operation becomes one vector instruction.

@@ -1,6 +1,7 @@
 //! The lanes against the scalar path, bit for bit.
 
 use super::*;
+use crate::dem::bond::CrackKind;
 use crate::dem::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
 use crate::dem::law::{Linear, update_contact_in_frame};
 use crate::dem::math::FrameRotation;
@@ -195,15 +196,15 @@ fn bonded_cases() -> BondedCases {
 }
 
 /// The scalar path's outcome for one bonded slot, as the contact pass computes it (the bits
-/// of the contact's outcome, then of the bond's new force and moments), and whether the
-/// bond breaks.
+/// of the contact's outcome, then of the bond's new force and moments), and how the bond
+/// breaks, if it does.
 fn scalar_bonded(
     p: &ParticleSet,
     st: &ContactState,
     s: &BondedSlot,
     t: Bonds,
     dt: f64,
-) -> (Vec<u64>, bool) {
+) -> (Vec<u64>, Option<CrackKind>) {
     let (i, j) = (s.contact.i, s.contact.j);
     let g = pair_geometry(p, i, j, false, false);
     let frame = FrameRotation::new(st.normal, g.kin.normal, g.kin.twist_rate * dt);
@@ -237,7 +238,7 @@ fn scalar_bonded(
     let torque_b = g.arm_b.cross(&force) + moment;
     let mut e = bits((st.normal, st.shear, st.overlap), force, torque_a, torque_b);
     e.extend(bond_bits(&b));
-    (e, bo.crack.is_some())
+    (e, bo.crack.map(|(kind, ..)| kind))
 }
 
 fn bond_bits(b: &ParallelBond) -> Vec<u64> {
@@ -248,9 +249,16 @@ fn bond_bits(b: &ParallelBond) -> Vec<u64> {
         .collect()
 }
 
-fn check_bonded(out: &[BondedOutcomes], expected: &[(Vec<u64>, bool)], t: Bonds, what: &str) {
-    let (mut held, mut broke) = (0, 0);
-    for (k, (e, breaks)) in expected.iter().enumerate() {
+/// Checks the lanes' outcomes `out` against the scalar path's `expected` bits and crack.
+fn check_bonded(
+    out: &[BondedOutcomes],
+    expected: &[(Vec<u64>, Option<CrackKind>)],
+    t: Bonds,
+    what: &str,
+) {
+    let (mut held, mut tensile, mut shear) = (0, 0, 0);
+    for (k, (e, crack)) in expected.iter().enumerate() {
+        let breaks = &crack.is_some();
         let (o, l) = (&out[k / WIDTH], k % WIDTH);
         assert_eq!(o.breaks[l], *breaks, "{what}: slot {k}");
         let mut b = t.bonds[k];
@@ -263,7 +271,13 @@ fn check_bonded(out: &[BondedOutcomes], expected: &[(Vec<u64>, bool)], t: Bonds,
                 b, t.bonds[k],
                 "{what}: slot {k}: a breaking bond is left as it was"
             );
-            broke += 1;
+            let untouched = (ContactState::new(0, 0), Vec3::zeros(), Vec3::zeros());
+            assert_eq!((st, fa, ta), untouched, "{what}: slot {k}");
+            assert_eq!(record, PairForce::default(), "{what}: slot {k}");
+            match crack {
+                Some(CrackKind::Tensile) => tensile += 1,
+                _ => shear += 1,
+            }
             continue;
         }
         let s = &o.slot;
@@ -273,7 +287,10 @@ fn check_bonded(out: &[BondedOutcomes], expected: &[(Vec<u64>, bool)], t: Bonds,
         assert_eq!(&got, e, "{what}: slot {k}");
         held += 1;
     }
-    assert!(held > 3 && broke > 3, "{what}: {held} held, {broke} broke");
+    assert!(
+        held > 3 && tensile > 1 && shear > 1,
+        "{what}: {held} held, {tensile} broke in tension, {shear} in shear"
+    );
 }
 
 #[test]
