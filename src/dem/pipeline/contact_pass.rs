@@ -5,7 +5,7 @@
 
 use super::geometry::{PairGeometry, old_rel_vel, pair_geometry};
 use super::lanes::{self, BondedOutcomes, BondedSlot, Bonds, LaneOutcomes, LaneSlot, Lanes};
-use super::{CHUNK, PassSums};
+use super::{CHUNK, PassSums, prefetch};
 use crate::dem::bond::contact_bond::ContactBond;
 use crate::dem::bond::parallel_bond::{BondStiffness, BondStrength, ParallelBond};
 use crate::dem::bond::{BondType, Crack, CrackKind, to_array};
@@ -574,22 +574,6 @@ impl LaneBatch<BondedSlot, BondedOutcomes> {
 #[inline(always)]
 fn slot_key(i: u32, j: u32) -> u64 {
     (u64::from(i) << 32) | u64::from(j)
-}
-
-/// Asks the CPU to fetch the cache lines of `s` (a hint: no effect on results, none on
-/// architectures other than x86-64).
-#[inline(always)]
-#[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
-fn prefetch<T>(s: &[T]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let start = s.as_ptr().cast::<i8>();
-        for offset in (0..std::mem::size_of_val(s)).step_by(64) {
-            // SAFETY: a prefetch reads nothing and cannot fault; SSE is part of x86-64.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(offset)) };
-        }
-    }
 }
 
 /// Splits `s` into consecutive pieces ending at `ends` (increasing, the last `s.len()`).

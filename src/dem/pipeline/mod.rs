@@ -358,6 +358,22 @@ impl<L: ContactLaw> World<L> {
     }
 }
 
+/// Asks the CPU to fetch the cache lines of `s` (a hint: no effect on results, none on
+/// architectures other than x86-64).
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
+pub(super) fn prefetch<T>(s: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let start = s.as_ptr().cast::<i8>();
+        for offset in (0..std::mem::size_of_val(s)).step_by(64) {
+            // SAFETY: a prefetch reads nothing and cannot fault; SSE is part of x86-64.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(offset)) };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
