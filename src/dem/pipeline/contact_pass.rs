@@ -248,7 +248,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                 &mut lane,
             );
             if LANES && let Some(lanes) = lanes {
-                self.update_lanes(lanes, c, &mut lane, &mut sums);
+                self.update_lanes(lanes, c, &mut lane);
             }
             // Phase 2: the force updates, in slot order.
             for (k, entry) in prepared[..end - base].iter_mut().enumerate() {
@@ -259,13 +259,15 @@ impl<L: ContactLaw> Shared<'_, L> {
                     }
                 } else if let Some(q) = lane.plain.take_if_next(slot) {
                     lane.plain.apply(q, c);
+                    sums.lane_slots += 1;
                 } else if let Some(q) = lane.bonded.take_if_next(slot) {
-                    if !lane.bonded.apply(q, c) {
+                    if lane.bonded.apply(q, c) {
+                        sums.lane_slots += 1;
+                    } else {
                         // The bond breaks: the scalar path books the crack.
-                        sums.lane_slots -= 1;
                         sums.scalar_slots += 1;
                         let b = lane.bonded.slots[q].bond;
-                        let mut prep = self.prepare(&c.states[slot], slot, (b, b + 1), true);
+                        let mut prep = self.prepare(&c.states[slot], slot, b..b + 1, true);
                         self.update_slot::<ENERGY>(c, &mut prep, &mut sums, &mut bond_sums);
                     }
                 } else if let Some(prep) = entry {
@@ -356,7 +358,7 @@ impl<L: ContactLaw> Shared<'_, L> {
                     _ => {}
                 }
             }
-            *entry = Some(self.prepare(st, base + k, (slot_bonds.start, slot_bonds.end), touching));
+            *entry = Some(self.prepare(st, base + k, slot_bonds, touching));
         }
     }
 
@@ -366,14 +368,14 @@ impl<L: ContactLaw> Shared<'_, L> {
         self.p.material[i] as usize * self.nm + self.p.material[j] as usize
     }
 
-    /// What phase 2 needs to update slot `slot` of the chunk (state `st`, bonds
-    /// `bonds.0..bonds.1` of the chunk's, the contact `touching` or not) one at a time.
+    /// What phase 2 needs to update slot `slot` of the chunk (state `st`, bonds `bonds` of
+    /// the chunk's, the contact `touching` or not) one at a time.
     #[inline(always)]
     fn prepare(
         &self,
         st: &ContactState,
         slot: usize,
-        (first_bond, end_bond): (usize, usize),
+        bonds: Range<usize>,
         touching: bool,
     ) -> Prepared {
         let (i, j) = (st.i as usize, st.j as usize);
@@ -388,18 +390,16 @@ impl<L: ContactLaw> Shared<'_, L> {
             frame,
             pair,
             slot,
-            first_bond,
-            end_bond,
+            first_bond: bonds.start,
+            end_bond: bonds.end,
             touching,
         }
     }
 
-    /// Updates the lane slots of the batch `lane` (of chunk `c`) in SIMD lanes and counts
-    /// them in `sums`.
+    /// Updates the lane slots of the batch `lane` (of chunk `c`) in SIMD lanes.
     #[inline(always)]
-    fn update_lanes(&self, lanes: Lanes, c: &Chunk, lane: &mut Lanesets, sums: &mut PassSums) {
+    fn update_lanes(&self, lanes: Lanes, c: &Chunk, lane: &mut Lanesets) {
         let (plain, bonded) = (&mut lane.plain, &mut lane.bonded);
-        sums.lane_slots += plain.len + bonded.len;
         if plain.len > 0 {
             let slots = &plain.slots[..plain.len];
             lanes.update_linear(self.p, c.states, slots, self.dt, &mut plain.outcomes);
